@@ -1,0 +1,104 @@
+r"""EQT kinematics of the ideal orthogonal clasp (SI Sec. 4.D), in closed form.
+
+Notation (SI Sec. 4.D): segment A lies in the x-y plane, segment B in the x-z plane; a contact
+chord joins ``r_A = (x_A, y, 0)`` to ``r_B = (x_B, 0, z)``; with the mirror points
+``(x_A, -y, 0)`` and ``(x_B, 0, -z)`` the four chords of length D form an equilateral
+quadrilateral tetrahedron (EQT). The tangent angles obey the geometric relation
+[eq:geometric_relation] ``x_A - x_B = y cot(psi_A) = z cot(psi_B)``.
+
+The conserved x-force [eq:force_balance_clasp_integral] ``T_A sin(psi_A) + T_B sin(psi_B)`` and
+the initial conditions [eq:initial_conditions] give, with the tension ratio
+``T_B/T_A = cos(theta_A/2)/cos(theta_B/2)``, the *linear* relation between the two angles
+
+.. math::  \sin\psi_A = p\,u,\qquad \sin\psi_B = q\,(1-u),\qquad
+           p=\cos\tfrac{\theta_A}{2},\ q=\cos\tfrac{\theta_B}{2},\ 0\le u\le 1,
+
+where u = 1 at A's touch-down (B's apex) and u = 0 at A's apex (B's touch-down). Eliminating
+the angles from the unit chord ``(d, y, z)/D`` with ``y = d tan psi_A``, ``z = d tan psi_B``:
+
+.. math:: (d, y, z) = \frac{D}{Q}\,(c_A c_B,\ s_A c_B,\ c_A s_B),\qquad
+          Q = \sqrt{1 - s_A^2 s_B^2},
+
+(``s_A = sin psi_A`` etc.). The chord is therefore an explicit function of the monotone
+parameter u; only the arc lengths and the x-coordinates need a quadrature:
+``ds_A = |dy|/cos psi_A``, ``ds_B = |dz|/cos psi_B``, ``dx_A = tan psi_A |dy|``,
+``dx_B = tan psi_B |dz|``. This is the event-free reparametrisation of the EQT ODE
+[eq:curve_A]-[eq:curve_B]: the stopping criterion [eq:stopping_criteria] is u = 0.
+
+Closed forms at the corners of the diamond (derived from the expressions above, tested):
+
+* touch-down of A (u = 1): ``kappa_A = 1/D``, ``beta_A = 0``, ``Lambda_A = T_A/(2D)``,
+  chord ``d = D sin(theta_A/2)``;
+* apex of A (u = 0): ``kappa_A = 1/(D sin(theta_B/2))``, ``beta_A = pi - theta_B``,
+  ``Lambda_A = T_A / (2 D sin^2(theta_B/2))``;
+
+and the same with A and B swapped. In particular the tube A violates its own
+non-self-intersection condition ``1 - kappa D/2 >= 0`` at its apex whenever theta_B < 60 deg.
+
+For a quadrature that is smooth up to the degenerate limits theta -> 0 the u-interval is split
+at u = 1/2 and each half is parametrised by the angle whose cosine vanishes in that limit:
+psi_A on [1/2, 1] and psi_B on [0, 1/2].
+"""
+
+from __future__ import annotations
+
+import functools
+
+import casadi as ca
+import numpy as np
+
+__all__ = ["half_functions", "OUTPUTS"]
+
+#: names of the outputs of the functions returned by :func:`half_functions`
+OUTPUTS = (
+    "u", "d", "y", "z", "psi_A", "psi_B",
+    "dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt", "dpsiA_dt", "dpsiB_dt",
+)
+
+
+@functools.cache
+def half_functions() -> dict[str, ca.Function]:
+    """CasADi functions ``f(t, p, q) -> OUTPUTS`` (D = 1) for the two halves.
+
+    ``"A"``: t = psi_A on u in [1/2, 1]; ``"B"``: t = psi_B on u in [0, 1/2]. Derivatives with
+    respect to t are exact (CasADi AD); ``ds*_dt`` etc. are magnitudes (>= 0).
+    """
+    t, p, q = ca.SX.sym("t"), ca.SX.sym("p"), ca.SX.sym("q")
+    funcs = {}
+    for half in ("A", "B"):
+        if half == "A":
+            sa, cA = ca.sin(t), ca.cos(t)
+            u = sa / p
+            sb = q * (1 - u)
+            cB = ca.sqrt(1 - sb**2)
+        else:
+            sb, cB = ca.sin(t), ca.cos(t)
+            u = 1 - sb / q
+            sa = p * u
+            cA = ca.sqrt(1 - sa**2)
+        Q = ca.sqrt(1 - sa**2 * sb**2)
+        d, y, z = cA * cB / Q, sa * cB / Q, cA * sb / Q
+        psi_A, psi_B = ca.asin(sa), ca.asin(sb)
+        dy, dz = ca.fabs(ca.jacobian(y, t)), ca.fabs(ca.jacobian(z, t))
+        out = [
+            u, d, y, z, psi_A, psi_B,
+            dy / cA, dz / cB, sa / cA * dy, sb / cB * dz,
+            ca.fabs(ca.jacobian(psi_A, t)), ca.fabs(ca.jacobian(psi_B, t)),
+        ]
+        funcs[half] = ca.Function(f"eqt_half_{half}", [t, p, q], out, ["t", "p", "q"],
+                                  list(OUTPUTS))
+    return funcs
+
+
+def half_interval(half: str, p: float, q: float) -> tuple[float, float]:
+    """The t-interval of a half, ordered by increasing u."""
+    if half == "A":
+        return float(np.arcsin(p / 2)), float(np.arcsin(p))
+    return float(np.arcsin(q)), float(np.arcsin(q / 2))
+
+
+def evaluate(half: str, t: np.ndarray, p: float, q: float) -> dict[str, np.ndarray]:
+    """Evaluate all OUTPUTS of one half at the points ``t`` (D = 1)."""
+    t = np.asarray(t, dtype=float)
+    res = half_functions()[half](t.reshape(1, -1), p, q)
+    return {name: np.asarray(v).ravel() for name, v in zip(OUTPUTS, res, strict=True)}

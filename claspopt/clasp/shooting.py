@@ -1,0 +1,320 @@
+"""Ideal orthogonal clasp by shooting (SI Sec. 4.D).
+
+Two parametrisations of the same EQT ODE system (option ``parametrisation``):
+
+``angle`` (default)
+    Event-free: by the monotone parameter u of :mod:`claspopt.clasp.geometry`, in which the
+    chord is closed-form and the arc lengths and x-coordinates are quadratures. Each quadrature
+    is a Chebyshev interpolant of its (analytic) integrand on the two halves of the u-interval,
+    with the degree doubled until the trailing coefficients fall below ``rtol``; its integral is
+    exact for the interpolant (spectral accuracy).
+``arclength``
+    The paper's ODE in s with the stopping event y = 0, integrated by SciPy's DOP853
+    (:mod:`claspopt.clasp.ode`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.polynomial import chebyshev as C
+from scipy.interpolate import CubicSpline
+from scipy.optimize import minimize_scalar
+
+from ..result import Result, SolverError
+from ..scene import Scene
+from . import geometry as G
+
+__all__ = ["solve", "ClaspHalves", "quadrature"]
+
+_INTEGRANDS = ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt")
+_MAX_DEGREE = 2048
+
+
+@dataclass
+class _HalfSeries:
+    half: str
+    t0: float  # t at the end of the half with smaller u
+    t1: float
+    coef: np.ndarray  # Chebyshev coefficients of the cumulative integrals, shape (n+1, 4)
+    degree: int
+
+    def x_of_t(self, t: np.ndarray) -> np.ndarray:
+        return 2 * (np.asarray(t) - self.t0) / (self.t1 - self.t0) - 1
+
+    def cumulative(self, t: np.ndarray) -> np.ndarray:
+        """Integrals from the small-u end to t, shape (4, len(t))."""
+        return C.chebval(self.x_of_t(t), self.coef)
+
+    def total(self) -> np.ndarray:
+        return C.chebval(1.0, self.coef)
+
+
+def _series(half: str, p: float, q: float, rtol: float) -> _HalfSeries:
+    t0, t1 = G.half_interval(half, p, q)
+    jac = abs(t1 - t0) / 2
+    n = 16
+    while True:
+        x = C.chebpts1(n + 1)
+        vals = G.evaluate(half, t0 + (t1 - t0) * (x + 1) / 2, p, q)
+        f = np.stack([vals[k] for k in _INTEGRANDS], axis=1) * jac
+        if not np.all(np.isfinite(f)):
+            raise SolverError(
+                f"EQT integrand is not finite on half {half} (p={p}, q={q}): the opening "
+                "angles are too close to a degenerate limit", "non_finite_integrand")
+        c = C.chebfit(x, f, n)
+        scale = np.max(np.abs(c), axis=0)
+        tail = np.max(np.abs(c[-3:]), axis=0)
+        if np.all(tail <= rtol * scale):
+            break
+        if n >= _MAX_DEGREE:
+            raise SolverError(
+                f"EQT quadrature did not reach rtol={rtol:g} at degree {n} on half {half}",
+                "quadrature_not_converged")
+        n *= 2
+    return _HalfSeries(half, t0, t1, C.chebint(c, lbnd=-1), n)
+
+
+@dataclass
+class ClaspHalves:
+    """The quadratures of one (theta_A, theta_B) pair (D = 1), reusable for any output grid."""
+
+    p: float
+    q: float
+    A: _HalfSeries
+    B: _HalfSeries
+
+    @property
+    def totals(self) -> np.ndarray:
+        return self.A.total() + self.B.total()
+
+    @property
+    def degree(self) -> int:
+        return max(self.A.degree, self.B.degree)
+
+
+def quadrature(theta_A: float, theta_B: float, rtol: float = 1e-13) -> ClaspHalves:
+    """Chebyshev quadratures of the EQT arc lengths and x-coordinates (angles in radians)."""
+    p, q = float(np.cos(theta_A / 2)), float(np.cos(theta_B / 2))
+    return ClaspHalves(p, q, _series("A", p, q, rtol), _series("B", p, q, rtol))
+
+
+def _grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
+    """Geometry and cumulative integrals on a grid ordered by increasing u (D = 1)."""
+    nb = n_points // 2 + 1
+    na = n_points - nb + 1
+    parts = []
+    for series, n, base in ((h.B, nb, np.zeros(4)), (h.A, na, h.B.total())):
+        t = np.linspace(series.t0, series.t1, n)
+        vals = G.evaluate(series.half, t, h.p, h.q)
+        cum = series.cumulative(t) + base[:, None]
+        vals.update({f"cum_{k}": cum[i] for i, k in enumerate(_INTEGRANDS)})
+        vals["half"] = np.full(n, series.half)
+        vals["t"] = t
+        parts.append(vals)
+    # drop the duplicated point u = 1/2
+    return {k: np.concatenate([parts[0][k], parts[1][k][1:]]) for k in parts[0]}
+
+
+def _line_pressure(half: str, t: float, h: ClaspHalves, tube: str) -> float:
+    v = G.evaluate(half, np.array([t]), h.p, h.q)
+    if tube == "A":
+        kappa, sin_half_beta = v["dpsiA_dt"] / v["dsA_dt"], v["z"]
+    else:
+        kappa, sin_half_beta = v["dpsiB_dt"] / v["dsB_dt"], v["y"]
+    return float(kappa[0] / (2 * np.sqrt(1 - sin_half_beta[0] ** 2)))
+
+
+def _max_pressure(h: ClaspHalves, g: dict[str, np.ndarray], lam: np.ndarray, tube: str) -> float:
+    """Maximum of the line pressure (per unit tension, D = 1), refined by a bounded search."""
+    i = int(np.argmax(lam))
+    best = float(lam[i])
+    lo, hi = max(i - 1, 0), min(i + 1, len(lam) - 1)
+    if g["half"][lo] != g["half"][hi]:  # bracket straddles u = 1/2: use the half of i
+        lo, hi = (lo, i) if g["half"][lo] == g["half"][i] else (i, hi)
+    if hi > lo:
+        half = str(g["half"][i])
+        a, b = sorted((g["t"][lo], g["t"][hi]))
+        r = minimize_scalar(lambda t: -_line_pressure(half, t, h, tube), bounds=(a, b),
+                            method="bounded", options={"xatol": 1e-14 * max(1.0, abs(b))})
+        best = max(best, -float(r.fun))
+    return best
+
+
+def solve(scene: Scene) -> Result:
+    """Solve an ``ideal_clasp`` scene by shooting. See the module docstring."""
+    prm = scene.params
+    opts = scene.method_options("shooting")
+    t_start = time.perf_counter()
+    thA, thB = np.radians(prm["theta_A_deg"]), np.radians(prm["theta_B_deg"])
+    D, TA, rho = prm["diameter"], prm["tension_A"], prm["radius_ratio_A"]
+    TB = TA * np.cos(thA / 2) / np.cos(thB / 2)
+    if opts["parametrisation"] == "arclength":
+        g, stats = _arclength_grid(thA, thB, opts["rtol"], opts["n_points"])
+        halves = None
+    else:
+        halves = quadrature(thA, thB, opts["rtol"])
+        g = _grid(halves, opts["n_points"])
+        stats = {"chebyshev_degree": halves.degree}
+    t_solve = time.perf_counter() - t_start
+
+    # positions (lengths in units of D, then scaled)
+    tot = g["cum_dsA_dt"][-1], g["cum_dsB_dt"][-1], g["cum_dxA_dt"][-1], g["cum_dxB_dt"][-1]
+    s_A = g["cum_dsA_dt"]  # from A's apex (u = 0)
+    s_B = tot[1] - g["cum_dsB_dt"]  # from B's apex (u = 1)
+    x_B = tot[3] - g["cum_dxB_dt"]  # x_B = 0 at B's apex
+    x_A = np.sin(thA / 2) + tot[2] - g["cum_dxA_dt"]
+    y, z = g["y"], g["z"]
+    kappa_A = g["dpsiA_dt"] / g["dsA_dt"]
+    kappa_B = g["dpsiB_dt"] / g["dsB_dt"]
+    beta_A = 2 * np.arcsin(np.clip(z, 0.0, 1.0))
+    beta_B = 2 * np.arcsin(np.clip(y, 0.0, 1.0))
+    lam_A = kappa_A / (2 * np.cos(beta_A / 2))  # per unit tension, D = 1
+    lam_B = kappa_B / (2 * np.cos(beta_B / 2))
+    if halves is not None:
+        max_lam_A = _max_pressure(halves, g, lam_A, "A")
+        max_lam_B = _max_pressure(halves, g, lam_B, "B")
+    else:
+        max_lam_A, max_lam_B = float(lam_A.max()), float(lam_B.max())
+
+    # invariants along the solution, from the *integrated* x-coordinates
+    dx = x_A - x_B
+    chord_err = float(np.max(np.abs(np.sqrt(dx**2 + y**2 + z**2) - 1.0)))
+    fx = np.sin(np.arctan2(y, dx)) + (TB / TA) * np.sin(np.arctan2(z, dx))
+    fx_err = float(np.max(np.abs(fx - np.cos(thA / 2))) / np.cos(thA / 2))
+    theta_B_end = np.degrees(np.pi - 2 * np.arctan2(z[0], dx[0]))
+    theta_A_end = np.degrees(np.pi - 2 * np.arctan2(y[-1], dx[-1]))
+
+    values = {
+        "tension_A": float(TA),
+        "tension_B": float(TB),
+        "tension_ratio": float(TB / TA),
+        "contact_halflength_A": float(tot[0]),
+        "contact_halflength_B": float(tot[1]),
+        "contact_length_A": float(2 * tot[0]),
+        "contact_length_B": float(2 * tot[1]),
+        "tip_gap": float((x_A[0] - x_B[-1]) - 1.0) * D,
+        "curvature_A_apex": float(kappa_A[0]) / D,
+        "curvature_B_apex": float(kappa_B[-1]) / D,
+        "curvature_A_touchdown": float(kappa_A[-1]) / D,
+        "curvature_B_touchdown": float(kappa_B[0]) / D,
+        "max_curvature_A": float(kappa_A.max()) / D,
+        "max_curvature_B": float(kappa_B.max()) / D,
+        "max_line_pressure_A": TA * max_lam_A / D,
+        "max_line_pressure_B": TB * max_lam_B / D,
+        "theta_A_end_deg": float(theta_A_end),
+        "theta_B_end_deg": float(theta_B_end),
+        "chord_length_error": chord_err,
+        "x_force_error": fx_err,
+    }
+    values["contact_halflength_A"] *= D
+    values["contact_halflength_B"] *= D
+    values["contact_length_A"] *= D
+    values["contact_length_B"] *= D
+
+    arrays = _arrays(D, TA, TB, rho, prm["strand_length"], thA, thB, u=g["u"], s_A=s_A * D,
+                     s_B=s_B * D, x_A=x_A * D, y=y * D, x_B=x_B * D, z=z * D,
+                     kappa_A=kappa_A / D, kappa_B=kappa_B / D, beta_A=beta_A, beta_B=beta_B,
+                     lam_A=TA * lam_A / D, lam_B=TB * lam_B / D)
+    interps = _interpolants(arrays)
+    stats.update({"solve_time_s": t_solve, "parametrisation": opts["parametrisation"]})
+    return Result(
+        model=scene.model, method=scene.method, effects=scene.effects, params=dict(prm),
+        success=True, status="success",
+        message=f"EQT shooting ({opts['parametrisation']} parametrisation)",
+        values=values, arrays=arrays, interpolants=interps, stats=stats,
+    )
+
+
+def _arclength_grid(thA: float, thB: float, rtol: float, n_points: int):
+    """The grid of :func:`_grid` computed from the paper's ODE in arc length."""
+    from .ode import rhs, solve_arclength
+
+    sol = solve_arclength(thA, thB, rtol=rtol)
+    if sol.status != 1 or len(sol.t_events[0]) == 0:
+        raise SolverError(f"EQT ODE did not reach the apex event: {sol.message}",
+                          "event_not_reached")
+    L = float(sol.t_events[0][0])
+    s = np.linspace(L, 0.0, n_points)  # increasing u = decreasing s
+    v = sol.sol(s)
+    v[:, 0] = sol.y_events[0][0]
+    xa, y, xb, z, sb = v
+    y = np.maximum(y, 0.0)
+    TB = np.cos(thA / 2) / np.cos(thB / 2)
+    d = xa - xb
+    r = np.array([rhs(0.0, v[:, i], 1.0, TB) for i in range(n_points)]).T
+    dd = r[0] - r[2]
+    dpsiA = np.abs((r[1] * d - y * dd) / (d**2 + y**2))
+    dpsiB = np.abs((r[3] * d - z * dd) / (d**2 + z**2))
+    L_B = float(sb[0])
+    g = {
+        "u": np.sin(np.arctan2(y, d)) / np.cos(thA / 2),
+        "d": d, "y": y, "z": z,
+        "dsA_dt": np.ones(n_points), "dsB_dt": r[4],
+        "dpsiA_dt": dpsiA, "dpsiB_dt": dpsiB,
+        "cum_dsA_dt": L - s, "cum_dsB_dt": L_B - sb,
+        "cum_dxA_dt": xa[0] - xa, "cum_dxB_dt": xb[0] - xb,
+    }
+    # x_A at u=1 is sin(theta_A/2) + tot - cum: consistent with xa since xa(s=0)=sin(thA/2)
+    return g, {"ode_steps": int(sol.t.size), "ode_rhs_evals": int(sol.nfev)}
+
+
+def _arrays(D, TA, TB, rho, strand, thA, thB, **a) -> dict[str, np.ndarray]:
+    """Half-segment arrays plus the rebuilt four segments, contact line and contact set."""
+    out = {
+        "u": a["u"],
+        "s_A": a["s_A"], "s_B": a["s_B"],
+        "curvature_A": a["kappa_A"], "curvature_B": a["kappa_B"],
+        "beta_A": a["beta_A"], "beta_B": a["beta_B"],
+        "line_pressure_A": a["lam_A"], "line_pressure_B": a["lam_B"],
+    }
+    zeros = np.zeros_like(a["u"])
+    rA = np.stack([a["x_A"], a["y"], zeros], axis=1)  # segment A+, by increasing u
+    rB = np.stack([a["x_B"], zeros, a["z"]], axis=1)  # segment B+
+    out["chord_A"], out["chord_B"] = rA, rB
+    mirror_y, mirror_z = np.array([1, -1, 1]), np.array([1, 1, -1])
+    # full centrelines: strand -> touch-down (+) -> apex -> touch-down (-) -> strand
+    dirA = np.array([-np.cos(thA / 2), np.sin(thA / 2), 0.0])
+    dirB = np.array([np.cos(thB / 2), 0.0, np.sin(thB / 2)])
+    segA = rA[::-1]  # from A's touch-down (u=1) down to apex (u=0)
+    tdA = rA[-1]
+    stA = tdA + np.outer(np.linspace(strand, 0, 20)[:-1], dirA)
+    fullA = np.vstack([stA, segA, (segA * mirror_y)[::-1][1:], (stA * mirror_y)[::-1]])
+    sA = a["s_A"]
+    sfullA = np.concatenate([np.linspace(sA[-1] + strand, sA[-1], 20)[:-1], sA[::-1],
+                             -sA[1:], -np.linspace(sA[-1] + strand, sA[-1], 20)[:-1][::-1]])
+    segB = rB  # from B's touch-down (u=0) to apex (u=1)
+    tdB = rB[0]
+    stB = tdB + np.outer(np.linspace(strand, 0, 20)[:-1], dirB)
+    fullB = np.vstack([stB, segB, (segB * mirror_z)[::-1][1:], (stB * mirror_z)[::-1]])
+    sB = a["s_B"]
+    sfullB = np.concatenate([np.linspace(sB[0] + strand, sB[0], 20)[:-1], sB,
+                             -sB[::-1][1:], -np.linspace(sB[0] + strand, sB[0], 20)[:-1][::-1]])
+    out["centreline_A"], out["arc_A"] = fullA, sfullA
+    out["centreline_B"], out["arc_B"] = fullB, sfullB
+    # the contact line: chord points dividing each chord in the ratio R_A : R_B
+    pp = rA + rho * (rB - rA)  # A+ B+
+    pm = rA + rho * (rB * mirror_z - rA)  # A+ B-
+    mp = rA * mirror_y + rho * (rB - rA * mirror_y)  # A- B+
+    mm = rA * mirror_y + rho * (rB * mirror_z - rA * mirror_y)  # A- B-
+    # loop: A+B+ (u 1->0), A-B+ (0->1), A-B- (1->0), A+B- (0->1), closed
+    out["contact_line"] = np.vstack([pp[::-1], mp[1:], mm[::-1][1:], pm[1:]])
+    sa, sb = a["s_A"], a["s_B"]
+    out["contact_set"] = np.vstack([
+        np.stack([sa, sb], 1)[::-1], np.stack([-sa, sb], 1)[1:],
+        np.stack([-sa, -sb], 1)[::-1][1:], np.stack([sa, -sb], 1)[1:],
+    ])
+    return out
+
+
+def _interpolants(arr: dict[str, np.ndarray]) -> dict:
+    """Cubic-spline interpolants of the per-tube profiles against arc length from the apex."""
+    sA, sB = arr["s_A"], arr["s_B"][::-1]
+    out = {}
+    for key in ("curvature", "beta", "line_pressure"):
+        out[f"{key}_A"] = CubicSpline(sA, arr[f"{key}_A"])
+        out[f"{key}_B"] = CubicSpline(sB, arr[f"{key}_B"][::-1])
+    out["s_B_of_s_A"] = CubicSpline(sA, arr["s_B"])
+    return out

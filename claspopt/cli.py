@@ -1,0 +1,89 @@
+"""The ``claspopt`` command line.
+
+``claspopt solve SCENE [--method M] [--set K=V ...] [--json]``
+``claspopt describe SCENE [--method M] [--set K=V ...]``
+``claspopt reproduce [--out DIR] [--quick] [--problems DIR]``
+``claspopt bench [--quick] [--out DIR] [--only NAME ...]``
+
+Scene errors print one message and exit with status 2; failed solves exit with status 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from .result import SolverError
+from .scene import SceneError, load_scene
+
+__all__ = ["main", "bundled_problems"]
+
+
+def bundled_problems() -> Path:
+    """The ``problems/`` directory of the source checkout."""
+    return Path(__file__).resolve().parent.parent / "problems"
+
+
+def _scene_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scene", help="path to a TOML scene")
+    p.add_argument("--method", help="override the scene's method")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a param (KEY) or a method option (METHOD.OPTION)")
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="claspopt", description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("solve", help="solve one scene and print a summary")
+    _scene_args(p)
+    p.add_argument("--json", action="store_true", help="print exactly one JSON object")
+    p.add_argument("--arrays", action="store_true", help="with --json: include the arrays")
+    p = sub.add_parser("describe", help="print model, method, effects and every parameter")
+    _scene_args(p)
+    p = sub.add_parser("reproduce", help="the main job: solve and summarise the bundled scenes")
+    p.add_argument("--out", default="claspopt-report", help="output directory")
+    p.add_argument("--quick", action="store_true", help="a faster, coarser run")
+    p.add_argument("--problems", default=None, help="directory of scenes (default: bundled)")
+    p = sub.add_parser("bench", help="accuracy versus wall time against baselines")
+    p.add_argument("--quick", action="store_true", help="fewer repetitions")
+    p.add_argument("--out", default="claspopt-bench", help="output directory")
+    p.add_argument("--only", action="append", default=[], help="run only these benchmarks")
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    args = _parser().parse_args(argv)
+    try:
+        if args.command in ("solve", "describe"):
+            scene = load_scene(args.scene, overrides=args.overrides, method=args.method)
+            if args.command == "describe":
+                print(scene.describe())
+                return 0
+            from .api import solve
+
+            res = solve(scene, throw=False)
+            if args.json:
+                print(json.dumps(res.to_dict(arrays=args.arrays)))
+            else:
+                print(res.summary())
+            return 0 if res.success else 1
+        if args.command == "reproduce":
+            from .reproduce import reproduce
+
+            return reproduce(Path(args.out), quick=args.quick,
+                             problems=Path(args.problems) if args.problems else None)
+        if args.command == "bench":
+            from .bench import run_bench
+
+            return run_bench(Path(args.out), quick=args.quick, only=args.only)
+    except SceneError as exc:
+        print(f"claspopt: scene error: {exc}", file=sys.stderr)
+        return 2
+    except SolverError as exc:
+        print(f"claspopt: solver error [{exc.status}]: {exc}", file=sys.stderr)
+        return 1
+    return 2

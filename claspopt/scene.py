@@ -1,0 +1,386 @@
+"""Scenes: plain-data problem descriptions, loaded from TOML and validated before anything is built.
+
+A scene names a ``model``, the ``method`` that solves it, the ``effects`` (physical terms) it
+switches on, its ``params`` and, optionally, per-method ``options``::
+
+    model = "ideal_clasp"
+    method = "shooting"
+    effects = []
+    [params]
+    theta_A_deg = 46.5
+    theta_B_deg = 27.0
+    [options.shooting]
+    rtol = 1e-13
+
+Every key is checked against the model's specification (see :mod:`claspopt.models`); any
+problem raises :class:`SceneError` naming the key, the bad value, what is allowed and, for a
+misspelt key, the closest valid one. There are no silent defaults: :meth:`Scene.describe`
+lists every value and whether it was defaulted.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+__all__ = ["Param", "ModelSpec", "Scene", "SceneError", "load_scene", "parse_value"]
+
+REQUIRED = object()  # sentinel: parameter has no default
+TOP_LEVEL_KEYS = ("model", "method", "effects", "params", "options", "description")
+
+
+class SceneError(ValueError):
+    """A scene (file, dict or override) is invalid. The message names key, value and what is allowed."""
+
+
+def _close(name: str, allowed: Iterable[str]) -> str:
+    match = difflib.get_close_matches(name, list(allowed), n=1, cutoff=0.6)
+    return f"; did you mean {match[0]!r}?" if match else ""
+
+
+@dataclass(frozen=True)
+class Param:
+    """Specification of one scalar scene parameter (or method option).
+
+    ``low``/``high`` bound the value; ``low_open``/``high_open`` make the bound strict.
+    """
+
+    name: str
+    kind: type
+    default: Any = REQUIRED
+    doc: str = ""
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    choices: tuple[Any, ...] | None = None
+
+    def allowed(self) -> str:
+        """Human-readable description of the allowed values."""
+        if self.choices is not None:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        kind = {float: "a number", int: "an integer", bool: "true or false", str: "a string"}[
+            self.kind
+        ]
+        if self.low is None and self.high is None:
+            return kind
+        lo = "" if self.low is None else f"{self.low} {'<' if self.low_open else '<='} "
+        hi = "" if self.high is None else f" {'<' if self.high_open else '<='} {self.high}"
+        return f"{kind} with {lo}{self.name}{hi}"
+
+    def validate(self, value: Any, where: str) -> Any:
+        """Return ``value`` coerced to this parameter's type, or raise :class:`SceneError`."""
+        bad = f"{where}: {self.name} = {value!r} is not allowed; expected {self.allowed()}"
+        if self.kind is float:
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise SceneError(bad)
+            value = float(value)
+            if not math.isfinite(value):
+                raise SceneError(bad)
+        elif self.kind is int:
+            if isinstance(value, bool):
+                raise SceneError(bad)
+            if isinstance(value, float) and value.is_integer():
+                value = int(value)
+            if not isinstance(value, int):
+                raise SceneError(bad)
+        elif not isinstance(value, self.kind):
+            raise SceneError(bad)
+        if self.choices is not None and value not in self.choices:
+            raise SceneError(bad + _close(str(value), map(str, self.choices)))
+        if self.low is not None and (value < self.low or (self.low_open and value == self.low)):
+            raise SceneError(bad)
+        if self.high is not None and (
+            value > self.high or (self.high_open and value == self.high)
+        ):
+            raise SceneError(bad)
+        return value
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """What a model accepts: parameters, effects, methods and their options.
+
+    ``methods`` maps a method name to ``"module:function"``, imported only when solving, so
+    that validating a scene never imports CasADi. ``check`` validates combinations of values
+    (called with the filled scene) and raises :class:`SceneError`.
+    """
+
+    name: str
+    doc: str
+    params: tuple[Param, ...]
+    effects: tuple[str, ...]
+    methods: Mapping[str, str]
+    default_method: str
+    required_effects: tuple[str, ...] = ()
+    options: Mapping[str, tuple[Param, ...]] = field(default_factory=dict)
+    check: Callable[[Scene], None] | None = None
+
+    def param(self, name: str) -> Param:
+        for p in self.params:
+            if p.name == name:
+                return p
+        raise SceneError(
+            f"params: unknown key {name!r} for model {self.name!r}; allowed: "
+            + ", ".join(p.name for p in self.params)
+            + _close(name, (p.name for p in self.params))
+        )
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene. ``params`` holds every parameter (given or defaulted)."""
+
+    model: str
+    method: str
+    effects: tuple[str, ...]
+    params: Mapping[str, Any]
+    options: Mapping[str, Mapping[str, Any]]
+    defaulted: frozenset[str] = frozenset()
+    description: str = ""
+    source: str | None = None
+
+    @property
+    def spec(self) -> ModelSpec:
+        from .models import get_model
+
+        return get_model(self.model)
+
+    def method_options(self, method: str | None = None) -> dict[str, Any]:
+        """All options of ``method`` (default: the scene's), defaults filled in."""
+        method = method or self.method
+        given = dict(self.options.get(method, {}))
+        for p in self.spec.options.get(method, ()):
+            given.setdefault(p.name, p.default)
+        return given
+
+    def with_params(self, **overrides: Any) -> Scene:
+        """A new validated scene with some params replaced."""
+        return _validated(
+            self.spec,
+            method=self.method,
+            effects=self.effects,
+            params={**{k: v for k, v in self.params.items() if k not in self.defaulted},
+                    **overrides},
+            options=self.options,
+            description=self.description,
+            source=self.source,
+        )
+
+    def with_method(self, method: str) -> Scene:
+        """A new validated scene solved by another method."""
+        return replace(self, method=_check_method(self.spec, method))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "model": self.model,
+            "method": self.method,
+            "effects": list(self.effects),
+            "params": dict(self.params),
+            "options": {k: dict(v) for k, v in self.options.items()},
+        }
+
+    def describe(self) -> str:
+        """Every active term and parameter, and whether it was defaulted."""
+        spec = self.spec
+        lines = [
+            f"scene:   {self.source or '<dict>'}",
+            f"model:   {self.model}  ({spec.doc})",
+            f"method:  {self.method}  (accepted: {', '.join(spec.methods)})",
+            f"effects: {', '.join(self.effects) if self.effects else '(none)'}"
+            f"  (available: {', '.join(spec.effects) if spec.effects else 'none'})",
+            "params:",
+        ]
+        width = max(len(p.name) for p in spec.params)
+        for p in spec.params:
+            tag = "default" if p.name in self.defaulted else "given"
+            lines.append(f"  {p.name:<{width}} = {self.params[p.name]!r:<14} [{tag}]  {p.doc}")
+        opts = spec.options.get(self.method, ())
+        if opts:
+            lines.append(f"options ({self.method}):")
+            given = self.options.get(self.method, {})
+            w = max(len(p.name) for p in opts)
+            for p in opts:
+                tag = "given" if p.name in given else "default"
+                val = given.get(p.name, p.default)
+                lines.append(f"  {p.name:<{w}} = {val!r:<14} [{tag}]  {p.doc}")
+        return "\n".join(lines)
+
+
+def _check_method(spec: ModelSpec, method: Any) -> str:
+    if not isinstance(method, str) or method not in spec.methods:
+        raise SceneError(
+            f"method: got {method!r}, expected one of {', '.join(spec.methods)} for model "
+            f"{spec.name!r}" + (_close(method, spec.methods) if isinstance(method, str) else "")
+        )
+    return method
+
+
+def _validated(
+    spec: ModelSpec,
+    *,
+    method: Any,
+    effects: Any,
+    params: Mapping[str, Any],
+    options: Mapping[str, Any],
+    description: str = "",
+    source: str | None = None,
+) -> Scene:
+    method = _check_method(spec, method)
+    if not isinstance(effects, list | tuple) or not all(isinstance(e, str) for e in effects):
+        raise SceneError(f"effects: got {effects!r}, expected a list of strings")
+    for e in effects:
+        if e not in spec.effects:
+            allowed = ", ".join(spec.effects) if spec.effects else "none"
+            raise SceneError(
+                f"effects: unknown effect {e!r} for model {spec.name!r}; allowed: {allowed}"
+                + _close(e, spec.effects)
+            )
+    if len(set(effects)) != len(effects):
+        raise SceneError(f"effects: {list(effects)!r} lists an effect twice")
+    for e in spec.required_effects:
+        if e not in effects:
+            raise SceneError(
+                f"effects: model {spec.name!r} requires the effect {e!r}; got {list(effects)!r}"
+            )
+    if not isinstance(params, Mapping):
+        raise SceneError(f"params: expected a table, got {params!r}")
+    filled: dict[str, Any] = {}
+    for key, value in params.items():
+        filled[key] = spec.param(key).validate(value, "params")
+    defaulted = set()
+    for p in spec.params:
+        if p.name not in filled:
+            if p.default is REQUIRED:
+                raise SceneError(
+                    f"params: missing required key {p.name!r} for model {spec.name!r}; "
+                    f"expected {p.allowed()}"
+                )
+            filled[p.name] = p.default
+            defaulted.add(p.name)
+    if not isinstance(options, Mapping):
+        raise SceneError(f"options: expected a table of per-method tables, got {options!r}")
+    checked_opts: dict[str, dict[str, Any]] = {}
+    for m, table in options.items():
+        _check_method(spec, m)
+        if not isinstance(table, Mapping):
+            raise SceneError(f"options.{m}: expected a table, got {table!r}")
+        known = {p.name: p for p in spec.options.get(m, ())}
+        checked_opts[m] = {}
+        for key, value in table.items():
+            if key not in known:
+                raise SceneError(
+                    f"options.{m}: unknown key {key!r}; allowed: "
+                    + (", ".join(known) if known else "none")
+                    + _close(key, known)
+                )
+            checked_opts[m][key] = known[key].validate(value, f"options.{m}")
+    scene = Scene(
+        model=spec.name,
+        method=method,
+        effects=tuple(effects),
+        params=filled,
+        options=checked_opts,
+        defaulted=frozenset(defaulted),
+        description=description,
+        source=source,
+    )
+    if spec.check is not None:
+        spec.check(scene)
+    return scene
+
+
+def parse_value(text: str) -> Any:
+    """Parse a ``--set`` value as a TOML value (``1``, ``2.5``, ``true``, ``"x"``), else a string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_overrides(data: dict[str, Any], overrides: Iterable[str]) -> dict[str, Any]:
+    """Apply ``KEY=VALUE`` overrides: ``KEY`` is a param, or ``METHOD.OPTION`` for an option."""
+    data = {**data, "params": dict(data.get("params", {})),
+            "options": {k: dict(v) for k, v in data.get("options", {}).items()}}
+    for item in overrides:
+        if "=" not in item:
+            raise SceneError(f"--set: got {item!r}, expected KEY=VALUE")
+        key, text = item.split("=", 1)
+        key = key.strip()
+        value = parse_value(text.strip())
+        if "." in key:
+            method, opt = key.split(".", 1)
+            data["options"].setdefault(method, {})[opt] = value
+        else:
+            data["params"][key] = value
+    return data
+
+
+def load_scene(
+    source: str | Path | Mapping[str, Any],
+    overrides: Iterable[str] = (),
+    method: str | None = None,
+    **params: Any,
+) -> Scene:
+    """Load and validate a scene from a TOML file or a mapping.
+
+    Parameters
+    ----------
+    source:
+        Path to a TOML file, or a mapping with the same structure.
+    overrides:
+        ``KEY=VALUE`` strings (the CLI's ``--set``).
+    method:
+        Replace the scene's method.
+    **params:
+        Parameter overrides as Python values.
+
+    Raises
+    ------
+    SceneError
+        On any unknown key, unknown model/method/effect, wrong type or out-of-range value.
+    """
+    from .models import get_model
+
+    origin: str | None = None
+    if isinstance(source, Mapping):
+        data = dict(source)
+    else:
+        path = Path(source)
+        origin = str(path)
+        if not path.is_file():
+            raise SceneError(f"scene file {str(path)!r} does not exist")
+        try:
+            data = tomllib.loads(path.read_text())
+        except tomllib.TOMLDecodeError as exc:
+            raise SceneError(f"scene file {str(path)!r} is not valid TOML: {exc}") from None
+    for key in data:
+        if key not in TOP_LEVEL_KEYS:
+            raise SceneError(
+                f"unknown top-level key {key!r}; allowed: {', '.join(TOP_LEVEL_KEYS)}"
+                + _close(key, TOP_LEVEL_KEYS)
+            )
+    if "model" not in data:
+        raise SceneError("missing top-level key 'model'")
+    spec = get_model(data["model"])
+    data = apply_overrides(data, overrides)
+    data["params"].update(params)
+    if method is not None:
+        data["method"] = method
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise SceneError(f"description: got {description!r}, expected a string")
+    return _validated(
+        spec,
+        method=data.get("method", spec.default_method),
+        effects=data.get("effects", []),
+        params=data["params"],
+        options=data["options"],
+        description=description,
+        source=origin,
+    )
