@@ -1,0 +1,92 @@
+"""Shared IPOPT plumbing: default options, a status map, and a checked solve.
+
+Every IPOPT-based method (clasp ``nlp``, capstan ``ocp``, rod ``collocation`` and
+``complementarity``) builds a CasADi ``nlpsol`` once and calls :func:`solve_checked`, which
+maps IPOPT's ``return_status`` into a status string and raises
+:class:`~claspopt.result.SolverError` on failure (unless ``throw=False``).
+
+Settings from ``NUMERICS.md``: ``bound_relax_factor = 0`` where bounds carry physics
+(pressures, impulses, gaps), ``mumps_permuting_scaling = 0`` / ``mumps_scaling = 0`` on the
+contact NLPs, warm starts with primal+dual values and a small ``mu_init``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from ..result import SolverError
+
+__all__ = ["ipopt_options", "warm_start_options", "solve_checked", "SUCCESS_STATUSES"]
+
+#: IPOPT return statuses counted as converged
+SUCCESS_STATUSES = frozenset({"Solve_Succeeded", "Solved_To_Acceptable_Level"})
+
+
+def ipopt_options(tol: float = 1e-10, max_iter: int = 3000, exact_bounds: bool = True,
+                  **extra: Any) -> dict[str, Any]:
+    """Quiet IPOPT options for ``casadi.nlpsol`` (nothing is printed to stdout).
+
+    ``exact_bounds`` sets ``bound_relax_factor = 0`` so that bounds that carry physics
+    (nonnegative pressures, impulses, gaps) are honoured exactly.
+    """
+    opts: dict[str, Any] = {
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "print_time": False,
+        "ipopt.tol": tol,
+        "ipopt.max_iter": max_iter,
+        "ipopt.mumps_permuting_scaling": 0,
+        "ipopt.mumps_scaling": 0,
+    }
+    if exact_bounds:
+        opts["ipopt.bound_relax_factor"] = 0.0
+    for k, v in extra.items():
+        opts[k if "." in k or k in ("print_time", "expand", "jit") else f"ipopt.{k}"] = v
+    return opts
+
+
+def warm_start_options(mu_init: float = 1e-6) -> dict[str, Any]:
+    """IPOPT options for a warm start from a previous primal-dual solution."""
+    return {
+        "ipopt.warm_start_init_point": "yes",
+        "ipopt.mu_init": mu_init,
+        "ipopt.warm_start_bound_push": 1e-9,
+        "ipopt.warm_start_bound_frac": 1e-9,
+        "ipopt.warm_start_slack_bound_push": 1e-9,
+        "ipopt.warm_start_slack_bound_frac": 1e-9,
+        "ipopt.warm_start_mult_bound_push": 1e-9,
+    }
+
+
+def solve_checked(solver: ca.Function, args: Mapping[str, Any], what: str,
+                  throw: bool = True) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Call an ``nlpsol`` and check its status.
+
+    Returns ``(solution, stats)``: the solution as NumPy arrays (``x``, ``f``, ``g``,
+    ``lam_x``, ``lam_g``) and stats with ``return_status``, ``iterations``, ``solve_time_s``
+    and ``success``. Raises :class:`SolverError` with IPOPT's status if the solve failed or the
+    solution is not finite (unless ``throw=False``).
+    """
+    t0 = time.perf_counter()
+    sol = solver(**args)
+    elapsed = time.perf_counter() - t0
+    st = solver.stats()
+    out = {k: np.asarray(v, dtype=float).ravel() for k, v in sol.items()}
+    status = str(st.get("return_status", "unknown"))
+    finite = all(np.all(np.isfinite(v)) for v in out.values())
+    stats = {
+        "return_status": status,
+        "iterations": int(st.get("iter_count", -1)),
+        "solve_time_s": elapsed,
+        "success": bool(status in SUCCESS_STATUSES and finite),
+    }
+    if not stats["success"] and throw:
+        why = status if finite else f"{status} (non-finite solution)"
+        raise SolverError(f"{what}: IPOPT failed with status {why} after "
+                          f"{stats['iterations']} iterations", status)
+    return out, stats
