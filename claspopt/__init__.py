@@ -4,7 +4,7 @@ The small public API::
 
     from claspopt import load_scene, solve
     res = solve("problems/clasp_friction_example.toml")
-    res.contact_halflength_A, res.arrays["curvature_A"], res.curvature_A(0.3)
+    res.contact_halflength_A, res.arrays["curvature_A"], res.interp("curvature_A")(0.3)
 """
 
 from .api import solve

@@ -39,7 +39,8 @@ def reproduce(out: Path, quick: bool = False, problems: Path | None = None) -> i
         failed += not res.success
         rows.append({"scene": f.stem, **res.to_dict()})
     (out / "summary.json").write_text(json.dumps(rows, indent=1))
-    lines = ["| scene | model | method | status | time (ms) | outputs |", "|---|---|---|---|---|---|"]
+    lines = ["| scene | model | method | status | time (ms) | outputs |",
+             "|---|---|---|---|---|---|"]
     for r in rows:
         keys = SUMMARY_KEYS.get(r["model"], ())
         vals = ", ".join(f"{k}={r[k]:.6g}" for k in keys if isinstance(r.get(k), float))

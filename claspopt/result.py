@@ -41,7 +41,8 @@ class Result:
         Solver statistics: ``wall_time_s`` and, where relevant, iterations, build/solve times,
         IPOPT return status.
 
-    Values and arrays are also reachable as attributes: ``res.tension_B``, ``res.s_A``.
+    Values and arrays are also reachable as attributes: ``res.tension_B``, ``res.s_A``;
+    interpolants through :meth:`interp`: ``res.interp("curvature_A")(0.3)``.
     """
 
     model: str
@@ -53,7 +54,7 @@ class Result:
     message: str = ""
     values: dict[str, Any] = field(default_factory=dict)
     arrays: dict[str, np.ndarray] = field(default_factory=dict)
-    interpolants: dict[str, Callable[..., Any]] = field(default_factory=dict)
+    interpolants: Mapping[str, Callable[..., Any]] = field(default_factory=dict)
     stats: dict[str, Any] = field(default_factory=dict)
 
     def __getattr__(self, name: str) -> Any:
@@ -69,6 +70,12 @@ class Result:
 
     def __getitem__(self, name: str) -> Any:
         return getattr(self, name)
+
+    def interp(self, name: str) -> Callable[..., Any]:
+        """The interpolant of array ``name`` (e.g. ``curvature_A`` as a function of ``s_A``)."""
+        if name not in self.interpolants:
+            raise KeyError(f"no interpolant {name!r}; available: {', '.join(self.interpolants)}")
+        return self.interpolants[name]
 
     def check_finite(self) -> None:
         """Raise :class:`SolverError` if a successful result holds a NaN or infinity."""

@@ -35,7 +35,10 @@ TOP_LEVEL_KEYS = ("model", "method", "effects", "params", "options", "descriptio
 
 
 class SceneError(ValueError):
-    """A scene (file, dict or override) is invalid. The message names key, value and what is allowed."""
+    """A scene (file, dict or override) is invalid.
+
+    The message names the key, the bad value, what is allowed and a close match.
+    """
 
 
 def _close(name: str, allowed: Iterable[str]) -> str:
@@ -296,7 +299,7 @@ def _validated(
 
 
 def parse_value(text: str) -> Any:
-    """Parse a ``--set`` value as a TOML value (``1``, ``2.5``, ``true``, ``"x"``), else a string."""
+    """Parse a ``--set`` value as a TOML value (``1``, ``2.5``, ``true``, ``"x"``), else text."""
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:

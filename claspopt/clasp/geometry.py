@@ -58,7 +58,7 @@ OUTPUTS = (
 
 @functools.cache
 def half_functions() -> dict[str, ca.Function]:
-    """CasADi functions ``f(t, p, q) -> OUTPUTS`` (D = 1) for the two halves.
+    """CasADi functions ``f(t, p, q) -> vertcat(OUTPUTS)`` (D = 1) for the two halves.
 
     ``"A"``: t = psi_A on u in [1/2, 1]; ``"B"``: t = psi_B on u in [0, 1/2]. Derivatives with
     respect to t are exact (CasADi AD); ``ds*_dt`` etc. are magnitudes (>= 0).
@@ -71,34 +71,65 @@ def half_functions() -> dict[str, ca.Function]:
             u = sa / p
             sb = q * (1 - u)
             cB = ca.sqrt(1 - sb**2)
+            psi_A, psi_B = t, ca.asin(sb)  # asin(sin t) would lose precision near pi/2
         else:
             sb, cB = ca.sin(t), ca.cos(t)
             u = 1 - sb / q
             sa = p * u
             cA = ca.sqrt(1 - sa**2)
+            psi_A, psi_B = ca.asin(sa), t
         Q = ca.sqrt(1 - sa**2 * sb**2)
         d, y, z = cA * cB / Q, sa * cB / Q, cA * sb / Q
-        psi_A, psi_B = ca.asin(sa), ca.asin(sb)
         dy, dz = ca.fabs(ca.jacobian(y, t)), ca.fabs(ca.jacobian(z, t))
         out = [
             u, d, y, z, psi_A, psi_B,
             dy / cA, dz / cB, sa / cA * dy, sb / cB * dz,
             ca.fabs(ca.jacobian(psi_A, t)), ca.fabs(ca.jacobian(psi_B, t)),
         ]
-        funcs[half] = ca.Function(f"eqt_half_{half}", [t, p, q], out, ["t", "p", "q"],
-                                  list(OUTPUTS))
+        funcs[half] = ca.Function(f"eqt_half_{half}", [t, p, q], [ca.vertcat(*out)],
+                                  ["t", "p", "q"], ["outputs"])
     return funcs
 
 
-def half_interval(half: str, p: float, q: float) -> tuple[float, float]:
-    """The t-interval of a half, ordered by increasing u."""
+#: rows of the functions returned by :func:`quadrature_function`
+QUAD_OUTPUTS = ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt", "lamA", "lamB")
+
+
+@functools.cache
+def quadrature_function(m: int) -> ca.Function:
+    """One CasADi call for both halves at m points each: ``F(tA, tB, p, q) -> (fA, fB)``.
+
+    Rows (QUAD_OUTPUTS): the four quadrature integrands and the line pressures per unit
+    tension ``Lambda = kappa / (2 cos(beta/2))`` of tubes A and B (D = 1).
+    """
+    t, p, q = ca.SX.sym("t"), ca.SX.sym("p"), ca.SX.sym("q")
+    idx = {name: i for i, name in enumerate(OUTPUTS)}
+    maps = []
+    for half in ("A", "B"):
+        o = ca.vertsplit(half_functions()[half](t, p, q))
+        rows = [o[idx[k]] for k in QUAD_OUTPUTS[:4]]
+        rows.append(o[idx["dpsiA_dt"]] / o[idx["dsA_dt"]] / (2 * ca.sqrt(1 - o[idx["z"]] ** 2)))
+        rows.append(o[idx["dpsiB_dt"]] / o[idx["dsB_dt"]] / (2 * ca.sqrt(1 - o[idx["y"]] ** 2)))
+        f = ca.Function(f"quad_{half}", [t, p, q], [ca.vertcat(*rows)])
+        maps.append(f.map(m))
+    tA, tB = ca.SX.sym("tA", 1, m), ca.SX.sym("tB", 1, m)
+    return ca.Function("eqt_quadrature", [tA, tB, p, q],
+                       [maps[0](tA, p, q), maps[1](tB, p, q)])
+
+
+def half_interval(half: str, theta_A: float, theta_B: float) -> tuple[float, float]:
+    """The t-interval of a half, ordered by increasing u (angles in radians).
+
+    The end at the touch-down of the half's tube is ``pi/2 - theta/2`` exactly (not
+    ``asin(cos(theta/2))``, which loses all precision as theta -> 0).
+    """
     if half == "A":
-        return float(np.arcsin(p / 2)), float(np.arcsin(p))
-    return float(np.arcsin(q)), float(np.arcsin(q / 2))
+        return float(np.arcsin(np.cos(theta_A / 2) / 2)), float(np.pi / 2 - theta_A / 2)
+    return float(np.pi / 2 - theta_B / 2), float(np.arcsin(np.cos(theta_B / 2) / 2))
 
 
 def evaluate(half: str, t: np.ndarray, p: float, q: float) -> dict[str, np.ndarray]:
     """Evaluate all OUTPUTS of one half at the points ``t`` (D = 1)."""
     t = np.asarray(t, dtype=float)
-    res = half_functions()[half](t.reshape(1, -1), p, q)
-    return {name: np.asarray(v).ravel() for name, v in zip(OUTPUTS, res, strict=True)}
+    res = half_functions()[half](t.reshape(1, -1), p, q).full()
+    return dict(zip(OUTPUTS, res, strict=True))

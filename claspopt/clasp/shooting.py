@@ -15,13 +15,14 @@ Two parametrisations of the same EQT ODE system (option ``parametrisation``):
 
 from __future__ import annotations
 
+import functools
 import time
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.polynomial import chebyshev as C
 from scipy.interpolate import CubicSpline
-from scipy.optimize import minimize_scalar
 
 from ..result import Result, SolverError
 from ..scene import Scene
@@ -38,43 +39,75 @@ class _HalfSeries:
     half: str
     t0: float  # t at the end of the half with smaller u
     t1: float
-    coef: np.ndarray  # Chebyshev coefficients of the cumulative integrals, shape (n+1, 4)
+    coef: np.ndarray  # Chebyshev coefficients of the 4 integrands (times dt/dx), (n+1, 4)
     degree: int
+    lam_coef: np.ndarray  # Chebyshev coefficients of the line pressures per unit tension, (n+1, 2)
+    totals: np.ndarray  # the 4 integrals over the half (Clenshaw-Curtis weights)
 
     def x_of_t(self, t: np.ndarray) -> np.ndarray:
         return 2 * (np.asarray(t) - self.t0) / (self.t1 - self.t0) - 1
 
+    @functools.cached_property
+    def _antiderivative(self) -> np.ndarray:
+        return C.chebint(self.coef, lbnd=-1)
+
     def cumulative(self, t: np.ndarray) -> np.ndarray:
         """Integrals from the small-u end to t, shape (4, len(t))."""
-        return C.chebval(self.x_of_t(t), self.coef)
+        return C.chebval(self.x_of_t(t), self._antiderivative)
 
     def total(self) -> np.ndarray:
-        return C.chebval(1.0, self.coef)
+        return self.totals
 
 
-def _series(half: str, p: float, q: float, rtol: float) -> _HalfSeries:
-    t0, t1 = G.half_interval(half, p, q)
-    jac = abs(t1 - t0) / 2
+@functools.cache
+def _cheb_operators(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """For the n+1 Chebyshev points of the first kind: the matrix mapping values to
+    Chebyshev coefficients (as ``numpy.polynomial.chebyshev.chebinterpolate``) and the
+    quadrature weights integrating the interpolant over [-1, 1]."""
+    x = C.chebpts1(n + 1)
+    M = C.chebvander(x, n).T.copy()
+    M[0] /= n + 1
+    M[1:] /= 0.5 * (n + 1)
+    k = np.arange(n + 1)
+    moments = np.where(k % 2 == 0, 2.0 / (1.0 - k**2 + (k % 2)), 0.0)
+    return M, moments @ M
+
+
+def _series_pair(thA: float, thB: float, rtol: float) -> tuple[_HalfSeries, _HalfSeries]:
+    """Chebyshev series of both halves, the degree doubled until the last three
+    coefficients of every integrand are below ``rtol`` times its largest one."""
+    p, q = float(np.cos(thA / 2)), float(np.cos(thB / 2))
+    ends = {h: G.half_interval(h, thA, thB) for h in ("A", "B")}
     n = 16
     while True:
         x = C.chebpts1(n + 1)
-        vals = G.evaluate(half, t0 + (t1 - t0) * (x + 1) / 2, p, q)
-        f = np.stack([vals[k] for k in _INTEGRANDS], axis=1) * jac
-        if not np.all(np.isfinite(f)):
-            raise SolverError(
-                f"EQT integrand is not finite on half {half} (p={p}, q={q}): the opening "
-                "angles are too close to a degenerate limit", "non_finite_integrand")
-        c = C.chebfit(x, f, n)
-        scale = np.max(np.abs(c), axis=0)
-        tail = np.max(np.abs(c[-3:]), axis=0)
-        if np.all(tail <= rtol * scale):
+        ts = {h: t0 + (t1 - t0) * (x + 1) / 2 for h, (t0, t1) in ends.items()}
+        fa, fb = G.quadrature_function(n + 1)(ts["A"], ts["B"], p, q)
+        M, weights = _cheb_operators(n)
+        coefs, ok = {}, True
+        for h, f in (("A", fa.full().T), ("B", fb.full().T)):
+            if not np.all(np.isfinite(f)):
+                raise SolverError(
+                    f"EQT integrand is not finite on half {h} (theta_A={np.degrees(thA)} deg, "
+                    f"theta_B={np.degrees(thB)} deg): too close to a degenerate limit",
+                    "non_finite_integrand")
+            c = M @ f
+            coefs[h] = (c, weights @ f[:, :4])
+            ok &= bool(np.all(np.max(np.abs(c[-3:, :4]), axis=0)
+                              <= rtol * np.max(np.abs(c[:, :4]), axis=0)))
+        if ok:
             break
         if n >= _MAX_DEGREE:
-            raise SolverError(
-                f"EQT quadrature did not reach rtol={rtol:g} at degree {n} on half {half}",
-                "quadrature_not_converged")
+            raise SolverError(f"EQT quadrature did not reach rtol={rtol:g} at degree {n}",
+                              "quadrature_not_converged")
         n *= 2
-    return _HalfSeries(half, t0, t1, C.chebint(c, lbnd=-1), n)
+    out = []
+    for h in ("A", "B"):
+        t0, t1 = ends[h]
+        c, tot = coefs[h]
+        jac = abs(t1 - t0) / 2
+        out.append(_HalfSeries(h, t0, t1, c[:, :4] * jac, n, c[:, 4:], tot * jac))
+    return out[0], out[1]
 
 
 @dataclass
@@ -98,7 +131,7 @@ class ClaspHalves:
 def quadrature(theta_A: float, theta_B: float, rtol: float = 1e-13) -> ClaspHalves:
     """Chebyshev quadratures of the EQT arc lengths and x-coordinates (angles in radians)."""
     p, q = float(np.cos(theta_A / 2)), float(np.cos(theta_B / 2))
-    return ClaspHalves(p, q, _series("A", p, q, rtol), _series("B", p, q, rtol))
+    return ClaspHalves(p, q, *_series_pair(theta_A, theta_B, rtol))
 
 
 def _grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
@@ -118,28 +151,25 @@ def _grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
     return {k: np.concatenate([parts[0][k], parts[1][k][1:]]) for k in parts[0]}
 
 
-def _line_pressure(half: str, t: float, h: ClaspHalves, tube: str) -> float:
-    v = G.evaluate(half, np.array([t]), h.p, h.q)
-    if tube == "A":
-        kappa, sin_half_beta = v["dpsiA_dt"] / v["dsA_dt"], v["z"]
-    else:
-        kappa, sin_half_beta = v["dpsiB_dt"] / v["dsB_dt"], v["y"]
-    return float(kappa[0] / (2 * np.sqrt(1 - sin_half_beta[0] ** 2)))
+def _max_pressure(h: ClaspHalves, tube: int) -> float:
+    """Maximum line pressure per unit tension (D = 1) of tube A (0) or B (1).
 
-
-def _max_pressure(h: ClaspHalves, g: dict[str, np.ndarray], lam: np.ndarray, tube: str) -> float:
-    """Maximum of the line pressure (per unit tension, D = 1), refined by a bounded search."""
-    i = int(np.argmax(lam))
-    best = float(lam[i])
-    lo, hi = max(i - 1, 0), min(i + 1, len(lam) - 1)
-    if g["half"][lo] != g["half"][hi]:  # bracket straddles u = 1/2: use the half of i
-        lo, hi = (lo, i) if g["half"][lo] == g["half"][i] else (i, hi)
-    if hi > lo:
-        half = str(g["half"][i])
-        a, b = sorted((g["t"][lo], g["t"][hi]))
-        r = minimize_scalar(lambda t: -_line_pressure(half, t, h, tube), bounds=(a, b),
-                            method="bounded", options={"xatol": 1e-14 * max(1.0, abs(b))})
-        best = max(best, -float(r.fun))
+    The line pressure is analytic on each half, so its Chebyshev interpolant (same degree as
+    the quadrature) is sampled on a grid eight times finer than its degree; if the largest
+    sample is interior, the maximum is refined at the real roots of the derivative.
+    """
+    best = -np.inf
+    for series in (h.A, h.B):
+        c = series.lam_coef[:, tube]
+        x = np.linspace(-1.0, 1.0, 8 * len(c) + 1)
+        v = C.chebval(x, c)
+        i = int(np.argmax(v))
+        best = max(best, float(v[i]))
+        if 0 < i < len(x) - 1:
+            roots = C.chebroots(C.chebder(c))
+            roots = roots.real[(np.abs(roots.imag) < 1e-12) & (np.abs(roots.real) <= 1)]
+            if roots.size:
+                best = max(best, float(np.max(C.chebval(roots, c))))
     return best
 
 
@@ -174,8 +204,8 @@ def solve(scene: Scene) -> Result:
     lam_A = kappa_A / (2 * np.cos(beta_A / 2))  # per unit tension, D = 1
     lam_B = kappa_B / (2 * np.cos(beta_B / 2))
     if halves is not None:
-        max_lam_A = _max_pressure(halves, g, lam_A, "A")
-        max_lam_B = _max_pressure(halves, g, lam_B, "B")
+        max_lam_A = max(_max_pressure(halves, 0), float(lam_A.max()))
+        max_lam_B = max(_max_pressure(halves, 1), float(lam_B.max()))
     else:
         max_lam_A, max_lam_B = float(lam_A.max()), float(lam_B.max())
 
@@ -309,12 +339,32 @@ def _arrays(D, TA, TB, rho, strand, thA, thB, **a) -> dict[str, np.ndarray]:
     return out
 
 
-def _interpolants(arr: dict[str, np.ndarray]) -> dict:
-    """Cubic-spline interpolants of the per-tube profiles against arc length from the apex."""
+class _LazySplines(Mapping):
+    """Cubic-spline interpolants, each built on first access (they cost more than the solve)."""
+
+    def __init__(self, factories: dict[str, Callable[[], CubicSpline]]):
+        self._factories = factories
+        self._built: dict[str, CubicSpline] = {}
+
+    def __getitem__(self, key: str) -> CubicSpline:
+        if key not in self._built:
+            self._built[key] = self._factories[key]()
+        return self._built[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._factories)
+
+    def __len__(self) -> int:
+        return len(self._factories)
+
+
+def _interpolants(arr: dict[str, np.ndarray]) -> Mapping[str, CubicSpline]:
+    """Cubic-spline interpolants of the per-tube profiles against arc length from the apex:
+    ``curvature_A(s_A)``, ``beta_A``, ``line_pressure_A``, the same for B, ``s_B_of_s_A``."""
     sA, sB = arr["s_A"], arr["s_B"][::-1]
-    out = {}
+    fac: dict[str, Callable[[], CubicSpline]] = {}
     for key in ("curvature", "beta", "line_pressure"):
-        out[f"{key}_A"] = CubicSpline(sA, arr[f"{key}_A"])
-        out[f"{key}_B"] = CubicSpline(sB, arr[f"{key}_B"][::-1])
-    out["s_B_of_s_A"] = CubicSpline(sA, arr["s_B"])
-    return out
+        fac[f"{key}_A"] = lambda k=key: CubicSpline(sA, arr[f"{k}_A"])
+        fac[f"{key}_B"] = lambda k=key: CubicSpline(sB, arr[f"{k}_B"][::-1])
+    fac["s_B_of_s_A"] = lambda: CubicSpline(sA, arr["s_B"])
+    return _LazySplines(fac)
