@@ -53,6 +53,7 @@ __all__ = ["half_functions", "OUTPUTS"]
 OUTPUTS = (
     "u", "d", "y", "z", "psi_A", "psi_B",
     "dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt", "dpsiA_dt", "dpsiB_dt",
+    "kappa_A", "kappa_B", "beta_A", "beta_B", "lam_A", "lam_B",
 )
 
 
@@ -81,10 +82,16 @@ def half_functions() -> dict[str, ca.Function]:
         Q = ca.sqrt(1 - sa**2 * sb**2)
         d, y, z = cA * cB / Q, sa * cB / Q, cA * sb / Q
         dy, dz = ca.fabs(ca.jacobian(y, t)), ca.fabs(ca.jacobian(z, t))
+        dsA, dsB = dy / cA, dz / cB
+        dpsiA, dpsiB = ca.fabs(ca.jacobian(psi_A, t)), ca.fabs(ca.jacobian(psi_B, t))
+        kA, kB = dpsiA / dsA, dpsiB / dsB
+        # half EQT angles: sin(beta_A/2) = z/D; the cosine sqrt(d^2 + y^2)/D has no
+        # cancellation where beta -> pi (sqrt(1 - z^2) would)
+        cbA, cbB = ca.sqrt(d**2 + y**2), ca.sqrt(d**2 + z**2)
         out = [
             u, d, y, z, psi_A, psi_B,
-            dy / cA, dz / cB, sa / cA * dy, sb / cB * dz,
-            ca.fabs(ca.jacobian(psi_A, t)), ca.fabs(ca.jacobian(psi_B, t)),
+            dsA, dsB, sa / cA * dy, sb / cB * dz, dpsiA, dpsiB,
+            kA, kB, 2 * ca.atan2(z, cbA), 2 * ca.atan2(y, cbB), kA / (2 * cbA), kB / (2 * cbB),
         ]
         funcs[half] = ca.Function(f"eqt_half_{half}", [t, p, q], [ca.vertcat(*out)],
                                   ["t", "p", "q"], ["outputs"])
@@ -92,24 +99,23 @@ def half_functions() -> dict[str, ca.Function]:
 
 
 #: rows of the functions returned by :func:`quadrature_function`
-QUAD_OUTPUTS = ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt", "lamA", "lamB")
+QUAD_OUTPUTS = ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt", "lamA", "lamB", "kappaA", "kappaB")
 
 
 @functools.cache
 def quadrature_function(m: int) -> ca.Function:
     """One CasADi call for both halves at m points each: ``F(tA, tB, p, q) -> (fA, fB)``.
 
-    Rows (QUAD_OUTPUTS): the four quadrature integrands and the line pressures per unit
-    tension ``Lambda = kappa / (2 cos(beta/2))`` of tubes A and B (D = 1).
+    Rows (QUAD_OUTPUTS): the four quadrature integrands, the line pressures per unit
+    tension ``Lambda = kappa / (2 cos(beta/2))`` and the curvatures of tubes A and B (D = 1).
     """
     t, p, q = ca.SX.sym("t"), ca.SX.sym("p"), ca.SX.sym("q")
     idx = {name: i for i, name in enumerate(OUTPUTS)}
     maps = []
     for half in ("A", "B"):
         o = ca.vertsplit(half_functions()[half](t, p, q))
-        rows = [o[idx[k]] for k in QUAD_OUTPUTS[:4]]
-        rows.append(o[idx["dpsiA_dt"]] / o[idx["dsA_dt"]] / (2 * ca.sqrt(1 - o[idx["z"]] ** 2)))
-        rows.append(o[idx["dpsiB_dt"]] / o[idx["dsB_dt"]] / (2 * ca.sqrt(1 - o[idx["y"]] ** 2)))
+        rows = [o[idx[k]] for k in ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt", "lam_A", "lam_B",
+                                    "kappa_A", "kappa_B")]
         f = ca.Function(f"quad_{half}", [t, p, q], [ca.vertcat(*rows)])
         maps.append(f.map(m))
     tA, tB = ca.SX.sym("tA", 1, m), ca.SX.sym("tB", 1, m)

@@ -32,6 +32,7 @@ __all__ = ["solve", "ClaspHalves", "quadrature"]
 
 _INTEGRANDS = ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt")
 _MAX_DEGREE = 2048
+_PROFILE_ROWS = ("lam_A", "lam_B", "kappa_A", "kappa_B")
 
 
 @dataclass
@@ -41,7 +42,8 @@ class _HalfSeries:
     t1: float
     coef: np.ndarray  # Chebyshev coefficients of the 4 integrands (times dt/dx), (n+1, 4)
     degree: int
-    lam_coef: np.ndarray  # Chebyshev coefficients of the line pressures per unit tension, (n+1, 2)
+    profile_coef: np.ndarray  # Chebyshev coefficients of Lambda_A, Lambda_B (per unit
+    # tension), kappa_A, kappa_B; shape (n+1, 4)
     totals: np.ndarray  # the 4 integrals over the half (Clenshaw-Curtis weights)
 
     def x_of_t(self, t: np.ndarray) -> np.ndarray:
@@ -57,6 +59,7 @@ class _HalfSeries:
 
     def total(self) -> np.ndarray:
         return self.totals
+
 
 
 @functools.cache
@@ -75,7 +78,13 @@ def _cheb_operators(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 def _series_pair(thA: float, thB: float, rtol: float) -> tuple[_HalfSeries, _HalfSeries]:
     """Chebyshev series of both halves, the degree doubled until the last three
-    coefficients of every integrand are below ``rtol`` times its largest one."""
+    coefficients of every integrand are below ``rtol`` times its largest one.
+
+    The profile series (pressures, curvatures) share the degree but are not part of the
+    criterion: for small opening angles the other tube's apex curvature is a near-singular peak
+    at the end of a half, which the quadrature does not need to resolve. They are used only to
+    locate interior maxima; values at the ends are evaluated directly.
+    """
     p, q = float(np.cos(thA / 2)), float(np.cos(thB / 2))
     ends = {h: G.half_interval(h, thA, thB) for h in ("A", "B")}
     n = 16
@@ -151,30 +160,97 @@ def _grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
     return {k: np.concatenate([parts[0][k], parts[1][k][1:]]) for k in parts[0]}
 
 
-def _max_pressure(h: ClaspHalves, tube: int) -> float:
-    """Maximum line pressure per unit tension (D = 1) of tube A (0) or B (1).
-
-    The line pressure is analytic on each half, so its Chebyshev interpolant (same degree as
-    the quadrature) is sampled on a grid eight times finer than its degree; if the largest
-    sample is interior, the maximum is refined at the real roots of the derivative.
-    """
-    best = -np.inf
+def _profile_ends(h: ClaspHalves) -> dict[str, np.ndarray]:
+    """Profiles evaluated directly (not from the series) at the two ends of each half:
+    rows Lambda_A, Lambda_B (per unit tension), kappa_A, kappa_B; columns (small u, large u)."""
+    out = {}
     for series in (h.A, h.B):
-        c = series.lam_coef[:, tube]
+        v = G.evaluate(series.half, np.array([series.t0, series.t1]), h.p, h.q)
+        out[series.half] = np.array([v[k] for k in _PROFILE_ROWS])
+    return out
+
+
+def _max_profile(h: ClaspHalves, ends: dict[str, np.ndarray], row: int) -> float:
+    """Maximum of a profile row (0: Lambda_A, 1: Lambda_B per unit tension, 2: kappa_A,
+    3: kappa_B; D = 1) over the contact.
+
+    The end values are exact; interior local maxima are located on the Chebyshev series
+    (sampled eight times finer than its degree, then at the real roots of its derivative)
+    and evaluated directly.
+    """
+    best = float(max(ends["A"][row].max(), ends["B"][row].max()))
+    for series in (h.A, h.B):
+        c = series.profile_coef[:, row]
         x = np.linspace(-1.0, 1.0, 8 * len(c) + 1)
         v = C.chebval(x, c)
         i = int(np.argmax(v))
-        best = max(best, float(v[i]))
-        if 0 < i < len(x) - 1:
+        if 0 < i < len(x) - 1 and v[i] > best:
             roots = C.chebroots(C.chebder(c))
-            roots = roots.real[(np.abs(roots.imag) < 1e-12) & (np.abs(roots.real) <= 1)]
+            roots = roots.real[(np.abs(roots.imag) < 1e-12) & (np.abs(roots.real) < 1)]
             if roots.size:
-                best = max(best, float(np.max(C.chebval(roots, c))))
+                t = series.t0 + (series.t1 - series.t0) * (roots + 1) / 2
+                vals = G.evaluate(series.half, t, h.p, h.q)
+                best = max(best, float(np.max(vals[_PROFILE_ROWS[row]])))
     return best
 
 
+def _series_values(h: ClaspHalves, thA: float, D: float, TA: float, TB: float) -> dict:
+    """Scalar outputs straight from the Chebyshev series, without any output grid."""
+    # half B spans u in [0, 1/2] (x = -1: A's apex, B's touch-down); half A spans [1/2, 1]
+    # (x = +1: A's touch-down, B's apex)
+    L_A, L_B, X_A, _ = h.totals
+    ends = _profile_ends(h)
+    return {
+        "tension_A": float(TA),
+        "tension_B": float(TB),
+        "tension_ratio": float(TB / TA),
+        "contact_halflength_A": float(L_A) * D,
+        "contact_halflength_B": float(L_B) * D,
+        "contact_length_A": 2 * float(L_A) * D,
+        "contact_length_B": 2 * float(L_B) * D,
+        "tip_gap": float(np.sin(thA / 2) + X_A - 1.0) * D,
+        "curvature_A_apex": float(ends["B"][2, 0]) / D,
+        "curvature_B_apex": float(ends["A"][3, 1]) / D,
+        "curvature_A_touchdown": float(ends["A"][2, 1]) / D,
+        "curvature_B_touchdown": float(ends["B"][3, 0]) / D,
+        "max_curvature_A": _max_profile(h, ends, 2) / D,
+        "max_curvature_B": _max_profile(h, ends, 3) / D,
+        "max_line_pressure_A": TA * _max_profile(h, ends, 0) / D,
+        "max_line_pressure_B": TB * _max_profile(h, ends, 1) / D,
+    }
+
+
+def _grid_values(g: dict, thA: float, D: float, TA: float, TB: float) -> dict:
+    """Scalar outputs from a grid (the ``arclength`` parametrisation)."""
+    kappa_A, kappa_B, lam_A, lam_B = g["kappa_A"], g["kappa_B"], g["lam_A"], g["lam_B"]
+    L_A, L_B, X_A = g["cum_dsA_dt"][-1], g["cum_dsB_dt"][-1], g["cum_dxA_dt"][-1]
+    return {
+        "tension_A": float(TA),
+        "tension_B": float(TB),
+        "tension_ratio": float(TB / TA),
+        "contact_halflength_A": float(L_A) * D,
+        "contact_halflength_B": float(L_B) * D,
+        "contact_length_A": 2 * float(L_A) * D,
+        "contact_length_B": 2 * float(L_B) * D,
+        "tip_gap": float(np.sin(thA / 2) + X_A - 1.0) * D,
+        "curvature_A_apex": float(kappa_A[0]) / D,
+        "curvature_B_apex": float(kappa_B[-1]) / D,
+        "curvature_A_touchdown": float(kappa_A[-1]) / D,
+        "curvature_B_touchdown": float(kappa_B[0]) / D,
+        "max_curvature_A": float(kappa_A.max()) / D,
+        "max_curvature_B": float(kappa_B.max()) / D,
+        "max_line_pressure_A": TA * float(lam_A.max()) / D,
+        "max_line_pressure_B": TB * float(lam_B.max()) / D,
+    }
+
+
 def solve(scene: Scene) -> Result:
-    """Solve an ``ideal_clasp`` scene by shooting. See the module docstring."""
+    """Solve an ``ideal_clasp`` scene by shooting. See the module docstring.
+
+    With ``options.shooting.arrays = false`` only the scalar outputs are computed (for sweeps):
+    no arrays and no grid diagnostics (``chord_length_error``, ``x_force_error``,
+    ``theta_*_end_deg``).
+    """
     prm = scene.params
     opts = scene.method_options("shooting")
     t_start = time.perf_counter()
@@ -183,78 +259,45 @@ def solve(scene: Scene) -> Result:
     TB = TA * np.cos(thA / 2) / np.cos(thB / 2)
     if opts["parametrisation"] == "arclength":
         g, stats = _arclength_grid(thA, thB, opts["rtol"], opts["n_points"])
-        halves = None
+        values = _grid_values(g, thA, D, TA, TB)
     else:
         halves = quadrature(thA, thB, opts["rtol"])
-        g = _grid(halves, opts["n_points"])
+        values = _series_values(halves, thA, D, TA, TB)
         stats = {"chebyshev_degree": halves.degree}
+        g = _grid(halves, opts["n_points"]) if opts["arrays"] else None
     t_solve = time.perf_counter() - t_start
+    stats.update({"solve_time_s": t_solve, "parametrisation": opts["parametrisation"]})
+    msg = f"EQT shooting ({opts['parametrisation']} parametrisation)"
+    if g is None:
+        return Result(model=scene.model, method=scene.method, effects=scene.effects,
+                      params=dict(prm), message=msg, values=values, stats=stats)
 
-    # positions (lengths in units of D, then scaled)
     tot = g["cum_dsA_dt"][-1], g["cum_dsB_dt"][-1], g["cum_dxA_dt"][-1], g["cum_dxB_dt"][-1]
     s_A = g["cum_dsA_dt"]  # from A's apex (u = 0)
     s_B = tot[1] - g["cum_dsB_dt"]  # from B's apex (u = 1)
     x_B = tot[3] - g["cum_dxB_dt"]  # x_B = 0 at B's apex
     x_A = np.sin(thA / 2) + tot[2] - g["cum_dxA_dt"]
     y, z = g["y"], g["z"]
-    kappa_A = g["dpsiA_dt"] / g["dsA_dt"]
-    kappa_B = g["dpsiB_dt"] / g["dsB_dt"]
-    beta_A = 2 * np.arcsin(np.clip(z, 0.0, 1.0))
-    beta_B = 2 * np.arcsin(np.clip(y, 0.0, 1.0))
-    lam_A = kappa_A / (2 * np.cos(beta_A / 2))  # per unit tension, D = 1
-    lam_B = kappa_B / (2 * np.cos(beta_B / 2))
-    if halves is not None:
-        max_lam_A = max(_max_pressure(halves, 0), float(lam_A.max()))
-        max_lam_B = max(_max_pressure(halves, 1), float(lam_B.max()))
-    else:
-        max_lam_A, max_lam_B = float(lam_A.max()), float(lam_B.max())
+    kappa_A, kappa_B, lam_A, lam_B = g["kappa_A"], g["kappa_B"], g["lam_A"], g["lam_B"]
+    beta_A, beta_B = g["beta_A"], g["beta_B"]
 
     # invariants along the solution, from the *integrated* x-coordinates
     dx = x_A - x_B
-    chord_err = float(np.max(np.abs(np.sqrt(dx**2 + y**2 + z**2) - 1.0)))
     fx = np.sin(np.arctan2(y, dx)) + (TB / TA) * np.sin(np.arctan2(z, dx))
-    fx_err = float(np.max(np.abs(fx - np.cos(thA / 2))) / np.cos(thA / 2))
-    theta_B_end = np.degrees(np.pi - 2 * np.arctan2(z[0], dx[0]))
-    theta_A_end = np.degrees(np.pi - 2 * np.arctan2(y[-1], dx[-1]))
-
-    values = {
-        "tension_A": float(TA),
-        "tension_B": float(TB),
-        "tension_ratio": float(TB / TA),
-        "contact_halflength_A": float(tot[0]),
-        "contact_halflength_B": float(tot[1]),
-        "contact_length_A": float(2 * tot[0]),
-        "contact_length_B": float(2 * tot[1]),
-        "tip_gap": float((x_A[0] - x_B[-1]) - 1.0) * D,
-        "curvature_A_apex": float(kappa_A[0]) / D,
-        "curvature_B_apex": float(kappa_B[-1]) / D,
-        "curvature_A_touchdown": float(kappa_A[-1]) / D,
-        "curvature_B_touchdown": float(kappa_B[0]) / D,
-        "max_curvature_A": float(kappa_A.max()) / D,
-        "max_curvature_B": float(kappa_B.max()) / D,
-        "max_line_pressure_A": TA * max_lam_A / D,
-        "max_line_pressure_B": TB * max_lam_B / D,
-        "theta_A_end_deg": float(theta_A_end),
-        "theta_B_end_deg": float(theta_B_end),
-        "chord_length_error": chord_err,
-        "x_force_error": fx_err,
-    }
-    values["contact_halflength_A"] *= D
-    values["contact_halflength_B"] *= D
-    values["contact_length_A"] *= D
-    values["contact_length_B"] *= D
-
+    values.update({
+        "theta_A_end_deg": float(np.degrees(np.pi - 2 * np.arctan2(y[-1], dx[-1]))),
+        "theta_B_end_deg": float(np.degrees(np.pi - 2 * np.arctan2(z[0], dx[0]))),
+        "chord_length_error": float(np.max(np.abs(np.sqrt(dx**2 + y**2 + z**2) - 1.0))),
+        "x_force_error": float(np.max(np.abs(fx - np.cos(thA / 2))) / np.cos(thA / 2)),
+    })
     arrays = _arrays(D, TA, TB, rho, prm["strand_length"], thA, thB, u=g["u"], s_A=s_A * D,
                      s_B=s_B * D, x_A=x_A * D, y=y * D, x_B=x_B * D, z=z * D,
                      kappa_A=kappa_A / D, kappa_B=kappa_B / D, beta_A=beta_A, beta_B=beta_B,
                      lam_A=TA * lam_A / D, lam_B=TB * lam_B / D)
-    interps = _interpolants(arrays)
-    stats.update({"solve_time_s": t_solve, "parametrisation": opts["parametrisation"]})
     return Result(
         model=scene.model, method=scene.method, effects=scene.effects, params=dict(prm),
-        success=True, status="success",
-        message=f"EQT shooting ({opts['parametrisation']} parametrisation)",
-        values=values, arrays=arrays, interpolants=interps, stats=stats,
+        message=msg, values=values, arrays=arrays, interpolants=_interpolants(arrays),
+        stats=stats,
     )
 
 
@@ -284,6 +327,9 @@ def _arclength_grid(thA: float, thB: float, rtol: float, n_points: int):
         "d": d, "y": y, "z": z,
         "dsA_dt": np.ones(n_points), "dsB_dt": r[4],
         "dpsiA_dt": dpsiA, "dpsiB_dt": dpsiB,
+        "kappa_A": dpsiA, "kappa_B": dpsiB / r[4],
+        "beta_A": 2 * np.arctan2(z, np.hypot(d, y)), "beta_B": 2 * np.arctan2(y, np.hypot(d, z)),
+        "lam_A": dpsiA / (2 * np.hypot(d, y)), "lam_B": dpsiB / r[4] / (2 * np.hypot(d, z)),
         "cum_dsA_dt": L - s, "cum_dsB_dt": L_B - sb,
         "cum_dxA_dt": xa[0] - xa, "cum_dxB_dt": xb[0] - xb,
     }

@@ -39,6 +39,8 @@ IDEAL_CLASP = register(
                       low=1e-15, high=1e-2),
                 Param("n_points", int, 201, doc="samples per contact segment in the arrays",
                       low=3, high=100000),
+                Param("arrays", bool, True,
+                      doc="compute the arrays (false: scalar outputs only, for sweeps)"),
             ),
         },
     )
