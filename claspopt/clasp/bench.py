@@ -28,6 +28,7 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
     import matplotlib.pyplot as plt
 
     from ..api import solve
+    from ..scene import load_scene
     from .ode import solve_arclength
     from .shooting import quadrature
 
@@ -37,7 +38,6 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
              "rtol 1e-15 (which agrees with DOP853 at rtol 1e-13 to the 'reference check' "
              "column); times are medians of one call.", ""]
     fig, axes = plt.subplots(1, len(CASES), figsize=(4.2 * len(CASES), 3.6), sharey=True)
-    headline = []
     for ax, (a, b) in zip(axes, CASES, strict=True):
         thA, thB = np.radians(a), np.radians(b)
         ref = float(quadrature(thA, thB, 1e-15).totals[0])
@@ -49,29 +49,33 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
                 lambda tol=tol, a_=thA, b_=thB: solve_arclength(a_, b_, tol, dense=False),
                 repeat=repeat)
             rows.append(("baseline DOP853", tol, abs(L - ref), t))
-        for tol in (1e-4, 1e-8, 1e-12, 1e-14):
+        for tol in (1e-6, 1e-10, 1e-13):
             L = float(quadrature(thA, thB, tol).totals[0])
             t = median_time(lambda tol=tol, a_=thA, b_=thB: quadrature(a_, b_, tol), repeat=repeat)
             rows.append(("ours: quadrature", tol, abs(L - ref), t))
-        scene = {"model": "ideal_clasp", "params": {"theta_A_deg": a, "theta_B_deg": b}}
-        r = solve(scene)
-        t = median_time(lambda scene=scene: solve(scene), repeat=repeat)
-        rows.append(("ours: full solve()", 1e-13, abs(r.contact_halflength_A - ref), t))
+        for arrays, label in ((False, "ours: solve(), scalars"), (True, "ours: solve(), arrays")):
+            for tol in (1e-10, 1e-13):
+                scene = load_scene({"model": "ideal_clasp",
+                                    "params": {"theta_A_deg": a, "theta_B_deg": b},
+                                    "options": {"shooting": {"rtol": tol, "arrays": arrays}}})
+                r = solve(scene)
+                t = median_time(lambda scene=scene: solve(scene), repeat=repeat)
+                rows.append((label, tol, abs(r.contact_halflength_A - ref), t))
         lines += [f"### (theta_A, theta_B) = ({a}, {b}) deg; reference check {check:.1e}", "",
                   "| method | rtol | error | median time (ms) |", "|---|---|---|---|"]
         lines += [f"| {m} | {tol:.0e} | {e:.1e} | {t * 1e3:.3f} |" for m, tol, e, t in rows]
-        base = [t for m, _, e, t in rows if m.startswith("baseline") and e <= 1e-10]
-        ours = [t for m, _, e, t in rows if m == "ours: full solve()" and e <= 1e-10]
-        core = [t for m, _, e, t in rows if m == "ours: quadrature" and e <= 1e-10]
-        if base and ours:
-            ratio_full, ratio_core = min(base) / min(ours), min(base) / min(core)
-            headline.append((a, b, ratio_full, ratio_core))
-            lines += ["", f"At error <= 1e-10: baseline {min(base) * 1e3:.2f} ms, full solve "
-                      f"{min(ours) * 1e3:.3f} ms (**{ratio_full:.0f}x**), quadrature "
-                      f"{min(core) * 1e3:.3f} ms (**{ratio_core:.0f}x**)."]
+        best = {}
+        for m, _, e, t in rows:
+            if e <= 1e-10:
+                best[m] = min(best.get(m, np.inf), t)
+        if "baseline DOP853" in best:
+            base = best.pop("baseline DOP853")
+            parts = [f"{m} {t * 1e3:.3f} ms (**{base / t:.1f}x**)" for m, t in best.items()]
+            lines += ["", f"Fastest at error <= 1e-10: baseline {base * 1e3:.3f} ms; "
+                      + "; ".join(parts) + "."]
         lines.append("")
         for label, marker in (("baseline DOP853", "o-"), ("ours: quadrature", "s-"),
-                              ("ours: full solve()", "*")):
+                              ("ours: solve(), scalars", "^-"), ("ours: solve(), arrays", "v-")):
             pts = [(t, max(e, 1e-17)) for m, _, e, t in rows if m == label]
             ax.loglog([p[0] * 1e3 for p in pts], [p[1] for p in pts], marker, label=label)
         ax.set_title(f"theta = ({a}, {b}) deg")

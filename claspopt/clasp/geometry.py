@@ -98,29 +98,54 @@ def half_functions() -> dict[str, ca.Function]:
     return funcs
 
 
-#: rows of the functions returned by :func:`quadrature_function`
-QUAD_OUTPUTS = ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt", "lamA", "lamB", "kappaA", "kappaB")
+#: rows of the series computed by :func:`series_function`
+SERIES_ROWS = ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt", "lam_A", "lam_B", "kappa_A", "kappa_B")
 
 
 @functools.cache
-def quadrature_function(m: int) -> ca.Function:
-    """One CasADi call for both halves at m points each: ``F(tA, tB, p, q) -> (fA, fB)``.
+def series_function(n: int) -> ca.Function:
+    """The whole quadrature of both halves in one CasADi call (no Python in the loop).
 
-    Rows (QUAD_OUTPUTS): the four quadrature integrands, the line pressures per unit
-    tension ``Lambda = kappa / (2 cos(beta/2))`` and the curvatures of tubes A and B (D = 1).
+    ``F(theta_A, theta_B) -> (totals, tails, coef_A, coef_B)``: samples the SERIES_ROWS at the
+    n+1 Chebyshev points of the first kind of each half, maps them to Chebyshev coefficients
+    ``coef_h`` (shape (n+1, 8), in the half's variable x in [-1, 1], x = -1 at the small-u end;
+    the first four rows are multiplied by |dt/dx|), and returns the integrals of the four
+    integrands over each half (``totals``: A then B, 8 values, Clenshaw-Curtis weights of the
+    interpolant) and an estimate of the relative error of each of these integrals
+    (``tails``: 8 values): the largest of the last three coefficients relative to the largest
+    coefficient, times the weight 2/(n^2 - 1) with which a coefficient of degree n enters the
+    integral (the neglected and aliased coefficients are of the size of the last ones).
     """
-    t, p, q = ca.SX.sym("t"), ca.SX.sym("p"), ca.SX.sym("q")
-    idx = {name: i for i, name in enumerate(OUTPUTS)}
-    maps = []
+    from numpy.polynomial import chebyshev as C
+
+    x = C.chebpts1(n + 1)
+    M = C.chebvander(x, n).T.copy()
+    M[0] /= n + 1
+    M[1:] /= 0.5 * (n + 1)
+    k = np.arange(n + 1)
+    w = np.where(k % 2 == 0, 2.0 / (1.0 - k**2 + (k % 2)), 0.0) @ M
+    thA, thB = ca.SX.sym("theta_A"), ca.SX.sym("theta_B")
+    p, q = ca.cos(thA / 2), ca.cos(thB / 2)
+    t, ps, qs = ca.SX.sym("t"), ca.SX.sym("p"), ca.SX.sym("q")
+    idx = [OUTPUTS.index(r) for r in SERIES_ROWS]
+    ends = {"A": (ca.asin(p / 2), np.pi / 2 - thA / 2), "B": (np.pi / 2 - thB / 2, ca.asin(q / 2))}
+    totals, tails, coefs = [], [], []
     for half in ("A", "B"):
-        o = ca.vertsplit(half_functions()[half](t, p, q))
-        rows = [o[idx[k]] for k in ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt", "lam_A", "lam_B",
-                                    "kappa_A", "kappa_B")]
-        f = ca.Function(f"quad_{half}", [t, p, q], [ca.vertcat(*rows)])
-        maps.append(f.map(m))
-    tA, tB = ca.SX.sym("tA", 1, m), ca.SX.sym("tB", 1, m)
-    return ca.Function("eqt_quadrature", [tA, tB, p, q],
-                       [maps[0](tA, p, q), maps[1](tB, p, q)])
+        o = half_functions()[half](t, ps, qs)
+        f1 = ca.Function(f"rows_{half}", [t, ps, qs], [o[idx]]).map(n + 1)
+        t0, t1 = ends[half]
+        jac = ca.fabs(t1 - t0) / 2
+        f = f1(t0 + (t1 - t0) * (ca.DM(x).T + 1) / 2, p, q).T  # (n+1, 8)
+        scale = ca.vertcat(jac, jac, jac, jac, 1, 1, 1, 1).T
+        c = ca.mtimes(ca.DM(M), f) * ca.repmat(scale, n + 1, 1)
+        totals.append(ca.mtimes(ca.DM(w).T, f[:, :4]).T * jac)
+        cabs = ca.fabs(c[:, :4])
+        tails.append([ca.mmax(cabs[-3:, j]) / ca.mmax(cabs[:, j]) * 2 / (n**2 - 1)
+                      for j in range(4)])
+        coefs.append(c)
+    return ca.Function(f"eqt_series_{n}", [thA, thB],
+                       [ca.vertcat(*totals), ca.vertcat(*tails[0], *tails[1]), *coefs],
+                       ["theta_A", "theta_B"], ["totals", "tails", "coef_A", "coef_B"])
 
 
 def half_interval(half: str, theta_A: float, theta_B: float) -> tuple[float, float]:

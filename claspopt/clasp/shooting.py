@@ -62,60 +62,36 @@ class _HalfSeries:
 
 
 
-@functools.cache
-def _cheb_operators(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """For the n+1 Chebyshev points of the first kind: the matrix mapping values to
-    Chebyshev coefficients (as ``numpy.polynomial.chebyshev.chebinterpolate``) and the
-    quadrature weights integrating the interpolant over [-1, 1]."""
-    x = C.chebpts1(n + 1)
-    M = C.chebvander(x, n).T.copy()
-    M[0] /= n + 1
-    M[1:] /= 0.5 * (n + 1)
-    k = np.arange(n + 1)
-    moments = np.where(k % 2 == 0, 2.0 / (1.0 - k**2 + (k % 2)), 0.0)
-    return M, moments @ M
-
-
 def _series_pair(thA: float, thB: float, rtol: float) -> tuple[_HalfSeries, _HalfSeries]:
-    """Chebyshev series of both halves, the degree doubled until the last three
-    coefficients of every integrand are below ``rtol`` times its largest one.
+    """Chebyshev series of both halves (:func:`geometry.series_function`), the degree doubled
+    until the estimated relative error of every integral is below ``rtol``.
 
     The profile series (pressures, curvatures) share the degree but are not part of the
     criterion: for small opening angles the other tube's apex curvature is a near-singular peak
     at the end of a half, which the quadrature does not need to resolve. They are used only to
     locate interior maxima; values at the ends are evaluated directly.
     """
-    p, q = float(np.cos(thA / 2)), float(np.cos(thB / 2))
-    ends = {h: G.half_interval(h, thA, thB) for h in ("A", "B")}
     n = 16
     while True:
-        x = C.chebpts1(n + 1)
-        ts = {h: t0 + (t1 - t0) * (x + 1) / 2 for h, (t0, t1) in ends.items()}
-        fa, fb = G.quadrature_function(n + 1)(ts["A"], ts["B"], p, q)
-        M, weights = _cheb_operators(n)
-        coefs, ok = {}, True
-        for h, f in (("A", fa.full().T), ("B", fb.full().T)):
-            if not np.all(np.isfinite(f)):
-                raise SolverError(
-                    f"EQT integrand is not finite on half {h} (theta_A={np.degrees(thA)} deg, "
-                    f"theta_B={np.degrees(thB)} deg): too close to a degenerate limit",
-                    "non_finite_integrand")
-            c = M @ f
-            coefs[h] = (c, weights @ f[:, :4])
-            ok &= bool(np.all(np.max(np.abs(c[-3:, :4]), axis=0)
-                              <= rtol * np.max(np.abs(c[:, :4]), axis=0)))
-        if ok:
+        totals, tails, cA, cB = G.series_function(n)(thA, thB)
+        tails = tails.full().ravel()
+        if not np.all(np.isfinite(tails)):
+            raise SolverError(
+                f"EQT integrand is not finite (theta_A={np.degrees(thA)} deg, "
+                f"theta_B={np.degrees(thB)} deg): too close to a degenerate limit",
+                "non_finite_integrand")
+        if np.all(tails <= rtol):
             break
         if n >= _MAX_DEGREE:
             raise SolverError(f"EQT quadrature did not reach rtol={rtol:g} at degree {n}",
                               "quadrature_not_converged")
         n *= 2
+    totals = totals.full().ravel()
     out = []
-    for h in ("A", "B"):
-        t0, t1 = ends[h]
-        c, tot = coefs[h]
-        jac = abs(t1 - t0) / 2
-        out.append(_HalfSeries(h, t0, t1, c[:, :4] * jac, n, c[:, 4:], tot * jac))
+    for h, c, tot in (("A", cA, totals[:4]), ("B", cB, totals[4:])):
+        t0, t1 = G.half_interval(h, thA, thB)
+        c = c.full()
+        out.append(_HalfSeries(h, t0, t1, c[:, :4], n, c[:, 4:], tot))
     return out[0], out[1]
 
 
@@ -170,27 +146,32 @@ def _profile_ends(h: ClaspHalves) -> dict[str, np.ndarray]:
     return out
 
 
-def _max_profile(h: ClaspHalves, ends: dict[str, np.ndarray], row: int) -> float:
-    """Maximum of a profile row (0: Lambda_A, 1: Lambda_B per unit tension, 2: kappa_A,
-    3: kappa_B; D = 1) over the contact.
+@functools.cache
+def _fine_vandermonde(n: int) -> np.ndarray:
+    """Chebyshev-Vandermonde matrix of degree n on a grid eight times finer than n."""
+    return C.chebvander(np.linspace(-1.0, 1.0, 8 * (n + 1) + 1), n)
+
+
+def _max_profiles(h: ClaspHalves, ends: dict[str, np.ndarray]) -> np.ndarray:
+    """Maxima over the contact of the profiles Lambda_A, Lambda_B (per unit tension),
+    kappa_A, kappa_B (D = 1).
 
     The end values are exact; interior local maxima are located on the Chebyshev series
     (sampled eight times finer than its degree, then at the real roots of its derivative)
     and evaluated directly.
     """
-    best = float(max(ends["A"][row].max(), ends["B"][row].max()))
+    best = np.maximum(ends["A"].max(axis=1), ends["B"].max(axis=1))
     for series in (h.A, h.B):
-        c = series.profile_coef[:, row]
-        x = np.linspace(-1.0, 1.0, 8 * len(c) + 1)
-        v = C.chebval(x, c)
-        i = int(np.argmax(v))
-        if 0 < i < len(x) - 1 and v[i] > best:
+        v = _fine_vandermonde(series.degree) @ series.profile_coef  # (m, 4)
+        i = np.argmax(v, axis=0)
+        for row in np.nonzero((i > 0) & (i < len(v) - 1) & (v.max(axis=0) > best))[0]:
+            c = series.profile_coef[:, row]
             roots = C.chebroots(C.chebder(c))
             roots = roots.real[(np.abs(roots.imag) < 1e-12) & (np.abs(roots.real) < 1)]
             if roots.size:
                 t = series.t0 + (series.t1 - series.t0) * (roots + 1) / 2
                 vals = G.evaluate(series.half, t, h.p, h.q)
-                best = max(best, float(np.max(vals[_PROFILE_ROWS[row]])))
+                best[row] = max(best[row], float(np.max(vals[_PROFILE_ROWS[row]])))
     return best
 
 
@@ -200,6 +181,7 @@ def _series_values(h: ClaspHalves, thA: float, D: float, TA: float, TB: float) -
     # (x = +1: A's touch-down, B's apex)
     L_A, L_B, X_A, _ = h.totals
     ends = _profile_ends(h)
+    peak = _max_profiles(h, ends)
     return {
         "tension_A": float(TA),
         "tension_B": float(TB),
@@ -213,10 +195,10 @@ def _series_values(h: ClaspHalves, thA: float, D: float, TA: float, TB: float) -
         "curvature_B_apex": float(ends["A"][3, 1]) / D,
         "curvature_A_touchdown": float(ends["A"][2, 1]) / D,
         "curvature_B_touchdown": float(ends["B"][3, 0]) / D,
-        "max_curvature_A": _max_profile(h, ends, 2) / D,
-        "max_curvature_B": _max_profile(h, ends, 3) / D,
-        "max_line_pressure_A": TA * _max_profile(h, ends, 0) / D,
-        "max_line_pressure_B": TB * _max_profile(h, ends, 1) / D,
+        "max_curvature_A": float(peak[2]) / D,
+        "max_curvature_B": float(peak[3]) / D,
+        "max_line_pressure_A": TA * float(peak[0]) / D,
+        "max_line_pressure_B": TB * float(peak[1]) / D,
     }
 
 
