@@ -3,6 +3,7 @@
 ``claspopt solve SCENE [--method M] [--set K=V ...] [--json]``
 ``claspopt describe SCENE [--method M] [--set K=V ...]``
 ``claspopt reproduce [--out DIR] [--quick] [--problems DIR]``
+``claspopt sweep SCENE --grid KEY=START:STOP:N [...] --out FILE [--workers N] [--resume]``
 ``claspopt bench [--quick] [--out DIR] [--only NAME ...]``
 
 Scene errors print one message and exit with status 2; failed solves exit with status 1.
@@ -47,11 +48,46 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="claspopt-report", help="output directory")
     p.add_argument("--quick", action="store_true", help="a faster, coarser run")
     p.add_argument("--problems", default=None, help="directory of scenes (default: bundled)")
+    p = sub.add_parser("sweep", help="evaluate a scene over a parameter grid (resumable)")
+    p.add_argument("scene", help="path to a TOML scene")
+    p.add_argument("--grid", action="append", required=True, metavar="KEY=START:STOP:N",
+                   help="a param grid; several give their Cartesian product")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a param or METHOD.OPTION of the scene")
+    p.add_argument("--method", help="override the scene's method")
+    p.add_argument("--out", required=True, help="CSV file, appended row by row")
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: all)")
+    p.add_argument("--dask", metavar="ADDRESS", default=None,
+                   help="run on a Dask distributed scheduler at ADDRESS")
+    p.add_argument("--resume", action="store_true", help="complete an interrupted sweep")
+    p.add_argument("--retry-failed", action="store_true", help="with --resume: re-run failures")
     p = sub.add_parser("bench", help="accuracy versus wall time against baselines")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.add_argument("--out", default="claspopt-bench", help="output directory")
     p.add_argument("--only", action="append", default=[], help="run only these benchmarks")
     return ap
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from .sweep import parse_grid, run_sweep
+
+    scene = load_scene(args.scene, overrides=args.overrides, method=args.method)
+    grids = [parse_grid(g) for g in args.grid]
+    for g in grids:
+        scene.spec.param(g.key)  # an unknown grid key is a SceneError before anything runs
+    data = scene.to_dict()
+    data["params"] = {k: v for k, v in scene.params.items() if k not in scene.defaulted}
+    if args.dask:
+        from distributed import Client
+
+        with Client(args.dask) as client:
+            path = run_sweep(data, grids, args.out, executor=client.get_executor(),
+                             resume=args.resume, retry_failed=args.retry_failed)
+    else:
+        path = run_sweep(data, grids, args.out, workers=args.workers, resume=args.resume,
+                         retry_failed=args.retry_failed)
+    print(f"sweep written to {path}")
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -76,6 +112,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             return reproduce(Path(args.out), quick=args.quick,
                              problems=Path(args.problems) if args.problems else None)
+        if args.command == "sweep":
+            return _sweep(args)
         if args.command == "bench":
             from .bench import run_bench
 

@@ -1,0 +1,103 @@
+"""Sweeps: executors, row-by-row output, resumption after a kill, failures recorded."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import pytest
+
+from claspopt import SceneError, solve
+from claspopt.sweep import Grid, parse_grid, read_sweep, run_sweep, sweep_points
+from tests.conftest import clasp
+
+SCENE = clasp(46.5, 27.0, options={"shooting": {"arrays": False}})
+
+
+def test_parse_grid_and_points():
+    g = parse_grid("theta_A_deg=10:30:3")
+    assert g == Grid("theta_A_deg", 10.0, 30.0, 3)
+    pts = sweep_points([g, parse_grid("theta_B_deg=20:40:2")])
+    assert len(pts) == 6 and pts[1] == {"theta_A_deg": 10.0, "theta_B_deg": 40.0}
+    for bad in ("theta_A_deg", "theta_A_deg=1:2", "theta_A_deg=1:2:x", "x=1:2:0"):
+        with pytest.raises(SceneError, match="--grid"):
+            parse_grid(bad)
+
+
+def test_sweep_rows_match_direct_solves(tmp_path):
+    out = tmp_path / "s.csv"
+    grids = [parse_grid("theta_A_deg=20:160:3"), parse_grid("theta_B_deg=30:90:2")]
+    with ThreadPoolExecutor(2) as ex:
+        run_sweep(SCENE, grids, out, executor=ex, progress=False)
+    rows = sorted(read_sweep(out), key=lambda r: r["point"])
+    assert [r["point"] for r in rows] == list(range(6))
+    for r in rows:
+        direct = solve(clasp(r["theta_A_deg"], r["theta_B_deg"]))
+        assert r["success"] and r["contact_halflength_A"] == direct.contact_halflength_A
+    with pytest.raises(SceneError, match="exists"):
+        run_sweep(SCENE, grids, out, progress=False)
+    with pytest.raises(SceneError, match="another scene or grid"):
+        run_sweep(SCENE, grids[:1], out, resume=True, progress=False)
+
+
+def test_failed_points_are_recorded_not_dropped(tmp_path):
+    out = tmp_path / "f.csv"
+    # theta_A = 180 is outside the open interval: a SceneError for that point only
+    grids = [parse_grid("theta_A_deg=60:180:3")]
+    with ThreadPoolExecutor(1) as ex:
+        run_sweep(SCENE, grids, out, executor=ex, progress=False)
+    rows = {r["point"]: r for r in read_sweep(out)}
+    assert sorted(rows) == [0, 1, 2]
+    assert rows[0]["success"] and rows[1]["success"]
+    assert not rows[2]["success"] and rows[2]["status"] == "SceneError"
+    assert "theta_A_deg = 180.0" in rows[2]["message"]
+    # resume does not re-run recorded failures; retry_failed does (and replaces the row)
+    run_sweep(SCENE, grids, out, resume=True, progress=False)
+    assert len(read_sweep(out)) == 3
+    run_sweep(SCENE, grids, out, resume=True, retry_failed=True, progress=False)
+    assert sorted(r["point"] for r in read_sweep(out)) == [0, 1, 2]
+
+
+def test_killed_sweep_resumes_without_loss_or_duplicates(tmp_path, problems):
+    """Kill a running CLI sweep (SIGKILL to its process group), then resume it."""
+    out = tmp_path / "k.csv"
+    cmd = [sys.executable, "-m", "claspopt", "sweep", str(problems / "clasp_schematic.toml"),
+           "--grid", "theta_A_deg=10:170:40", "--set", "shooting.parametrisation='arclength'",
+           "--set", "shooting.n_points=2001", "--out", str(out), "--workers", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        if out.exists() and out.read_text().count("\n") >= 6:
+            break
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    partial = read_sweep(out) if out.exists() else []
+    assert 0 < len(partial) < 40, "the sweep should have been killed midway"
+    subprocess.run(cmd + ["--resume"], check=True, capture_output=True)
+    rows = read_sweep(out)
+    points = [r["point"] for r in rows]
+    assert sorted(points) == list(range(40))  # none lost, none duplicated
+    assert all(r["success"] for r in rows)
+    first = {r["point"]: r for r in partial}
+    again = {r["point"]: r for r in rows}
+    for i, r in first.items():  # rows written before the kill are kept as they were
+        assert again[i]["contact_halflength_A"] == r["contact_halflength_A"]
+
+
+def test_dask_distributed_executor(tmp_path):
+    import distributed  # in the test extra: a missing install is a failure, not a skip
+    out = tmp_path / "d.csv"
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        run_sweep(SCENE, [parse_grid("theta_B_deg=30:150:4")], out,
+                  executor=client.get_executor(), progress=False)
+    rows = read_sweep(out)
+    assert sorted(r["point"] for r in rows) == [0, 1, 2, 3]
+    assert all(r["success"] for r in rows)
