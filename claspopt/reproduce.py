@@ -1,11 +1,16 @@
-"""``claspopt reproduce``: solve every bundled scene and write a summary report.
+"""``claspopt reproduce``: the main job.
 
-Later stages add the paper's figures and claims; today it solves and summarises the scenes.
+On the bundled scenes it writes into the output directory: ``summary.md``/``summary.json`` (every
+bundled scene solved), the figures of the paper's 1D theory (PNG), ``claims.md`` and
+``claims.json`` (the paper's claims as executable checks) and ``bench.md`` (accuracy versus
+wall time), and prints a compact table. ``--quick`` runs the benchmarks with fewer repetitions.
 """
 
 from __future__ import annotations
 
 import json
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 from tqdm import tqdm
@@ -13,41 +18,91 @@ from tqdm import tqdm
 from .api import solve
 from .scene import SceneError, load_scene
 
-__all__ = ["reproduce", "SUMMARY_KEYS"]
+__all__ = ["reproduce", "STEPS", "SUMMARY_KEYS"]
 
 #: the columns of the printed table, per model
 SUMMARY_KEYS = {
     "ideal_clasp": ("contact_halflength_A", "contact_halflength_B", "tension_B", "tip_gap",
                     "curvature_A_apex", "max_line_pressure_A"),
+    "capstan": ("tension_liftoff", "liftoff_delta_weight", "pressure_touchdown",
+                "tension_ratio_alpha0", "tension_ratio_classic"),
+    "rod_on_cylinder": ("phi_deg", "c_z", "f_z", "s_touchdown", "contact"),
 }
 
 
-def reproduce(out: Path, quick: bool = False, problems: Path | None = None) -> int:
-    """Solve every scene in ``problems`` (default: the bundled ones), write ``summary.json``
-    and ``summary.md`` into ``out`` and print the table. Returns the exit status."""
-    from .cli import bundled_problems
-
-    problems = problems or bundled_problems()
+def _summary(out: Path, quick: bool, problems: Path) -> str:
     files = sorted(problems.glob("*.toml"))
     if not files:
         raise SceneError(f"no scenes (*.toml) found in {str(problems)!r}")
-    out.mkdir(parents=True, exist_ok=True)
-    rows, failed = [], 0
-    for f in tqdm(files, desc="scenes", unit="scene"):
-        scene = load_scene(f)
-        res = solve(scene, throw=False)
-        failed += not res.success
+    rows = []
+    for f in files:
+        res = solve(load_scene(f), throw=False)
         rows.append({"scene": f.stem, **res.to_dict()})
     (out / "summary.json").write_text(json.dumps(rows, indent=1))
     lines = ["| scene | model | method | status | time (ms) | outputs |",
              "|---|---|---|---|---|---|"]
     for r in rows:
         keys = SUMMARY_KEYS.get(r["model"], ())
-        vals = ", ".join(f"{k}={r[k]:.6g}" for k in keys if isinstance(r.get(k), float))
+        vals = ", ".join(f"{k}={r[k]:.6g}" if isinstance(r.get(k), float) else f"{k}={r[k]}"
+                         for k in keys if k in r)
         lines.append(f"| {r['scene']} | {r['model']} | {r['method']} | {r['status']} | "
                      f"{r['wall_time_s'] * 1e3:.2f} | {vals} |")
     table = "\n".join(lines)
     (out / "summary.md").write_text(table + "\n")
-    print(table)
-    print(f"\n{len(rows)} scenes, {failed} failed; report in {out}/")
-    return 1 if failed else 0
+    failed = [r["scene"] for r in rows if not r["success"]]
+    return (f"{len(rows)} bundled scenes solved, {len(failed)} failed"
+            + (f": {', '.join(failed)}" if failed else ""))
+
+
+def _figures_clasp(out: Path, quick: bool, problems: Path) -> str:
+    from . import figures
+
+    figures.clasp_3d(out / "fig_clasp_3d.png")
+    figures.contact_diamonds(out / "fig_contact_diamonds.png")
+    return "fig_clasp_3d.png, fig_contact_diamonds.png"
+
+
+def _claims(out: Path, quick: bool, problems: Path) -> str:
+    from .claims import run_claims, write_claims
+
+    claims = run_claims(quick=quick)
+    write_claims(claims, out)
+    counts = {v: sum(c.verdict == v for c in claims) for v in ("holds", "fails",
+                                                                "not checkable")}
+    return ", ".join(f"{n} {v}" for v, n in counts.items())
+
+
+def _bench(out: Path, quick: bool, problems: Path) -> str:
+    from .bench import collect_benches
+
+    sections = [f"# claspopt bench{' (quick)' if quick else ''}", ""]
+    for fn in collect_benches().values():
+        sections.append(fn(out, quick))
+    (out / "bench.md").write_text("\n".join(sections) + "\n")
+    return "bench.md"
+
+
+#: (name, step) in order; each step writes into the output directory and returns a summary
+STEPS: list[tuple[str, Callable[[Path, bool, Path], str]]] = [
+    ("bundled scenes", _summary),
+    ("clasp figures", _figures_clasp),
+    ("claims", _claims),
+    ("bench", _bench),
+]
+
+
+def reproduce(out: Path, quick: bool = False, problems: Path | None = None) -> int:
+    """Run every step into ``out``; print a compact table. Returns the exit status."""
+    from .cli import bundled_problems
+
+    problems = problems or bundled_problems()
+    out.mkdir(parents=True, exist_ok=True)
+    report = []
+    for name, step in tqdm(STEPS, desc="reproduce", unit="step"):
+        t0 = time.perf_counter()
+        report.append((name, step(out, quick, problems), time.perf_counter() - t0))
+    print("| step | result | time (s) |\n|---|---|---|")
+    for name, text, dt in report:
+        print(f"| {name} | {text} | {dt:.1f} |")
+    print(f"\nreport written to {out}/ (summary.md, claims.md, bench.md, *.png)")
+    return 0

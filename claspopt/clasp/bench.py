@@ -33,6 +33,7 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
     from .shooting import quadrature
 
     repeat = 3 if quick else 7
+    min_time = 0.01 if quick else 0.05
     lines = ["## Ideal clasp: shooting versus SciPy DOP853 baseline", "",
              "Error in `contact_halflength_A` (D = 1) against the angle parametrisation at "
              "rtol 1e-15 (which agrees with DOP853 at rtol 1e-13 to the 'reference check' "
@@ -47,11 +48,12 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
             L = float(solve_arclength(thA, thB, tol, dense=False).t_events[0][0])
             t = median_time(
                 lambda tol=tol, a_=thA, b_=thB: solve_arclength(a_, b_, tol, dense=False),
-                repeat=repeat)
+                repeat=repeat, min_time=min_time)
             rows.append(("baseline DOP853", tol, abs(L - ref), t))
         for tol in (1e-6, 1e-10, 1e-13):
             L = float(quadrature(thA, thB, tol).totals[0])
-            t = median_time(lambda tol=tol, a_=thA, b_=thB: quadrature(a_, b_, tol), repeat=repeat)
+            t = median_time(lambda tol=tol, a_=thA, b_=thB: quadrature(a_, b_, tol),
+                            repeat=repeat, min_time=min_time)
             rows.append(("ours: quadrature", tol, abs(L - ref), t))
         for arrays, label in ((False, "ours: solve(), scalars"), (True, "ours: solve(), arrays")):
             for tol in (1e-10, 1e-13):
@@ -59,7 +61,8 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
                                     "params": {"theta_A_deg": a, "theta_B_deg": b},
                                     "options": {"shooting": {"rtol": tol, "arrays": arrays}}})
                 r = solve(scene)
-                t = median_time(lambda scene=scene: solve(scene), repeat=repeat)
+                t = median_time(lambda scene=scene: solve(scene), repeat=repeat,
+                                min_time=min_time)
                 rows.append((label, tol, abs(r.contact_halflength_A - ref), t))
         lines += [f"### (theta_A, theta_B) = ({a}, {b}) deg; reference check {check:.1e}", "",
                   "| method | rtol | error | median time (ms) |", "|---|---|---|---|"]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import statistics
+import time
 import timeit
 from collections.abc import Callable
 
@@ -12,13 +13,12 @@ __all__ = ["median_time"]
 def median_time(fn: Callable[[], object], repeat: int = 7, min_time: float = 0.05) -> float:
     """Median wall time of one call of ``fn`` in seconds.
 
-    Each of ``repeat`` samples runs ``fn`` enough times (found by ``timeit.Timer.autorange``,
-    at least ``min_time`` seconds per sample) to make timer resolution irrelevant.
+    Each of ``repeat`` samples runs ``fn`` often enough to last about ``min_time`` seconds
+    (estimated from one warm-up call), so that timer resolution does not matter.
     """
-    timer = timeit.Timer(fn)
-    number, elapsed = timer.autorange()
-    while elapsed < min_time:
-        number *= 2
-        elapsed = timer.timeit(number)
-    samples = [t / number for t in timer.repeat(repeat=repeat, number=number)]
-    return statistics.median(samples)
+    t0 = time.perf_counter()
+    fn()
+    once = max(time.perf_counter() - t0, 1e-7)
+    number = max(1, int(min_time / once))
+    samples = timeit.Timer(fn).repeat(repeat=repeat, number=number)
+    return statistics.median(s / number for s in samples)
