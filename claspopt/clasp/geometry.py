@@ -106,7 +106,8 @@ SERIES_ROWS = ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt", "lam_A", "lam_B", "kappa_
 def series_function(n: int) -> ca.Function:
     """The whole quadrature of both halves in one CasADi call (no Python in the loop).
 
-    ``F(theta_A, theta_B) -> (totals, tails, coef_A, coef_B)``: samples the SERIES_ROWS at the
+    ``F(theta_A, theta_B) -> (totals, tails, coef_A, coef_B, ends_A, ends_B)``: samples the
+    SERIES_ROWS at the
     n+1 Chebyshev points of the first kind of each half, maps them to Chebyshev coefficients
     ``coef_h`` (shape (n+1, 8), in the half's variable x in [-1, 1], x = -1 at the small-u end;
     the first four rows are multiplied by |dt/dx|), and returns the integrals of the four
@@ -115,6 +116,8 @@ def series_function(n: int) -> ca.Function:
     (``tails``: 8 values): the largest of the last three coefficients relative to the largest
     coefficient, times the weight 2/(n^2 - 1) with which a coefficient of degree n enters the
     integral (the neglected and aliased coefficients are of the size of the last ones).
+    ``ends_h`` (4, 2): the profiles Lambda_A, Lambda_B, kappa_A, kappa_B evaluated directly at
+    the two ends of half h (small u, large u).
     """
     from numpy.polynomial import chebyshev as C
 
@@ -129,7 +132,7 @@ def series_function(n: int) -> ca.Function:
     t, ps, qs = ca.SX.sym("t"), ca.SX.sym("p"), ca.SX.sym("q")
     idx = [OUTPUTS.index(r) for r in SERIES_ROWS]
     ends = {"A": (ca.asin(p / 2), np.pi / 2 - thA / 2), "B": (np.pi / 2 - thB / 2, ca.asin(q / 2))}
-    totals, tails, coefs = [], [], []
+    totals, tails, coefs, end_values = [], [], [], []
     for half in ("A", "B"):
         o = half_functions()[half](t, ps, qs)
         f1 = ca.Function(f"rows_{half}", [t, ps, qs], [o[idx]]).map(n + 1)
@@ -143,9 +146,13 @@ def series_function(n: int) -> ca.Function:
         tails.append([ca.mmax(cabs[-3:, j]) / ca.mmax(cabs[:, j]) * 2 / (n**2 - 1)
                       for j in range(4)])
         coefs.append(c)
+        f_end = ca.Function(f"ends_{half}", [t, ps, qs], [o[idx[4:]]]).map(2)
+        end_values.append(f_end(ca.horzcat(t0, t1), p, q))
     return ca.Function(f"eqt_series_{n}", [thA, thB],
-                       [ca.vertcat(*totals), ca.vertcat(*tails[0], *tails[1]), *coefs],
-                       ["theta_A", "theta_B"], ["totals", "tails", "coef_A", "coef_B"])
+                       [ca.vertcat(*totals), ca.vertcat(*tails[0], *tails[1]), *coefs,
+                        *end_values],
+                       ["theta_A", "theta_B"],
+                       ["totals", "tails", "coef_A", "coef_B", "ends_A", "ends_B"])
 
 
 def half_interval(half: str, theta_A: float, theta_B: float) -> tuple[float, float]:

@@ -45,6 +45,7 @@ class _HalfSeries:
     profile_coef: np.ndarray  # Chebyshev coefficients of Lambda_A, Lambda_B (per unit
     # tension), kappa_A, kappa_B; shape (n+1, 4)
     totals: np.ndarray  # the 4 integrals over the half (Clenshaw-Curtis weights)
+    ends: np.ndarray  # profiles (Lambda_A, Lambda_B, kappa_A, kappa_B) at (t0, t1), exact
 
     def x_of_t(self, t: np.ndarray) -> np.ndarray:
         return 2 * (np.asarray(t) - self.t0) / (self.t1 - self.t0) - 1
@@ -73,7 +74,7 @@ def _series_pair(thA: float, thB: float, rtol: float) -> tuple[_HalfSeries, _Hal
     """
     n = 16
     while True:
-        totals, tails, cA, cB = G.series_function(n)(thA, thB)
+        totals, tails, cA, cB, eA, eB = G.series_function(n)(thA, thB)
         tails = tails.full().ravel()
         if not np.all(np.isfinite(tails)):
             raise SolverError(
@@ -88,10 +89,10 @@ def _series_pair(thA: float, thB: float, rtol: float) -> tuple[_HalfSeries, _Hal
         n *= 2
     totals = totals.full().ravel()
     out = []
-    for h, c, tot in (("A", cA, totals[:4]), ("B", cB, totals[4:])):
+    for h, c, tot, e in (("A", cA, totals[:4], eA), ("B", cB, totals[4:], eB)):
         t0, t1 = G.half_interval(h, thA, thB)
         c = c.full()
-        out.append(_HalfSeries(h, t0, t1, c[:, :4], n, c[:, 4:], tot))
+        out.append(_HalfSeries(h, t0, t1, c[:, :4], n, c[:, 4:], tot, e.full()))
     return out[0], out[1]
 
 
@@ -136,16 +137,6 @@ def _grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
     return {k: np.concatenate([parts[0][k], parts[1][k][1:]]) for k in parts[0]}
 
 
-def _profile_ends(h: ClaspHalves) -> dict[str, np.ndarray]:
-    """Profiles evaluated directly (not from the series) at the two ends of each half:
-    rows Lambda_A, Lambda_B (per unit tension), kappa_A, kappa_B; columns (small u, large u)."""
-    out = {}
-    for series in (h.A, h.B):
-        v = G.evaluate(series.half, np.array([series.t0, series.t1]), h.p, h.q)
-        out[series.half] = np.array([v[k] for k in _PROFILE_ROWS])
-    return out
-
-
 @functools.cache
 def _fine_vandermonde(n: int) -> np.ndarray:
     """Chebyshev-Vandermonde matrix of degree n on a grid eight times finer than n."""
@@ -180,7 +171,7 @@ def _series_values(h: ClaspHalves, thA: float, D: float, TA: float, TB: float) -
     # half B spans u in [0, 1/2] (x = -1: A's apex, B's touch-down); half A spans [1/2, 1]
     # (x = +1: A's touch-down, B's apex)
     L_A, L_B, X_A, _ = h.totals
-    ends = _profile_ends(h)
+    ends = {"A": h.A.ends, "B": h.B.ends}
     peak = _max_profiles(h, ends)
     return {
         "tension_A": float(TA),
