@@ -166,55 +166,52 @@ def _max_profiles(h: ClaspHalves, ends: dict[str, np.ndarray]) -> np.ndarray:
     return best
 
 
+def _scalar_values(thA: float, D: float, TA: float, TB: float, totals, kappa_A: tuple,
+                   kappa_B: tuple, peaks: tuple) -> dict:
+    """The scalar outputs in physical units from dimensionless (D = 1) pieces.
+
+    ``totals`` = (L_A, L_B, X_A): half-lengths and the x-extent of A's contact;
+    ``kappa_A`` = (apex, touch-down) and the same for B; ``peaks`` = maxima of
+    (Lambda_A/T_A, Lambda_B/T_B, kappa_A, kappa_B).
+    """
+    L_A, L_B, X_A = (float(v) for v in totals)
+    return {
+        "tension_A": float(TA),
+        "tension_B": float(TB),
+        "tension_ratio": float(TB / TA),
+        "contact_halflength_A": L_A * D,
+        "contact_halflength_B": L_B * D,
+        "contact_length_A": 2 * L_A * D,
+        "contact_length_B": 2 * L_B * D,
+        "tip_gap": float(np.sin(thA / 2) + X_A - 1.0) * D,
+        "curvature_A_apex": float(kappa_A[0]) / D,
+        "curvature_B_apex": float(kappa_B[0]) / D,
+        "curvature_A_touchdown": float(kappa_A[1]) / D,
+        "curvature_B_touchdown": float(kappa_B[1]) / D,
+        "max_curvature_A": float(peaks[2]) / D,
+        "max_curvature_B": float(peaks[3]) / D,
+        "max_line_pressure_A": TA * float(peaks[0]) / D,
+        "max_line_pressure_B": TB * float(peaks[1]) / D,
+    }
+
+
 def _series_values(h: ClaspHalves, thA: float, D: float, TA: float, TB: float) -> dict:
     """Scalar outputs straight from the Chebyshev series, without any output grid."""
     # half B spans u in [0, 1/2] (x = -1: A's apex, B's touch-down); half A spans [1/2, 1]
     # (x = +1: A's touch-down, B's apex)
-    L_A, L_B, X_A, _ = h.totals
     ends = {"A": h.A.ends, "B": h.B.ends}
-    peak = _max_profiles(h, ends)
-    return {
-        "tension_A": float(TA),
-        "tension_B": float(TB),
-        "tension_ratio": float(TB / TA),
-        "contact_halflength_A": float(L_A) * D,
-        "contact_halflength_B": float(L_B) * D,
-        "contact_length_A": 2 * float(L_A) * D,
-        "contact_length_B": 2 * float(L_B) * D,
-        "tip_gap": float(np.sin(thA / 2) + X_A - 1.0) * D,
-        "curvature_A_apex": float(ends["B"][2, 0]) / D,
-        "curvature_B_apex": float(ends["A"][3, 1]) / D,
-        "curvature_A_touchdown": float(ends["A"][2, 1]) / D,
-        "curvature_B_touchdown": float(ends["B"][3, 0]) / D,
-        "max_curvature_A": float(peak[2]) / D,
-        "max_curvature_B": float(peak[3]) / D,
-        "max_line_pressure_A": TA * float(peak[0]) / D,
-        "max_line_pressure_B": TB * float(peak[1]) / D,
-    }
+    return _scalar_values(thA, D, TA, TB, h.totals[:3],
+                          (ends["B"][2, 0], ends["A"][2, 1]), (ends["A"][3, 1], ends["B"][3, 0]),
+                          tuple(_max_profiles(h, ends)))
 
 
 def _grid_values(g: dict, thA: float, D: float, TA: float, TB: float) -> dict:
     """Scalar outputs from a grid (the ``arclength`` parametrisation)."""
-    kappa_A, kappa_B, lam_A, lam_B = g["kappa_A"], g["kappa_B"], g["lam_A"], g["lam_B"]
-    L_A, L_B, X_A = g["cum_dsA_dt"][-1], g["cum_dsB_dt"][-1], g["cum_dxA_dt"][-1]
-    return {
-        "tension_A": float(TA),
-        "tension_B": float(TB),
-        "tension_ratio": float(TB / TA),
-        "contact_halflength_A": float(L_A) * D,
-        "contact_halflength_B": float(L_B) * D,
-        "contact_length_A": 2 * float(L_A) * D,
-        "contact_length_B": 2 * float(L_B) * D,
-        "tip_gap": float(np.sin(thA / 2) + X_A - 1.0) * D,
-        "curvature_A_apex": float(kappa_A[0]) / D,
-        "curvature_B_apex": float(kappa_B[-1]) / D,
-        "curvature_A_touchdown": float(kappa_A[-1]) / D,
-        "curvature_B_touchdown": float(kappa_B[0]) / D,
-        "max_curvature_A": float(kappa_A.max()) / D,
-        "max_curvature_B": float(kappa_B.max()) / D,
-        "max_line_pressure_A": TA * float(lam_A.max()) / D,
-        "max_line_pressure_B": TB * float(lam_B.max()) / D,
-    }
+    kA, kB = g["kappa_A"], g["kappa_B"]
+    return _scalar_values(thA, D, TA, TB,
+                          (g["cum_dsA_dt"][-1], g["cum_dsB_dt"][-1], g["cum_dxA_dt"][-1]),
+                          (kA[0], kA[-1]), (kB[-1], kB[0]),
+                          (g["lam_A"].max(), g["lam_B"].max(), kA.max(), kB.max()))
 
 
 def solve(scene: Scene) -> Result:
