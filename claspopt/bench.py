@@ -14,10 +14,57 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-__all__ = ["collect_benches", "run_bench"]
+__all__ = ["collect_benches", "bench_report", "run_bench", "record_rows", "accuracy_figure"]
 
 BENCH_MODULES = ("claspopt.clasp.bench", "claspopt.clasp.bench_nlp", "claspopt.capstan.bench",
                  "claspopt.rod.bench")
+
+
+def record_rows(out: Path, name: str, model: str, rows: Iterable[dict]) -> None:
+    """Save a benchmark's measurements for :func:`accuracy_figure`.
+
+    Each row: ``case`` (str), ``method`` (str), ``setting`` (str), ``error`` (float),
+    ``time_s`` (float, median wall time per solve).
+    """
+    import json
+
+    data = [{"model": model, **r} for r in rows]
+    (out / f"bench_rows_{name}.json").write_text(json.dumps(data, indent=1))
+
+
+def accuracy_figure(out: Path) -> Path | None:
+    """Accuracy versus wall time, one panel per model, from every ``bench_rows_*.json``."""
+    import json
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [r for f in sorted(out.glob("bench_rows_*.json")) for r in json.loads(f.read_text())]
+    if not rows:
+        return None
+    models = list(dict.fromkeys(r["model"] for r in rows))
+    fig, axes = plt.subplots(1, len(models), figsize=(5.2 * len(models), 4.2), squeeze=False)
+    for ax, model in zip(axes[0], models, strict=True):
+        sub = [r for r in rows if r["model"] == model]
+        case = sub[0]["case"]  # one representative case per model
+        for method in dict.fromkeys(r["method"] for r in sub if r["case"] == case):
+            pts = sorted((r["time_s"] * 1e3, max(r["error"], 1e-16)) for r in sub
+                         if r["case"] == case and r["method"] == method)
+            ax.loglog(*zip(*pts, strict=True), "o-", label=method, ms=4)
+        ax.set(title=f"{model}: {case}", xlabel="median wall time per solve (ms)",
+               ylabel="error")
+        ax.title.set_fontsize(9)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+    fig.suptitle("Accuracy versus wall time (claspopt bench); errors of 0 drawn at 1e-16",
+                 fontsize=10)
+    fig.tight_layout()
+    path = out / "fig_accuracy_vs_time.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
 
 
 def collect_benches() -> dict[str, Callable[[Path, bool], str]]:
@@ -34,8 +81,10 @@ def collect_benches() -> dict[str, Callable[[Path, bool], str]]:
     return out
 
 
-def run_bench(out: Path, quick: bool = False, only: Iterable[str] = ()) -> int:
-    """Run the benchmarks (all, or those in ``only``) and write ``out/bench.md``."""
+def bench_report(out: Path, quick: bool = False, only: Iterable[str] = (),
+                 progress: bool = True) -> str:
+    """Run the benchmarks (all, or those in ``only``), write ``out/bench.md`` and the figures,
+    and return the Markdown."""
     from .scene import SceneError
 
     benches = collect_benches()
@@ -46,11 +95,18 @@ def run_bench(out: Path, quick: bool = False, only: Iterable[str] = ()) -> int:
     selected = {k: v for k, v in benches.items() if not only or k in only}
     out.mkdir(parents=True, exist_ok=True)
     sections = [f"# claspopt bench{' (quick)' if quick else ''}", ""]
-    for name, fn in tqdm(selected.items(), desc="bench", unit="bench"):
+    for name, fn in tqdm(selected.items(), desc="bench", unit="bench", disable=not progress):
         t0 = time.perf_counter()
         sections.append(fn(out, quick))
         sections.append(f"\n_{name}: {time.perf_counter() - t0:.1f} s_\n")
+    if accuracy_figure(out) is not None:
+        sections.append("![accuracy versus time](fig_accuracy_vs_time.png)")
     text = "\n".join(sections)
     (out / "bench.md").write_text(text + "\n")
-    print(text)
+    return text
+
+
+def run_bench(out: Path, quick: bool = False, only: Iterable[str] = ()) -> int:
+    """``claspopt bench``: run, write ``out/bench.md``, print it."""
+    print(bench_report(out, quick, only))
     return 0

@@ -73,13 +73,10 @@ def _claims(out: Path, quick: bool, problems: Path) -> str:
 
 
 def _bench(out: Path, quick: bool, problems: Path) -> str:
-    from .bench import collect_benches
+    from .bench import bench_report
 
-    sections = [f"# claspopt bench{' (quick)' if quick else ''}", ""]
-    for fn in collect_benches().values():
-        sections.append(fn(out, quick))
-    (out / "bench.md").write_text("\n".join(sections) + "\n")
-    return "bench.md"
+    bench_report(out, quick, progress=False)
+    return "bench.md, fig_accuracy_vs_time.png"
 
 
 #: (name, step) in order; each step writes into the output directory and returns a summary

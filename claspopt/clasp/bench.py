@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..bench import record_rows
 from ..numerics.timing import median_time
 
 __all__ = ["BENCHES", "bench_shooting"]
@@ -38,6 +39,7 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
              "Error in `contact_halflength_A` (D = 1) against the angle parametrisation at "
              "rtol 1e-15 (which agrees with DOP853 at rtol 1e-13 to the 'reference check' "
              "column); times are medians of one call.", ""]
+    recorded: list[dict] = []
     fig, axes = plt.subplots(1, len(CASES), figsize=(4.2 * len(CASES), 3.6), sharey=True)
     for ax, (a, b) in zip(axes, CASES, strict=True):
         thA, thB = np.radians(a), np.radians(b)
@@ -67,6 +69,8 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
         lines += [f"### (theta_A, theta_B) = ({a}, {b}) deg; reference check {check:.1e}", "",
                   "| method | rtol | error | median time (ms) |", "|---|---|---|---|"]
         lines += [f"| {m} | {tol:.0e} | {e:.1e} | {t * 1e3:.3f} |" for m, tol, e, t in rows]
+        recorded += [{"case": f"({a}, {b}) deg", "method": m, "setting": f"rtol={tol:.0e}",
+                      "error": e, "time_s": t} for m, tol, e, t in rows]
         best = {}
         for m, _, e, t in rows:
             if e <= 1e-10:
@@ -91,6 +95,7 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
     fig.savefig(out / "bench_clasp_shooting.png", dpi=120)
     plt.close(fig)
     lines.append("![accuracy versus time](bench_clasp_shooting.png)")
+    record_rows(out, "clasp_shooting", "ideal_clasp", recorded)
     return "\n".join(lines)
 
 
