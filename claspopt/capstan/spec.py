@@ -1,0 +1,84 @@
+"""Scene specification of the ``capstan`` model (SI Sec. 4.E-4.F)."""
+
+from __future__ import annotations
+
+from ..models import register
+from ..scene import ModelSpec, Param, Scene, SceneError
+
+__all__ = ["CAPSTAN"]
+
+_REVERSE = Param("reverse", bool, False,
+                 doc="slide the other way: touch-down at s = L, lift-off at s = 0")
+
+
+def _check(scene: Scene) -> None:
+    eff = set(scene.effects)
+    for e in ("groove", "finite_radius"):
+        if e in eff and "friction" not in eff:
+            raise SceneError(
+                f"effects: {e!r} requires 'friction' (without friction the shear S vanishes "
+                f"and {e!r} adds no term); got {list(scene.effects)!r}")
+    if scene.method == "ocp":
+        n = scene.method_options("ocp")["intervals"]
+        if n % 4:
+            raise SceneError(f"options.ocp: intervals = {n} is not allowed; expected a "
+                             "multiple of 4 (one mesh per quarter of the contact)")
+
+
+CAPSTAN = register(
+    ModelSpec(
+        name="capstan",
+        doc="flexible tube (radius alpha*D) of maximal tension growth on the rigid clasp tube B",
+        params=(
+            Param("theta_A_deg", float, doc="opening angle of the flexible tube A, degrees",
+                  low=0.0, high=180.0, low_open=True, high_open=True),
+            Param("theta_B_deg", float, doc="opening angle of the rigid tube B, degrees",
+                  low=0.0, high=180.0, low_open=True, high_open=True),
+            Param("alpha", float, 0.5, doc="R_A / D, radius ratio of the flexible tube",
+                  low=0.0, high=1.0, low_open=True, high_open=True),
+            Param("mu", float, doc="friction coefficient", low=0.0, low_open=True),
+            Param("diameter", float, 1.0, doc="D = R_A + R_B", low=0.0, low_open=True),
+            Param("tension_touchdown", float, 1.0, doc="T(0), the applied load",
+                  low=0.0, low_open=True),
+        ),
+        effects=("friction", "groove", "finite_radius"),
+        methods={
+            "shooting": "claspopt.capstan.shooting:solve",
+            "ocp": "claspopt.capstan.ocp:solve",
+        },
+        default_method="shooting",
+        options={
+            "shooting": (
+                Param("rtol", float, 1e-13,
+                      doc="target relative size of the trailing Chebyshev coefficients",
+                      low=1e-15, high=1e-3),
+                Param("max_pieces", int, 64,
+                      doc="most Chebyshev pieces (degree <= 64 each) per quarter of the contact",
+                      low=1, high=4096),
+                _REVERSE,
+            ),
+            "ocp": (
+                Param("intervals", int, 40, doc="collocation intervals (multiple of 4)",
+                      low=4, high=20000),
+                Param("degree", int, 3, doc="collocation degree", low=1, high=9),
+                Param("scheme", str, "radau", doc="collocation points",
+                      choices=("radau", "legendre")),
+                Param("grading", float, 1.0,
+                      doc="power-law node clustering at touch-down and lift-off (1 = none)",
+                      low=1.0, high=8.0),
+                Param("apex_grading", float, 1.0,
+                      doc="power-law node clustering at the apex (1 = none)",
+                      low=1.0, high=8.0),
+                Param("mpcc_eps0", float, 1e-4,
+                      doc="first Scholtes relaxation sigma*(mu P - S) <= eps", low=0.0),
+                Param("mpcc_factor", float, 1e-3, doc="eps reduction per homotopy step",
+                      low=0.0, high=1.0, low_open=True, high_open=True),
+                Param("mpcc_eps_min", float, 1e-10, doc="last relaxation of the homotopy",
+                      low=0.0),
+                Param("tol", float, 1e-10, doc="IPOPT tolerance", low=1e-14, high=1e-2),
+                _REVERSE,
+            ),
+        },
+        check=_check,
+    )
+)
