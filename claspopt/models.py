@@ -32,5 +32,5 @@ def get_model(name: object) -> ModelSpec:
 def _load_builtin() -> None:
     if MODELS:
         return
-    from .clasp import spec as _clasp  # noqa: F401
     from .capstan import spec as _capstan  # noqa: F401
+    from .clasp import spec as _clasp  # noqa: F401
