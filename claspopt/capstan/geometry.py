@@ -134,7 +134,14 @@ class CapstanGeometry:
         Gauss-Legendre quadrature of the analytic integrand on each segment, the number of
         points doubled until two successive values agree to 1e-14 relative (``n`` > 0 fixes it).
         """
-        return _grooved_turning(self, n)
+        if n > 0:
+            return _grooved_turning(self, n)
+        return _grooved_turning_cached(self.theta_A, self.theta_B)
+
+
+@functools.lru_cache(maxsize=64)
+def _grooved_turning_cached(theta_A: float, theta_B: float) -> float:
+    return _grooved_turning(capstan_geometry(theta_A, theta_B), 0)
 
 
 def _grooved_turning(g: CapstanGeometry, n: int) -> float:

@@ -47,6 +47,7 @@ from .terms import CapstanTerms, build_terms
 __all__ = ["CapstanOCP", "build", "solve", "mesh", "mpcc_steps"]
 
 _PARAMS = ("mu", "alpha", "D", "T0", "eps", "delta", "rho")
+RELAXED = 1e20  # the value of eps that switches the Scholtes constraint off
 
 
 def mesh(intervals: int, grading: float = 1.0, apex_grading: float = 1.0) -> np.ndarray:
@@ -71,9 +72,10 @@ class CapstanOCP:
     model: CapstanTerms
     nodes: np.ndarray
     degree: int = 3
-    scheme: str = "radau"
+    scheme: str = "legendre"
     direction: int = 1
     tol: float = 1e-10
+    warm_mu_init: float = 1e-9
     last: dict[str, np.ndarray] | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
@@ -208,12 +210,13 @@ class CapstanOCP:
         self._solver_cold = ca.nlpsol("capstan_ocp", "ipopt", nlp,
                                       ipopt_options(tol=self.tol))
         self._solver_warm = ca.nlpsol("capstan_ocp_warm", "ipopt", nlp,
-                                      {**ipopt_options(tol=self.tol), **warm_start_options()})
+                                      {**ipopt_options(tol=self.tol),
+                                       **warm_start_options(self.warm_mu_init)})
         self._theta = theta
 
     # ------------------------------------------------------------------ solving
     def solve(self, mu: float, alpha: float, D: float = 1.0, T0: float = 1.0,
-              steps: tuple[tuple[float, float], ...] = ((1e20, 1.0),),
+              steps: tuple[tuple[float, float], ...] = ((RELAXED, 0.0), (RELAXED, 1.0)),
               slip_reward: float = 1e-6, warm: bool = True,
               throw: bool = True) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """Solve for parameters (mu, alpha, D, T0) along the MPCC ``steps`` ``(eps, rho)``.
@@ -318,7 +321,8 @@ class CapstanOCP:
             "max_friction_reserve": float(np.max(reserve[det]) / pscale) if fric else 0.0,
         }
         arrays = {
-            "s": s_pts, "tension": Tc, "shear": Sc, "pressure": Pc, "slip_rate": sig,
+            "tau": self._pts_tau, "s": s_pts, "tension": Tc, "shear": Sc, "pressure": Pc,
+            "slip_rate": sig,
             "curvature": kap,
             "beta": self._pts["beta"] if m.has("groove") else np.zeros_like(kap),
             "s_nodes": self.geom.at(self.nodes)["s"] * D,
@@ -330,9 +334,10 @@ class CapstanOCP:
 @functools.lru_cache(maxsize=16)
 def _build(theta_A: float, theta_B: float, effects: tuple[str, ...], intervals: int,
            degree: int, scheme: str, grading: float, apex_grading: float, direction: int,
-           tol: float) -> CapstanOCP:
+           tol: float, warm_mu_init: float = 1e-9) -> CapstanOCP:
     return CapstanOCP(capstan_geometry(theta_A, theta_B), build_terms(effects),
-                      mesh(intervals, grading, apex_grading), degree, scheme, direction, tol)
+                      mesh(intervals, grading, apex_grading), degree, scheme, direction, tol,
+                      warm_mu_init)
 
 
 def build(scene: Scene) -> CapstanOCP:
@@ -340,18 +345,21 @@ def build(scene: Scene) -> CapstanOCP:
     prm, o = scene.params, scene.method_options("ocp")
     return _build(float(np.radians(prm["theta_A_deg"])), float(np.radians(prm["theta_B_deg"])),
                   tuple(sorted(scene.effects)), o["intervals"], o["degree"], o["scheme"],
-                  o["grading"], o["apex_grading"], -1 if o["reverse"] else 1, o["tol"])
+                  o["grading"], o["apex_grading"], -1 if o["reverse"] else 1, o["tol"],
+                  o["warm_mu_init"])
 
 
 def mpcc_steps(opts: dict[str, Any]) -> tuple[tuple[float, float], ...]:
     """The (eps, rho) sequence of the scene's MPCC strategy.
 
-    ``penalty``: one solve with the exact l1 penalty rho (no relaxation constraint);
+    Both start from the fully relaxed problem (eps = infinity, rho = 0), which is a linear
+    program; then ``penalty``: one warm-started solve with the exact l1 penalty rho;
     ``scholtes``: eps0, eps0*factor, ... down to eps_min, no penalty.
     """
+    relaxed = (RELAXED, 0.0)  # eps = infinity, no penalty: an LP in (T, S, P, w, sigma)
     if opts["mpcc"] == "penalty":
-        return ((1e20, opts["mpcc_rho"]),)
-    out = []
+        return (relaxed, (RELAXED, opts["mpcc_rho"]))
+    out = [relaxed]
     eps = opts["mpcc_eps0"]
     while eps > opts["mpcc_eps_min"] * (1 + 1e-12):
         out.append((eps, 0.0))

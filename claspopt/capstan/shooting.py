@@ -83,12 +83,14 @@ class Shooter:
     def __post_init__(self) -> None:
         self._nodes: dict[tuple[int, float, float, int], dict[str, np.ndarray]] = {}
         self._start: dict[tuple[int, float, float], int] = {}
+        self._split: set[tuple[int, float, float]] = set()  # pieces known to need bisection
 
     def nodes(self, k: int, a: float, b: float, n: int) -> dict[str, np.ndarray]:
         """Geometry at the n+1 Lobatto points of [a, b] in segment k (cached)."""
         key = (k, a, b, n)
         if key not in self._nodes:
             c = self.geom.at_segment(k, a + (b - a) * _cheb(n)[0])
+            c["tau"] = k + a + (b - a) * _cheb(n)[0]
             # tau-derivatives of the piece: d/dxi_local = (b - a) d/dxi
             c["s_tau"] = c["s_tau"] * (b - a)
             c["psi_tau"] = c["psi_tau"] * (b - a)
@@ -131,7 +133,7 @@ class Shooter:
         coef = Y @ V.T
         scale = np.maximum(np.max(np.abs(coef), axis=1), 1e-300)
         tail = np.max(np.abs(coef[:, -3:]), axis=1)
-        return Y, c, bool(np.all(tail <= self.rtol * scale))
+        return Y, c, bool(np.all(tail <= self.rtol * scale)), coef
 
     def _segment(self, k: int, y_in: np.ndarray, prm: dict[str, float], direction: int):
         """Adaptive pieces of segment k: degree 16..64, else bisect (chebfun-like)."""
@@ -139,20 +141,24 @@ class Shooter:
         pieces, degree = [], 0
         while todo:
             a, b = todo.pop()
-            n = self._start.get((k, a, b), 16)
-            while True:
-                Y, c, ok = self._piece(k, a, b, n, y_in, prm, direction)
-                if ok or n >= 64:
-                    break
-                n *= 2
-            if not ok and len(pieces) + len(todo) < self.max_pieces:
+            can_split = len(pieces) + len(todo) < self.max_pieces
+            ok = False
+            if (k, a, b) not in self._split or not can_split:
+                n = self._start.get((k, a, b), 16)
+                while True:
+                    Y, c, ok, coef = self._piece(k, a, b, n, y_in, prm, direction)
+                    if ok or n >= 64:
+                        break
+                    n *= 2
+            if not ok and can_split:
+                self._split.add((k, a, b))
                 mid = 0.5 * (a + b)
                 # integrate the half next to the initial point first
                 todo += [(mid, b), (a, mid)] if direction > 0 else [(a, mid), (mid, b)]
                 continue
             self._start[(k, a, b)] = n
             degree = max(degree, n)
-            pieces.append((Y, c, ok))
+            pieces.append((Y, c, ok, (k, a, b, coef)))
             y_in = Y[:, -1] if direction > 0 else Y[:, 0]
         if direction < 0:
             pieces = pieces[::-1]
@@ -160,7 +166,7 @@ class Shooter:
                            axis=1)
         c = {key: np.concatenate([p[1][key] if i == 0 else p[1][key][1:]
                                   for i, p in enumerate(pieces)]) for key in pieces[0][1]}
-        return Y, c, len(pieces), degree, all(p[2] for p in pieces)
+        return Y, c, [p[3] for p in pieces], degree, all(p[2] for p in pieces)
 
     def run(self, mu: float, alpha: float, D: float = 1.0, T0: float = 1.0,
             direction: int = 1) -> dict[str, object]:
@@ -170,14 +176,33 @@ class Shooter:
         y = np.array([T0, 0.0]) if fr else np.array([T0])
         segs = range(4) if direction > 0 else range(3, -1, -1)
         parts, degree, ok = {}, 0, True
-        npieces = 0
+        series: list[tuple[int, float, float, np.ndarray]] = []
         for k in segs:
-            Y, c, m, n, good = self._segment(k, y, prm, direction)
-            degree, ok, npieces = max(degree, n), ok and good, npieces + m
+            Y, c, ser, n, good = self._segment(k, y, prm, direction)
+            degree, ok = max(degree, n), ok and good
+            series += ser
             y = Y[:, -1] if direction > 0 else Y[:, 0]
             parts[k] = (Y, c)
-        return {"parts": parts, "degree": degree, "pieces": npieces, "converged": ok,
-                "end": y}
+        return {"parts": parts, "degree": degree, "pieces": len(series), "converged": ok,
+                "end": y, "series": series}
+
+    @staticmethod
+    def interpolate(out: dict[str, object], tau: np.ndarray) -> np.ndarray:
+        """The states (T[, S]) of a :meth:`run` at parameters ``tau`` (Chebyshev series).
+
+        A point on a piece boundary takes the first piece that contains it.
+        """
+        tau = np.atleast_1d(np.asarray(tau, dtype=float))
+        series = out["series"]
+        ms = series[0][3].shape[0]
+        res = np.full((ms, tau.size), np.nan)
+        for k, a, b, coef in series:
+            xi = tau - k
+            m = np.isnan(res[0]) & (xi >= a - 1e-15) & (xi <= b + 1e-15)
+            if np.any(m):
+                x = 1.0 - 2.0 * (xi[m] - a) / (b - a)
+                res[:, m] = np.polynomial.chebyshev.chebval(x, coef.T)
+        return res
 
 
 @functools.lru_cache(maxsize=32)
@@ -229,7 +254,7 @@ def _result(scene: Scene, sh: Shooter, out: dict, direction: int) -> Result:
     m = sh.model
     fr, fric = m.has("finite_radius"), m.has("friction")
     cols: dict[str, list[np.ndarray]] = {k: [] for k in
-                                         ("s", "tension", "shear", "pressure", "curvature",
+                                         ("tau", "s", "tension", "shear", "pressure", "curvature",
                                           "beta", "coef")}
     for k in range(4):
         Y, c = out["parts"][k]
@@ -247,7 +272,8 @@ def _result(scene: Scene, sh: Shooter, out: dict, direction: int) -> Result:
             P = kap * T
         G = c["sec_half_beta"] if m.has("groove") else np.ones_like(T)
         coefficient = G - (alpha * D * kap if fr else 0.0)
-        for name, arr in (("s", c["s"] * D), ("tension", T), ("shear", S), ("pressure", P),
+        for name, arr in (("tau", c["tau"]), ("s", c["s"] * D), ("tension", T), ("shear", S),
+                          ("pressure", P),
                           ("curvature", kap), ("beta", c["beta"] if m.has("groove")
                                                else np.zeros_like(T)),
                           ("coef", coefficient)):

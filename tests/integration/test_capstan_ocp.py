@@ -1,0 +1,164 @@
+"""The maximal-tension OCP, which is not told about saturation or Dirac deltas, against the
+shooting of the saturated IVP (SI Sec. 4.F) and the reduced closed forms.
+
+Tolerances follow from the discretisation: Gauss-Legendre collocation of degree d = 3 (the
+default) has order 2d = 6 at the mesh nodes (T(L)), Radau IIA 2d - 1 = 5, for the
+piecewise-analytic coefficients of the tau-parametrisation (mesh nodes on the apex); the stage
+values (profiles, P(0+) extrapolated from the first interval) have the stage order d = 3.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from claspopt import solve
+from claspopt.capstan.ocp import _build
+from claspopt.capstan.shooting import _shooter
+
+FULL = ("friction", "groove", "finite_radius")
+
+
+def scene(method: str = "ocp", effects=FULL, options=None, **params) -> dict:
+    prm = {"theta_A_deg": 46.5, "theta_B_deg": 27.0, "mu": 0.32, "alpha": 0.5, **params}
+    return {"model": "capstan", "method": method, "effects": list(effects), "params": prm,
+            "options": {method: options or {}}}
+
+
+def order(e_coarse: float, e_fine: float) -> float:
+    return float(np.log2(e_coarse / e_fine))
+
+
+@pytest.fixture(scope="module")
+def paper() -> dict:
+    ref = solve(scene("shooting"))
+    runs = {N: solve(scene(options={"intervals": N})) for N in (16, 32)}
+    return {"ref": ref, **runs}
+
+
+def test_tension_liftoff_converges_at_order_2d(paper: dict) -> None:
+    ref = paper["ref"].tension_liftoff
+    e16 = abs(paper[16].tension_liftoff / ref - 1)
+    e32 = abs(paper[32].tension_liftoff / ref - 1)
+    assert e32 <= 1e-6
+    assert 4.5 <= order(e16, e32) <= 7.0  # expected 2d = 6
+
+
+def test_radau_converges_at_order_2d_minus_1() -> None:
+    ref = solve(scene("shooting")).tension_liftoff
+    e = [abs(solve(scene(options={"intervals": N, "scheme": "radau"})).tension_liftoff / ref - 1)
+         for N in (16, 32)]
+    assert e[1] <= 1e-6
+    assert 4.0 <= order(*e) <= 6.0  # expected 2d - 1 = 5
+
+
+def test_touchdown_pressure_vanishes_without_being_imposed(paper: dict) -> None:
+    p16, p32 = paper[16].pressure_touchdown, paper[32].pressure_touchdown
+    assert abs(p32) < 5e-3  # against P(0+) = kappa(0) T0 = 1 of the alpha -> 0 model
+    assert order(abs(p16), abs(p32)) >= 2.0  # -> 0 at about the stage order d = 3
+
+
+def test_no_interior_or_touchdown_delta_but_a_liftoff_delta(paper: dict) -> None:
+    ref = paper["ref"]
+    for N in (16, 32):
+        r = paper[N]
+        assert r.max_interior_impulse < 1e-8
+        assert r.touchdown_delta_weight < 1e-8
+        # the lift-off weight is the OCP's w_N = alpha D S(L-), and it is the shooting's one
+        assert r.liftoff_delta_weight == pytest.approx(0.5 * r.shear_liftoff, rel=1e-9)
+    assert paper[32].liftoff_delta_weight == pytest.approx(ref.liftoff_delta_weight, rel=1e-5)
+    assert paper[32].liftoff_delta_weight > 0.2
+
+
+def test_friction_saturates_and_complementarity_holds(paper: dict) -> None:
+    r = paper[32]
+    assert r.max_friction_reserve < 1e-7
+    assert r.complementarity_residual < 1e-8
+    assert np.all(r.pressure >= 0.0)  # bound_relax_factor = 0: bounds honoured exactly
+
+
+def test_profiles_match_shooting_at_stage_order(paper: dict) -> None:
+    sh = _shooter(float(np.radians(46.5)), float(np.radians(27.0)), tuple(sorted(FULL)),
+                  1e-13, 64)
+    out = sh.run(0.32, 0.5)
+    errs = {}
+    for N in (16, 32):
+        r = paper[N]
+        T, S = sh.interpolate(out, r.tau)
+        errs[N] = (np.max(np.abs(T - r.tension)), np.max(np.abs(S - r.shear)),
+                   np.max(np.abs(S / 0.32 - r.pressure)))
+    for i in range(3):
+        assert errs[32][i] < 1e-4
+        assert order(errs[16][i], errs[32][i]) >= 2.7
+
+
+def test_reverse_sliding_is_the_mirror(paper: dict) -> None:
+    r = solve(scene(options={"intervals": 32, "reverse": True}))
+    f = paper[32]
+    ref = paper["ref"].tension_liftoff
+    assert abs(r.tension_liftoff / ref - 1) <= 1e-6
+    assert r.liftoff_delta_weight == pytest.approx(f.liftoff_delta_weight, rel=1e-5)
+    assert r.impulse[0] == pytest.approx(r.liftoff_delta_weight)  # the delta sits at s = 0
+    assert np.max(r.impulse[1:]) < 1e-8
+    assert r.tension[0] > r.tension[-1]  # tension grows towards s = 0
+    assert np.all(r.shear <= 1e-9)  # friction points the other way
+    assert abs(r.pressure_touchdown) < 0.05
+
+
+def test_reduced_models_against_closed_forms() -> None:
+    g = solve(scene(effects=("friction", "groove"), options={"intervals": 32}))
+    c = solve(scene(effects=("friction",), options={"intervals": 32}))
+    assert g.tension_liftoff == pytest.approx(g.tension_ratio_alpha0, rel=1e-7)
+    assert c.tension_liftoff == pytest.approx(c.tension_ratio_classic, rel=1e-7)
+    assert solve(scene(effects=(), options={"intervals": 8})).tension_liftoff == \
+        pytest.approx(1.0, rel=1e-12)
+
+
+def test_dropping_finite_radius_equals_alpha_to_zero() -> None:
+    """Same T(L) whether the reduced model is reached by dropping finite_radius or alpha->0:
+    the OCP's gap T_reduced - T(alpha) is the shooting's gap (to the 1e-6 accuracy of both
+    OCPs) and shrinks like alpha (SI: alpha is a regular perturbation of T)."""
+    red = solve(scene(effects=("friction", "groove"), options={"intervals": 32}))
+    gaps = []
+    for a in (1e-2, 1e-3):
+        ocp = solve(scene(alpha=a, options={"intervals": 32, "grading": 3.0}))
+        ref = solve(scene("shooting", alpha=a))
+        gap_ocp = red.tension_liftoff - ocp.tension_liftoff
+        gap_ref = ref.tension_ratio_alpha0 - ref.tension_liftoff
+        assert gap_ocp == pytest.approx(gap_ref, abs=5e-6 * ref.tension_liftoff)
+        gaps.append(gap_ocp)
+    assert gaps[0] / gaps[1] == pytest.approx(10.0, rel=0.05)
+
+
+def test_warm_started_resolves_with_new_parameters() -> None:
+    ocp = _build(float(np.radians(46.5)), float(np.radians(27.0)), tuple(sorted(FULL)), 32, 3,
+                 "legendre", 1.0, 1.0, 1, 1e-10)
+    ocp.solve(0.32, 0.5)
+    for mu, alpha in ((0.4, 0.3), (0.25, 0.7)):
+        sol, st = ocp.solve(mu, alpha, warm=True)
+        values, _ = ocp.unpack(sol, mu, alpha, 1.0, 1.0)
+        ref = solve(scene("shooting", mu=mu, alpha=alpha)).tension_liftoff
+        assert st["success"]
+        assert values["tension_liftoff"] == pytest.approx(ref, rel=1e-6)
+
+
+def test_scholtes_homotopy_agrees_with_penalty(paper: dict) -> None:
+    r = solve(scene(options={"intervals": 16, "mpcc": "scholtes"}))
+    assert r.tension_liftoff == pytest.approx(paper[16].tension_liftoff, rel=1e-9)
+    assert r.complementarity_residual <= 1e-10 * (1 + 1e-6)
+    assert r.stats["solves"] == 4  # relaxed LP, then eps = 1e-4, 1e-7, 1e-10
+
+
+@pytest.mark.parametrize("params,options,rtol", [
+    (dict(alpha=0.99), {}, 1e-6),
+    (dict(mu=0.01), {}, 1e-6),
+    (dict(mu=2.0), {}, 1e-6),
+    (dict(theta_B_deg=2.0), {"apex_grading": 2.0}, 1e-6),
+    (dict(alpha=0.01), {"intervals": 64, "grading": 3.0}, 1e-6),
+])
+def test_hard_cases(params: dict, options: dict, rtol: float) -> None:
+    r = solve(scene(options={"intervals": 32, **options}, **params))
+    ref = solve(scene("shooting", **params))
+    assert r.tension_liftoff == pytest.approx(ref.tension_liftoff, rel=rtol)
+    assert r.max_interior_impulse < 1e-7
+    assert r.liftoff_delta_weight == pytest.approx(ref.liftoff_delta_weight, rel=1e-4)
