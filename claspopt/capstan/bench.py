@@ -49,21 +49,23 @@ def bench_ocp(out_dir: Path, quick: bool) -> str:
     model = build_terms(FULL)
     ref = _reference()
     ref_warm = _reference(0.35, 0.45)
-    degrees = (2, 3) if quick else (2, 3, 4)
+    configs = ([("legendre", 2), ("legendre", 3), ("radau", 3)] if quick else
+               [("legendre", 2), ("legendre", 3), ("legendre", 4), ("radau", 2), ("radau", 3)])
     sizes = (8, 16, 32, 64) if quick else (8, 16, 32, 64, 128)
     reps = 1 if quick else 3
     rows = [
-        "| degree | intervals | variables | build (s) | cold solve (s) | iterations | "
+        "| scheme | degree | intervals | variables | build (s) | cold solve (s) | iterations | "
         "rel. error T(L) | observed order | P(0+) | warm re-solve (s) | warm iterations | "
         "warm rel. error |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    best: tuple[float, int, int, float] | None = None
-    for d in degrees:
+    curves: dict[str, list[tuple[float, float]]] = {}
+    best: tuple[float, str, int, int, float] | None = None
+    for scheme, d in configs:
         prev = None
         for N in sizes:
             t0 = time.perf_counter()
-            ocp = CapstanOCP(geom, model, mesh(N), d)
+            ocp = CapstanOCP(geom, model, mesh(N), d, scheme)
             build = time.perf_counter() - t0
 
             def cold(ocp=ocp):
@@ -83,29 +85,32 @@ def bench_ocp(out_dir: Path, quick: bool) -> str:
             err_w = abs(vw["tension_liftoff"] / ref_warm - 1)
             p_order = f"{np.log2(prev / err):.2f}" if prev and err > 0 else "-"
             prev = err
-            rows.append(f"| {d} | {N} | {ocp.n_variables} | {build:.3f} | {t_cold:.4f} | "
+            curves.setdefault(f"{scheme} d={d}", []).append((t_cold, err))
+            rows.append(f"| {scheme} | {d} | {N} | {ocp.n_variables} | {build:.3f} | "
+                        f"{t_cold:.4f} | "
                         f"{st['iterations']} | {err:.2e} | {p_order} | "
                         f"{vals['pressure_touchdown']:.2e} | {t_warm:.4f} | {st_w['iterations']} "
                         f"| {err_w:.2e} |")
             if err <= 1e-6 and (best is None or t_cold < best[0]):
-                best = (t_cold, d, N, err)
+                best = (t_cold, scheme, d, N, err)
     # a parameter sweep on one built problem (build once, solve many)
     ocp = CapstanOCP(geom, model, mesh(32), 3)
     ocp.solve(MU, ALPHA, warm=False)
     sweep = [(m, a) for m in np.linspace(0.1, 1.0, 4 if quick else 10)
              for a in (0.2, 0.5, 0.8)]
-    t_sweep, errs = [], []
+    t_sweep, errs, its = [], [], []
     for m, a in sweep:
         t0 = time.perf_counter()
         sol, st = ocp.solve(float(m), a, warm=True)
         t_sweep.append(time.perf_counter() - t0)
+        its.append(st["iterations"])
         v, _ = ocp.unpack(sol, float(m), a, 1.0, 1.0)
         errs.append(abs(v["tension_liftoff"] / _reference(float(m), a) - 1))
     head = [
         "### capstan: `ocp` (paper example, theta_A = 46.5, theta_B = 27, mu = 0.32, "
         "alpha = 1/2)",
         "",
-        f"Reference: spectral shooting T(L) = {ref:.12f} (rtol 1e-15). Radau collocation, "
+        f"Reference: spectral shooting T(L) = {ref:.12f} (rtol 1e-15). Collocation, "
         "l1-penalty MPCC, IPOPT tol 1e-10, cold start from T = 1, S = 0 (median of "
         f"{reps}). Warm re-solve: new (mu, alpha) = (0.35, 0.45) from the converged "
         "primal-dual point.",
@@ -114,20 +119,50 @@ def bench_ocp(out_dir: Path, quick: bool) -> str:
         "",
     ]
     if best is not None:
-        head.append(f"**Headline:** 1e-6 relative on `tension_liftoff` reached with degree "
-                    f"{best[1]}, {best[2]} intervals: error {best[3]:.1e} in {best[0]:.3f} s "
-                    f"per cold solve (goal <= 0.2 s: {'met' if best[0] <= 0.2 else 'NOT met'}).")
+        head.append(f"**Headline:** 1e-6 relative on `tension_liftoff` fastest with {best[1]} "
+                    f"degree {best[2]}, {best[3]} intervals: error {best[4]:.1e} in "
+                    f"{best[0]:.3f} s per cold solve (goal <= 0.2 s: "
+                    f"{'met' if best[0] <= 0.2 else 'NOT met'}).")
     else:
         head.append("**Headline:** 1e-6 relative was not reached on these meshes.")
     head += [
         "",
         f"Sweep of {len(sweep)} warm-started re-solves (mu in [0.1, 1], alpha in "
-        "{0.2, 0.5, 0.8}) of one built problem (32 intervals, degree 3): median "
+        "{0.2, 0.5, 0.8}) of one built problem (Gauss-Legendre, 32 intervals, degree 3): median "
         f"{statistics.median(t_sweep):.4f} s, max {max(t_sweep):.4f} s per solve, max "
-        f"relative error {max(errs):.1e}.",
+        f"relative error {max(errs):.1e}, {statistics.mean(its):.1f} IPOPT iterations on "
+        "average.",
         "",
     ]
+    fig = _plot(curves, out_dir / "capstan_ocp_error_vs_time.png")
+    if fig:
+        head += [f"![capstan OCP error versus time]({fig.name})", ""]
     return "\n".join(head)
+
+
+def _plot(curves: dict[str, list[tuple[float, float]]], path: Path) -> Path | None:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:  # pragma: no cover
+        return None
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for name, pts in curves.items():
+        t, e = zip(*pts, strict=True)
+        ax.loglog(t, e, "o-", label=name)
+    ax.axhline(1e-6, color="k", ls=":", lw=1)
+    ax.axvline(0.2, color="k", ls=":", lw=1)
+    ax.set_xlabel("cold OCP solve time (s)")
+    ax.set_ylabel("relative error of T(L)")
+    ax.set_title("capstan OCP, paper example (goal: 1e-6 in 0.2 s)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def bench_shooting(out_dir: Path, quick: bool) -> str:

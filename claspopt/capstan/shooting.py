@@ -32,6 +32,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 from ..result import Result, SolverError
 from ..scene import Scene
@@ -61,6 +62,14 @@ def _cheb(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     V[0] *= 0.5
     V[-1] *= 0.5
     return xi, -2.0 * Dx, V
+
+
+def _solve(K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Dense solve. NumPy's solve is fastest for small systems, but for ~100 unknowns its
+    multithreaded BLAS was 60x slower than SciPy's on a loaded 2-core machine (measured)."""
+    if K.shape[0] < 60:
+        return np.linalg.solve(K, rhs)
+    return scipy.linalg.solve(K, rhs, check_finite=False, overwrite_a=True)
 
 
 def closed_forms(geom: CapstanGeometry, mu: float) -> dict[str, float]:
@@ -121,15 +130,19 @@ class Shooter:
         c = self.nodes(k, a, b, n)
         mass, A = self._system(c, prm, direction)
         ms, N = len(mass), n + 1
-        K = np.block([[mass[i] * Dxi * (i == j) - np.diag(np.broadcast_to(A[i][j], (N,)))
-                       for j in range(ms)] for i in range(ms)])
+        K = np.zeros((ms * N, ms * N))
+        diag = np.arange(N)
+        for i in range(ms):
+            K[i * N:(i + 1) * N, i * N:(i + 1) * N] = mass[i] * Dxi
+            for j in range(ms):
+                K[i * N + diag, j * N + diag] -= A[i][j]
         rhs = np.zeros(ms * N)
         row = 0 if direction > 0 else n  # the initial point of the integration
         for i in range(ms):
             K[i * N + row, :] = 0.0
             K[i * N + row, i * N + row] = 1.0
             rhs[i * N + row] = y_in[i]
-        Y = np.linalg.solve(K, rhs).reshape(ms, N)
+        Y = _solve(K, rhs).reshape(ms, N)
         coef = Y @ V.T
         scale = np.maximum(np.max(np.abs(coef), axis=1), 1e-300)
         tail = np.max(np.abs(coef[:, -3:]), axis=1)

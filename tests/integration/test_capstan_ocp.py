@@ -93,16 +93,21 @@ def test_profiles_match_shooting_at_stage_order(paper: dict) -> None:
 
 
 def test_reverse_sliding_is_the_mirror(paper: dict) -> None:
+    """Reversed: T(L) = T0 given, max T(0), sigma _|_ mu P + S. On the mirror-symmetric mesh
+    with the symmetric Gauss points this discrete problem is the mirror image of the forward
+    one, so the solutions agree to the IPOPT tolerance, not only to discretisation error."""
     r = solve(scene(options={"intervals": 32, "reverse": True}))
     f = paper[32]
-    ref = paper["ref"].tension_liftoff
-    assert abs(r.tension_liftoff / ref - 1) <= 1e-6
-    assert r.liftoff_delta_weight == pytest.approx(f.liftoff_delta_weight, rel=1e-5)
+    np.testing.assert_allclose(r.s[::-1], f.contact_length - f.s, atol=1e-13)
+    np.testing.assert_allclose(r.tension[::-1], f.tension, atol=1e-8)
+    np.testing.assert_allclose(r.shear[::-1], -f.shear, atol=1e-8)
+    np.testing.assert_allclose(r.pressure[::-1], f.pressure, atol=1e-8)
+    np.testing.assert_allclose(r.impulse[::-1], f.impulse, atol=1e-8)
+    for key in ("tension_liftoff", "shear_liftoff", "liftoff_delta_weight",
+                "pressure_touchdown"):
+        assert r.values[key] == pytest.approx(f.values[key], rel=1e-7, abs=1e-9)
     assert r.impulse[0] == pytest.approx(r.liftoff_delta_weight)  # the delta sits at s = 0
-    assert np.max(r.impulse[1:]) < 1e-8
     assert r.tension[0] > r.tension[-1]  # tension grows towards s = 0
-    assert np.all(r.shear <= 1e-9)  # friction points the other way
-    assert abs(r.pressure_touchdown) < 0.05
 
 
 def test_reduced_models_against_closed_forms() -> None:
