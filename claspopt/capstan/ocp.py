@@ -288,19 +288,12 @@ class CapstanOCP:
             shear_lo = S_end if dirn > 0 else -float(Sv[0, 0])
         else:
             shear_lo = 0.0
-        # P at the contact side of touch-down, extrapolated (degree d-1) from the collocation
-        # points of the first interval; reversed, of the last interval without a point at
-        # theta = 1, whose P the optimum does not determine (NUMERICS.md)
-        inner = np.ones(self._theta.shape, dtype=bool)
-        if dirn < 0 and len(self._theta) > 1:
-            inner = self._theta < 1.0 - 1e-12
-        th = self._theta[inner]
+        # P at the contact side of each end, extrapolated (degree d-1) from the collocation
+        # points of the end interval, leaving out a point at theta = 1 (Radau) at s = L, whose
+        # P the optimum does not determine (NUMERICS.md)
         Pm = Pc.reshape(N, d)
-        vals = Pm[0 if dirn > 0 else -1][inner]
-        where = 0.0 if dirn > 0 else 1.0
-        lag = np.array([np.prod([(where - th[q]) / (th[p] - th[q]) for q in range(len(th))
-                                 if q != p]) for p in range(len(th))])
-        p_td = float(lag @ vals)
+        P0, PL = _extrapolate(Pm[0], self._theta, 0.0), _extrapolate(Pm[-1], self._theta, 1.0)
+        p_td, p_lo = (P0, PL) if dirn > 0 else (PL, P0)
         td_w, lo_w = (wts[0], wts[N]) if dirn > 0 else (wts[N], wts[0])
         pscale = max(float(np.max(np.abs(mu * Pc))), 1e-300)
         # the optimum does not determine P at a collocation point exactly at lift-off
@@ -313,6 +306,7 @@ class CapstanOCP:
             "shear_liftoff": shear_lo,
             "liftoff_delta_weight": float(lo_w),
             "pressure_touchdown": p_td,
+            "pressure_liftoff": p_lo,
             "touchdown_delta_weight": float(td_w),
             "max_interior_impulse": float(np.max(wts[1:N])) if N > 1 else 0.0,
             "contact_length": self.geom.contact_length * D,
@@ -329,6 +323,15 @@ class CapstanOCP:
             "impulse": wts,
         }
         return values, arrays
+
+
+def _extrapolate(values: np.ndarray, theta: np.ndarray, where: float) -> float:
+    """Lagrange extrapolation of collocation values to ``where`` in {0, 1} of the interval."""
+    keep = np.abs(theta - where) > 1e-12 if len(theta) > 1 else np.ones(theta.shape, bool)
+    th, v = theta[keep], values[keep]
+    lag = [np.prod([(where - th[q]) / (th[p] - th[q]) for q in range(len(th)) if q != p])
+           for p in range(len(th))]
+    return float(np.dot(lag, v))
 
 
 @functools.lru_cache(maxsize=16)

@@ -301,6 +301,7 @@ def _result(scene: Scene, sh: Shooter, out: dict, direction: int) -> Result:
         "shear_liftoff": shear_lo,
         "liftoff_delta_weight": alpha * D * shear_lo,
         "pressure_touchdown": float(P[td]),
+        "pressure_liftoff": float(P[lo]),
         "touchdown_delta_weight": 0.0,
         "max_interior_impulse": 0.0,
         "contact_length": sh.geom.contact_length * D,
