@@ -14,16 +14,22 @@ The OCP is *not told* that friction saturates, that P(0+) = 0 or where Dirac del
   S(L-) is free and the lift-off weight is w_N = alpha D S(L-);
 * objective: max T(L) with T(0) = T0 (``reverse``: max T(0) with T(L) = T0).
 
-MPCC strategy (Scholtes relaxation homotopy): the complementarity is relaxed to
-sigma (mu P - S) <= eps, and eps is driven from ``mpcc_eps0`` by factors ``mpcc_factor`` down to
-``mpcc_eps_min``, each IPOPT solve warm-started (primal and dual) from the previous one. The
-final complementarity residual max sigma (mu P - S) is reported. At the maximal-tension
-optimum the friction reserve mu P - S vanishes, so the relaxed constraint is not binding and
-T(L) does not depend on eps; sigma itself is then not determined by the objective (the
-degenerate branch of the complementarity), which the bounds 0 <= sigma <= 1 keep well posed.
+MPCC strategy. Every solve starts from the fully relaxed problem (eps = infinity, no penalty),
+a linear program in (T, S, P, w, sigma). Then, warm-started (primal and dual):
 
-(mu, alpha, D, T0, eps) are CasADi parameters: a built problem is cached and re-solved
-warm-started for new values (build once, solve many). IPOPT via
+* ``mpcc = "penalty"`` (default): the exact l1 penalty rho * int sigma (mu P - S) dtau;
+* ``mpcc = "scholtes"``: the relaxation sigma (mu P - S) <= eps with eps driven from
+  ``mpcc_eps0`` by factors ``mpcc_factor`` down to ``mpcc_eps_min``.
+
+The final complementarity residual max sigma (mu P - S) is reported. At the maximal-tension
+optimum the friction reserve mu P - S vanishes, so sigma is not determined by T(L) (the
+degenerate branch of the complementarity); a vanishing slip reward delta * int (1 - sigma) dtau
+(``slip_reward``) selects sigma = 1 (sliding) there and keeps the iterates bounded. It cannot
+create friction: a stuck zone (sigma = 0) would cost only delta per unit tau. Starting the
+penalty from the cold point instead of the LP could cycle (seen at mu = 0.1, alpha = 1/2).
+
+(mu, alpha, D, T0, eps, delta, rho) are CasADi parameters: a built problem is cached and
+re-solved warm-started from its previous solution for new values (build once, solve many). IPOPT via
 :func:`claspopt.numerics.ipopt.solve_checked` with ``bound_relax_factor = 0``.
 """
 
@@ -191,20 +197,17 @@ class CapstanOCP:
             con("touchdown_T", T_last - prm["T0"], 0.0, 0.0)
             obj_end = T_first
         x = ca.vertcat(*w)
-        self._g_names = gname
         self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
         gvec = ca.vertcat(*g)
         self._lbx, self._ubx = np.concatenate(lbw), np.concatenate(ubw)
         self._x0 = np.concatenate(w0)
         self._groups = {k: np.array(sum(v, []), dtype=int) for k, v in groups.items()}
-        self._slices = groups
         self.n_variables = int(x.numel())
         self.n_constraints = int(gvec.numel())
         self.variable_counts = {k: len(v) for k, v in self._groups.items()}
         self.constraint_counts = {n: gname.count(n) for n in dict.fromkeys(gname)}
         self._pts_tau = np.concatenate(pts_tau)
         self._pts = {key: np.concatenate([c[key] for c in pts_coef]) for key in pts_coef[0]}
-        self._out = ca.Function("outputs", [x, prm_sym], [obj_end, T_first, T_last])
         nlp = {"x": x, "p": prm_sym, "f": -obj_end / prm["T0"] + slip_reg + comp_pen, "g": gvec}
         self._nlp = nlp
         self._solver_cold = ca.nlpsol("capstan_ocp", "ipopt", nlp,

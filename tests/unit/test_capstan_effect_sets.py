@@ -68,3 +68,17 @@ def test_groove_only_changes_the_friction_coefficient() -> None:
         c, v, prm) == pytest.approx(3.0 - 0.25 * 0.5)
     assert build_terms([]).tension_rate(c, v, prm) == 0.0
     assert build_terms(["friction", "groove"]).variables == build_terms(["friction"]).variables
+
+
+def test_mesh_is_mirror_symmetric_with_nodes_at_apex_and_quarters() -> None:
+    from claspopt.capstan.ocp import mesh
+
+    for g, ga in ((1.0, 1.0), (3.0, 2.0)):
+        m = mesh(16, g, ga)
+        assert len(m) == 17
+        np.testing.assert_allclose(m + m[::-1], 4.0, atol=1e-15)
+        for node in (0.0, 1.0, 2.0, 3.0, 4.0):
+            assert np.min(np.abs(m - node)) == 0.0
+        assert np.all(np.diff(m) > 0)
+    graded = mesh(16, 3.0)
+    assert graded[1] == pytest.approx(0.25**3)  # clustered at touch-down
