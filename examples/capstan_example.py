@@ -55,7 +55,7 @@ def main(out: Path) -> None:
                      label=r"classic $e^{\mu\phi}$")
     ax[0, 1].set_ylabel(r"tension $T/T_0$")
     ax[0, 1].set_title("(b) maximal tension growth")
-    ax[0, 1].legend(fontsize=8, loc="lower right")
+    ax[0, 1].legend(fontsize=8, loc="center left")
     ax[1, 0].plot(s, shoot.shear, "k", label=r"$S$ shooting")
     ax[1, 0].plot(ocp.s, ocp.shear, "C3.", ms=3, label=r"$S$ OCP")
     ax[1, 0].plot(ocp.s, 0.32 * ocp.pressure, "C0x", ms=3, label=r"$\mu P$ OCP")

@@ -166,5 +166,13 @@ def _grooved_turning(g: CapstanGeometry, n: int) -> float:
 
 @functools.lru_cache(maxsize=64)
 def capstan_geometry(theta_A: float, theta_B: float, rtol: float = 1e-14) -> CapstanGeometry:
-    """The (cached) capstan geometry of the ideal clasp with opening angles in radians."""
+    """The (cached) capstan geometry of the ideal clasp (SI Sec. 4.D).
+
+    Parameters
+    ----------
+    theta_A, theta_B:
+        Opening angles of the flexible tube A and of the rigid tube B, radians.
+    rtol:
+        Relative tolerance of the Chebyshev arc-length quadrature.
+    """
     return CapstanGeometry(theta_A, theta_B, quadrature(theta_A, theta_B, rtol))

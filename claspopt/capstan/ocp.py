@@ -59,8 +59,21 @@ RELAXED = 1e20  # the value of eps that switches the Scholtes constraint off
 def mesh(intervals: int, grading: float = 1.0, apex_grading: float = 1.0) -> np.ndarray:
     """Mesh nodes in tau in [0, 4], mirror-symmetric about the apex tau = 2.
 
-    ``intervals / 4`` intervals per segment; power-law clustering ``xi**grading`` at
-    touch-down and lift-off and ``1 - (1 - xi)**apex_grading`` at the apex.
+    Parameters
+    ----------
+    intervals:
+        Total number of intervals (a multiple of 4): ``intervals / 4`` per segment, so that
+        the apex (tau = 2) and the quarter points are nodes.
+    grading:
+        Power-law clustering ``xi**grading`` at touch-down and lift-off (the layer of width
+        ~mu alpha D of eq:normal_force_balance at touch-down).
+    apex_grading:
+        Clustering ``1 - (1 - xi)**apex_grading`` at the apex (sharp kappa peak, small theta_B).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``intervals + 1`` increasing nodes.
     """
     m = intervals // 4
     x = np.linspace(0.0, 1.0, m + 1)
@@ -347,7 +360,14 @@ def _build(theta_A: float, theta_B: float, effects: tuple[str, ...], intervals: 
 
 
 def build(scene: Scene) -> CapstanOCP:
-    """The (cached) built OCP of a scene; parameters stay symbolic."""
+    """The (cached) built OCP of a scene; (mu, alpha, D, T0) stay symbolic.
+
+    Returns
+    -------
+    CapstanOCP
+        Shared by every scene with the same geometry, effects and ``[options.ocp]`` mesh and
+        solver settings; its :meth:`CapstanOCP.solve` warm-starts from its last solution.
+    """
     prm, o = scene.params, scene.method_options("ocp")
     return _build(float(np.radians(prm["theta_A_deg"])), float(np.radians(prm["theta_B_deg"])),
                   tuple(sorted(scene.effects)), o["intervals"], o["degree"], o["scheme"],

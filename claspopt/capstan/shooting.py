@@ -73,7 +73,14 @@ def _solve(K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
 
 
 def closed_forms(geom: CapstanGeometry, mu: float) -> dict[str, float]:
-    """Reduced-model tension ratios (SI eq:max_tension_delta_zero and the classic capstan)."""
+    """Reduced-model tension ratios (SI eq:max_tension_delta_zero and the classic capstan).
+
+    Returns
+    -------
+    dict
+        ``tension_ratio_alpha0`` = exp(mu int kappa sec(beta/2) ds) and
+        ``tension_ratio_classic`` = exp(mu (pi - theta_A)).
+    """
     return {
         "tension_ratio_alpha0": float(np.exp(mu * geom.grooved_turning())),
         "tension_ratio_classic": float(np.exp(mu * geom.turning_angle())),
@@ -183,7 +190,24 @@ class Shooter:
 
     def run(self, mu: float, alpha: float, D: float = 1.0, T0: float = 1.0,
             direction: int = 1) -> dict[str, object]:
-        """Integrate the saturated IVP over the contact; ``direction = -1`` slides to s = 0."""
+        """Integrate the saturated IVP over the contact (eq:tangential_force_balance_sat,
+        eq:normal_force_balance_sat, eq:IC).
+
+        Parameters
+        ----------
+        mu, alpha, D, T0:
+            Friction coefficient, radius ratio R_A/D, diameter and touch-down tension.
+        direction:
+            +1: touch-down at s = 0 (tau = 0); -1: sliding towards s = 0, the IVP starts at
+            s = L and the saturated shear is S = -mu P.
+
+        Returns
+        -------
+        dict
+            ``end`` (the states at the lift-off end), ``parts`` (per segment: node values and
+            geometry), ``series`` (Chebyshev pieces for :meth:`interpolate`), ``degree``,
+            ``pieces``, ``converged``.
+        """
         prm = {"mu": mu, "alpha": alpha, "D": D}
         fr = self.model.has("finite_radius")
         y = np.array([T0, 0.0]) if fr else np.array([T0])
