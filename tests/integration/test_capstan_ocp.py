@@ -167,3 +167,14 @@ def test_hard_cases(params: dict, options: dict, rtol: float) -> None:
     assert r.tension_liftoff == pytest.approx(ref.tension_liftoff, rel=rtol)
     assert r.max_interior_impulse < 1e-7
     assert r.liftoff_delta_weight == pytest.approx(ref.liftoff_delta_weight, rel=1e-4)
+
+
+@pytest.mark.parametrize("params,options", [
+    (dict(mu=0.01), {"intervals": 32, "grading": 3.0}),
+    (dict(alpha=0.01), {"intervals": 32, "grading": 3.0}),
+])
+def test_graded_mesh_resolves_the_touchdown_layer(params: dict, options: dict) -> None:
+    """The layer of width ~mu alpha D: with grading the OCP's P(0+) -> 0 is recovered."""
+    r = solve(scene(options=options, **params))
+    assert abs(r.pressure_touchdown) < 1e-3
+    assert r.touchdown_delta_weight < 1e-8
