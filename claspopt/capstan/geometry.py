@@ -76,8 +76,10 @@ class CapstanGeometry:
 
     def segment(self, k: int) -> tuple[str, float, float]:
         """(half, t at the segment's start, t at its end) of segment ``k`` in 0..3."""
-        tA_lo, tA_hi = EQT.half_interval("A", self.p, self.q)  # asin(p/2), asin(p)
-        tB_lo, tB_hi = EQT.half_interval("B", self.p, self.q)  # asin(q) (u=0), asin(q/2)
+        # half A: asin(p/2) (u = 1/2), pi/2 - theta_A/2 (touch-down);
+        # half B: pi/2 - theta_B/2 (u = 0, A's apex), asin(q/2) (u = 1/2)
+        tA_lo, tA_hi = EQT.half_interval("A", self.theta_A, self.theta_B)
+        tB_lo, tB_hi = EQT.half_interval("B", self.theta_A, self.theta_B)
         return [("A", tA_hi, tA_lo), ("B", tB_hi, tB_lo),
                 ("B", tB_lo, tB_hi), ("A", tA_lo, tA_hi)][k]
 
@@ -88,7 +90,6 @@ class CapstanGeometry:
         t = t0 + (t1 - t0) * xi
         v = EQT.evaluate(half, t, self.p, self.q)
         jac = abs(t1 - t0)
-        z = np.clip(v["z"], 0.0, 1.0)
         s_tau = v["dsA_dt"] * jac
         psi_tau = v["dpsiA_dt"] * jac
         # arc length of A measured from the apex, then from touch-down
@@ -102,9 +103,10 @@ class CapstanGeometry:
             "s": np.asarray(s, dtype=float).reshape(xi.shape),
             "s_tau": s_tau,
             "psi_tau": psi_tau,
-            "kappa": v["dpsiA_dt"] / v["dsA_dt"],
-            "beta": 2.0 * np.arcsin(z),
-            "sec_half_beta": 1.0 / np.sqrt(1.0 - z**2),
+            "kappa": v["kappa_A"],
+            "beta": v["beta_A"],
+            # cos(beta_A/2) = sqrt(d^2 + y^2) / D, free of the cancellation in sqrt(1 - z^2)
+            "sec_half_beta": 1.0 / np.hypot(v["d"], v["y"]),
         }
 
     def at(self, tau: np.ndarray) -> dict[str, np.ndarray]:

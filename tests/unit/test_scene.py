@@ -31,7 +31,7 @@ def test_valid_scene_fills_defaults_and_records_them():
         ({"params": {}}, ["missing top-level key 'model'"]),
         (scene(model="ideal_claps"), ["model: got 'ideal_claps'", "did you mean 'ideal_clasp'"]),
         (scene(method="shootin"), ["method: got 'shootin'", "expected one of", "'shooting'"]),
-        (scene(effects=["frction"]), ["unknown effect 'frction'", "allowed: none"]),
+        (scene(effects=["frction"]), ["unknown effect 'frction' for model 'ideal_clasp'"]),
         (scene(effects="friction"), ["effects: got 'friction'", "list of strings"]),
         ({**BASE, "params": {"theta_A_deg": 46.5}}, ["missing required key 'theta_B_deg'"]),
         ({**BASE, "params": {**BASE["params"], "theta_A_dg": 3}},
