@@ -50,8 +50,8 @@ def accuracy_figure(out: Path) -> Path | None:
         sub = [r for r in rows if r["model"] == model]
         case = sub[0]["case"]  # one representative case per model
         for method in dict.fromkeys(r["method"] for r in sub if r["case"] == case):
-            pts = sorted((r["time_s"] * 1e3, max(r["error"], 1e-16)) for r in sub
-                         if r["case"] == case and r["method"] == method)
+            pts = [(r["time_s"] * 1e3, max(r["error"], 1e-16)) for r in sub
+                   if r["case"] == case and r["method"] == method]  # in refinement order
             ax.loglog(*zip(*pts, strict=True), "o-", label=method, ms=4)
         ax.set(title=f"{model}: {case}", xlabel="median wall time per solve (ms)",
                ylabel="error")

@@ -14,6 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..bench import record_rows
+from ..numerics.timing import median_time
+
 __all__ = ["BENCHES", "bench_ocp", "bench_shooting"]
 
 THETA_A, THETA_B, MU, ALPHA = 46.5, 27.0, 0.32, 0.5
@@ -31,12 +34,8 @@ def _reference(mu: float = MU, alpha: float = ALPHA, theta_B: float = THETA_B) -
 
 
 def _median_time(fn: Callable[[], object], reps: int) -> float:
-    times = []
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    """Median of ``reps`` single calls (the shared timer with one call per sample)."""
+    return median_time(fn, repeat=reps, min_time=0.0)
 
 
 def bench_ocp(out_dir: Path, quick: bool) -> str:
@@ -134,6 +133,10 @@ def bench_ocp(out_dir: Path, quick: bool) -> str:
         "average.",
         "",
     ]
+    record_rows(out_dir, "capstan_ocp", "capstan",
+                [{"case": "paper example", "method": f"ocp {name}", "setting": f"point {i}",
+                  "error": e, "time_s": t} for name, pts in curves.items()
+                 for i, (t, e) in enumerate(pts)])
     fig = _plot(curves, out_dir / "capstan_ocp_error_vs_time.png")
     if fig:
         head += [f"![capstan OCP error versus time]({fig.name})", ""]
@@ -177,6 +180,7 @@ def bench_shooting(out_dir: Path, quick: bool) -> str:
              ("theta_B = 2", MU, ALPHA, 2.0)]
     rows = ["| case | rtol | time per solve (ms) | pieces | max degree | rel. error T(L) |",
             "|---|---|---|---|---|---|"]
+    recorded = []
     headline = None
     for name, mu, alpha, thB in cases:
         ref = _reference(mu, alpha, thB)
@@ -188,6 +192,9 @@ def bench_shooting(out_dir: Path, quick: bool) -> str:
             err = abs(out["end"][0] / ref - 1)
             rows.append(f"| {name} | {rtol:g} | {1e3 * t:.3f} | {out['pieces']} | "
                         f"{out['degree']} | {err:.1e} |")
+            if name == "paper example":
+                recorded.append({"case": "paper example", "method": "shooting",
+                                 "setting": f"rtol={rtol:g}", "error": err, "time_s": t})
             if name == "paper example" and rtol == 1e-13:
                 headline = (t, err)
     # the closed forms and the full API path
@@ -198,6 +205,7 @@ def bench_shooting(out_dir: Path, quick: bool) -> str:
                         "alpha": ALPHA}}
     solve(scene)
     t_api = _median_time(lambda: solve(scene), max(5, reps // 10))
+    record_rows(out_dir, "capstan_shooting", "capstan", recorded)
     out = ["### capstan: `shooting` (saturated IVP, Chebyshev spectral collocation)", "",
            f"Median over {reps} solves of a built problem (geometry cached); error against "
            "rtol = 1e-15.", "", *rows, ""]
