@@ -62,6 +62,13 @@ def _figures_clasp(out: Path, quick: bool, problems: Path) -> str:
     return "fig_clasp_3d.png, fig_contact_diamonds.png"
 
 
+def _figures_capstan(out: Path, quick: bool, problems: Path) -> str:
+    from . import figures
+
+    figures.capstan_example(out / "fig_capstan_example.png")
+    return "fig_capstan_example.png"
+
+
 def _claims(out: Path, quick: bool, problems: Path) -> str:
     from .claims import run_claims, write_claims
 
@@ -83,6 +90,7 @@ def _bench(out: Path, quick: bool, problems: Path) -> str:
 STEPS: list[tuple[str, Callable[[Path, bool, Path], str]]] = [
     ("bundled scenes", _summary),
     ("clasp figures", _figures_clasp),
+    ("capstan figure", _figures_capstan),
     ("claims", _claims),
     ("bench", _bench),
 ]

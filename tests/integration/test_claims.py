@@ -16,6 +16,11 @@ EXPECTED = {
     # kappa_A D = 1/sin(13.5 deg) = 4.28 > 2 at the apex of the paper's own example
     "clasp.non_self_intersection": C.FAILS,
     "clasp.four_fold_equal_angles": C.HOLDS,
+    "capstan.touchdown_pressure_zero": C.HOLDS,
+    "capstan.liftoff_delta": C.HOLDS,
+    "capstan.limits": C.HOLDS,
+    # holds for every alpha < 1, though its premise 1 - kappa D/2 >= 0 fails near the apex
+    "capstan.coefficient_sign": C.HOLDS,
 }
 
 
@@ -40,5 +45,5 @@ def test_failures_say_where_and_by_how_much(claims):
 def test_markdown_and_json(tmp_path, claims):
     C.write_claims(list(claims.values()), tmp_path)
     md = (tmp_path / "claims.md").read_text()
-    assert md.count("\n| clasp.") == len(EXPECTED)
+    assert md.count("\n| clasp.") + md.count("\n| capstan.") == len(EXPECTED)
     assert "**fails**" in md and (tmp_path / "claims.json").stat().st_size > 0
