@@ -69,6 +69,15 @@ def _figures_capstan(out: Path, quick: bool, problems: Path) -> str:
     return "fig_capstan_example.png"
 
 
+def _atlas(out: Path, quick: bool, problems: Path) -> str:
+    from . import figures
+
+    n = 12 if quick else 35
+    figures.atlas(out / "atlas", n=n, progress=False)
+    (out / "fig_atlas.png").write_bytes((out / "atlas" / "fig_atlas.png").read_bytes())
+    return f"fig_atlas.png ({n} x {n} sweeps in atlas/)"
+
+
 def _claims(out: Path, quick: bool, problems: Path) -> str:
     from .claims import run_claims, write_claims
 
@@ -91,6 +100,7 @@ STEPS: list[tuple[str, Callable[[Path, bool, Path], str]]] = [
     ("bundled scenes", _summary),
     ("clasp figures", _figures_clasp),
     ("capstan figure", _figures_capstan),
+    ("atlas", _atlas),
     ("claims", _claims),
     ("bench", _bench),
 ]
