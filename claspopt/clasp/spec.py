@@ -3,7 +3,16 @@
 from __future__ import annotations
 
 from ..models import register
-from ..scene import ModelSpec, Param
+from ..scene import ModelSpec, Param, Scene, SceneError
+
+
+def _check(scene: Scene) -> None:
+    """Effects that only some methods implement."""
+    if "thickness" in scene.effects and scene.method != "nlp":
+        raise SceneError(
+            f"effects: got 'thickness' with method {scene.method!r}, expected method 'nlp' "
+            "(the only method that implements the tube's non-self-intersection)")
+
 
 IDEAL_CLASP = register(
     ModelSpec(
@@ -24,10 +33,12 @@ IDEAL_CLASP = register(
                   doc="length of the straight strands drawn beyond touch-down (output only)",
                   low=0.0),
         ),
-        effects=(),
+        effects=("thickness",),
         methods={
             "shooting": "claspopt.clasp.shooting:solve",
+            "nlp": "claspopt.clasp.nlp:solve",
         },
+        check=_check,
         default_method="shooting",
         options={
             "shooting": (
@@ -39,6 +50,42 @@ IDEAL_CLASP = register(
                       low=1e-15, high=1e-2),
                 Param("n_points", int, 201, doc="samples per contact segment in the arrays",
                       low=3, high=100000),
+            ),
+            "nlp": (
+                Param("mesh_size", float, 0.00625, doc="segment length h of the finest mesh, in D",
+                      low=1e-4, high=0.2),
+                Param("coarse_mesh_size", float, 0.1,
+                      doc="largest h of the coarse-to-fine sequence (h halves per level)",
+                      low=1e-4, high=0.2),
+                Param("distance", str, "node_node",
+                      doc="'node_node' (under-constrains) or 'node_segment' (over-constrains)",
+                      choices=("node_node", "node_segment")),
+                Param("variant", str, "planar",
+                      doc="'planar': two-fold symmetric half tubes in orthogonal planes; "
+                          "'3d': full tubes in space, no planarity or symmetry imposed",
+                      choices=("planar", "3d")),
+                Param("extrapolation", bool, False,
+                      doc="Richardson-extrapolate the O(h^2) outputs from the last two levels"),
+                Param("band", float, 4.0,
+                      doc="candidate pairs closer than D + band*h (fine levels); the trust "
+                          "region per round is band*h/(2 sqrt 3)", low=0.5, high=100.0),
+                Param("window", int, 3,
+                      doc="candidate partners per node: +-window around its nearest one",
+                      low=1, high=50),
+                Param("chain_halflength", float, 2.5,
+                      doc="half length of each tube on the coarse mesh, in D", low=0.5,
+                      high=50.0),
+                Param("strand_margin", float, 0.3,
+                      doc="straight strand kept beyond the coarse touch-down on finer levels, "
+                          "in D", low=0.05, high=10.0),
+                Param("smoothing", float, 0.5,
+                      doc="half width of the pressure/curvature smoothing window, "
+                          "w = smoothing * D * (h/D)^(1/3)", low=0.01, high=5.0),
+                Param("tol", float, 1e-10, doc="IPOPT tolerance", low=1e-14, high=1e-3),
+                Param("perturbation", float, 0.0,
+                      doc="3d: amplitude (rad) of the smooth random out-of-plane, asymmetric "
+                          "perturbation of the initial guess", low=0.0, high=0.5),
+                Param("seed", int, 0, doc="3d: seed of the perturbation", low=0),
             ),
         },
     )

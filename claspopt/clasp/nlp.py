@@ -1,0 +1,320 @@
+r"""Ideal orthogonal clasp as a contact-constrained equilibrium, solved by IPOPT (method ``nlp``).
+
+Two inextensible, perfectly flexible tubes of diameter D under dead end loads T_A, T_B along the
+strand directions fixed by the opening angles minimise their load potential subject to
+non-penetration ``|r_A − r_B| ≥ D`` between the discretised centrelines (see
+:mod:`claspopt.clasp.nlp_model`); the contact forces are the Lagrange multipliers. Nothing of the
+EQT structure is imposed: with ``variant = "3d"`` not even planarity or symmetry.
+
+Pipeline: a coarse mesh from a hooked-hairpin guess, then the mesh size is halved down to
+``mesh_size``, each level warm-started from the previous one, each solved by the active-set
+loop of :mod:`claspopt.clasp.nlp_solver`. Outputs (:mod:`claspopt.clasp.nlp_post`): contact
+extent from the touch-down geometry, smoothed line pressures and curvatures, the contact set
+and contact line. With ``extrapolation`` the O(h²) outputs (contact half-lengths, tip gap) are
+Richardson-extrapolated from the last two levels.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..result import Result, SolverError
+from ..scene import Scene
+from . import nlp_post as post
+from .nlp_model import Layout2D, Layout3D, Loads
+from .nlp_solver import Level, initial_guess, projection, refine, solve_level
+
+__all__ = ["solve", "solve_levels", "level_values", "EXTRAPOLATED"]
+
+#: outputs converging as O(h²), Richardson-extrapolated when ``extrapolation = true``
+EXTRAPOLATED = ("contact_halflength_A", "contact_halflength_B", "tip_gap")
+
+
+def solve_levels(theta_A: float, theta_B: float, opts: dict, thickness: bool) -> list[Level]:
+    """All mesh levels (coarse to fine) for angles in radians, D = 1, T_A = 1."""
+    loads = Loads(theta_A, theta_B)
+    Lay = Layout3D if opts["variant"] == "3d" else Layout2D
+    h_fine = opts["mesh_size"]
+    k = 0
+    while h_fine * 2 ** (k + 1) <= opts["coarse_mesh_size"] + 1e-12:
+        k += 1
+    h0 = h_fine * 2**k
+    ell = opts["chain_halflength"]
+    n0 = max(int(np.ceil(ell / h0)), 4)
+    lay = Lay(n0, n0, ell / n0, ell / n0)
+    x0 = initial_guess(lay, loads, perturb=opts["perturbation"], seed=opts["seed"])
+    common = dict(distance=opts["distance"], window=opts["window"], thickness=thickness,
+                  tol=opts["tol"])
+    level = solve_level(lay, loads, x0, band=0.5, **common)
+    levels = [level]
+    if k == 0:
+        return levels
+    # trim the chains to the contact plus a margin: the strands beyond carry no information
+    vals = level_values(level, loads, 0.5, opts["smoothing"], check=False)
+    nA, nB = (int(np.ceil((vals[f"contact_halflength_{t}"] + opts["strand_margin"]) / h0))
+              for t in "AB")
+    for m in range(1, k + 1):
+        h = h0 / 2**m
+        lay = Lay(nA * 2**m, nB * 2**m, h, h)
+        level = solve_level(lay, loads, refine(level, lay), band=opts["band"] * h, **common)
+        levels.append(level)
+    return levels
+
+
+def _halves(level: Level):
+    """A+ and B+ half tubes from the apex, per-line nodal forces and chord records."""
+    lay = level.layout
+    x, rows = level.x, level.built.rows
+    lam = np.maximum(-level.lam_g[rows["contact"]], 0.0)
+    rA, rB = lay.positions(x)
+    pr = level.pairs
+    planar = lay.variant == "planar"
+    FA, FB = np.zeros(len(rA)), np.zeros(len(rB))
+    rec_i, rec_sB, rec_w, rec_pB, rec_len = [], [], [], [], []
+    fx = 0.0
+    k0 = 0
+    for kind, arr in (("nn", pr.nn), ("ab", pr.a_on_b), ("ba", pr.b_on_a)):
+        if not len(arr):
+            continue
+        w = lam[k0:k0 + len(arr)]
+        k0 += len(arr)
+        if kind == "nn":
+            i, j = arr[:, 0], arr[:, 1]
+            pA, pB = rA[i], rB[j]
+            np.add.at(FA, i, w)
+            np.add.at(FB, j, w)
+            sB = j.astype(float)
+        elif kind == "ab":
+            i, j = arr[:, 0], arr[:, 1]
+            t = projection(arr, rA, rB)
+            pA, pB = rA[i], rB[j] + t[:, None] * (rB[j + 1] - rB[j])
+            np.add.at(FA, i, w)
+            np.add.at(FB, j, w * (1 - t))
+            np.add.at(FB, j + 1, w * t)
+            sB = j + t
+        else:
+            j, i = arr[:, 0], arr[:, 1]
+            t = projection(arr, rB, rA)
+            pB, pA = rB[j], rA[i] + t[:, None] * (rA[i + 1] - rA[i])
+            np.add.at(FA, i, w * (1 - t))
+            np.add.at(FA, i + 1, w * t)
+            np.add.at(FB, j, w)
+            i = np.where(t < 0.5, i, i + 1)
+            sB = j.astype(float)
+        fx += float(np.sum(2 * w * (pA[:, 0] - pB[:, 0])))
+        rec_i.append(i)
+        rec_sB.append(sB)
+        rec_w.append(w)
+        rec_pB.append(pB)
+        rec_len.append(np.linalg.norm(pA - pB, axis=1))
+    ri, rsB, rw, rpB = (np.concatenate(v) for v in (rec_i, rec_sB, rec_w, rec_pB))
+    length = np.concatenate(rec_len)
+    active = rw > 1e-4 * max(rw.max(), 1e-300)  # multiplier-active chords
+    chord_err = float(np.max(np.abs(length[active] - 1.0), initial=0.0))
+    n_active = int(np.sum(active))
+    if planar:
+        FA[0] *= 2  # the apex node carries the chords of both mirror halves
+        FB[0] *= 2
+        hA, hB = lay.hA, lay.hB
+        half_A, half_B = rA, rB
+        chord_i, chord_sB = ri, rsB * hB
+        total = 4 * float(np.sum(lam))
+        fx *= 2
+    else:
+        nA, nB = lay.nA, lay.nB
+        hA, hB = lay.hA, lay.hB
+        half_A, half_B = rA[nA:], rB[nB:]
+        FA, FB = FA[nA:], FB[nB:]
+        keep = ri >= nA
+        ri, rsB, rw, rpB = ri[keep] - nA, rsB[keep], rw[keep], rpB[keep]
+        chord_i, chord_sB = ri, np.abs(rsB - nB) * hB
+        total = 2 * float(np.sum(lam))
+    return dict(rA=rA, rB=rB, half_A=half_A, half_B=half_B, hA=hA, hB=hB, FA=FA, FB=FB,
+                chord_i=chord_i, chord_sB=chord_sB, chord_w=rw, chord_pB=np.abs(rpB),
+                total=total, fx=fx, lam=lam, chord_err=chord_err, n_active=n_active)
+
+
+def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
+                 check: bool = True) -> dict:
+    """Outputs of one level (D = 1, T_A = 1): values and arrays in one dict."""
+    H = _halves(level)
+    hA, hB, hA_, hB_ = H["half_A"], H["half_B"], H["hA"], H["hB"]
+    LA, freeA = post.touchdown_arclength(hA, hA_, hB[0])
+    LB, freeB = post.touchdown_arclength(hB, hB_, hA[0])
+    if check and min(freeA, freeB) < 2:
+        raise SolverError("clasp nlp: the contact reaches the end of a chain; increase "
+                          "chain_halflength or strand_margin", "chain_too_short")
+    h = max(hA_, hB_)
+    w = smoothing * h ** (1 / 3)
+    out: dict = {"contact_halflength_A": LA, "contact_halflength_B": LB,
+                 "tip_gap": float(np.linalg.norm(hA[0] - hB[0]) - 1.0)}
+    for tube, half, hh, F, L in (("A", hA, hA_, H["FA"], LA), ("B", hB, hB_, H["FB"], LB)):
+        s_nodes = hh * np.arange(len(half))
+        s_eval = np.concatenate([s_nodes[s_nodes < L], [L]])
+        prof = post.half_profiles(half, hh, F, L, w, s_eval)
+        lp, kap = prof["line_pressure"], prof["curvature"]
+        out.update({
+            f"curvature_{tube}_apex": float(kap[0]),
+            f"curvature_{tube}_touchdown": float(kap[-1]),
+            f"max_curvature_{tube}": float(kap.max()),
+            f"max_line_pressure_{tube}": float(lp.max()),
+            f"_s_{tube}": s_eval, f"_lp_{tube}": lp, f"_kappa_{tube}": kap,
+            f"_cum_s_{tube}": prof["cumulative_s"], f"_cum_{tube}": prof["cumulative_force"],
+            f"_nodal_{tube}": F, f"_half_{tube}": half,
+        })
+    # chord map on A+: force-weighted partner per A node
+    i, wgt = H["chord_i"], H["chord_w"]
+    nodes = np.unique(i[wgt > 1e-12 * max(wgt.max(), 1e-300)])
+    W = np.bincount(i, wgt, minlength=len(hA))[nodes]
+    sB = np.bincount(i, wgt * H["chord_sB"], minlength=len(hA))[nodes] / W
+    pB = np.stack([np.bincount(i, wgt * H["chord_pB"][:, c], minlength=len(hA))[nodes] / W
+                   for c in range(3)], 1)
+    pA = np.abs(hA[nodes])
+    out.update({"_map_sA": nodes * hA_, "_map_sB": sB, "_map_pA": pA, "_map_pB": pB,
+                "chord_length_error": H["chord_err"],
+                "total_contact_force": H["total"],
+                "contact_force_x": H["fx"],
+                "x_force_error": abs(H["fx"] - 2 * np.cos(loads.theta_A / 2))
+                / (2 * np.cos(loads.theta_A / 2)),
+                "n_active_contacts": H["n_active"],
+                "min_contact_multiplier": float(-np.max(level.lam_g[level.built.rows["contact"]],
+                                                        initial=0.0)),
+                "_rA": H["rA"], "_rB": H["rB"]})
+    out.update(_kkt(level))
+    if level.layout.variant == "3d":
+        out.update(_symmetry(level))
+    return out
+
+
+def _kkt(level: Level) -> dict:
+    b, x, lg = level.built, level.x, level.lam_g
+    grad = np.asarray(b.grad_lag(x, lg)).ravel() + level.lam_x
+    g = np.asarray(b.contact(x)).ravel()
+    comp = float(np.max(np.abs(lg[b.rows["contact"]]) * (g - 1.0), initial=0.0))
+    pin = lg[b.rows["pin"]]
+    return {"kkt_residual": float(np.max(np.abs(grad))), "complementarity_residual": comp,
+            "pin_reaction": float(np.linalg.norm(pin[:3]) * (2 if pin.size == 1 else 1)),
+            "gauge_reaction": float(np.linalg.norm(pin[3:])) if pin.size > 1 else 0.0}
+
+
+def _symmetry(level: Level) -> dict:
+    """Distances of a 3D solution from planarity and two-fold mirror symmetry."""
+    rA, rB = level.layout.positions(level.x)
+    planar = max(np.max(np.abs(rA[:, 2])), np.max(np.abs(rB[:, 1])))
+    sym = max(np.max(np.abs(rA - (rA * [1, -1, 1])[::-1])),
+              np.max(np.abs(rB - (rB * [1, 1, -1])[::-1])))
+    return {"distance_from_planar": float(planar), "distance_from_symmetric": float(sym)}
+
+
+def solve(scene: Scene) -> Result:
+    """Solve an ``ideal_clasp`` scene by the contact NLP. See the module docstring."""
+    prm = scene.params
+    opts = scene.method_options("nlp")
+    thickness = "thickness" in scene.effects
+    t0 = time.perf_counter()
+    thA, thB = np.radians(prm["theta_A_deg"]), np.radians(prm["theta_B_deg"])
+    D, TA, rho = prm["diameter"], prm["tension_A"], prm["radius_ratio_A"]
+    loads = Loads(thA, thB)
+    levels = solve_levels(thA, thB, opts, thickness)
+    v = level_values(levels[-1], loads, rho, opts["smoothing"])
+    extrap = {}
+    if opts["extrapolation"] and len(levels) >= 2:
+        vc = level_values(levels[-2], loads, rho, opts["smoothing"])
+        for key in EXTRAPOLATED:
+            extrap[key] = (4 * v[key] - vc[key]) / 3
+    values = _scaled_values(v, extrap, loads, D, TA, levels[-1])
+    arrays = _arrays(v, D, TA, rho, prm["strand_length"], loads)
+    stats = {
+        "levels": [{"mesh_size": lv.layout.hA, "nodes": int(lv.layout.nx), "rounds": lv.rounds,
+                    "iterations": lv.iterations, "pairs": lv.pairs.count,
+                    "build_time_s": lv.build_time_s, "solve_time_s": lv.solve_time_s}
+                   for lv in levels],
+        "iterations": sum(lv.iterations for lv in levels),
+        "build_time_s": sum(lv.build_time_s for lv in levels),
+        "solve_time_s": sum(lv.solve_time_s for lv in levels),
+        "return_status": levels[-1].stats[-1]["return_status"],
+        "wall_time_s": time.perf_counter() - t0,
+    }
+    if extrap:
+        stats["unextrapolated"] = {k: v[k] * D for k in EXTRAPOLATED}
+    return Result(model=scene.model, method=scene.method, effects=scene.effects,
+                  params=dict(prm), success=True, status="success",
+                  message=f"contact NLP ({opts['variant']}, {opts['distance']}, h = "
+                          f"{levels[-1].layout.hA:.4g} D, {len(levels)} levels)",
+                  values=values, arrays=arrays, stats=stats)
+
+
+def _scaled_values(v: dict, extrap: dict, loads: Loads, D: float, TA: float,
+                   level: Level) -> dict:
+    TB = TA * loads.tension_B
+    val = {**v, **extrap}
+    lay = level.layout
+    pend = lay.positions(level.x)
+    tA = pend[0][-1] - pend[0][-2]
+    tB = pend[1][-1] - pend[1][-2]
+    out = {
+        "tension_A": float(TA), "tension_B": float(TB), "tension_ratio": float(TB / TA),
+        "contact_halflength_A": val["contact_halflength_A"] * D,
+        "contact_halflength_B": val["contact_halflength_B"] * D,
+        "contact_length_A": 2 * val["contact_halflength_A"] * D,
+        "contact_length_B": 2 * val["contact_halflength_B"] * D,
+        "tip_gap": val["tip_gap"] * D,
+    }
+    for t in "AB":
+        out[f"curvature_{t}_apex"] = v[f"curvature_{t}_apex"] / D
+    for t in "AB":
+        out[f"curvature_{t}_touchdown"] = v[f"curvature_{t}_touchdown"] / D
+    for t in "AB":
+        out[f"max_curvature_{t}"] = v[f"max_curvature_{t}"] / D
+    out["max_line_pressure_A"] = TA * v["max_line_pressure_A"] / D
+    out["max_line_pressure_B"] = TA * v["max_line_pressure_B"] / D
+    out["theta_A_end_deg"] = float(np.degrees(2 * np.arctan2(abs(tA[1]), -tA[0])))
+    out["theta_B_end_deg"] = float(np.degrees(2 * np.arctan2(abs(tB[2]), tB[0])))
+    out["chord_length_error"] = v["chord_length_error"]
+    out["x_force_error"] = v["x_force_error"]
+    out.update({
+        "kkt_residual": v["kkt_residual"], "complementarity_residual":
+        v["complementarity_residual"], "pin_reaction": TA * v["pin_reaction"],
+        "n_active_contacts": v["n_active_contacts"],
+        "total_contact_force": TA * v["total_contact_force"],
+        "contact_force_x": TA * v["contact_force_x"],
+        "min_contact_multiplier": v["min_contact_multiplier"],
+        "mesh_size": float(level.layout.hA) * D,
+    })
+    for k in ("gauge_reaction", "distance_from_planar", "distance_from_symmetric"):
+        if k in v and (k != "gauge_reaction" or lay.variant == "3d"):
+            out[k] = v[k] * (TA if k == "gauge_reaction" else D)
+    return out
+
+
+def _arrays(v: dict, D: float, TA: float, rho: float, strand: float, loads: Loads) -> dict:
+    """Per-tube profiles (each on its own arc-length grid), geometry and contact set."""
+    a: dict = {}
+    for t in "AB":
+        a[f"s_{t}"] = v[f"_s_{t}"] * D
+        a[f"line_pressure_{t}"] = TA * v[f"_lp_{t}"] / D
+        a[f"curvature_{t}"] = v[f"_kappa_{t}"] / D
+        a[f"cumulative_s_{t}"] = v[f"_cum_s_{t}"] * D
+        a[f"cumulative_force_{t}"] = TA * v[f"_cum_{t}"]
+        a[f"nodal_force_{t}"] = TA * v[f"_nodal_{t}"]
+    sA, sB, pA, pB = v["_map_sA"], v["_map_sB"], v["_map_pA"], v["_map_pB"]
+    a["chord_map_s_A"], a["chord_map_s_B"] = sA * D, sB * D
+    a["beta_A"] = 2 * np.arcsin(np.clip(pB[:, 2], 0, 1))
+    a["beta_B"] = 2 * np.arcsin(np.clip(pA[:, 1], 0, 1))
+    a["chord_A"], a["chord_B"] = pA * D, pB * D
+    a["contact_set"], a["contact_line"] = (c * D for c in post.closed_contact(sA, sB, pA, pB,
+                                                                               rho))
+    for t, r, d in (("A", v["_rA"], loads.dir_A()), ("B", v["_rB"], loads.dir_B())):
+        m = np.array([1, -1, 1]) if t == "A" else np.array([1, 1, -1])
+        if len(r) == len(v[f"_half_{t}"]):  # planar half: mirror it
+            r = np.vstack([(r * m)[::-1], r[1:]])
+        n = len(r) // 2
+        h = np.linalg.norm(r[1] - r[0])
+        ext = np.outer(np.linspace(h, strand, 8), d)
+        full = np.vstack([(r[0] + ext * m)[::-1], r, r[-1] + ext])
+        arc = np.concatenate([-(n * h + np.linspace(h, strand, 8))[::-1],
+                              h * (np.arange(len(r)) - n), n * h + np.linspace(h, strand, 8)])
+        a[f"centreline_{t}"], a[f"arc_{t}"] = full * D, arc * D
+    return a

@@ -1,0 +1,147 @@
+r"""Outputs of the contact NLP: geometric contact extent, smoothed profiles, contact set.
+
+Everything here works on *half tubes from the apex* (node 0 = apex, arc length s = k h) in units
+D = 1, T_A = 1, and on a list of contact chords with their forces.
+
+Contact extent
+    At A's touch-down the contact chord ends at B's apex and is normal to A's straight strand
+    (SI Sec. 4.D, u = 1). So the touch-down is the foot of the perpendicular from B's apex onto
+    the discrete straight strand (which carries no contact force and is exactly straight), and
+    its arc length is ``ℓ_A + (r_B,apex − r_A,end)·d_A``: no count of active nodes (error ~h).
+
+Smoothed profiles (why they converge)
+    Raw nodal forces F_i carry lattice noise of relative size O(1) that does not shrink with N,
+    but their *cumulative* sum Φ(s) = Σ_{s_i ≤ s} F_i is within O(h) of ∫_0^s Λ ds uniformly.
+    Λ(s) is taken as the derivative of a local weighted quadratic fit of Φ over a window of half
+    width w (clipped to the contact [0, L], one-sided at the ends): the fit's bias is O(w²) for
+    smooth Λ and the noise contributes O(h/w), so with w = c h^{1/3} the error is
+    O(h^{2/3}) → 0. The curvature is the same derivative of the tangent angle ψ(s) (segment
+    directions, relative to the apex tangent). At the touch-down Λ and κ jump to zero and at
+    the apex their derivative jumps; clipping the window keeps both sides apart.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Chords", "touchdown_arclength", "local_slope", "half_profiles", "closed_contact"]
+
+
+@dataclass
+class Chords:
+    """Contact chords of a solution, mapped onto the + halves (y ≥ 0 on A, z ≥ 0 on B).
+
+    ``s_A``, ``s_B``: arc lengths of the endpoints from the apices; ``force``: force per chord
+    (one contact line); ``r_A``, ``r_B``: endpoints (k, 3).
+    """
+
+    s_A: np.ndarray
+    s_B: np.ndarray
+    force: np.ndarray
+    r_A: np.ndarray
+    r_B: np.ndarray
+
+
+def touchdown_arclength(r_half: np.ndarray, h: float, other_apex: np.ndarray) -> tuple[float, int]:
+    """Arc length of the touch-down point and the number of straight segments beyond it.
+
+    Parameters
+    ----------
+    r_half:
+        Nodes of the half tube from its apex, shape (n+1, 3).
+    h:
+        Segment length.
+    other_apex:
+        The apex of the other tube (the far end of the touch-down chord).
+    """
+    n = len(r_half) - 1
+    d = r_half[-1] - r_half[-2]
+    d /= np.linalg.norm(d)
+    t = float((other_apex - r_half[-1]) @ d)
+    s_td = n * h + t
+    return s_td, int(np.floor(-t / h))
+
+
+def local_slope(s_data: np.ndarray, f_data: np.ndarray, s_eval: np.ndarray, w: float,
+                lo: float, hi: float) -> np.ndarray:
+    """Derivative at ``s_eval`` of a local quadratic fit of (s_data, f_data).
+
+    Epanechnikov weights of half width ``w``; only data in ``[lo, hi]`` are used, so the window
+    is one-sided near the ends. The fit is re-centred at each evaluation point.
+    """
+    keep = (s_data >= lo - 1e-12) & (s_data <= hi + 1e-12)
+    s, f = s_data[keep], f_data[keep]
+    out = np.empty(len(s_eval))
+    for k, s0 in enumerate(s_eval):
+        # a window of width 2w inside [lo, hi]: centred, or one-sided near the ends
+        a, b = s0 - w, s0 + w
+        if a < lo:
+            a, b = lo, min(hi, lo + 2 * w)
+        elif b > hi:
+            a, b = max(lo, hi - 2 * w), hi
+        m = (s >= a) & (s <= b)
+        x = s[m] - s0
+        mid, half = (a + b) / 2, max((b - a) / 2, 1e-300)
+        wt = np.clip(1 - ((s[m] - mid) / half) ** 2, 1e-3, None)
+        V = np.stack([np.ones_like(x), x, x**2], 1)
+        coef = np.linalg.lstsq(V * np.sqrt(wt)[:, None], f[m] * np.sqrt(wt), rcond=None)[0]
+        out[k] = coef[1]
+    return out
+
+
+def half_profiles(r_half: np.ndarray, h: float, force: np.ndarray, L: float,
+                  w: float, s_eval: np.ndarray) -> dict[str, np.ndarray]:
+    """Smoothed line pressure and curvature of one half tube at ``s_eval`` (0 ≤ s ≤ L).
+
+    ``force[i]`` is the force per contact line on node i (node 0: the whole apex node).
+    """
+    n = len(r_half) - 1
+    s_nodes = h * np.arange(n + 1)
+    weights = np.ones(n + 1)
+    weights[0] = 0.5  # the apex node is shared by the two halves
+    cum = np.cumsum(force * weights)
+    s_cum = np.concatenate([[0.0], s_nodes + h / 2])
+    cum = np.concatenate([[0.0], cum])
+    t = np.diff(r_half, axis=0)
+    t /= np.linalg.norm(t, axis=1, keepdims=True)
+    turn = np.arccos(np.clip(np.sum(t[1:] * t[:-1], 1), -1, 1))
+    # half of the apex turning: angle between the first segment and the apex tangent, which is
+    # normal to the apex-to-mirror direction; for a symmetric half it is asin(|t0 . axis|)
+    psi0 = _apex_half_turn(r_half, t[0])
+    psi = np.concatenate([[0.0], psi0 + np.concatenate([[0.0], np.cumsum(turn)])])
+    s_psi = np.concatenate([[0.0], s_nodes[:-1] + h / 2])
+    return {
+        "line_pressure": local_slope(s_cum, cum, s_eval, w, 0.0, L),
+        "curvature": local_slope(s_psi, psi, s_eval, w, 0.0, L),
+        "cumulative_s": s_cum,
+        "cumulative_force": cum,
+    }
+
+
+def _apex_half_turn(r_half: np.ndarray, t0: np.ndarray) -> float:
+    """Angle between the first segment and the apex tangent.
+
+    The apex lies on the symmetry plane of its tube; the apex tangent is the in-plane unit vector
+    normal to the tube's axis of symmetry (x). For A (in x-y) it is ±y, for B (x-z) ±z.
+    """
+    axis = np.array([1.0, 0.0, 0.0])
+    return float(np.arcsin(np.clip(abs(t0 @ axis), 0.0, 1.0)))
+
+
+def closed_contact(s_A: np.ndarray, s_B: np.ndarray, pA: np.ndarray, pB: np.ndarray,
+                   rho: float) -> tuple[np.ndarray, np.ndarray]:
+    """Contact set in the (s_A, s_B) plane and contact line, closed over the four quadrants.
+
+    Inputs: the chord map on the + halves, ordered by increasing s_A, and its endpoints.
+    """
+    my, mz = np.array([1, -1, 1]), np.array([1, 1, -1])
+    c = np.stack([s_A, s_B], 1)
+    cs = np.vstack([c, (c * [-1, 1])[::-1], c * [-1, -1], (c * [1, -1])[::-1], c[:1]])
+    pp = pA + rho * (pB - pA)
+    mp = pA * my + rho * (pB - pA * my)
+    mm = pA * my + rho * (pB * mz - pA * my)
+    pm = pA + rho * (pB * mz - pA)
+    line = np.vstack([pp, mp[::-1], mm, pm[::-1], pp[:1]])
+    return cs, line
