@@ -160,6 +160,7 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
             f"curvature_{tube}_touchdown": float(kap[-1]),
             f"max_curvature_{tube}": float(kap.max()),
             f"max_line_pressure_{tube}": float(lp.max()),
+            f"max_nodal_curvature_{tube}": prof["max_nodal_curvature"],
             f"_s_{tube}": s_eval, f"_lp_{tube}": lp, f"_kappa_{tube}": kap,
             f"_cum_s_{tube}": prof["cumulative_s"], f"_cum_{tube}": prof["cumulative_force"],
             f"_nodal_{tube}": F, f"_half_{tube}": half,
@@ -194,9 +195,15 @@ def _kkt(level: Level) -> dict:
     g = np.asarray(b.contact(x)).ravel()
     comp = float(np.max(np.abs(lg[b.rows["contact"]]) * (g - 1.0), initial=0.0))
     pin = lg[b.rows["pin"]]
+    thick = {}
+    if "thickness" in b.rows:
+        lt, gt = lg[b.rows["thickness"]], np.asarray(b.thickness(x)).ravel()
+        thick = {"max_thickness_multiplier": float(np.max(np.abs(lt), initial=0.0)),
+                 "n_active_thickness": int(np.sum(np.abs(lt) > 1e-8))}
+        comp = max(comp, float(np.max(np.abs(lt) * gt, initial=0.0)))
     return {"kkt_residual": float(np.max(np.abs(grad))), "complementarity_residual": comp,
             "pin_reaction": float(np.linalg.norm(pin[:3]) * (2 if pin.size == 1 else 1)),
-            "gauge_reaction": float(np.linalg.norm(pin[3:])) if pin.size > 1 else 0.0}
+            "gauge_reaction": float(np.linalg.norm(pin[3:])) if pin.size > 1 else 0.0, **thick}
 
 
 def _symmetry(level: Level) -> dict:
@@ -268,6 +275,8 @@ def _scaled_values(v: dict, extrap: dict, loads: Loads, D: float, TA: float,
         out[f"curvature_{t}_touchdown"] = v[f"curvature_{t}_touchdown"] / D
     for t in "AB":
         out[f"max_curvature_{t}"] = v[f"max_curvature_{t}"] / D
+    for t in "AB":
+        out[f"max_nodal_curvature_{t}"] = v[f"max_nodal_curvature_{t}"] / D
     out["max_line_pressure_A"] = TA * v["max_line_pressure_A"] / D
     out["max_line_pressure_B"] = TA * v["max_line_pressure_B"] / D
     out["theta_A_end_deg"] = float(np.degrees(2 * np.arctan2(abs(tA[1]), -tA[0])))
@@ -283,6 +292,9 @@ def _scaled_values(v: dict, extrap: dict, loads: Loads, D: float, TA: float,
         "min_contact_multiplier": v["min_contact_multiplier"],
         "mesh_size": float(level.layout.hA) * D,
     })
+    for k in ("max_thickness_multiplier", "n_active_thickness"):
+        if k in v:
+            out[k] = v[k]
     for k in ("gauge_reaction", "distance_from_planar", "distance_from_symmetric"):
         if k in v and (k != "gauge_reaction" or lay.variant == "3d"):
             out[k] = v[k] * (TA if k == "gauge_reaction" else D)

@@ -199,6 +199,7 @@ class Built:
     rows: dict[str, slice]
     grad_lag: ca.Function
     contact: ca.Function
+    thickness: ca.Function | None = None
     build_time_s: float = 0.0
 
 
@@ -283,5 +284,11 @@ def build(layout: Layout2D | Layout3D, loads: Loads, pairs: Pairs, *, thickness:
     lag = f + ca.dot(lam, G)
     grad_lag = ca.Function("grad_lag", [X, lam], [ca.gradient(lag, X)])
     contact = ca.Function("contact", [X], [G[rows["contact"]]])
+    thick = None
+    if "thickness" in rows:  # slack to the nearer bound, >= 0 when feasible
+        gt = G[rows["thickness"]]
+        lo, hi = np.concatenate(lb)[rows["thickness"]], np.concatenate(ub)[rows["thickness"]]
+        slack = gt - lo if np.all(np.isinf(hi)) else ca.fmin(gt - lo, hi - gt)
+        thick = ca.Function("thickness_slack", [X], [slack])
     return Built(solver, lbx, ubx, np.concatenate(lb), np.concatenate(ub), rows, grad_lag,
-                 contact, time.perf_counter() - t0)
+                 contact, thick, time.perf_counter() - t0)

@@ -61,7 +61,7 @@ def touchdown_arclength(r_half: np.ndarray, h: float, other_apex: np.ndarray) ->
     d /= np.linalg.norm(d)
     t = float((other_apex - r_half[-1]) @ d)
     s_td = n * h + t
-    return s_td, int(np.floor(-t / h))
+    return s_td, int(np.floor(-t / h + 1e-9))
 
 
 def local_slope(s_data: np.ndarray, f_data: np.ndarray, s_eval: np.ndarray, w: float,
@@ -96,6 +96,8 @@ def half_profiles(r_half: np.ndarray, h: float, force: np.ndarray, L: float,
     """Smoothed line pressure and curvature of one half tube at ``s_eval`` (0 ≤ s ≤ L).
 
     ``force[i]`` is the force per contact line on node i (node 0: the whole apex node).
+    Also returns ``max_nodal_curvature``: the largest curvature of the circles through three
+    consecutive nodes, ``2 sin(α/2)/h`` (what the ``thickness`` effect bounds by 2/D).
     """
     n = len(r_half) - 1
     s_nodes = h * np.arange(n + 1)
@@ -112,7 +114,9 @@ def half_profiles(r_half: np.ndarray, h: float, force: np.ndarray, L: float,
     psi0 = _apex_half_turn(r_half, t[0])
     psi = np.concatenate([[0.0], psi0 + np.concatenate([[0.0], np.cumsum(turn)])])
     s_psi = np.concatenate([[0.0], s_nodes[:-1] + h / 2])
+    alpha = np.concatenate([[2 * psi0], turn])  # turning angles at the nodes 0..n-1
     return {
+        "max_nodal_curvature": float(np.max(2 * np.sin(alpha / 2)) / h),
         "line_pressure": local_slope(s_cum, cum, s_eval, w, 0.0, L),
         "curvature": local_slope(s_psi, psi, s_eval, w, 0.0, L),
         "cumulative_s": s_cum,

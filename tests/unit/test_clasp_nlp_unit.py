@@ -1,0 +1,89 @@
+"""Unit tests of the clasp NLP: scene validation, problem size, pair pruning, post-processing."""
+
+import numpy as np
+import pytest
+
+from claspopt.clasp.nlp_model import Layout2D, Layout3D, Loads, build, max_turning
+from claspopt.clasp.nlp_post import local_slope, touchdown_arclength
+from claspopt.clasp.nlp_solver import find_pairs, initial_guess
+from claspopt.scene import SceneError, load_scene
+
+BASE = {"model": "ideal_clasp", "params": {"theta_A_deg": 46.5, "theta_B_deg": 27.0}}
+
+
+def test_thickness_requires_nlp():
+    with pytest.raises(SceneError, match="got 'thickness'.*expected method 'nlp'"):
+        load_scene({**BASE, "effects": ["thickness"], "method": "shooting"})
+    scene = load_scene({**BASE, "effects": ["thickness"], "method": "nlp"})
+    assert scene.effects == ("thickness",)
+
+
+def test_nlp_options_validated():
+    with pytest.raises(SceneError, match="distance"):
+        load_scene({**BASE, "method": "nlp", "options": {"nlp": {"distance": "segment"}}})
+    with pytest.raises(SceneError, match="did you mean 'mesh_size'"):
+        load_scene({**BASE, "method": "nlp", "options": {"nlp": {"mesh_sise": 0.01}}})
+    with pytest.raises(SceneError, match="mesh_size"):
+        load_scene({**BASE, "method": "nlp", "options": {"nlp": {"mesh_size": 0.0}}})
+    text = load_scene({**BASE, "method": "nlp"}).describe()
+    assert "distance" in text and "extrapolation" in text
+
+
+@pytest.mark.parametrize("Lay", [Layout2D, Layout3D])
+def test_thickness_adds_only_its_rows(Lay):
+    """The effect adds exactly one row per interior node (and apex) and no variables."""
+    lay = Lay(20, 24, 0.1, 0.1)
+    loads = Loads(np.radians(46.5), np.radians(27.0))
+    x = initial_guess(lay, loads)
+    rA, rB = lay.positions(x)
+    pairs = find_pairs(rA, rB, "node_node", 1.5, 3)
+    plain = build(lay, loads, pairs, thickness=False)
+    thick = build(lay, loads, pairs, thickness=True)
+    assert plain.solver.size_in(0) == thick.solver.size_in(0) == (lay.nx, 1)
+    assert "thickness" not in plain.rows
+    n_extra = len(thick.lbg) - len(plain.lbg)
+    expected = (20 + 24) if Lay is Layout2D else (2 * 20 - 1) + (2 * 24 - 1)
+    assert n_extra == expected
+    assert thick.rows["thickness"].stop - thick.rows["thickness"].start == expected
+
+
+def test_max_turning_is_the_radius_bound():
+    h = 0.05
+    a = max_turning(h)
+    # circle through three nodes at spacing h turning by a has radius h / (2 sin(a/2)) = 1/2
+    assert h / (2 * np.sin(a / 2)) == pytest.approx(0.5, rel=1e-14)
+
+
+def test_candidate_pairs_grow_linearly():
+    """Windowed candidate pairs: the count per node stays bounded as the mesh is refined."""
+    loads = Loads(np.radians(46.5), np.radians(27.0))
+    per_node = []
+    for n in (25, 50, 100, 200):
+        lay = Layout2D(n, n, 2.5 / n, 2.5 / n)
+        rA, rB = lay.positions(initial_guess(lay, loads))
+        pairs = find_pairs(rA, rB, "node_node", 10.0, 3)
+        per_node.append(pairs.count / (2 * n + 2))
+    assert max(per_node) <= 2 * 7  # at most 2 x (2 window + 1) per node, any N
+
+
+def test_local_slope_exact_for_quadratics():
+    s = np.linspace(0.0, 1.0, 101)
+    f = 3.0 + 2.0 * s - 5.0 * s**2
+    x = np.array([0.0, 0.03, 0.5, 0.97, 1.0])
+    np.testing.assert_allclose(local_slope(s, f, x, 0.1, 0.0, 1.0), 2.0 - 10.0 * x,
+                               atol=1e-10)
+
+
+def test_touchdown_is_foot_of_perpendicular():
+    """A uniform polygon on a unit quarter circle, then a straight strand along -x: the foot of
+    the perpendicular from the centre onto the strand is the last arc node."""
+    M, S = 40, 25
+    delta = (np.pi / 2) / M
+    h = 2 * np.sin(delta / 2)
+    phi = delta * np.arange(M + 1)
+    arc = np.stack([np.cos(phi), np.sin(phi), 0 * phi], 1)
+    strand = arc[-1] + np.outer(h * np.arange(1, S + 1), [-1.0, 0.0, 0.0])
+    r = np.vstack([arc, strand])
+    s_td, free = touchdown_arclength(r, h, np.zeros(3))
+    assert s_td == pytest.approx(M * h, abs=1e-12)
+    assert free == S
