@@ -1,0 +1,46 @@
+"""Effect ``thickness``: a tube's radius of curvature >= D/2 (no local self-intersection).
+
+Closed form (SI Sec. 4.D): kappa_A(apex) = 1/(D sin(theta_B/2)) > 2/D iff theta_B < 60 deg, so
+the ideal clasp violates the condition there and the effect must change the answer; for
+theta_A, theta_B > 60 deg it must not.
+"""
+
+import pytest
+
+import claspopt
+
+H = 0.0125
+
+
+def _solve(a, b, effects):
+    return claspopt.solve({"model": "ideal_clasp", "method": "nlp", "effects": effects,
+                           "params": {"theta_A_deg": a, "theta_B_deg": b},
+                           "options": {"nlp": {"mesh_size": H}}})
+
+
+def test_thickness_changes_a_violating_clasp():
+    a, b = 46.5, 27.0  # kappa_A(apex) = 4.28/D, kappa_B(apex) = 2.53/D: both > 2/D
+    plain, thick = _solve(a, b, []), _solve(a, b, ["thickness"])
+    assert plain.values["max_nodal_curvature_A"] > 2.5  # the ideal clasp violates it
+    for t in "AB":
+        assert thick.values[f"max_nodal_curvature_{t}"] <= 2.0 * (1 + 1e-6)
+    assert thick.values["max_thickness_multiplier"] > 1e-5
+    assert thick.values["n_active_thickness"] > 0
+    # the answer moves by much more than the discretisation error (<= 1.5 h^2 ~ 2.3e-4)
+    assert abs(thick.values["tip_gap"] - plain.values["tip_gap"]) > 3e-4
+    assert thick.values["kkt_residual"] < 1e-7
+    assert thick.values["complementarity_residual"] < 1e-8
+
+
+@pytest.mark.parametrize("case", [(90.0, 90.0), (120.0, 100.0)])
+def test_thickness_leaves_a_valid_clasp_unchanged(case):
+    plain, thick = _solve(*case, []), _solve(*case, ["thickness"])
+    assert thick.values["max_thickness_multiplier"] < 1e-8
+    assert thick.values["n_active_thickness"] == 0
+    for key in ("contact_halflength_A", "contact_halflength_B", "tip_gap",
+                "total_contact_force"):
+        assert thick.values[key] == pytest.approx(plain.values[key], abs=1e-7), key
+    # nodal multipliers of the (nearly degenerate) contact set are fixed by IPOPT's dual
+    # tolerance, not its primal one: the smoothed pressure agrees to ~1e-6 relative
+    assert thick.values["max_line_pressure_A"] == pytest.approx(
+        plain.values["max_line_pressure_A"], rel=1e-5)
