@@ -65,11 +65,14 @@ def touchdown_arclength(r_half: np.ndarray, h: float, other_apex: np.ndarray) ->
 
 
 def local_slope(s_data: np.ndarray, f_data: np.ndarray, s_eval: np.ndarray, w: float,
-                lo: float, hi: float) -> np.ndarray:
-    """Derivative at ``s_eval`` of a local quadratic fit of (s_data, f_data).
+                lo: float, hi: float, cusp_at_lo: bool = False) -> np.ndarray:
+    """Derivative at ``s_eval`` of a local weighted least-squares fit of (s_data, f_data).
 
-    Epanechnikov weights of half width ``w``; only data in ``[lo, hi]`` are used, so the window
-    is one-sided near the ends. The fit is re-centred at each evaluation point.
+    Epanechnikov weights over a window of width 2w; only data in ``[lo, hi]`` are used, so the
+    window is one-sided near the ends. The fit is quadratic in ``s − s0``; with ``cusp_at_lo``
+    a window that touches ``lo`` is fitted by ``1, x, x^{3/2}, x²`` with ``x = s − lo``, so that
+    a derivative behaving like ``a + b √x`` there (the focal degeneracy at an apex, see the
+    module docstring) is reproduced without bias.
     """
     keep = (s_data >= lo - 1e-12) & (s_data <= hi + 1e-12)
     s, f = s_data[keep], f_data[keep]
@@ -82,12 +85,18 @@ def local_slope(s_data: np.ndarray, f_data: np.ndarray, s_eval: np.ndarray, w: f
         elif b > hi:
             a, b = max(lo, hi - 2 * w), hi
         m = (s >= a) & (s <= b)
-        x = s[m] - s0
         mid, half = (a + b) / 2, max((b - a) / 2, 1e-300)
-        wt = np.clip(1 - ((s[m] - mid) / half) ** 2, 1e-3, None)
-        V = np.stack([np.ones_like(x), x, x**2], 1)
-        coef = np.linalg.lstsq(V * np.sqrt(wt)[:, None], f[m] * np.sqrt(wt), rcond=None)[0]
-        out[k] = coef[1]
+        wt = np.sqrt(np.clip(1 - ((s[m] - mid) / half) ** 2, 1e-3, None))
+        if cusp_at_lo and a <= lo:
+            x = np.maximum(s[m] - lo, 0.0)
+            V = np.stack([np.ones_like(x), x, x**1.5, x**2], 1)
+            c = np.linalg.lstsq(V * wt[:, None], f[m] * wt, rcond=None)[0]
+            x0 = max(s0 - lo, 0.0)
+            out[k] = c[1] + 1.5 * c[2] * np.sqrt(x0) + 2 * c[3] * x0
+        else:
+            x = s[m] - s0
+            V = np.stack([np.ones_like(x), x, x**2], 1)
+            out[k] = np.linalg.lstsq(V * wt[:, None], f[m] * wt, rcond=None)[0][1]
     return out
 
 
@@ -117,8 +126,8 @@ def half_profiles(r_half: np.ndarray, h: float, force: np.ndarray, L: float,
     alpha = np.concatenate([[2 * psi0], turn])  # turning angles at the nodes 0..n-1
     return {
         "max_nodal_curvature": float(np.max(2 * np.sin(alpha / 2)) / h),
-        "line_pressure": local_slope(s_cum, cum, s_eval, w, 0.0, L),
-        "curvature": local_slope(s_psi, psi, s_eval, w, 0.0, L),
+        "line_pressure": local_slope(s_cum, cum, s_eval, w, 0.0, L, cusp_at_lo=True),
+        "curvature": local_slope(s_psi, psi, s_eval, w, 0.0, L, cusp_at_lo=True),
         "cumulative_s": s_cum,
         "cumulative_force": cum,
     }

@@ -87,3 +87,14 @@ def test_touchdown_is_foot_of_perpendicular():
     s_td, free = touchdown_arclength(r, h, np.zeros(3))
     assert s_td == pytest.approx(M * h, abs=1e-12)
     assert free == S
+
+
+def test_local_slope_cusp_fit_exact_for_sqrt_profiles():
+    """With ``cusp_at_lo`` a pressure a + b sqrt(s) (cumulative a s + 2b/3 s^1.5) is exact."""
+    s = np.linspace(0.0, 1.0, 201)
+    F = 2.0 * s - (2 / 3) * 3.0 * s**1.5
+    x = np.array([0.0, 0.01, 0.05])
+    np.testing.assert_allclose(local_slope(s, F, x, 0.1, 0.0, 1.0, cusp_at_lo=True),
+                               2.0 - 3.0 * np.sqrt(x), atol=1e-9)
+    # the plain quadratic fit is biased there: the option matters
+    assert abs(local_slope(s, F, x[:1], 0.1, 0.0, 1.0)[0] - 2.0) > 0.1
