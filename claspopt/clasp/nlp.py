@@ -58,7 +58,9 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict, thickness: bool) ->
     for m in range(1, k + 1):
         h = h0 / 2**m
         lay = Lay(nA * 2**m, nB * 2**m, h, h)
-        level = solve_level(lay, loads, refine(level, lay), band=opts["band"] * h, **common)
+        # primal warm start close to the optimum: a small barrier parameter saves iterations
+        level = solve_level(lay, loads, refine(level, lay), band=opts["band"] * h,
+                            mu_init=1e-4, **common)
         levels.append(level)
     return levels
 

@@ -183,7 +183,8 @@ def _perturb(r: np.ndarray, h: float, eps: float, rng: np.random.Generator) -> n
 
 def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, distance: str,
                 band: float, window: int, thickness: bool, max_rounds: int = 60,
-                tol: float = 1e-10, lam0: dict | None = None) -> Level:
+                tol: float = 1e-10, lam0: dict | None = None,
+                mu_init: float | None = None) -> Level:
     """Active-set rounds on one mesh until the trust region is inactive and all pairs clear D."""
     x = np.asarray(x0, float).copy()
     trust = band / (2 * np.sqrt(3.0))
@@ -197,7 +198,8 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
     for rnd in range(1, max_rounds + 1):
         rA, rB = layout.positions(x)
         pairs = find_pairs(rA, rB, distance, 1.0 + band, window, extra, drop)
-        ipopt = {"tol": tol, **(warm_start_options(1e-6) if prev is not None else {})}
+        ipopt = {"tol": tol, **(warm_start_options(1e-6) if prev is not None else
+                                {"mu_init": mu_init} if mu_init else {})}
         built = build(layout, loads, pairs, thickness=thickness, centre=x, trust=trust,
                       ipopt=ipopt)
         build_t += built.build_time_s
