@@ -41,7 +41,8 @@ class Level:
 
 
 def find_pairs(rA: np.ndarray, rB: np.ndarray, distance: str, radius: float, window: int,
-               extra: np.ndarray | None = None, drop: tuple[set, set] | None = None) -> Pairs:
+               extra: np.ndarray | None = None, drop: tuple[set, set] | None = None,
+               halves3d: bool = False) -> Pairs:
     """Candidate pairs: per node, the ``±window`` nodes around its nearest partner that are
     closer than ``radius`` (KD-tree, O(N log N)); plus the node pairs ``extra``.
 
@@ -49,16 +50,19 @@ def find_pairs(rA: np.ndarray, rB: np.ndarray, distance: str, radius: float, win
     (node i of A against B's segments) and of i (node j of B against A's segments) onto which
     the node projects inside the segment; pairs in ``drop`` are left out.
     """
-    tA, tB = cKDTree(rA), cKDTree(rB)
-    nA, nB = len(rA) - 1, len(rB) - 1
     offs = np.arange(-window, window + 1)
-    jstar = tB.query(rA)[1]
-    i1 = np.repeat(np.arange(nA + 1), len(offs))
-    j1 = np.clip(np.repeat(jstar, len(offs)) + np.tile(offs, nA + 1), 0, nB)
-    istar = tA.query(rB)[1]
-    j2 = np.repeat(np.arange(nB + 1), len(offs))
-    i2 = np.clip(np.repeat(istar, len(offs)) + np.tile(offs, nB + 1), 0, nA)
-    nn = np.stack([np.concatenate([i1, i2]), np.concatenate([j1, j2])], 1)
+    parts = []
+    for rp, rq, swap in ((rA, rB, False), (rB, rA, True)):
+        nq = len(rq) - 1
+        # full tubes (3d): the nearest partner on *each* half of the other tube (the EQT
+        # double contact), otherwise on the half tube
+        halves = [(0, nq // 2), (nq // 2, nq)] if halves3d else [(0, nq)]
+        for lo, hi in halves:
+            star = lo + cKDTree(rq[lo:hi + 1]).query(rp)[1]
+            p = np.repeat(np.arange(len(rp)), len(offs))
+            q = np.clip(np.repeat(star, len(offs)) + np.tile(offs, len(rp)), 0, nq)
+            parts.append(np.stack([q, p], 1) if swap else np.stack([p, q], 1))
+    nn = np.concatenate(parts)
     d = np.linalg.norm(rA[nn[:, 0]] - rB[nn[:, 1]], axis=1)
     nn = nn[d < radius]
     if extra is not None and len(extra):
@@ -197,7 +201,8 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
     h = min(layout.hA, layout.hB)
     for rnd in range(1, max_rounds + 1):
         rA, rB = layout.positions(x)
-        pairs = find_pairs(rA, rB, distance, 1.0 + band, window, extra, drop)
+        pairs = find_pairs(rA, rB, distance, 1.0 + band, window, extra, drop,
+                           halves3d=layout.variant == "3d")
         ipopt = {"tol": tol, **(warm_start_options(1e-6) if prev is not None else
                                 {"mu_init": mu_init} if mu_init else {})}
         built = build(layout, loads, pairs, thickness=thickness, centre=x, trust=trust,
