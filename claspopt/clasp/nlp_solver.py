@@ -22,6 +22,11 @@ from .nlp_model import Built, Layout2D, Layout3D, Loads, Pairs, build
 
 __all__ = ["Level", "find_pairs", "initial_guess", "solve_level", "refine"]
 
+#: a node-line row is kept while the node's foot lies within SLACK*h beyond its segment: there
+#: the line distance undercuts the segment distance by at most (SLACK h)^2 / 2 ~ 1e-3 h^2, far
+#: below the O(h^2/8) sagitta error of the polygon itself
+SLACK = 0.05
+
 
 @dataclass
 class Level:
@@ -75,7 +80,10 @@ def find_pairs(rA: np.ndarray, rB: np.ndarray, distance: str, radius: float, win
     if drop is not None:
         a_on_b = _without(a_on_b, drop[0])
         b_on_a = _without(b_on_a, drop[1])
-    return Pairs(nn=nn, a_on_b=a_on_b, b_on_a=b_on_a)
+    # node-node rows only where a violation was found: on the contact (concave) side a node
+    # projects inside the segments next to its nearest partner, so they are redundant there
+    nn_rows = np.unique(extra, axis=0) if extra is not None and len(extra) else nn[:0]
+    return Pairs(nn=nn_rows, a_on_b=a_on_b, b_on_a=b_on_a)
 
 
 def projection(pairs: np.ndarray, rp: np.ndarray, rq: np.ndarray) -> np.ndarray:
@@ -84,7 +92,7 @@ def projection(pairs: np.ndarray, rp: np.ndarray, rq: np.ndarray) -> np.ndarray:
     return np.sum((rp[pairs[:, 0]] - a) * e, 1) / np.sum(e * e, 1)
 
 
-def _interior(cand: np.ndarray, rp: np.ndarray, rq: np.ndarray, slack: float = 0.05):
+def _interior(cand: np.ndarray, rp: np.ndarray, rq: np.ndarray, slack: float = SLACK):
     cand = cand[(cand[:, 1] >= 0) & (cand[:, 1] < len(rq) - 1)]
     if not len(cand):
         return np.zeros((0, 2), int)
@@ -243,7 +251,7 @@ def _left_segment(pairs: Pairs, built: Built, lam_g: np.ndarray, rA, rB, drop) -
         if len(arr):
             t = projection(arr, rp, rq)
             lam = c[k0:k0 + len(arr)]
-            out = (np.abs(lam) > 1e-9) & ((t < -1e-9) | (t > 1 + 1e-9))
+            out = (np.abs(lam) > 1e-9) & ((t < -SLACK) | (t > 1 + SLACK))
             for p in arr[out].tolist():
                 drop[side].add(tuple(p))
                 found = True
