@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["BENCHES", "convergence", "scaling"]
+__all__ = ["BENCHES", "convergence", "scaling", "profiles"]
 
 CASE = (46.5, 27.0)
 
@@ -108,7 +108,67 @@ def scaling(out_dir: Path, quick: bool) -> str:
     return "\n".join(lines) + "\n"
 
 
+def profiles(out_dir: Path, quick: bool) -> str:
+    """Figure: smoothed NLP profiles (and raw nodal values) against shooting; contact set."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    import claspopt
+
+    base = {"model": "ideal_clasp", "params": {"theta_A_deg": CASE[0], "theta_B_deg": CASE[1]}}
+    ref = claspopt.solve(base)
+    h = 0.0125 if quick else 0.003125
+    res = claspopt.solve({**base, "method": "nlp", "options": {"nlp": {"mesh_size": h}}})
+    fig, ax = plt.subplots(2, 2, figsize=(10, 7.5))
+    for k, t in enumerate("AB"):
+        a = ax[0, k]
+        s_ref = ref[f"s_{t}"]
+        a.plot(s_ref, ref[f"line_pressure_{t}"], "k-", lw=1.5, label="shooting")
+        F = res[f"nodal_force_{t}"]
+        w = np.ones(len(F))
+        w[0] = 0.5
+        a.plot(h * np.arange(len(F)), F / (h * w), "-", color="0.7", lw=0.6,
+               label="NLP raw nodal force / h")
+        a.plot(res[f"s_{t}"], res[f"line_pressure_{t}"], "r--", lw=1.2,
+               label="NLP smoothed")
+        a.set_xlim(0, 1.1 * res.values[f"contact_halflength_{t}"])
+        a.set_ylim(0, 1.15 * ref.values[f"max_line_pressure_{t}"])
+        a.set_xlabel(f"s_{t} / D (from the apex)")
+        a.set_ylabel(f"line pressure Λ_{t} · D / T_A")
+        a.legend(fontsize=8)
+    a = ax[1, 0]
+    a.plot(ref.s_A, ref.curvature_A, "k-", label="κ_A shooting")
+    a.plot(res.s_A, res.curvature_A, "r--", label="κ_A NLP smoothed")
+    a.plot(ref.s_B, ref.curvature_B, "b-", label="κ_B shooting")
+    a.plot(res.s_B, res.curvature_B, "c--", label="κ_B NLP smoothed")
+    a.set_xlabel("s / D")
+    a.set_ylabel("curvature · D")
+    a.legend(fontsize=8)
+    a = ax[1, 1]
+    cs = ref.contact_set
+    a.plot(cs[:, 0], cs[:, 1], "k-", lw=1.5, label="shooting")
+    c2 = res.contact_set
+    a.plot(c2[:, 0], c2[:, 1], "r.", ms=2, label="NLP chord map")
+    a.set_xlabel("s_A / D")
+    a.set_ylabel("s_B / D")
+    a.set_aspect("equal")
+    a.legend(fontsize=8)
+    fig.suptitle(f"ideal clasp ({CASE[0]}°, {CASE[1]}°): contact NLP (node_node, h = {h} D) "
+                 "vs shooting")
+    fig.tight_layout()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / "clasp_nlp_profiles.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return (f"### Clasp NLP: profiles against shooting\n\n![profiles]({path.name})\n\n"
+            f"Smoothed line pressures and curvatures (window w = 0.5 h^(1/3)), raw nodal "
+            f"forces, and the contact set, h = {h} D.\n")
+
+
 BENCHES: dict[str, Callable[[Path, bool], str]] = {
+    "clasp_nlp_profiles": profiles,
     "clasp_nlp_convergence": convergence,
     "clasp_nlp_scaling": scaling,
 }

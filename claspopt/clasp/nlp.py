@@ -167,14 +167,13 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
             f"_cum_s_{tube}": prof["cumulative_s"], f"_cum_{tube}": prof["cumulative_force"],
             f"_nodal_{tube}": F, f"_half_{tube}": half,
         })
-    # chord map on A+: force-weighted partner per A node
-    i, wgt = H["chord_i"], H["chord_w"]
-    nodes = np.unique(i[wgt > 1e-12 * max(wgt.max(), 1e-300)])
-    W = np.bincount(i, wgt, minlength=len(hA))[nodes]
-    sB = np.bincount(i, wgt * H["chord_sB"], minlength=len(hA))[nodes] / W
-    pB = np.stack([np.bincount(i, wgt * H["chord_pB"][:, c], minlength=len(hA))[nodes] / W
-                   for c in range(3)], 1)
+    # chord map on A+: for every A+ node carrying contact force, the nearest point of the B+
+    # polygon (the contact chord is normal to B there); a force-weighted partner would be
+    # biased near the apices, where many B nodes share the force (focal degeneracy)
+    F = H["FA"]
+    nodes = np.flatnonzero((F > 1e-4 * F.max()) & (hA_ * np.arange(len(F)) <= LA + 1e-12))
     pA = np.abs(hA[nodes])
+    sB, pB = _nearest_on_polygon(pA, np.abs(hB), hB_)
     out.update({"_map_sA": nodes * hA_, "_map_sB": sB, "_map_pA": pA, "_map_pB": pB,
                 "chord_length_error": H["chord_err"],
                 "total_contact_force": H["total"],
@@ -189,6 +188,26 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
     if level.layout.variant == "3d":
         out.update(_symmetry(level))
     return out
+
+
+def _nearest_on_polygon(p: np.ndarray, r: np.ndarray, h: float):
+    """Arc length (from r[0]) and position of the point of polygon r nearest to each p."""
+    from scipy.spatial import cKDTree
+
+    _, k = cKDTree(r).query(p)
+    best = np.full(len(p), np.inf)
+    s_out, q_out = np.zeros(len(p)), np.zeros_like(p)
+    for j in (k - 1, k):
+        j = np.clip(j, 0, len(r) - 2)
+        a, e = r[j], r[j + 1] - r[j]
+        t = np.clip(np.sum((p - a) * e, 1) / np.sum(e * e, 1), 0, 1)
+        q = a + t[:, None] * e
+        d = np.linalg.norm(p - q, axis=1)
+        better = d < best
+        best = np.where(better, d, best)
+        s_out = np.where(better, (j + t) * h, s_out)
+        q_out[better] = q[better]
+    return s_out, q_out
 
 
 def _kkt(level: Level) -> dict:
