@@ -24,6 +24,7 @@ from ..result import Result, SolverError
 from ..scene import Scene
 from . import nlp_post as post
 from .nlp_model import Layout2D, Layout3D, Loads
+from .nlp_post import local_slope
 from .nlp_solver import Level, initial_guess, projection, refine, solve_level
 
 __all__ = ["solve", "solve_levels", "level_values", "EXTRAPOLATED"]
@@ -173,7 +174,12 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
     F = H["FA"]
     nodes = np.flatnonzero((F > 1e-4 * F.max()) & (hA_ * np.arange(len(F)) <= LA + 1e-12))
     pA = np.abs(hA[nodes])
-    sB, pB = _nearest_on_polygon(pA, np.abs(hB), hB_)
+    sB_raw, _ = _nearest_on_polygon(pA, np.abs(hB), hB_)
+    # the nearest point is ill-conditioned where the contact is conformal (the distance varies
+    # only at second order along the partner): smooth the chord map like the profiles
+    sB = local_slope(nodes * hA_, sB_raw, nodes * hA_, w, 0.0, LA, cusp_at_lo=True, value=True)
+    sB = np.clip(sB, 0.0, LB)
+    pB = _point_at(np.abs(hB), hB_, sB)
     out.update({"_map_sA": nodes * hA_, "_map_sB": sB, "_map_pA": pA, "_map_pB": pB,
                 "chord_length_error": H["chord_err"],
                 "total_contact_force": H["total"],
@@ -188,6 +194,13 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
     if level.layout.variant == "3d":
         out.update(_symmetry(level))
     return out
+
+
+def _point_at(r: np.ndarray, h: float, s: np.ndarray) -> np.ndarray:
+    """Point of the uniform polygon r (step h) at arc length s from r[0]."""
+    j = np.clip((s / h).astype(int), 0, len(r) - 2)
+    t = (s / h - j)[:, None]
+    return r[j] + t * (r[j + 1] - r[j])
 
 
 def _nearest_on_polygon(p: np.ndarray, r: np.ndarray, h: float):

@@ -65,8 +65,10 @@ def touchdown_arclength(r_half: np.ndarray, h: float, other_apex: np.ndarray) ->
 
 
 def local_slope(s_data: np.ndarray, f_data: np.ndarray, s_eval: np.ndarray, w: float,
-                lo: float, hi: float, cusp_at_lo: bool = False) -> np.ndarray:
-    """Derivative at ``s_eval`` of a local weighted least-squares fit of (s_data, f_data).
+                lo: float, hi: float, cusp_at_lo: bool = False,
+                value: bool = False) -> np.ndarray:
+    """Derivative (or, with ``value``, the value) at ``s_eval`` of a local weighted
+    least-squares fit of (s_data, f_data).
 
     Epanechnikov weights over a window of width 2w; only data in ``[lo, hi]`` are used, so the
     window is one-sided near the ends. The fit is quadratic in ``s − s0``; with ``cusp_at_lo``
@@ -92,11 +94,12 @@ def local_slope(s_data: np.ndarray, f_data: np.ndarray, s_eval: np.ndarray, w: f
             V = np.stack([np.ones_like(x), x, x**1.5, x**2], 1)
             c = np.linalg.lstsq(V * wt[:, None], f[m] * wt, rcond=None)[0]
             x0 = max(s0 - lo, 0.0)
-            out[k] = c[1] + 1.5 * c[2] * np.sqrt(x0) + 2 * c[3] * x0
+            out[k] = (c[0] + c[1] * x0 + c[2] * x0**1.5 + c[3] * x0**2 if value
+                      else c[1] + 1.5 * c[2] * np.sqrt(x0) + 2 * c[3] * x0)
         else:
             x = s[m] - s0
             V = np.stack([np.ones_like(x), x, x**2], 1)
-            out[k] = np.linalg.lstsq(V * wt[:, None], f[m] * wt, rcond=None)[0][1]
+            out[k] = np.linalg.lstsq(V * wt[:, None], f[m] * wt, rcond=None)[0][0 if value else 1]
     return out
 
 

@@ -5,7 +5,8 @@ the distance to the discrete curve by at most ~(h/2)^2 (1/D - kappa)/2 = O(h^2) 
 the inextensible polygon's arc length is exact, and the touch-down is read from the exactly
 straight strand, so contact half-lengths, tip gap and centreline positions converge as O(h^2)
 (with a lattice-dependent constant, not a clean asymptotic series); cumulative contact force
-converges as O(h) (a node's force is O(h) and its lattice share is arbitrary). Each bound
+converges as O(h) (a node's force is O(h) and its lattice share is arbitrary), and so does the
+chord map s_B(s_A) (the nearest point of a conformal contact is ill-conditioned). Each bound
 K h^2 (or K h) is checked on both meshes with the same K: on the finer mesh it is four (two)
 times stricter, which a first-order (zeroth-order) method would fail.
 """
@@ -24,6 +25,7 @@ K_GAP = 1.5  # tip gap
 K_CENTRE = 1.5  # max distance of the NLP nodes (contact region) from the shooting curve
 K_FORCE = 4.0  # total contact force, relative to 2 T_A cos(theta_A/2)
 K_CUM = 0.1  # cumulative line-pressure profile, |error| <= K h T_A
+K_MAP = 0.6  # chord map s_B(s_A) inside the contact, |error| <= K h (first order)
 
 
 def _distance_to_polyline(points: np.ndarray, curve: np.ndarray) -> np.ndarray:
@@ -77,6 +79,10 @@ def _errors(ref, res):
         2 * np.cos(np.radians(res.params["theta_A_deg"]) / 2))
     phi = np.interp(res.cumulative_s_A, ref.s_A, lam_ref, right=lam_ref[-1])
     err["cum"] = float(np.max(np.abs(res.cumulative_force_A - phi)))
+    sA, sB = res.chord_map_s_A, res.chord_map_s_B
+    L = v["contact_halflength_A"]
+    inner = (sA > 0.1 * L) & (sA < 0.9 * L)
+    err["map"] = float(np.max(np.abs(sB[inner] - np.interp(sA[inner], ref.s_A, ref.s_B))))
     return h, err
 
 
@@ -91,6 +97,7 @@ def test_crosscheck_against_shooting(solutions, case):
         assert e["centre"] <= K_CENTRE * h**2, e
         assert abs(e["force"]) <= K_FORCE * h**2, e
         assert e["cum"] <= K_CUM * h, e
+        assert e["map"] <= K_MAP * h, e
 
 
 @pytest.mark.parametrize("case", CASES, ids=[f"{a:g}-{b:g}" for a, b in CASES])
