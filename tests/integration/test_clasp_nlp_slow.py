@@ -35,4 +35,8 @@ def test_3d_tight_case_recovers_symmetry():
 @pytest.mark.parametrize("name", sorted(BENCHES))
 def test_bench_quick(name, tmp_path: Path):
     text = BENCHES[name](tmp_path, True)
-    assert text.startswith("### ") and "|" in text
+    assert text.startswith("### ")
+    if name == "clasp_nlp_profiles":
+        assert (tmp_path / "clasp_nlp_profiles.png").stat().st_size > 10_000
+    else:
+        assert "|" in text
