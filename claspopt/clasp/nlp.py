@@ -67,7 +67,13 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict, thickness: bool) ->
 
 
 def _halves(level: Level):
-    """A+ and B+ half tubes from the apex, per-line nodal forces and chord records."""
+    """A+ and B+ half tubes from the apex, per-line nodal forces, contact force totals.
+
+    A pair with multiplier μ pushes along its chord with 2|μ|D; the force per contact line on a
+    node is Σ|μ| D (split (1 − t), t on the two nodes of a segment). In the planar half problem
+    the apex node carries the chords of both mirror halves (factor 2) and the total force on a
+    tube is 4 Σ|μ| (2 Σ|μ| for full 3D tubes).
+    """
     lay = level.layout
     x, rows = level.x, level.built.rows
     lam = np.maximum(-level.lam_g[rows["contact"]], 0.0)
@@ -75,7 +81,7 @@ def _halves(level: Level):
     pr = level.pairs
     planar = lay.variant == "planar"
     FA, FB = np.zeros(len(rA)), np.zeros(len(rB))
-    rec_i, rec_sB, rec_w, rec_pB, rec_len = [], [], [], [], []
+    rec_w, rec_len = [], []
     fx = 0.0
     k0 = 0
     for kind, arr in (("nn", pr.nn), ("ab", pr.a_on_b), ("ba", pr.b_on_a)):
@@ -88,7 +94,6 @@ def _halves(level: Level):
             pA, pB = rA[i], rB[j]
             np.add.at(FA, i, w)
             np.add.at(FB, j, w)
-            sB = j.astype(float)
         elif kind == "ab":
             i, j = arr[:, 0], arr[:, 1]
             t = projection(arr, rA, rB)
@@ -96,7 +101,6 @@ def _halves(level: Level):
             np.add.at(FA, i, w)
             np.add.at(FB, j, w * (1 - t))
             np.add.at(FB, j + 1, w * t)
-            sB = j + t
         else:
             j, i = arr[:, 0], arr[:, 1]
             t = projection(arr, rB, rA)
@@ -104,15 +108,10 @@ def _halves(level: Level):
             np.add.at(FA, i, w * (1 - t))
             np.add.at(FA, i + 1, w * t)
             np.add.at(FB, j, w)
-            i = np.where(t < 0.5, i, i + 1)
-            sB = j.astype(float)
         fx += float(np.sum(2 * w * (pA[:, 0] - pB[:, 0])))
-        rec_i.append(i)
-        rec_sB.append(sB)
         rec_w.append(w)
-        rec_pB.append(pB)
         rec_len.append(np.linalg.norm(pA - pB, axis=1))
-    ri, rsB, rw, rpB = (np.concatenate(v) for v in (rec_i, rec_sB, rec_w, rec_pB))
+    rw = np.concatenate(rec_w)
     length = np.concatenate(rec_len)
     active = rw > 1e-4 * max(rw.max(), 1e-300)  # multiplier-active chords
     chord_err = float(np.max(np.abs(length[active] - 1.0), initial=0.0))
@@ -122,7 +121,6 @@ def _halves(level: Level):
         FB[0] *= 2
         hA, hB = lay.hA, lay.hB
         half_A, half_B = rA, rB
-        chord_i, chord_sB = ri, rsB * hB
         total = 4 * float(np.sum(lam))
         fx *= 2
     else:
@@ -130,12 +128,8 @@ def _halves(level: Level):
         hA, hB = lay.hA, lay.hB
         half_A, half_B = rA[nA:], rB[nB:]
         FA, FB = FA[nA:], FB[nB:]
-        keep = ri >= nA
-        ri, rsB, rw, rpB = ri[keep] - nA, rsB[keep], rw[keep], rpB[keep]
-        chord_i, chord_sB = ri, np.abs(rsB - nB) * hB
         total = 2 * float(np.sum(lam))
     return dict(rA=rA, rB=rB, half_A=half_A, half_B=half_B, hA=hA, hB=hB, FA=FA, FB=FB,
-                chord_i=chord_i, chord_sB=chord_sB, chord_w=rw, chord_pB=np.abs(rpB),
                 total=total, fx=fx, lam=lam, chord_err=chord_err, n_active=n_active)
 
 
