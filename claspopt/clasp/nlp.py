@@ -34,7 +34,22 @@ EXTRAPOLATED = ("contact_halflength_A", "contact_halflength_B", "tip_gap")
 
 
 def solve_levels(theta_A: float, theta_B: float, opts: dict, thickness: bool) -> list[Level]:
-    """All mesh levels (coarse to fine) for angles in radians, D = 1, T_A = 1."""
+    """Solve the contact NLP on all mesh levels, coarse to fine (D = 1, T_A = 1).
+
+    Parameters
+    ----------
+    theta_A, theta_B:
+        Opening angles in radians.
+    opts:
+        The scene's ``[options.nlp]`` with defaults filled in.
+    thickness:
+        Add the tube non-self-intersection rows (effect ``thickness``).
+
+    Returns
+    -------
+    list of Level
+        The converged level of every mesh; the last one is the finest.
+    """
     loads = Loads(theta_A, theta_B)
     Lay = Layout3D if opts["variant"] == "3d" else Layout2D
     h_fine = opts["mesh_size"]
@@ -135,7 +150,27 @@ def _halves(level: Level):
 
 def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
                  check: bool = True) -> dict:
-    """Outputs of one level (D = 1, T_A = 1): values and arrays in one dict."""
+    """Outputs of one level (D = 1, T_A = 1): values and arrays in one dict.
+
+    Parameters
+    ----------
+    level:
+        A converged level from :func:`solve_levels`.
+    loads:
+        Strand directions and tension ratio.
+    rho:
+        R_A / D (unused here; the contact line is built in the arrays).
+    smoothing:
+        Window factor: half width w = smoothing·h^{1/3}.
+    check:
+        Raise :class:`SolverError` if the contact reaches the end of a chain.
+
+    Returns
+    -------
+    dict
+        Scalar outputs under their public names (lengths in D, forces in T_A) and arrays
+        under private ``_`` keys.
+    """
     H = _halves(level)
     hA, hB, hA_, hB_ = H["half_A"], H["half_B"], H["hA"], H["hB"]
     LA, freeA = post.touchdown_arclength(hA, hA_, hB[0])
@@ -244,7 +279,25 @@ def _symmetry(level: Level) -> dict:
 
 
 def solve(scene: Scene) -> Result:
-    """Solve an ``ideal_clasp`` scene by the contact NLP. See the module docstring."""
+    """Solve an ``ideal_clasp`` scene by the contact NLP. See the module docstring.
+
+    Parameters
+    ----------
+    scene:
+        A validated scene with ``method = "nlp"``; effect ``thickness`` optional.
+
+    Returns
+    -------
+    Result
+        Values: the shooting keys plus ``kkt_residual``, ``complementarity_residual``,
+        ``pin_reaction``, ``n_active_contacts`` and the extras listed in the README section;
+        arrays: per-tube profiles, contact set, contact line, centrelines.
+
+    Raises
+    ------
+    SolverError
+        If IPOPT fails, the active-set loop does not settle or a chain is too short.
+    """
     prm = scene.params
     opts = scene.method_options("nlp")
     thickness = "thickness" in scene.effects

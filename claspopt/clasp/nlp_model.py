@@ -206,10 +206,28 @@ class Built:
 def build(layout: Layout2D | Layout3D, loads: Loads, pairs: Pairs, *, thickness: bool,
           centre: np.ndarray | None = None, trust: float = np.inf,
           ipopt: dict | None = None) -> Built:
-    """Build the NLP for ``layout`` with the candidate ``pairs``.
+    """Build the NLP for ``layout`` with the candidate ``pairs`` (CasADi SX, IPOPT).
 
-    ``centre``/``trust`` bound every node coordinate to ``centre ± trust`` (trust region of
-    one active-set round). Rows: ``links``, ``pin``, ``contact``, ``thickness`` (if asked).
+    Parameters
+    ----------
+    layout:
+        Variable layout (:class:`Layout2D` or :class:`Layout3D`).
+    loads:
+        Strand directions and tension ratio.
+    pairs:
+        Candidate contact pairs; one row ``distance² ≥ 1`` each.
+    thickness:
+        Add the turning-angle rows of the effect ``thickness``; absent otherwise.
+    centre, trust:
+        Bound every node coordinate to ``centre ± trust`` (trust region of one round).
+    ipopt:
+        Extra IPOPT options for :func:`~claspopt.numerics.ipopt.ipopt_options`.
+
+    Returns
+    -------
+    Built
+        Solver, bounds and the row slices ``links``, (``unit``), ``pin``, ``contact``,
+        (``thickness``).
     """
     import time
 

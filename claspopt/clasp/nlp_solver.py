@@ -197,7 +197,33 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
                 band: float, window: int, thickness: bool, max_rounds: int = 60,
                 tol: float = 1e-10, lam0: dict | None = None,
                 mu_init: float | None = None) -> Level:
-    """Active-set rounds on one mesh until the trust region is inactive and all pairs clear D."""
+    """Active-set rounds on one mesh until the trust region is inactive and all pairs clear D.
+
+    Parameters
+    ----------
+    layout, loads:
+        The mesh and the loads.
+    x0:
+        Initial point (from :func:`initial_guess` or :func:`refine`).
+    distance:
+        ``"node_node"`` or ``"node_segment"``.
+    band, window:
+        Candidate radius D + band and partner window (see :func:`find_pairs`); the trust
+        region is band/(2√3) per coordinate.
+    thickness:
+        Effect ``thickness``.
+    max_rounds, tol, lam0, mu_init:
+        Round limit, IPOPT tolerance, multipliers to warm-start from, initial barrier.
+
+    Returns
+    -------
+    Level
+
+    Raises
+    ------
+    SolverError
+        If IPOPT fails or the rounds do not settle.
+    """
     x = np.asarray(x0, float).copy()
     trust = band / (2 * np.sqrt(3.0))
     prev: dict | None = lam0
