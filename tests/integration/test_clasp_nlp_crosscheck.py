@@ -132,3 +132,19 @@ def test_result_keys_cover_shooting(solutions):
         assert k in results[0].arrays
     cs = results[0].contact_set
     assert np.allclose(cs[0], cs[-1])  # closed curve
+
+
+HARD = [(2.0, 2.0), (179.0, 1.0), (1.0, 179.0), (178.0, 178.0), (5.0, 90.0)]
+
+
+@pytest.mark.parametrize("case", HARD, ids=[f"{a:g}-{b:g}" for a, b in HARD])
+def test_hard_cases_converge_at_the_claimed_order(case):
+    """Near-0 and near-180 degree opening angles, strong asymmetry: converge, O(h^2)."""
+    base = {"model": "ideal_clasp", "params": {"theta_A_deg": case[0], "theta_B_deg": case[1]}}
+    ref = claspopt.solve(base).values
+    h = 0.0125
+    v = claspopt.solve({**base, "method": "nlp", "options": {"nlp": {"mesh_size": h}}}).values
+    for key in ("contact_halflength_A", "contact_halflength_B"):
+        assert abs(v[key] - ref[key]) <= K_LENGTH * h**2, key
+    assert abs(v["tip_gap"] - ref["tip_gap"]) <= K_GAP * h**2
+    assert v["kkt_residual"] < 1e-7 and v["x_force_error"] < 1e-7
