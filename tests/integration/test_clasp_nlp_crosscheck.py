@@ -148,3 +148,22 @@ def test_hard_cases_converge_at_the_claimed_order(case):
         assert abs(v[key] - ref[key]) <= K_LENGTH * h**2, key
     assert abs(v["tip_gap"] - ref["tip_gap"]) <= K_GAP * h**2
     assert v["kkt_residual"] < 1e-7 and v["x_force_error"] < 1e-7
+
+
+@pytest.mark.parametrize("case", CASES, ids=[f"{a:g}-{b:g}" for a, b in CASES])
+def test_contact_chords_have_length_D(solutions, case):
+    """Chords of the contact-set arrays: node of A to the chord-map point on B's polygon.
+
+    With node-node constraints both nodes of B's segment are at distance >= D from the A node,
+    so a point of the segment is at least sqrt(D² − h²/4) ≈ D − h²/(8D) away: the sagitta bound.
+    """
+    _, results = solutions[case]
+    for res in results:
+        h = res.values["mesh_size"]
+        d = np.linalg.norm(res.chord_A - res.chord_B, axis=1) - 1.0
+        assert d.min() >= -(h**2 / 8) * (1 + 1e-3)
+        assert np.abs(d).max() <= 0.25 * h**2
+        # the contact line divides each chord in the ratio R_A : R_B (here 1 : 1)
+        mid = 0.5 * (res.chord_A + res.chord_B)
+        assert np.min(np.linalg.norm(res.contact_line[:, None, :] - mid[None, :5, :],
+                                     axis=2)) < 1e-12
