@@ -44,3 +44,18 @@ def test_thickness_leaves_a_valid_clasp_unchanged(case):
     # tolerance, not its primal one: the smoothed pressure agrees to ~1e-6 relative
     assert thick.values["max_line_pressure_A"] == pytest.approx(
         plain.values["max_line_pressure_A"], rel=1e-5)
+
+
+def test_thickness_in_3d_matches_planar():
+    """The 3D form of the constraint (t_k . t_k+1 >= cos alpha) gives the planar answer."""
+    out = {}
+    for variant in ("3d", "planar"):
+        out[variant] = claspopt.solve({
+            "model": "ideal_clasp", "method": "nlp", "effects": ["thickness"],
+            "params": {"theta_A_deg": 46.5, "theta_B_deg": 27.0},
+            "options": {"nlp": {"variant": variant, "mesh_size": 0.05,
+                                "perturbation": 0.05 if variant == "3d" else 0.0}}}).values
+    assert out["3d"]["max_nodal_curvature_A"] <= 2.0 * (1 + 1e-6)
+    assert out["3d"]["distance_from_symmetric"] < 1e-6
+    for key in ("contact_halflength_A", "contact_halflength_B", "tip_gap"):
+        assert out["3d"][key] == pytest.approx(out["planar"][key], abs=1e-7), key
