@@ -25,6 +25,7 @@ from ..scene import Scene
 from . import nlp_post as post
 from .nlp_model import Layout2D, Layout3D, Loads
 from .nlp_post import local_slope
+from .nlp_result import arrays_of, scaled_values
 from .nlp_solver import Level, initial_guess, projection, refine, solve_level
 
 __all__ = ["solve", "solve_levels", "level_values", "EXTRAPOLATED"]
@@ -312,8 +313,8 @@ def solve(scene: Scene) -> Result:
         vc = level_values(levels[-2], loads, rho, opts["smoothing"])
         for key in EXTRAPOLATED:
             extrap[key] = (4 * v[key] - vc[key]) / 3
-    values = _scaled_values(v, extrap, loads, D, TA, levels[-1])
-    arrays = _arrays(v, D, TA, rho, prm["strand_length"], loads)
+    values = scaled_values(v, extrap, loads, D, TA, levels[-1])
+    arrays = arrays_of(v, D, TA, rho, prm["strand_length"], loads)
     stats = {
         "levels": [{"mesh_size": lv.layout.hA, "nodes": int(lv.layout.nx), "rounds": lv.rounds,
                     "iterations": lv.iterations, "pairs": lv.pairs.count,
@@ -332,82 +333,3 @@ def solve(scene: Scene) -> Result:
                   message=f"contact NLP ({opts['variant']}, {opts['distance']}, h = "
                           f"{levels[-1].layout.hA:.4g} D, {len(levels)} levels)",
                   values=values, arrays=arrays, stats=stats)
-
-
-def _scaled_values(v: dict, extrap: dict, loads: Loads, D: float, TA: float,
-                   level: Level) -> dict:
-    TB = TA * loads.tension_B
-    val = {**v, **extrap}
-    lay = level.layout
-    pend = lay.positions(level.x)
-    tA = pend[0][-1] - pend[0][-2]
-    tB = pend[1][-1] - pend[1][-2]
-    out = {
-        "tension_A": float(TA), "tension_B": float(TB), "tension_ratio": float(TB / TA),
-        "contact_halflength_A": val["contact_halflength_A"] * D,
-        "contact_halflength_B": val["contact_halflength_B"] * D,
-        "contact_length_A": 2 * val["contact_halflength_A"] * D,
-        "contact_length_B": 2 * val["contact_halflength_B"] * D,
-        "tip_gap": val["tip_gap"] * D,
-    }
-    for t in "AB":
-        out[f"curvature_{t}_apex"] = v[f"curvature_{t}_apex"] / D
-    for t in "AB":
-        out[f"curvature_{t}_touchdown"] = v[f"curvature_{t}_touchdown"] / D
-    for t in "AB":
-        out[f"max_curvature_{t}"] = v[f"max_curvature_{t}"] / D
-    for t in "AB":
-        out[f"max_nodal_curvature_{t}"] = v[f"max_nodal_curvature_{t}"] / D
-    out["max_line_pressure_A"] = TA * v["max_line_pressure_A"] / D
-    out["max_line_pressure_B"] = TA * v["max_line_pressure_B"] / D
-    out["theta_A_end_deg"] = float(np.degrees(2 * np.arctan2(abs(tA[1]), -tA[0])))
-    out["theta_B_end_deg"] = float(np.degrees(2 * np.arctan2(abs(tB[2]), tB[0])))
-    out["chord_length_error"] = v["chord_length_error"]
-    out["x_force_error"] = v["x_force_error"]
-    out.update({
-        "kkt_residual": v["kkt_residual"], "complementarity_residual":
-        v["complementarity_residual"], "pin_reaction": TA * v["pin_reaction"],
-        "n_active_contacts": v["n_active_contacts"],
-        "total_contact_force": TA * v["total_contact_force"],
-        "contact_force_x": TA * v["contact_force_x"],
-        "min_contact_multiplier": v["min_contact_multiplier"],
-        "mesh_size": float(level.layout.hA) * D,
-    })
-    for k in ("max_thickness_multiplier", "n_active_thickness"):
-        if k in v:
-            out[k] = v[k]
-    for k in ("gauge_reaction", "distance_from_planar", "distance_from_symmetric"):
-        if k in v and (k != "gauge_reaction" or lay.variant == "3d"):
-            out[k] = v[k] * (TA if k == "gauge_reaction" else D)
-    return out
-
-
-def _arrays(v: dict, D: float, TA: float, rho: float, strand: float, loads: Loads) -> dict:
-    """Per-tube profiles (each on its own arc-length grid), geometry and contact set."""
-    a: dict = {}
-    for t in "AB":
-        a[f"s_{t}"] = v[f"_s_{t}"] * D
-        a[f"line_pressure_{t}"] = TA * v[f"_lp_{t}"] / D
-        a[f"curvature_{t}"] = v[f"_kappa_{t}"] / D
-        a[f"cumulative_s_{t}"] = v[f"_cum_s_{t}"] * D
-        a[f"cumulative_force_{t}"] = TA * v[f"_cum_{t}"]
-        a[f"nodal_force_{t}"] = TA * v[f"_nodal_{t}"]
-    sA, sB, pA, pB = v["_map_sA"], v["_map_sB"], v["_map_pA"], v["_map_pB"]
-    a["chord_map_s_A"], a["chord_map_s_B"] = sA * D, sB * D
-    a["beta_A"] = 2 * np.arcsin(np.clip(pB[:, 2], 0, 1))
-    a["beta_B"] = 2 * np.arcsin(np.clip(pA[:, 1], 0, 1))
-    a["chord_A"], a["chord_B"] = pA * D, pB * D
-    a["contact_set"], a["contact_line"] = (c * D for c in post.closed_contact(sA, sB, pA, pB,
-                                                                               rho))
-    for t, r, d in (("A", v["_rA"], loads.dir_A()), ("B", v["_rB"], loads.dir_B())):
-        m = np.array([1, -1, 1]) if t == "A" else np.array([1, 1, -1])
-        if len(r) == len(v[f"_half_{t}"]):  # planar half: mirror it
-            r = np.vstack([(r * m)[::-1], r[1:]])
-        n = len(r) // 2
-        h = np.linalg.norm(r[1] - r[0])
-        ext = np.outer(np.linspace(h, strand, 8), d)
-        full = np.vstack([(r[0] + ext * m)[::-1], r, r[-1] + ext])
-        arc = np.concatenate([-(n * h + np.linspace(h, strand, 8))[::-1],
-                              h * (np.arange(len(r)) - n), n * h + np.linspace(h, strand, 8)])
-        a[f"centreline_{t}"], a[f"arc_{t}"] = full * D, arc * D
-    return a
