@@ -1,0 +1,335 @@
+r"""Ideal orthogonal clasp as a contact-constrained equilibrium, solved by IPOPT (method ``nlp``).
+
+Two inextensible, perfectly flexible tubes of diameter D under dead end loads T_A, T_B along the
+strand directions fixed by the opening angles minimise their load potential subject to
+non-penetration ``|r_A − r_B| ≥ D`` between the discretised centrelines (see
+:mod:`claspopt.clasp.nlp_model`); the contact forces are the Lagrange multipliers. Nothing of the
+EQT structure is imposed: with ``variant = "3d"`` not even planarity or symmetry.
+
+Pipeline: a coarse mesh from a hooked-hairpin guess, then the mesh size is halved down to
+``mesh_size``, each level warm-started from the previous one, each solved by the active-set
+loop of :mod:`claspopt.clasp.nlp_solver`. Outputs (:mod:`claspopt.clasp.nlp_post`): contact
+extent from the touch-down geometry, smoothed line pressures and curvatures, the contact set
+and contact line. With ``extrapolation`` the O(h²) outputs (contact half-lengths, tip gap) are
+Richardson-extrapolated from the last two levels.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..result import Result, SolverError
+from ..scene import Scene
+from . import nlp_post as post
+from .nlp_model import Layout2D, Layout3D, Loads
+from .nlp_post import local_slope
+from .nlp_result import arrays_of, scaled_values
+from .nlp_solver import Level, initial_guess, projection, refine, solve_level
+
+__all__ = ["solve", "solve_levels", "level_values", "EXTRAPOLATED"]
+
+#: outputs converging as O(h²), Richardson-extrapolated when ``extrapolation = true``
+EXTRAPOLATED = ("contact_halflength_A", "contact_halflength_B", "tip_gap")
+
+
+def solve_levels(theta_A: float, theta_B: float, opts: dict, thickness: bool) -> list[Level]:
+    """Solve the contact NLP on all mesh levels, coarse to fine (D = 1, T_A = 1).
+
+    Parameters
+    ----------
+    theta_A, theta_B:
+        Opening angles in radians.
+    opts:
+        The scene's ``[options.nlp]`` with defaults filled in.
+    thickness:
+        Add the tube non-self-intersection rows (effect ``thickness``).
+
+    Returns
+    -------
+    list of Level
+        The converged level of every mesh; the last one is the finest.
+    """
+    loads = Loads(theta_A, theta_B)
+    Lay = Layout3D if opts["variant"] == "3d" else Layout2D
+    h_fine = opts["mesh_size"]
+    k = 0
+    while h_fine * 2 ** (k + 1) <= opts["coarse_mesh_size"] + 1e-12:
+        k += 1
+    h0 = h_fine * 2**k
+    ell = opts["chain_halflength"]
+    n0 = max(int(np.ceil(ell / h0)), 4)
+    lay = Lay(n0, n0, ell / n0, ell / n0)
+    x0 = initial_guess(lay, loads, perturb=opts["perturbation"], seed=opts["seed"])
+    common = dict(distance=opts["distance"], window=opts["window"], thickness=thickness,
+                  tol=opts["tol"])
+    level = solve_level(lay, loads, x0, band=0.5, **common)
+    levels = [level]
+    if k == 0:
+        return levels
+    # trim the chains to the contact plus a margin: the strands beyond carry no information
+    vals = level_values(level, loads, 0.5, opts["smoothing"], check=False)
+    nA, nB = (int(np.ceil((vals[f"contact_halflength_{t}"] + opts["strand_margin"]) / h0))
+              for t in "AB")
+    for m in range(1, k + 1):
+        h = h0 / 2**m
+        lay = Lay(nA * 2**m, nB * 2**m, h, h)
+        # primal warm start close to the optimum: a small barrier parameter saves iterations
+        level = solve_level(lay, loads, refine(level, lay), band=opts["band"] * h,
+                            mu_init=1e-4, **common)
+        levels.append(level)
+    return levels
+
+
+def _halves(level: Level):
+    """A+ and B+ half tubes from the apex, per-line nodal forces, contact force totals.
+
+    A pair with multiplier μ pushes along its chord with 2|μ|D; the force per contact line on a
+    node is Σ|μ| D (split (1 − t), t on the two nodes of a segment). In the planar half problem
+    the apex node carries the chords of both mirror halves (factor 2) and the total force on a
+    tube is 4 Σ|μ| (2 Σ|μ| for full 3D tubes).
+    """
+    lay = level.layout
+    x, rows = level.x, level.built.rows
+    lam = np.maximum(-level.lam_g[rows["contact"]], 0.0)
+    rA, rB = lay.positions(x)
+    pr = level.pairs
+    planar = lay.variant == "planar"
+    FA, FB = np.zeros(len(rA)), np.zeros(len(rB))
+    rec_w, rec_len = [], []
+    fx = 0.0
+    k0 = 0
+    for kind, arr in (("nn", pr.nn), ("ab", pr.a_on_b), ("ba", pr.b_on_a)):
+        if not len(arr):
+            continue
+        w = lam[k0:k0 + len(arr)]
+        k0 += len(arr)
+        if kind == "nn":
+            i, j = arr[:, 0], arr[:, 1]
+            pA, pB = rA[i], rB[j]
+            np.add.at(FA, i, w)
+            np.add.at(FB, j, w)
+        elif kind == "ab":
+            i, j = arr[:, 0], arr[:, 1]
+            t = projection(arr, rA, rB)
+            pA, pB = rA[i], rB[j] + t[:, None] * (rB[j + 1] - rB[j])
+            np.add.at(FA, i, w)
+            np.add.at(FB, j, w * (1 - t))
+            np.add.at(FB, j + 1, w * t)
+        else:
+            j, i = arr[:, 0], arr[:, 1]
+            t = projection(arr, rB, rA)
+            pB, pA = rB[j], rA[i] + t[:, None] * (rA[i + 1] - rA[i])
+            np.add.at(FA, i, w * (1 - t))
+            np.add.at(FA, i + 1, w * t)
+            np.add.at(FB, j, w)
+        fx += float(np.sum(2 * w * (pA[:, 0] - pB[:, 0])))
+        rec_w.append(w)
+        rec_len.append(np.linalg.norm(pA - pB, axis=1))
+    rw = np.concatenate(rec_w)
+    length = np.concatenate(rec_len)
+    active = rw > 1e-4 * max(rw.max(), 1e-300)  # multiplier-active chords
+    chord_err = float(np.max(np.abs(length[active] - 1.0), initial=0.0))
+    n_active = int(np.sum(active))
+    if planar:
+        FA[0] *= 2  # the apex node carries the chords of both mirror halves
+        FB[0] *= 2
+        hA, hB = lay.hA, lay.hB
+        half_A, half_B = rA, rB
+        total = 4 * float(np.sum(lam))
+        fx *= 2
+    else:
+        nA, nB = lay.nA, lay.nB
+        hA, hB = lay.hA, lay.hB
+        half_A, half_B = rA[nA:], rB[nB:]
+        FA, FB = FA[nA:], FB[nB:]
+        total = 2 * float(np.sum(lam))
+    return dict(rA=rA, rB=rB, half_A=half_A, half_B=half_B, hA=hA, hB=hB, FA=FA, FB=FB,
+                total=total, fx=fx, lam=lam, chord_err=chord_err, n_active=n_active)
+
+
+def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
+                 check: bool = True) -> dict:
+    """Outputs of one level (D = 1, T_A = 1): values and arrays in one dict.
+
+    Parameters
+    ----------
+    level:
+        A converged level from :func:`solve_levels`.
+    loads:
+        Strand directions and tension ratio.
+    rho:
+        R_A / D (unused here; the contact line is built in the arrays).
+    smoothing:
+        Window factor: half width w = smoothing·h^{1/3}.
+    check:
+        Raise :class:`SolverError` if the contact reaches the end of a chain.
+
+    Returns
+    -------
+    dict
+        Scalar outputs under their public names (lengths in D, forces in T_A) and arrays
+        under private ``_`` keys.
+    """
+    H = _halves(level)
+    hA, hB, hA_, hB_ = H["half_A"], H["half_B"], H["hA"], H["hB"]
+    LA, freeA = post.touchdown_arclength(hA, hA_, hB[0])
+    LB, freeB = post.touchdown_arclength(hB, hB_, hA[0])
+    if check and min(freeA, freeB) < 2:
+        raise SolverError("clasp nlp: the contact reaches the end of a chain; increase "
+                          "chain_halflength or strand_margin", "chain_too_short")
+    h = max(hA_, hB_)
+    w = smoothing * h ** (1 / 3)
+    out: dict = {"contact_halflength_A": LA, "contact_halflength_B": LB,
+                 "tip_gap": float(np.linalg.norm(hA[0] - hB[0]) - 1.0)}
+    for tube, half, hh, F, L in (("A", hA, hA_, H["FA"], LA), ("B", hB, hB_, H["FB"], LB)):
+        s_nodes = hh * np.arange(len(half))
+        s_eval = np.concatenate([s_nodes[s_nodes < L], [L]])
+        prof = post.half_profiles(half, hh, F, L, w, s_eval)
+        lp, kap = prof["line_pressure"], prof["curvature"]
+        out.update({
+            f"curvature_{tube}_apex": float(kap[0]),
+            f"curvature_{tube}_touchdown": float(kap[-1]),
+            f"max_curvature_{tube}": float(kap.max()),
+            f"max_line_pressure_{tube}": float(lp.max()),
+            f"max_nodal_curvature_{tube}": prof["max_nodal_curvature"],
+            f"_s_{tube}": s_eval, f"_lp_{tube}": lp, f"_kappa_{tube}": kap,
+            f"_cum_s_{tube}": prof["cumulative_s"], f"_cum_{tube}": prof["cumulative_force"],
+            f"_nodal_{tube}": F, f"_half_{tube}": half,
+        })
+    # chord map on A+: for every A+ node carrying contact force, the nearest point of the B+
+    # polygon (the contact chord is normal to B there); a force-weighted partner would be
+    # biased near the apices, where many B nodes share the force (focal degeneracy)
+    F = H["FA"]
+    nodes = np.flatnonzero((F > 1e-4 * F.max()) & (hA_ * np.arange(len(F)) <= LA + 1e-12))
+    pA = np.abs(hA[nodes])
+    sB_raw, _ = _nearest_on_polygon(pA, np.abs(hB), hB_)
+    # the nearest point is ill-conditioned where the contact is conformal (the distance varies
+    # only at second order along the partner): smooth the chord map like the profiles
+    sB = local_slope(nodes * hA_, sB_raw, nodes * hA_, w, 0.0, LA, cusp_at_lo=True, value=True)
+    sB = np.clip(sB, 0.0, LB)
+    pB = _point_at(np.abs(hB), hB_, sB)
+    out.update({"_map_sA": nodes * hA_, "_map_sB": sB, "_map_pA": pA, "_map_pB": pB,
+                "chord_length_error": H["chord_err"],
+                "total_contact_force": H["total"],
+                "contact_force_x": H["fx"],
+                "x_force_error": abs(H["fx"] - 2 * np.cos(loads.theta_A / 2))
+                / (2 * np.cos(loads.theta_A / 2)),
+                "n_active_contacts": H["n_active"],
+                "min_contact_multiplier": float(-np.max(level.lam_g[level.built.rows["contact"]],
+                                                        initial=0.0)),
+                "_rA": H["rA"], "_rB": H["rB"]})
+    out.update(_kkt(level))
+    if level.layout.variant == "3d":
+        out.update(_symmetry(level))
+    return out
+
+
+def _point_at(r: np.ndarray, h: float, s: np.ndarray) -> np.ndarray:
+    """Point of the uniform polygon r (step h) at arc length s from r[0]."""
+    j = np.clip((s / h).astype(int), 0, len(r) - 2)
+    t = (s / h - j)[:, None]
+    return r[j] + t * (r[j + 1] - r[j])
+
+
+def _nearest_on_polygon(p: np.ndarray, r: np.ndarray, h: float):
+    """Arc length (from r[0]) and position of the point of polygon r nearest to each p."""
+    from scipy.spatial import cKDTree
+
+    _, k = cKDTree(r).query(p)
+    best = np.full(len(p), np.inf)
+    s_out, q_out = np.zeros(len(p)), np.zeros_like(p)
+    for j in (k - 1, k):
+        j = np.clip(j, 0, len(r) - 2)
+        a, e = r[j], r[j + 1] - r[j]
+        t = np.clip(np.sum((p - a) * e, 1) / np.sum(e * e, 1), 0, 1)
+        q = a + t[:, None] * e
+        d = np.linalg.norm(p - q, axis=1)
+        better = d < best
+        best = np.where(better, d, best)
+        s_out = np.where(better, (j + t) * h, s_out)
+        q_out[better] = q[better]
+    return s_out, q_out
+
+
+def _kkt(level: Level) -> dict:
+    b, x, lg = level.built, level.x, level.lam_g
+    grad = np.asarray(b.grad_lag(x, lg)).ravel() + level.lam_x
+    g = np.asarray(b.contact(x)).ravel()
+    comp = float(np.max(np.abs(lg[b.rows["contact"]]) * (g - 1.0), initial=0.0))
+    pin = lg[b.rows["pin"]]
+    thick = {}
+    if "thickness" in b.rows:
+        lt, gt = lg[b.rows["thickness"]], np.asarray(b.thickness(x)).ravel()
+        thick = {"max_thickness_multiplier": float(np.max(np.abs(lt), initial=0.0)),
+                 "n_active_thickness": int(np.sum(np.abs(lt) > 1e-8))}
+        comp = max(comp, float(np.max(np.abs(lt) * gt, initial=0.0)))
+    return {"kkt_residual": float(np.max(np.abs(grad))), "complementarity_residual": comp,
+            "pin_reaction": float(np.linalg.norm(pin[:3]) * (2 if pin.size == 1 else 1)),
+            "gauge_reaction": float(np.linalg.norm(pin[3:])) if pin.size > 1 else 0.0, **thick}
+
+
+def _symmetry(level: Level) -> dict:
+    """Distances of a 3D solution from planarity and two-fold mirror symmetry."""
+    rA, rB = level.layout.positions(level.x)
+    planar = max(np.max(np.abs(rA[:, 2])), np.max(np.abs(rB[:, 1])))
+    sym = max(np.max(np.abs(rA - (rA * [1, -1, 1])[::-1])),
+              np.max(np.abs(rB - (rB * [1, 1, -1])[::-1])))
+    return {"distance_from_planar": float(planar), "distance_from_symmetric": float(sym)}
+
+
+def solve(scene: Scene) -> Result:
+    """Solve an ``ideal_clasp`` scene by the contact NLP. See the module docstring.
+
+    Parameters
+    ----------
+    scene:
+        A validated scene with ``method = "nlp"``; effect ``thickness`` optional.
+
+    Returns
+    -------
+    Result
+        Values: the shooting keys plus ``kkt_residual``, ``complementarity_residual``,
+        ``pin_reaction``, ``n_active_contacts`` and the extras listed in the README section;
+        arrays: per-tube profiles, contact set, contact line, centrelines.
+
+    Raises
+    ------
+    SolverError
+        If IPOPT fails, the active-set loop does not settle or a chain is too short.
+    """
+    prm = scene.params
+    opts = scene.method_options("nlp")
+    thickness = "thickness" in scene.effects
+    t0 = time.perf_counter()
+    thA, thB = np.radians(prm["theta_A_deg"]), np.radians(prm["theta_B_deg"])
+    D, TA, rho = prm["diameter"], prm["tension_A"], prm["radius_ratio_A"]
+    loads = Loads(thA, thB)
+    levels = solve_levels(thA, thB, opts, thickness)
+    v = level_values(levels[-1], loads, rho, opts["smoothing"])
+    extrap = {}
+    if opts["extrapolation"] and len(levels) >= 2:
+        vc = level_values(levels[-2], loads, rho, opts["smoothing"])
+        for key in EXTRAPOLATED:
+            extrap[key] = (4 * v[key] - vc[key]) / 3
+    values = scaled_values(v, extrap, loads, D, TA, levels[-1])
+    arrays = arrays_of(v, D, TA, rho, prm["strand_length"], loads)
+    stats = {
+        "levels": [{"mesh_size": lv.layout.hA, "nodes": int(lv.layout.nx), "rounds": lv.rounds,
+                    "iterations": lv.iterations, "pairs": lv.pairs.count,
+                    "build_time_s": lv.build_time_s, "solve_time_s": lv.solve_time_s}
+                   for lv in levels],
+        "iterations": sum(lv.iterations for lv in levels),
+        "build_time_s": sum(lv.build_time_s for lv in levels),
+        "solve_time_s": sum(lv.solve_time_s for lv in levels),
+        "return_status": levels[-1].stats[-1]["return_status"],
+        "wall_time_s": time.perf_counter() - t0,
+    }
+    if extrap:
+        stats["unextrapolated"] = {k: v[k] * D for k in EXTRAPOLATED}
+    return Result(model=scene.model, method=scene.method, effects=scene.effects,
+                  params=dict(prm), success=True, status="success",
+                  message=f"contact NLP ({opts['variant']}, {opts['distance']}, h = "
+                          f"{levels[-1].layout.hA:.4g} D, {len(levels)} levels)",
+                  values=values, arrays=arrays, stats=stats)
