@@ -56,8 +56,8 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
             L = float(quadrature(thA, thB, tol).totals[0])
             t = median_time(lambda tol=tol, a_=thA, b_=thB: quadrature(a_, b_, tol),
                             repeat=repeat, min_time=min_time)
-            rows.append(("ours: quadrature", tol, abs(L - ref), t))
-        for arrays, label in ((False, "ours: solve(), scalars"), (True, "ours: solve(), arrays")):
+            rows.append(("shooting: quadrature", tol, abs(L - ref), t))
+        for arrays, label in ((False, "shooting: solve(), scalars"), (True, "shooting: solve(), arrays")):
             for tol in (1e-10, 1e-13):
                 scene = load_scene({"model": "ideal_clasp",
                                     "params": {"theta_A_deg": a, "theta_B_deg": b},
@@ -81,8 +81,8 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
             lines += ["", f"Fastest at error <= 1e-10: baseline {base * 1e3:.3f} ms; "
                       + "; ".join(parts) + "."]
         lines.append("")
-        for label, marker in (("baseline DOP853", "o-"), ("ours: quadrature", "s-"),
-                              ("ours: solve(), scalars", "^-"), ("ours: solve(), arrays", "v-")):
+        for label, marker in (("baseline DOP853", "o-"), ("shooting: quadrature", "s-"),
+                              ("shooting: solve(), scalars", "^-"), ("shooting: solve(), arrays", "v-")):
             pts = [(t, max(e, 1e-17)) for m, _, e, t in rows if m == label]
             ax.loglog([p[0] * 1e3 for p in pts], [p[1] for p in pts], marker, label=label)
         ax.set_title(f"theta = ({a}, {b}) deg")

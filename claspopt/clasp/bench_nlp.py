@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..bench import record_rows
+
 __all__ = ["BENCHES", "convergence", "scaling", "profiles"]
 
 CASE = (46.5, 27.0)
@@ -60,6 +62,11 @@ def convergence(out_dir: Path, quick: bool) -> str:
             rows.append(r)
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "clasp_nlp_convergence.json").write_text(json.dumps(rows, indent=1))
+    record_rows(out_dir, "clasp_nlp", "ideal_clasp",
+                [{"case": f"({CASE[0]}, {CASE[1]}) deg", "method": f"nlp {r['distance']}"
+                  + (" extrap." if ex else ""), "setting": f"h={r['mesh_size']:g}",
+                  "error": abs(r["err_L_A_extrap" if ex else "err_L_A"]),
+                  "time_s": r["wall_s"]} for ex in (False, True) for r in rows])
     lines = [
         f"### Clasp NLP: error versus mesh and time, ({CASE[0]}°, {CASE[1]}°)",
         "",
