@@ -57,7 +57,8 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
             t = median_time(lambda tol=tol, a_=thA, b_=thB: quadrature(a_, b_, tol),
                             repeat=repeat, min_time=min_time)
             rows.append(("shooting: quadrature", tol, abs(L - ref), t))
-        for arrays, label in ((False, "shooting: solve(), scalars"), (True, "shooting: solve(), arrays")):
+        for arrays, label in ((False, "shooting: solve(), scalars"),
+                              (True, "shooting: solve(), arrays")):
             for tol in (1e-10, 1e-13):
                 scene = load_scene({"model": "ideal_clasp",
                                     "params": {"theta_A_deg": a, "theta_B_deg": b},
@@ -82,7 +83,8 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
                       + "; ".join(parts) + "."]
         lines.append("")
         for label, marker in (("baseline DOP853", "o-"), ("shooting: quadrature", "s-"),
-                              ("shooting: solve(), scalars", "^-"), ("shooting: solve(), arrays", "v-")):
+                              ("shooting: solve(), scalars", "^-"),
+                              ("shooting: solve(), arrays", "v-")):
             pts = [(t, max(e, 1e-17)) for m, _, e, t in rows if m == label]
             ax.loglog([p[0] * 1e3 for p in pts], [p[1] for p in pts], marker, label=label)
         ax.set_title(f"theta = ({a}, {b}) deg")
