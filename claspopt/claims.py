@@ -294,12 +294,37 @@ def claim_capstan_coefficient(quick: bool = False) -> Claim:
     return c
 
 
+def claim_two_fold_symmetry(quick: bool = False) -> Claim:
+    c = Claim("clasp.two_fold_symmetry", "SI 4.F, pressure figure (d); main text",
+              "Without friction the equilibrium, and with it the pressure, has the same two-fold "
+              "symmetry as the contact set (planar centrelines, each tube symmetric in the "
+              "other's plane).",
+              tolerance="3D NLP from a perturbed guess: distances from planar and symmetric "
+                        "<= 1e-8 D")
+    # the shooting imposes the symmetry; the full 3D NLP does not
+    r = solve({"model": "ideal_clasp", "method": "nlp",
+               "params": {"theta_A_deg": 46.5, "theta_B_deg": 27.0},
+               "options": {"nlp": {"variant": "3d", "mesh_size": 0.05,
+                                   "coarse_mesh_size": 0.1, "perturbation": 0.1,
+                                   "seed": 2}}})
+    c.computed["nlp 3d: distance from planar / D"] = r.distance_from_planar
+    c.computed["nlp 3d: distance from symmetric / D"] = r.distance_from_symmetric
+    ok = max(r.distance_from_planar, r.distance_from_symmetric) <= 1e-8
+    c.verdict = HOLDS if ok else FAILS
+    c.detail = ("the full 3D contact NLP (no planarity or symmetry imposed), started from an "
+                "asymmetric out-of-plane guess, converges to the planar two-fold symmetric "
+                "clasp; the frictionless line pressure Lambda = T kappa / (2 cos(beta/2)) is a "
+                "function of that geometry, so it inherits the symmetry (the NLP's pressure "
+                "arrays report one half)")
+    return c
+
+
 #: the checks, per model; other model packages extend this mapping
 CHECKS: dict[str, list[Callable[[bool], Claim]]] = {
     "ideal_clasp": [claim_contact_length, claim_tension_ratio_schematic,
                     claim_tension_ratio_pressure_figure, claim_diamond_with_gap,
                     claim_pressure_peaks_at_corners, claim_tube_non_self_intersection,
-                    claim_four_fold],
+                    claim_four_fold, claim_two_fold_symmetry],
     "capstan": [claim_capstan_touchdown_pressure, claim_capstan_liftoff_delta,
                 claim_capstan_limits, claim_capstan_coefficient],
 }

@@ -16,6 +16,7 @@ EXPECTED = {
     # kappa_A D = 1/sin(13.5 deg) = 4.28 > 2 at the apex of the paper's own example
     "clasp.non_self_intersection": C.FAILS,
     "clasp.four_fold_equal_angles": C.HOLDS,
+    "clasp.two_fold_symmetry": C.HOLDS,
     "capstan.touchdown_pressure_zero": C.HOLDS,
     "capstan.liftoff_delta": C.HOLDS,
     "capstan.limits": C.HOLDS,
