@@ -33,3 +33,4 @@ def _load_builtin() -> None:
     if MODELS:
         return
     from .clasp import spec as _clasp  # noqa: F401
+    from .rod import spec as _rod  # noqa: F401

@@ -1,0 +1,282 @@
+"""Method ``collocation``: the paper's free-boundary arc BVP (SI Sec. 4.C) by direct
+collocation, solved by IPOPT.
+
+The free part ``0 < s < s1`` is mapped to ``tau in [0, 1]`` (``s = s1 tau``, the touch-down
+arc length ``s1`` is an unknown) on a Chebyshev-graded mesh (boundary layers at both ends,
+SI Sec. 4.B) and transcribed with CasADi's ``collocation_points`` / ``collocation_coeff``.
+Gauss-Legendre collocation of degree d is superconvergent at the mesh points: the states at
+``tau = 1`` and hence the parameters ``s1``, ``n_y``, ``c_z`` and the opening angle converge
+like ``h^(2d)`` (Radau: ``h^(2d-1)``).
+
+Build once, solve many: rod length, width, clamp angle and the load are NLP parameters
+``p = (L, w, theta_c, load, mode)`` where ``mode = 0`` prescribes ``f_z = load`` and
+``mode = 1`` prescribes ``c_z = load``; a built problem is cached and reused, and
+continuation warm-starts it (:func:`claspopt.numerics.ipopt.warm_start_options`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
+
+import casadi as ca
+import numpy as np
+from scipy.interpolate import BarycentricInterpolator
+
+from ..numerics.ipopt import ipopt_options, solve_checked, warm_start_options
+from ..result import Result, SolverError
+from ..scene import Scene
+from .model import Geometry, Terms, arc_bc, free_rhs, string_guess
+from .results import ArcSolution, arc_result
+
+__all__ = ["ArcCollocation", "solve", "graded_mesh"]
+
+NX = 4  # theta, kappa, y, z
+
+
+def graded_mesh(n: int) -> np.ndarray:
+    """Chebyshev-graded mesh on [0, 1], refined at both ends where the layers are."""
+    return 0.5 * (1 - np.cos(np.pi * np.arange(n + 1) / n))
+
+
+@dataclass
+class ArcCollocation:
+    """A built collocation NLP of the arc BVP, reusable for any rod and load."""
+
+    n_intervals: int
+    degree: int
+    scheme: str
+    terms: Terms
+    tol: float = 1e-12
+    max_iter: int = 500
+    mesh: np.ndarray = field(init=False)
+    tau_c: np.ndarray = field(init=False)
+    nlp: dict = field(init=False)
+    last: dict | None = field(default=None, init=False)
+
+    def __post_init__(self) -> None:
+        self.mesh = graded_mesh(self.n_intervals)
+        d = self.degree
+        self.tau_c = np.array(ca.collocation_points(d, self.scheme))
+        C, D, B = ca.collocation_coeff(self.tau_c.tolist())
+        self._quad = np.array(B).ravel()
+        s1, n_y, f_z, c_z = (ca.SX.sym(k) for k in ("s1", "n_y", "f_z", "c_z"))
+        P = ca.SX.sym("p", 5)  # L, w, theta_c, load, mode
+        L, w, thc, load, mode = (P[i] for i in range(5))
+        N = self.n_intervals
+        Xm = ca.SX.sym("Xm", NX, N + 1)  # mesh points
+        Xc = ca.SX.sym("Xc", NX, N * d)  # collocation points
+        g = []
+        for k in range(N):
+            h = float(self.mesh[k + 1] - self.mesh[k])
+            Z = ca.horzcat(Xm[:, k], Xc[:, k * d:(k + 1) * d])
+            dZ = Z @ C
+            for j in range(d):
+                f = ca.vertcat(*free_rhs(Xc[:, k * d + j], s1, n_y, f_z, self.terms, ca))
+                g.append(dZ[:, j] - h * f)
+            g.append(Z @ D - Xm[:, k + 1])  # continuity
+        x0 = Xm[:, 0]
+        g.append(ca.vertcat(x0[0] - thc, x0[2] + w / 2, x0[3]))  # SI eq:BC_*_free, left
+        g.append(ca.vertcat(*arc_bc(Xm[:, N], s1, n_y, f_z, c_z, L, self.terms, ca)))
+        g.append((1 - mode) * (f_z - load) + mode * (c_z - load))
+        x = ca.vertcat(ca.vec(Xm), ca.vec(Xc), s1, n_y, f_z, c_z)
+        self.nlp = {"x": x, "p": P, "f": 0, "g": ca.vertcat(*g)}
+        self.n_x, self.n_g = x.numel(), self.nlp["g"].numel()
+        self._solvers: dict[bool, ca.Function] = {}
+
+    def solver(self, warm: bool) -> ca.Function:
+        if warm not in self._solvers:
+            extra = warm_start_options() if warm else {}
+            opts = ipopt_options(tol=self.tol, max_iter=self.max_iter, **extra)
+            self._solvers[warm] = ca.nlpsol("rod_arc_colloc", "ipopt", self.nlp, opts)
+        return self._solvers[warm]
+
+    # -- packing ---------------------------------------------------------------------------
+    def tau_all(self) -> np.ndarray:
+        """Mesh and collocation points in increasing order (the order of :meth:`states`)."""
+        h = np.diff(self.mesh)
+        pts = [self.mesh[:1]]
+        for k in range(self.n_intervals):
+            inner = self.mesh[k] + h[k] * self.tau_c
+            pts.append(inner[inner < self.mesh[k + 1] - 1e-15])
+            pts.append(self.mesh[k + 1:k + 2])
+        return np.concatenate(pts)
+
+    def pack(self, tau: np.ndarray, X: np.ndarray, s1: float, n_y: float, f_z: float,
+             c_z: float) -> np.ndarray:
+        """Decision vector from states ``X`` (4 x len(tau)) given on any grid ``tau``."""
+        N, d = self.n_intervals, self.degree
+        Xm = np.array([np.interp(self.mesh, tau, X[i]) for i in range(NX)])
+        tc = (self.mesh[:-1, None] + np.diff(self.mesh)[:, None] * self.tau_c[None, :]).ravel()
+        Xc = np.array([np.interp(tc, tau, X[i]) for i in range(NX)])
+        assert Xc.shape[1] == N * d
+        return np.concatenate([Xm.ravel(order="F"), Xc.ravel(order="F"),
+                               [s1, n_y, f_z, c_z]])
+
+    def unpack(self, x: np.ndarray) -> dict[str, Any]:
+        N, d = self.n_intervals, self.degree
+        nm = NX * (N + 1)
+        Xm = x[:nm].reshape((NX, N + 1), order="F")
+        Xc = x[nm:nm + NX * N * d].reshape((NX, N * d), order="F")
+        s1, n_y, f_z, c_z = x[-4:]
+        return {"Xm": Xm, "Xc": Xc, "s1": float(s1), "n_y": float(n_y), "f_z": float(f_z),
+                "c_z": float(c_z)}
+
+    # -- solving ---------------------------------------------------------------------------
+    def guess(self, geom: Geometry, f_z: float) -> np.ndarray:
+        tau = np.linspace(0.0, 1.0, 801)
+        gs = string_guess(geom, f_z, self.terms, tau)
+        X = np.array([gs["theta"], gs["kappa"], gs["y"], gs["z"]])
+        return self.pack(tau, X, gs["s1"], gs["n_y"], gs["f_z"], gs["c_z"])
+
+    def solve(self, geom: Geometry, load: float, mode: str = "f_z",
+              x0: np.ndarray | None = None, lam_x0: np.ndarray | None = None,
+              lam_g0: np.ndarray | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
+        """Solve the arc BVP for one load; warm-start when ``x0`` is given.
+
+        Returns the unpacked solution and IPOPT stats; raises :class:`SolverError` when
+        IPOPT fails.
+        """
+        if x0 is None:
+            if mode != "f_z":
+                raise SolverError("a c_z-prescribed solve needs an initial iterate",
+                                  "no_initial_iterate")
+            x0 = self.guess(geom, load)
+        p = [geom.length, geom.width, geom.clamp_angle, load, 1.0 if mode == "c_z" else 0.0]
+        lbx = np.full(self.n_x, -np.inf)
+        ubx = np.full(self.n_x, np.inf)
+        lbx[-4] = 1e-6  # s1 > 0
+        ubx[-4] = geom.length  # alpha may become negative: reported as inadmissible
+        args = {"x0": x0, "p": p, "lbg": 0.0, "ubg": 0.0, "lbx": lbx, "ubx": ubx}
+        warm = lam_x0 is not None and lam_g0 is not None
+        if warm:
+            args.update(lam_x0=lam_x0, lam_g0=lam_g0)
+        sol, stats = solve_checked(self.solver(warm), args,
+                                   f"rod_on_cylinder/collocation at {mode} = {load:g}")
+        self.last = sol
+        out = self.unpack(sol["x"])
+        out["x"], out["lam_x"], out["lam_g"] = sol["x"], sol["lam_x"], sol["lam_g"]
+        return out, stats
+
+    def arc_solution(self, geom: Geometry, sol: dict[str, Any]) -> ArcSolution:
+        """The solution as an :class:`ArcSolution` with a piecewise-polynomial interpolant."""
+        return ArcSolution(geom=geom, terms=self.terms, s1=sol["s1"], n_y=sol["n_y"],
+                           f_z=sol["f_z"], c_z=sol["c_z"], free=self._interpolant(sol),
+                           nodes_tau=self.tau_all(), quad=self._free_quadrature(sol))
+
+    def _interpolant(self, sol: dict[str, Any]):
+        N, d = self.n_intervals, self.degree
+        mesh, Xm, Xc = self.mesh, sol["Xm"], sol["Xc"]
+        pieces = []
+        for k in range(N):
+            h = mesh[k + 1] - mesh[k]
+            t = np.concatenate([[0.0], self.tau_c])
+            Z = np.concatenate([Xm[:, k:k + 1], Xc[:, k * d:(k + 1) * d]], axis=1)
+            pieces.append(BarycentricInterpolator(mesh[k] + h * t, Z.T))
+
+        def free(tau: np.ndarray) -> np.ndarray:
+            tau = np.atleast_1d(np.asarray(tau, dtype=float))
+            k = np.clip(np.searchsorted(mesh, tau, side="right") - 1, 0, N - 1)
+            out = np.empty((NX, tau.size))
+            for i in np.unique(k):
+                m = k == i
+                out[:, m] = pieces[i](tau[m]).T
+            out[:, tau >= 1.0] = Xm[:, -1:]
+            return out
+
+        return free
+
+    def _free_quadrature(self, sol: dict[str, Any]):
+        """``integrand -> integral over the free part in s`` with the collocation weights."""
+        N, d = self.n_intervals, self.degree
+        h = np.diff(self.mesh)
+        Xc, s1 = sol["Xc"], sol["s1"]
+
+        def integrate(fun) -> float:
+            vals = fun(Xc).reshape(N, d)
+            return float(s1 * np.sum(h[:, None] * self._quad[None, :] * vals))
+
+        return integrate
+
+
+@lru_cache(maxsize=32)
+def built(n_intervals: int, degree: int, scheme: str, extensible: bool, tol: float,
+          max_iter: int) -> ArcCollocation:
+    """A cached :class:`ArcCollocation` (build once, solve many)."""
+    return ArcCollocation(n_intervals, degree, scheme, Terms(extensible), tol, max_iter)
+
+
+def load_path(target: float, start: float, steps: int) -> np.ndarray:
+    """Geometric load steps from ``start`` to ``target`` (both included)."""
+    if steps <= 0 or math.isclose(target, start):
+        return np.array([target])
+    return np.geomspace(start, target, steps + 1)
+
+
+def continue_to(col: ArcCollocation, geom: Geometry, loads: np.ndarray, mode: str = "f_z",
+                state: dict | None = None) -> tuple[list[dict], list[dict]]:
+    """Solve along ``loads`` warm-starting each solve from the previous one."""
+    sols, stats = [], []
+    for q in loads:
+        kw = {}
+        if state is not None:
+            kw = {"x0": state["x"], "lam_x0": state["lam_x"], "lam_g0": state["lam_g"]}
+        state, st = col.solve(geom, float(q), mode, **kw)
+        sols.append(state)
+        stats.append(st)
+    return sols, stats
+
+
+def solve_scene_state(scene: Scene, col: ArcCollocation, opts: dict) -> tuple[dict, dict]:
+    """Reach the scene's load from the string guess at ``start_f_z`` by continuation."""
+    p, geom = scene.params, Geometry.from_params(scene.params)
+    start, steps = opts["start_f_z"], opts["continuation_steps"]
+    iters = 0
+    if p["f_z"] is not None:
+        sols, st = continue_to(col, geom, load_path(p["f_z"], max(start, p["f_z"]) if steps
+                                                    else p["f_z"], steps))
+        iters = sum(s["iterations"] for s in st)
+        return sols[-1], {"iterations": iters, "solves": len(st),
+                          "return_status": st[-1]["return_status"]}
+    # c_z prescribed: follow f_z down (or up) until c_z is bracketed, then switch the mode
+    target = p["c_z"]
+    state, st = col.solve(geom, start, "f_z")
+    n_solves, iters = 1, st["iterations"]
+    q = start
+    going_down = state["c_z"] > target
+    for _ in range(200):
+        if (state["c_z"] > target) != going_down:
+            break
+        q = q / 1.5 if going_down else q * 1.5
+        if q < 1e-7 or q > 1e4:
+            raise SolverError(f"c_z = {target:g} is not reached by the arc branch for "
+                              f"f_z in [1e-7, 1e4]", "load_out_of_range")
+        state, st = col.solve(geom, q, "f_z", state["x"], state["lam_x"], state["lam_g"])
+        n_solves, iters = n_solves + 1, iters + st["iterations"]
+    state, st = col.solve(geom, target, "c_z", state["x"], state["lam_x"], state["lam_g"])
+    return state, {"iterations": iters + st["iterations"], "solves": n_solves + 1,
+                   "return_status": st["return_status"]}
+
+
+def solve(scene: Scene) -> Result:
+    """Solve a ``rod_on_cylinder`` scene by collocation of the arc BVP (SI Sec. 4.C).
+
+    The result is checked for admissibility (SI Sec. 4.C assumes one contact arc); an
+    inadmissible arc solution has ``success=False`` and a message naming the failed condition.
+    """
+    opts = scene.method_options("collocation")
+    t0 = time.perf_counter()
+    terms = Terms.from_effects(scene.effects)
+    col = built(opts["n_intervals"], opts["degree"], opts["scheme"], terms.extensible,
+                opts["tol"], opts["max_iter"])
+    t_build = time.perf_counter() - t0
+    state, st = solve_scene_state(scene, col, opts)
+    arc = col.arc_solution(Geometry.from_params(scene.params), state)
+    res = arc_result(scene, arc, scene.params["n_points"])
+    res.stats.update(st)
+    res.stats.update({"build_time_s": t_build, "n_variables": col.n_x,
+                      "n_constraints": col.n_g, "wall_time_s": time.perf_counter() - t0})
+    return res

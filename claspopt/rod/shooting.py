@@ -1,0 +1,124 @@
+"""Method ``shooting``: the arc BVP of SI Sec. 4.C solved by SciPy's ``solve_bvp``.
+
+An independent cross-check of :mod:`claspopt.rod.collocation` (and the baseline of the
+bench): same equations (:mod:`claspopt.rod.model`), but SciPy's 4th-order Lobatto IIIA
+collocation with residual control and mesh adaptation instead of a fixed CasADi
+transcription and IPOPT. Unknown parameters are ``s1``, ``n_y`` and the free one of
+``c_z`` / ``f_z``. As for collocation, the scene's load is reached by continuation from
+``start_f_z`` (NUMERICS.md: from high load down), each step started from the previous
+solution.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_bvp
+
+from ..result import Result, SolverError
+from ..scene import Scene
+from .model import Geometry, Terms, arc_bc, free_rhs, string_guess
+from .results import ArcSolution, arc_result
+
+__all__ = ["BVPState", "bvp_solve", "solve"]
+
+
+@dataclass
+class BVPState:
+    """A ``solve_bvp`` solution: mesh, states, and the scalar unknowns."""
+
+    x: np.ndarray
+    y: np.ndarray
+    s1: float
+    n_y: float
+    f_z: float
+    c_z: float
+    sol: object
+    nfev: int = 0
+    n_nodes: int = 0
+
+
+def _guess(geom: Geometry, f_z: float, terms: Terms) -> BVPState:
+    tau = np.linspace(0.0, 1.0, 201)
+    g = string_guess(geom, f_z, terms, tau)
+    y = np.array([g["theta"], g["kappa"], g["y"], g["z"]])
+    return BVPState(tau, y, g["s1"], g["n_y"], f_z, g["c_z"], None)
+
+
+def bvp_solve(geom: Geometry, terms: Terms, load: float, mode: str, start: BVPState,
+              tol: float = 1e-10, max_nodes: int = 100000) -> BVPState:
+    """One ``solve_bvp`` solve of the arc BVP at ``f_z = load`` or ``c_z = load``."""
+    prescribed_f = mode == "f_z"
+
+    def unpack(p):
+        s1, n_y, q = p
+        return (s1, n_y, load, q) if prescribed_f else (s1, n_y, q, load)
+
+    def fun(x, y, p):
+        s1, n_y, f_z, _ = unpack(p)
+        return np.array(free_rhs(y, s1, n_y, f_z, terms))
+
+    def bc(ya, yb, p):
+        s1, n_y, f_z, c_z = unpack(p)
+        left = [ya[0] - geom.clamp_angle, ya[2] + geom.width / 2, ya[3]]
+        return np.array(left + arc_bc(yb, s1, n_y, f_z, c_z, geom.length, terms))
+
+    p0 = [start.s1, start.n_y, start.c_z if prescribed_f else start.f_z]
+    sol = solve_bvp(fun, bc, start.x, start.y, p=p0, tol=tol, max_nodes=max_nodes,
+                    bc_tol=tol)
+    if sol.status != 0:
+        raise SolverError(f"rod_on_cylinder/shooting: solve_bvp failed at {mode} = {load:g}: "
+                          f"{sol.message}", "solve_bvp_failed")
+    s1, n_y, f_z, c_z = unpack(sol.p)
+    return BVPState(sol.x, sol.y, float(s1), float(n_y), float(f_z), float(c_z), sol,
+                    int(sol.niter), int(sol.x.size))
+
+
+def continuation(geom: Geometry, terms: Terms, loads, tol: float = 1e-10,
+                 max_nodes: int = 100000, state: BVPState | None = None) -> list[BVPState]:
+    """``solve_bvp`` along decreasing ``f_z`` loads, each started from the previous one."""
+    out = []
+    for q in loads:
+        state = bvp_solve(geom, terms, float(q), "f_z",
+                          state if state is not None else _guess(geom, float(q), terms),
+                          tol, max_nodes)
+        out.append(state)
+    return out
+
+
+def arc_solution(geom: Geometry, terms: Terms, st: BVPState) -> ArcSolution:
+    """The solution as an :class:`ArcSolution` (``solve_bvp``'s C1 cubic interpolant)."""
+    return ArcSolution(geom=geom, terms=terms, s1=st.s1, n_y=st.n_y, f_z=st.f_z, c_z=st.c_z,
+                       free=lambda tau: st.sol.sol(np.clip(tau, 0.0, 1.0)), nodes_tau=st.x)
+
+
+def solve(scene: Scene) -> Result:
+    """Solve a ``rod_on_cylinder`` scene with ``solve_bvp`` (arc contact assumed, checked)."""
+    opts = scene.method_options("shooting")
+    t0 = time.perf_counter()
+    geom, terms, p = Geometry.from_params(scene.params), Terms.from_effects(scene.effects), \
+        scene.params
+    start, steps, tol = opts["start_f_z"], opts["continuation_steps"], opts["tol"]
+    if p["f_z"] is not None:
+        first = max(start, p["f_z"]) if steps else p["f_z"]
+        loads = np.geomspace(first, p["f_z"], steps + 1) if steps else [p["f_z"]]
+        st = continuation(geom, terms, loads, tol, opts["max_nodes"])[-1]
+        n = len(loads)
+    else:
+        st = continuation(geom, terms, [start], tol, opts["max_nodes"])[-1]
+        q, down, n = start, st.c_z > p["c_z"], 1
+        while (st.c_z > p["c_z"]) == down:
+            q = q / 1.5 if down else q * 1.5
+            if q < 1e-7 or q > 1e4:
+                raise SolverError(f"c_z = {p['c_z']:g} not reached for f_z in [1e-7, 1e4]",
+                                  "load_out_of_range")
+            st = bvp_solve(geom, terms, q, "f_z", st, tol, opts["max_nodes"])
+            n += 1
+        st = bvp_solve(geom, terms, p["c_z"], "c_z", st, tol, opts["max_nodes"])
+        n += 1
+    res = arc_result(scene, arc_solution(geom, terms, st), p["n_points"])
+    res.stats.update({"solves": n, "n_nodes": st.n_nodes,
+                      "wall_time_s": time.perf_counter() - t0})
+    return res
