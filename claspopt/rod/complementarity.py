@@ -41,6 +41,8 @@ from .model import Geometry, Terms, n1_n3, string_guess
 
 __all__ = ["ContactNLP", "solve", "classify_contact"]
 
+ADM_TOL = 1e-9
+
 
 @dataclass
 class ContactNLP:
@@ -194,16 +196,17 @@ def built(n_intervals: int, degree: int, extensible: bool, tol: float,
     return ContactNLP(n_intervals, degree, Terms(extensible), tol, max_iter)
 
 
-def classify_contact(s: np.ndarray, force: np.ndarray, gap: np.ndarray,
-                     gap_tol: float) -> tuple[str, list]:
-    """Contact type of the full (symmetric) rod from the nodal gaps and forces of the half rod.
+def classify_contact(s: np.ndarray, force: np.ndarray, gap: np.ndarray, gap_tol: float,
+                     tension_est: float, alpha_est: float | None) -> tuple[str, list]:
+    """Contact type of the full (symmetric) rod from a complementarity solution.
 
-    A node is in contact if its gap is below ``gap_tol`` and its force is positive (at an
-    interior-point solution ``gap * force`` is of the order of the final barrier parameter,
-    so nodes that are nearly but not quite touching carry tiny forces and are excluded by
-    the gap). Returns ``(type, clusters)``: clusters of consecutive contact nodes (index arrays);
-    ``"arc"`` if the cluster at the symmetry plane spans more than two mesh intervals,
-    ``"point"`` if it is narrower, ``"two_points"`` if the symmetry plane is not in contact.
+    ``"arc"`` if the arc hypothesis is consistent: the arc tension ``tension_est`` and
+    half-angle ``alpha_est`` reconstructed from the clamp through the Hamiltonian are
+    nonnegative and the symmetry plane touches (gap below ``gap_tol + 10 h^4``, the size of
+    the discretisation artefact of an arc only a few ``h`` long). Otherwise the largest nodal
+    force decides: ``"point"`` if it is within ``2h`` of the symmetry plane, else
+    ``"two_points"``. Contact nodes (returned clusters of consecutive indices) have a gap
+    below ``gap_tol`` and a positive force.
     """
     on = (gap <= gap_tol) & (force > 0)
     idx = np.nonzero(on)[0]
@@ -211,12 +214,34 @@ def classify_contact(s: np.ndarray, force: np.ndarray, gap: np.ndarray,
         return "none", []
     clusters = np.split(idx, np.nonzero(np.diff(idx) > 1)[0] + 1)
     h = s[1] - s[0]
-    last = clusters[-1]
-    if last[-1] == s.size - 1:
-        kind = "arc" if (s[last[-1]] - s[last[0]]) > 2 * h + 1e-12 else "point"
-    else:
-        kind = "two_points"
-    return kind, clusters
+    if (alpha_est is not None and alpha_est >= -ADM_TOL and tension_est >= -ADM_TOL
+            and gap[-1] <= gap_tol + 10 * h**4):
+        return "arc", clusters
+    i = int(np.argmax(np.where(on, force, 0.0)))
+    return ("point" if s[-1] - s[i] <= 2 * h + 1e-12 else "two_points"), clusters
+
+
+def _point_location(cluster: np.ndarray, F: np.ndarray, psi: np.ndarray,
+                    s: np.ndarray) -> tuple[float, float]:
+    """Angle and arc length of an isolated point contact: force-weighted mean over the
+    largest nodal force of the cluster and its two neighbours on each side."""
+    i = int(cluster[np.argmax(F[cluster])])
+    win = np.arange(max(i - 2, 0), min(i + 3, F.size))
+    win = win[np.isin(win, cluster)]
+    wgt = F[win] / F[win].sum()
+    return float(np.sum(wgt * psi[win])), float(np.sum(wgt * s[win]))
+
+
+def _arc_tension_from_hamiltonian(n_y: float, f_z: float, kappa0: float, theta_c: float,
+                                  extensible: bool) -> float:
+    """Tension ``T`` of a (would-be) contact arc from the conserved Hamiltonian
+    (SI eq:hamiltonian): ``H(0) = Bbar e^2/2 + T (+ T^2/2)``, ``e = 1 (+ T)``."""
+    _, n30 = n1_n3(theta_c, n_y, f_z)
+    if extensible:
+        H0 = BBAR * kappa0**2 / 2 + n30 + n30**2 / 2
+        q = 1 + 2 * (H0 - BBAR / 2) / (BBAR + 1)
+        return math.sqrt(q) - 1 if q >= 0 else -1.0
+    return BBAR * kappa0**2 / 2 + n30 - BBAR / 2
 
 
 def _alpha_from_hamiltonian(n_y: float, f_z: float, kappa0: float, theta_c: float,
@@ -259,23 +284,22 @@ def contact_result(scene: Scene, nlp: ContactNLP, sol: dict[str, Any],
     c_z, f_z, n_y = sol["c_z"], sol["f_z"], sol["n_y"]
     F = sol["contact_force"]
     gap = np.hypot(y, z - c_z) - 1.0
-    kind, clusters = classify_contact(s, F, gap, opts["gap_tol"])
     psi = np.arctan2(-y, z - c_z)  # angular position on the circle (0 at the top)
     kappa0 = _kappa0(nlp, sol["kappa"])
-    values: dict[str, Any] = {"contact": kind}
+    T_est = _arc_tension_from_hamiltonian(n_y, f_z, kappa0, geom.clamp_angle, ext)
+    a_h = _alpha_from_hamiltonian(n_y, f_z, kappa0, geom.clamp_angle, ext)
+    kind, clusters = classify_contact(s, F, gap, opts["gap_tol"], T_est, a_h)
+    values: dict[str, Any] = {"contact": kind, "tension_arc_hamiltonian": T_est}
     alpha_nodes = float(psi[clusters[-1][0]]) if clusters else float("nan")
     if kind == "arc":
-        a_h = _alpha_from_hamiltonian(n_y, f_z, kappa0, geom.clamp_angle, ext)
-        alpha = a_h if a_h is not None else alpha_nodes
+        alpha = float(a_h)
         values["contact_half_angle_nodes"] = alpha_nodes
         s_td = half - alpha / (1.0 if not ext else 1.0 + _arc_tension(n_y, f_z, alpha))
     elif kind == "point":
         alpha, s_td = 0.0, half
     elif kind == "two_points":
-        c = clusters[-1]
-        wgt = F[c] / F[c].sum()
-        alpha = float(np.sum(wgt * psi[c]))
-        s_td = float(np.sum(wgt * s[c]))
+        big = max(clusters, key=lambda c: float(F[c].max()))
+        alpha, s_td = _point_location(big, F, psi, s)
     else:
         raise SolverError(f"no contact found at f_z = {f_z:g}: the rod does not touch the "
                           "cylinder", "no_contact")

@@ -78,7 +78,7 @@ ROD_ON_CYLINDER = register(
                 Param("n_intervals", int, 400, doc="intervals on the half rod",
                       low=4, high=100000),
                 Param("degree", int, 2, doc="collocation degree d", low=1, high=9),
-                Param("gap_tol", float, 1e-8,
+                Param("gap_tol", float, 1e-6,
                       doc="a node with a positive contact force is in contact if its gap "
                           "to the cylinder is below gap_tol",
                       low=0.0),
