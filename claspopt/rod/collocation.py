@@ -273,7 +273,13 @@ def solve(scene: Scene) -> Result:
     col = built(opts["n_intervals"], opts["degree"], opts["scheme"], terms.extensible,
                 opts["tol"], opts["max_iter"])
     t_build = time.perf_counter() - t0
-    state, st = solve_scene_state(scene, col, opts)
+    try:
+        state, st = solve_scene_state(scene, col, opts)
+    except SolverError as exc:
+        raise SolverError(
+            f"{exc} -- the arc branch of SI Sec. 4.C was lost on the way to the scene's load, "
+            "which happens where the contact is not one arc (point or two-point contact): "
+            'use method = "complementarity"', exc.status) from exc
     arc = col.arc_solution(Geometry.from_params(scene.params), state)
     res = arc_result(scene, arc, scene.params["n_points"])
     res.stats.update(st)

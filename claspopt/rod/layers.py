@@ -14,9 +14,12 @@ separatrix of SI eq:elastica: with ``delta`` the angle between the tangent and t
 
     lambda1 / lambda = ln[ tan(delta0/4) / tan(delta1/4) ],   sin(delta0/2) = lambda/2,
 
-which tends to ``ln(1/sqrt(eps)) = ln(20)/2 = 1.4979`` as ``lambda -> 0`` (high load), with a
-relative correction ``O(lambda^2)``. The paper's FEM fit corresponds to
-``lambda1/lambda = 4/2.63 = 1.521``.
+which tends to ``ln(1/sqrt(eps)) = ln(20)/2 = 1.4979`` as ``lambda -> 0`` (high load); expanding
+``delta0 ~ lambda + lambda^3/24`` and ``delta1 ~ sqrt(eps) lambda (1 + eps lambda^2/24)`` gives
+
+    lambda1 / lambda = ln(1/eps)/2 + (1 - eps) lambda^2 / 16 + O(lambda^4).
+
+The paper's FEM fit corresponds to ``lambda1/lambda = 4/2.63 = 1.521``.
 """
 
 from __future__ import annotations
@@ -25,10 +28,13 @@ import math
 
 import numpy as np
 
-__all__ = ["separatrix_ratio", "ASYMPTOTIC_RATIO", "FEM_FIT_RATIO", "layer_table"]
+__all__ = ["separatrix_ratio", "ASYMPTOTIC_RATIO", "LAYER_CORRECTION", "FEM_FIT_RATIO",
+           "layer_table"]
 
 #: lambda1/lambda for lambda -> 0 with the paper's eps = 0.05
 ASYMPTOTIC_RATIO = 0.5 * math.log(20.0)
+#: coefficient of lambda^2 in the expansion of lambda1/lambda (eps = 0.05)
+LAYER_CORRECTION = (1 - 0.05) / 16
 #: lambda1/lambda implied by the paper's FEM fit lambda = 1/(2.63 sqrt(n)) with Bbar = 1/16
 FEM_FIT_RATIO = 4.0 / 2.63
 

@@ -1,0 +1,90 @@
+"""Cross-checks of the three rod_on_cylinder methods (issue 5, item 5).
+
+Oracle: SciPy ``solve_bvp`` (method ``shooting``, tol 1e-10) on the same arc BVP; its error in
+phi is ~1e-12 deg here (checked against tol 1e-11), far below the collocation errors compared.
+Expected orders in phi (a function of the mesh-point values): Gauss-Legendre of degree d is
+superconvergent, O(h^(2d)); Radau IIA, O(h^(2d-1)). Complementarity: O(h^2).
+"""
+
+import math
+
+import pytest
+
+from claspopt import load_scene, solve
+
+ROD = {"length": 7.5, "width": 2.0, "f_z": 0.1}  # rod B of configuration 3, arc admissible
+
+
+def scene(method, params=ROD, effects=("bending",), **options):
+    return load_scene({"model": "rod_on_cylinder", "method": method, "effects": list(effects),
+                       "params": dict(params),
+                       "options": {method: options} if options else {}})
+
+
+@pytest.fixture(scope="module")
+def reference():
+    return solve(scene("shooting"))
+
+
+@pytest.mark.parametrize("degree, scheme, order", [(2, "legendre", 4), (3, "legendre", 6),
+                                                   (2, "radau", 3)])
+def test_collocation_order_on_two_meshes(reference, degree, scheme, order):
+    errs = []
+    for n in (16, 32):  # asymptotic range (the d = 2 error changes sign near n = 7)
+        # coarse meshes may be flagged inadmissible (interpolant dips below the cylinder by
+        # ~1e-5); the discretisation error in phi is what is measured here
+        r = solve(scene("collocation", n_intervals=n, degree=degree, scheme=scheme),
+                  throw=False)
+        assert r.status in ("success", "inadmissible_contact")
+        errs.append(abs(r.phi_deg - reference.phi_deg))
+    observed = math.log2(errs[0] / errs[1])
+    assert abs(observed - order) < 0.5, (errs, observed)
+
+
+def test_default_collocation_matches_shooting(reference):
+    r = solve(scene("collocation"))
+    assert r.contact == "arc" and r.admissible
+    # default mesh (40 intervals, degree 4): O(h^8) error well below 1e-8 deg
+    assert abs(r.phi_deg - reference.phi_deg) < 1e-8
+    for key in ("c_z", "s_touchdown", "clamp_force_y", "tension_arc",
+                "point_force_touchdown", "energy"):
+        assert r.values[key] == pytest.approx(reference.values[key], rel=1e-8, abs=1e-11)
+
+
+def test_complementarity_converges_to_arc_solution(reference):
+    h_err = []
+    for n in (100, 200):
+        r = solve(scene("complementarity", n_intervals=n))
+        assert r.contact == "arc"
+        h = ROD["length"] / 2 / n
+        e = {"phi": abs(math.radians(r.phi_deg - reference.phi_deg)),
+             "c_z": abs(r.c_z - reference.c_z), "energy": abs(r.energy - reference.energy)}
+        for k, v in e.items():  # second order: error below h^2 (unit constant)
+            assert v < h**2, (k, v, h)
+        h_err.append(e)
+    for k in h_err[0]:  # and it decreases with the mesh
+        assert h_err[1][k] < h_err[0][k] / 2, (k, h_err)
+    # the contact forces balance the clamp force
+    assert r.contact_force_total_z == pytest.approx(r.f_z, rel=1e-6)
+    assert r.min_contact_force_raw > -1e-12
+
+
+def test_prescribed_height_matches_prescribed_force(reference):
+    cz = reference.c_z
+    for method in ("collocation", "shooting"):
+        r = solve(scene(method, params={"length": 7.5, "width": 2.0, "c_z": cz}))
+        assert r.f_z == pytest.approx(ROD["f_z"], rel=1e-8)
+        assert r.phi_deg == pytest.approx(reference.phi_deg, abs=1e-8)
+
+
+def test_extensible_rod_B_collocation_vs_shooting():
+    params = {"length": 7.5, "width": 7.5, "f_z": 0.2, "clamp_angle_deg": 0.0}
+    eff = ("bending", "extensible")
+    a = solve(scene("collocation", params, eff))
+    b = solve(scene("shooting", params, eff))
+    assert a.contact == "arc"
+    assert abs(a.phi_deg - b.phi_deg) < 1e-8
+    assert "strain" in a.arrays and a.strain.max() > 0.05  # the lock is lifted by stretching
+    c = solve(scene("complementarity", params, eff, n_intervals=200))
+    assert c.contact == "arc"
+    assert abs(math.radians(c.phi_deg - a.phi_deg)) < (7.5 / 2 / 200) ** 2
