@@ -85,3 +85,15 @@ def test_results_are_finite_and_json_ready():
     for key in ("centreline", "n1", "n3", "curvature", "contact_pressure", "point_force"):
         assert key in d["arrays"]
     assert r.contact_pressure.max() == pytest.approx(r.tension_arc)
+
+
+def test_bundled_rod_scenes():
+    from pathlib import Path
+
+    files = sorted((Path(__file__).resolve().parents[2] / "problems").glob("rod_*.toml"))
+    assert len(files) >= 10
+    for f in files:
+        sc = load_scene(f)
+        if sc.method == "collocation":  # the fast ones; all are solved by `reproduce`
+            r = solve(sc)
+            assert r.contact == "arc" and r.admissible
