@@ -38,7 +38,8 @@ def test_two_point_contact_oracle(length, width, f_z):
     assert abs(r.contact_half_angle - o.alpha) <= h / 2
     assert abs(r.s_touchdown - o.s_contact) <= h / 2
     assert abs(r.c_z - o.c_z) <= h**2
-    assert r.point_force_touchdown == pytest.approx(o.point_force, rel=1e-3)
+    # P = f_z / cos(beta): the node snapping of beta gives |dP|/P <= tan(beta) h/2
+    assert abs(r.point_force_touchdown / o.point_force - 1) <= math.tan(o.alpha) * h / 2
 
 
 @pytest.mark.parametrize("length, width, f_z", [(20.0, 14.0, 0.05), (20.0, 2.0, 0.01)])
