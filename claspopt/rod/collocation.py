@@ -88,6 +88,7 @@ class ArcCollocation:
         self._solvers: dict[bool, ca.Function] = {}
 
     def solver(self, warm: bool) -> ca.Function:
+        """The IPOPT ``nlpsol`` (cold or warm-start options), built on first use."""
         if warm not in self._solvers:
             extra = warm_start_options() if warm else {}
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter, **extra)
@@ -117,6 +118,7 @@ class ArcCollocation:
                                [s1, n_y, f_z, c_z]])
 
     def unpack(self, x: np.ndarray) -> dict[str, Any]:
+        """Split a decision vector into mesh/collocation states and the scalar unknowns."""
         N, d = self.n_intervals, self.degree
         nm = NX * (N + 1)
         Xm = x[:nm].reshape((NX, N + 1), order="F")
@@ -127,6 +129,7 @@ class ArcCollocation:
 
     # -- solving ---------------------------------------------------------------------------
     def guess(self, geom: Geometry, f_z: float) -> np.ndarray:
+        """First iterate at load ``f_z`` from :func:`string_guess`."""
         tau = np.linspace(0.0, 1.0, 801)
         gs = string_guess(geom, f_z, self.terms, tau)
         X = np.array([gs["theta"], gs["kappa"], gs["y"], gs["z"]])

@@ -96,6 +96,7 @@ class ContactNLP:
         self._solvers: dict[bool, ca.Function] = {}
 
     def solver(self, warm: bool) -> ca.Function:
+        """The IPOPT ``nlpsol`` (cold or warm-start options), built on first use."""
         if warm not in self._solvers:
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter,
                                  **(warm_start_options() if warm else {}))
@@ -104,9 +105,11 @@ class ContactNLP:
 
     @property
     def s_nodes_unit(self) -> np.ndarray:
+        """Mesh nodes as fractions of the half length."""
         return np.linspace(0.0, 1.0, self.n_intervals + 1)
 
     def unpack(self, x: np.ndarray) -> dict[str, np.ndarray]:
+        """Split a decision vector into node states, controls and ``c_z``."""
         N, d = self.n_intervals, self.degree
         o = 0
         out: dict[str, Any] = {}
@@ -123,6 +126,7 @@ class ContactNLP:
         return out
 
     def guess(self, geom: Geometry, f_z: float) -> np.ndarray:
+        """First iterate: the string guess of :func:`string_guess` plus a circular arc."""
         N, d = self.n_intervals, self.degree
         tau = np.linspace(0, 1, 801)
         gs = string_guess(geom, f_z, self.terms, tau)

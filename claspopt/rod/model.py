@@ -40,6 +40,7 @@ class Terms:
 
     @classmethod
     def from_effects(cls, effects: tuple[str, ...]) -> Terms:
+        """The terms of a scene's ``effects``."""
         return cls(extensible="extensible" in effects)
 
     def stretch(self, n3: Any) -> Any:
@@ -57,6 +58,7 @@ class Geometry:
 
     @classmethod
     def from_params(cls, p: dict) -> Geometry:
+        """Geometry from a scene's ``params``."""
         return cls(float(p["length"]), float(p["width"]), math.radians(p["clamp_angle_deg"]))
 
 

@@ -56,10 +56,12 @@ class ArcSolution:
 
     @property
     def theta1(self) -> float:
+        """Tangent angle at touch-down."""
         return float(self.free(np.array([1.0]))[0, 0])
 
     @property
     def stretch1(self) -> float:
+        """Stretch on the arc (1 if inextensible)."""
         _, n3 = n1_n3(self.theta1, self.n_y, self.f_z)
         return float(self.terms.stretch(n3))
 
@@ -74,6 +76,7 @@ class ArcSolution:
         return math.pi - 2 * self.alpha
 
     def tension_arc(self) -> float:
+        """Tension ``T = n3(s1)`` on the contact arc (= the arc pressure per unit ``e``)."""
         return float(n1_n3(self.alpha, self.n_y, self.f_z)[1])
 
     def point_force(self) -> float:

@@ -77,6 +77,15 @@ def test_prescribed_height_matches_prescribed_force(reference):
         assert r.phi_deg == pytest.approx(reference.phi_deg, abs=1e-8)
 
 
+def test_complementarity_with_prescribed_height(reference):
+    r = solve(scene("complementarity", params={"length": 7.5, "width": 2.0,
+                                               "c_z": reference.c_z}, n_intervals=200))
+    h = ROD["length"] / 2 / 200
+    assert r.contact == "arc"
+    assert abs(r.f_z - ROD["f_z"]) < h**2
+    assert abs(math.radians(r.phi_deg - reference.phi_deg)) < h**2
+
+
 def test_extensible_rod_B_collocation_vs_shooting():
     params = {"length": 7.5, "width": 7.5, "f_z": 0.2, "clamp_angle_deg": 0.0}
     eff = ("bending", "extensible")
