@@ -108,8 +108,8 @@ def bench_rod(out_dir: Path, quick: bool = False) -> str:
                             max_nodes=10**6)
     ref_check = abs(math.degrees(shoot.arc_solution(GEOM, TERMS, check).phi) - ref_single)
 
-    colloc_settings = [(20, 4), (30, 4), (40, 4)] if quick else [
-        (10, 4), (20, 4), (30, 4), (40, 4), (20, 3), (40, 3), (80, 3)]
+    colloc_settings = [(30, 4), (10, 6), (12, 6)] if quick else [
+        (10, 4), (20, 4), (30, 4), (40, 4), (40, 3), (80, 3), (10, 6), (12, 6), (15, 6)]
     bvp_tols = [1e-8, 1e-9] if quick else [1e-6, 1e-8, 1e-9, 1e-10]
     rows = []
     for n, d in colloc_settings:

@@ -219,14 +219,27 @@ def load_path(target: float, start: float, steps: int) -> np.ndarray:
     return np.geomspace(start, target, steps + 1)
 
 
+def secant_ratio(loads: np.ndarray, k: int) -> float:
+    """Step ratio of the secant predictor in log-load between steps k-1 -> k -> k+1."""
+    a, b, c = (math.log(abs(float(loads[i]))) for i in (k - 1, k, k + 1))
+    return (c - b) / (b - a) if b != a else 0.0
+
+
 def continue_to(col: ArcCollocation, geom: Geometry, loads: np.ndarray, mode: str = "f_z",
                 state: dict | None = None) -> tuple[list[dict], list[dict]]:
-    """Solve along ``loads`` warm-starting each solve from the previous one."""
-    sols, stats = [], []
-    for q in loads:
+    """Solve along ``loads`` warm-starting each solve from the previous one; the primal
+    starting point is the secant predictor through the two previous solutions (linear in
+    log-load), the duals are the previous ones."""
+    loads = np.asarray(loads, dtype=float)
+    sols: list[dict] = []
+    stats: list[dict] = []
+    for k, q in enumerate(loads):
         kw = {}
         if state is not None:
-            kw = {"x0": state["x"], "lam_x0": state["lam_x"], "lam_g0": state["lam_g"]}
+            x0 = state["x"]
+            if len(sols) >= 2:
+                x0 = x0 + secant_ratio(loads, k - 1) * (x0 - sols[-2]["x"])
+            kw = {"x0": x0, "lam_x0": state["lam_x"], "lam_g0": state["lam_g"]}
         state, st = col.solve(geom, float(q), mode, **kw)
         sols.append(state)
         stats.append(st)

@@ -73,14 +73,19 @@ def opening_angle_curve(case: RodCase, loads: np.ndarray = DEFAULT_LOADS,
     col = colloc.built(n_intervals, degree, "legendre", terms.extensible, 1e-12, 500)
     t0 = time.perf_counter()
     rows: list[dict] = []
-    state = None
+    state, older = None, None
     alive = True
-    for q in loads:
+    for k, q in enumerate(loads):
         row: dict = {"rod": case.name, "f_z": float(q)}
         if alive:
             try:
-                kw = {} if state is None else {"x0": state["x"], "lam_x0": state["lam_x"],
-                                               "lam_g0": state["lam_g"]}
+                kw = {}
+                if state is not None:
+                    x0 = state["x"]
+                    if older is not None:  # secant predictor in log-load
+                        x0 = x0 + colloc.secant_ratio(loads, k - 1) * (x0 - older["x"])
+                    kw = {"x0": x0, "lam_x0": state["lam_x"], "lam_g0": state["lam_g"]}
+                older = state
                 state, _ = col.solve(geom, float(q), "f_z", **kw)
                 arc = col.arc_solution(geom, state)
                 res = arc_result(case.scene(float(q)), arc, 101)

@@ -141,7 +141,8 @@ def arc_result(scene: Scene, arc: ArcSolution, n_points: int) -> Result:
     g, tol = arc.geom, ADMISSIBILITY_TOL
     alpha, T, P, e = arc.alpha, arc.tension_arc(), arc.point_force(), arc.stretch1
     half = g.length / 2
-    s_free = np.linspace(0.0, arc.s1, max(n_points * arc.s1 / max(half, arc.s1), 11).__int__())
+    n_free = int(max(n_points * arc.s1 / max(half, arc.s1), 11))
+    s_free = np.linspace(0.0, arc.s1, n_free)
     fr = _free_samples(arc, s_free)
     # dense check of the free part (nodes of the method plus a fine uniform grid)
     tau_chk = np.linspace(0.0, 1.0, 4001)

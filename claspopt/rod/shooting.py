@@ -78,12 +78,27 @@ def bvp_solve(geom: Geometry, terms: Terms, load: float, mode: str, start: BVPSt
 
 def continuation(geom: Geometry, terms: Terms, loads, tol: float = 1e-10,
                  max_nodes: int = 100000, state: BVPState | None = None) -> list[BVPState]:
-    """``solve_bvp`` along decreasing ``f_z`` loads, each started from the previous one."""
-    out = []
-    for q in loads:
-        state = bvp_solve(geom, terms, float(q), "f_z",
-                          state if state is not None else _guess(geom, float(q), terms),
-                          tol, max_nodes)
+    """``solve_bvp`` along decreasing ``f_z`` loads, each started from the previous solution
+    (mesh, states, parameters) moved by the same secant predictor in log-load as the
+    collocation continuation (two previous solutions, the older one evaluated on the newer
+    mesh)."""
+    loads = np.asarray(loads, dtype=float)
+    out: list[BVPState] = []
+    for k, q in enumerate(loads):
+        if state is None:
+            start = _guess(geom, float(q), terms)
+        elif len(out) >= 2:
+            a, b, c = np.log(loads[k - 2:k + 1])
+            r = (c - b) / (b - a) if b != a else 0.0
+            old = out[-2]
+            y_old = old.sol.sol(state.x)
+            start = BVPState(state.x, state.y + r * (state.y - y_old),
+                             state.s1 + r * (state.s1 - old.s1),
+                             state.n_y + r * (state.n_y - old.n_y), float(q),
+                             state.c_z + r * (state.c_z - old.c_z), None)
+        else:
+            start = state
+        state = bvp_solve(geom, terms, float(q), "f_z", start, tol, max_nodes)
         out.append(state)
     return out
 

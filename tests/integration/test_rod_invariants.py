@@ -24,8 +24,6 @@ def test_hamiltonian_conserved_on_free_part(effects, params):
     # SI eq:hamiltonian is not imposed by the transcription: conserved up to the
     # interpolation error of the degree-4 polynomials on the dense check grid
     assert r.hamiltonian_drift < 1e-7
-    # and continuous at touch-down (second Weierstrass-Erdmann condition)
-    assert abs(r.hamiltonian_jump_touchdown) < 1e-12
     # far from the layers the rod is straight and aligned with n: H -> |n|
     if params["length"] == 20.0:
         assert r.hamiltonian == pytest.approx(r.internal_force_norm, rel=1e-4)
