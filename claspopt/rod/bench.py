@@ -48,22 +48,28 @@ def _phi_colloc(col: colloc.ArcCollocation, sol: dict) -> float:
     return math.degrees(col.arc_solution(GEOM, sol).phi)
 
 
-def _colloc_curve(n: int, d: int) -> tuple[np.ndarray, float, float]:
+def _colloc_curve(n: int, d: int, repeats: int) -> tuple[np.ndarray, float, float]:
     t0 = time.perf_counter()
     col = colloc.ArcCollocation(n, d, "legendre", TERMS)  # fresh build, timed separately
     col.solver(False), col.solver(True)
     t_build = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    sols, _ = colloc.continue_to(col, GEOM, CURVE)
-    phis = np.array([_phi_colloc(col, s) for s in sols])
-    return phis, time.perf_counter() - t0, t_build
+    best = math.inf
+    for _ in range(repeats):  # the same built NLP: build once, solve many
+        t0 = time.perf_counter()
+        sols, _ = colloc.continue_to(col, GEOM, CURVE)
+        phis = np.array([_phi_colloc(col, s) for s in sols])
+        best = min(best, time.perf_counter() - t0)
+    return phis, best, t_build
 
 
-def _bvp_curve(tol: float) -> tuple[np.ndarray, float]:
-    t0 = time.perf_counter()
-    sts = shoot.continuation(GEOM, TERMS, CURVE, tol=tol)
-    phis = np.array([math.degrees(shoot.arc_solution(GEOM, TERMS, s).phi) for s in sts])
-    return phis, time.perf_counter() - t0
+def _bvp_curve(tol: float, repeats: int) -> tuple[np.ndarray, float]:
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        sts = shoot.continuation(GEOM, TERMS, CURVE, tol=tol)
+        phis = np.array([math.degrees(shoot.arc_solution(GEOM, TERMS, s).phi) for s in sts])
+        best = min(best, time.perf_counter() - t0)
+    return phis, best
 
 
 def _comp_curve(n: int) -> tuple[np.ndarray, float]:
@@ -114,14 +120,14 @@ def bench_rod(out_dir: Path, quick: bool = False) -> str:
     rows = []
     for n, d in colloc_settings:
         phi1, t1 = _single("collocation", reps, n_intervals=n, degree=d)
-        phis, tc, tb = _colloc_curve(n, d)
+        phis, tc, tb = _colloc_curve(n, d, reps)
         rows.append({"method": "collocation (IPOPT)", "setting": f"N={n}, d={d}",
                      "err1": abs(phi1 - ref_single), "t1": t1,
                      "errc": float(np.max(np.abs(phis - ref_curve))), "tc": tc,
                      "build": tb})
     for tol in bvp_tols:
         phi1, t1 = _single("shooting", reps, tol=tol)
-        phis, tc = _bvp_curve(tol)
+        phis, tc = _bvp_curve(tol, reps)
         rows.append({"method": "solve_bvp (SciPy)", "setting": f"tol={tol:g}",
                      "err1": abs(phi1 - ref_single), "t1": t1,
                      "errc": float(np.max(np.abs(phis - ref_curve))), "tc": tc, "build": 0.0})
@@ -145,7 +151,8 @@ def bench_rod(out_dir: Path, quick: bool = False) -> str:
         "|phi - phi_ref| (degrees); phi_ref from collocation N=120, d=5 "
         f"(differs from solve_bvp at tol 1e-11 by {ref_check:.1e} deg: the conditioning floor "
         "of this BVP, errors below ~1e-9 deg are not resolved). Build time of the CasADi NLP "
-        "(once per process) listed separately. Times include result post-processing.",
+        "(once per process) listed separately. Times include extracting phi; best of "
+        f"{reps} runs (the machine may be shared).",
         "",
         "| method | setting | single: error (deg) | single: time (s) | curve: max error (deg) "
         "| curve: time (s) | build (s) |",
