@@ -35,6 +35,7 @@ TERMS = Terms(False)
 SINGLE_LOAD = 0.05
 CURVE = np.geomspace(0.2, 0.035, 50)
 TARGET = 1e-8  # degrees
+BLOCK = 10  # loads per IPOPT call in the block continuation
 
 
 def _scene(method: str, **options):
@@ -48,15 +49,21 @@ def _phi_colloc(col: colloc.ArcCollocation, sol: dict) -> float:
     return math.degrees(col.arc_solution(GEOM, sol).phi)
 
 
-def _colloc_curve(n: int, d: int, repeats: int) -> tuple[np.ndarray, float, float]:
+def _colloc_curve(n: int, d: int, repeats: int, block: int = 1,
+                  ) -> tuple[np.ndarray, float, float]:
     t0 = time.perf_counter()
     col = colloc.ArcCollocation(n, d, "legendre", TERMS)  # fresh build, timed separately
     col.solver(False), col.solver(True)
+    if block > 1:
+        col.block_solver(block)
     t_build = time.perf_counter() - t0
     best = math.inf
     for _ in range(repeats):  # the same built NLP: build once, solve many
         t0 = time.perf_counter()
-        sols, _ = colloc.continue_to(col, GEOM, CURVE)
+        if block > 1:
+            sols, _ = colloc.block_curve(col, GEOM, CURVE, block)
+        else:
+            sols, _ = colloc.continue_to(col, GEOM, CURVE)
         phis = np.array([_phi_colloc(col, s) for s in sols])
         best = min(best, time.perf_counter() - t0)
     return phis, best, t_build
@@ -116,6 +123,7 @@ def bench_rod(out_dir: Path, quick: bool = False) -> str:
 
     colloc_settings = [(30, 4), (10, 6), (12, 6)] if quick else [
         (10, 4), (20, 4), (30, 4), (40, 4), (40, 3), (80, 3), (10, 6), (12, 6), (15, 6)]
+    block_settings = [(10, 6)] if quick else [(10, 6), (12, 6), (30, 4)]
     bvp_tols = [1e-8, 1e-9] if quick else [1e-6, 1e-8, 1e-9, 1e-10]
     rows = []
     for n, d in colloc_settings:
@@ -123,6 +131,12 @@ def bench_rod(out_dir: Path, quick: bool = False) -> str:
         phis, tc, tb = _colloc_curve(n, d, reps)
         rows.append({"method": "collocation (IPOPT)", "setting": f"N={n}, d={d}",
                      "err1": abs(phi1 - ref_single), "t1": t1,
+                     "errc": float(np.max(np.abs(phis - ref_curve))), "tc": tc,
+                     "build": tb})
+    for n, d in block_settings:
+        phis, tc, tb = _colloc_curve(n, d, reps, BLOCK)
+        rows.append({"method": "collocation (IPOPT)", "setting": f"N={n}, d={d}, "
+                     f"blocks of {BLOCK}", "err1": math.inf, "t1": math.inf,
                      "errc": float(np.max(np.abs(phis - ref_curve))), "tc": tc,
                      "build": tb})
     for tol in bvp_tols:
@@ -138,8 +152,9 @@ def bench_rod(out_dir: Path, quick: bool = False) -> str:
                      "err1": abs(phi1 - ref_single), "t1": t1,
                      "errc": float(np.max(np.abs(phis - ref_curve))), "tc": tc, "build": 0.0})
 
-    def best(prefix: str, key_err: str, key_t: str):
-        ok = [r for r in rows if r["method"].startswith(prefix) and r[key_err] <= TARGET]
+    def best(prefix: str, key_err: str, key_t: str, blocks: bool | None = None):
+        ok = [r for r in rows if r["method"].startswith(prefix) and r[key_err] <= TARGET
+              and (blocks is None or ("blocks" in r["setting"]) == blocks)]
         return min(ok, key=lambda r: r[key_t]) if ok else None
 
     lines = [
@@ -159,11 +174,16 @@ def bench_rod(out_dir: Path, quick: bool = False) -> str:
         "|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        lines.append(f"| {r['method']} | {r['setting']} | {r['err1']:.1e} | {r['t1']:.3f} | "
+        single = (f"{r['err1']:.1e} | {r['t1']:.3f}" if math.isfinite(r["t1"])
+                  else "— | —")
+        lines.append(f"| {r['method']} | {r['setting']} | {single} | "
                      f"{r['errc']:.1e} | {r['tc']:.3f} | {r['build']:.2f} |")
     lines.append("")
-    for what, ke, kt in (("single solve", "err1", "t1"), ("50-point curve", "errc", "tc")):
-        a, b = best("collocation", ke, kt), best("solve_bvp", ke, kt)
+    for what, ke, kt, blk in (("single solve", "err1", "t1", None),
+                              ("50-point curve, load by load", "errc", "tc", False),
+                              ("50-point curve, blocks of loads", "errc", "tc", True)):
+        a = best("collocation", ke, kt, blk)
+        b = best("solve_bvp", ke, kt)
         if a and b:
             lines.append(f"* {what} at {TARGET:g} deg: collocation {a['setting']} "
                          f"{a[kt]:.3f} s vs solve_bvp {b['setting']} {b[kt]:.3f} s: "
@@ -171,7 +191,7 @@ def bench_rod(out_dir: Path, quick: bool = False) -> str:
         else:
             lines.append(f"* {what}: a method did not reach {TARGET:g} deg "
                          f"(collocation: {a is not None}, solve_bvp: {b is not None})")
-    a = best("collocation", "errc", "tc")
+    a = best("collocation", "errc", "tc", True)
     if a:  # include the one-off build in the comparison too
         b = best("solve_bvp", "errc", "tc")
         if b:
@@ -194,7 +214,7 @@ def _plot(rows: list[dict], path: Path) -> None:
     for ax, ke, kt, title in ((axes[0], "err1", "t1", "single solve"),
                               (axes[1], "errc", "tc", "50-point curve")):
         for key, m in marks.items():
-            rr = [r for r in rows if r["method"].startswith(key)]
+            rr = [r for r in rows if r["method"].startswith(key) and math.isfinite(r[kt])]
             ax.loglog([r[kt] for r in rr], [max(r[ke], 1e-14) for r in rr], m, label=key)
             for r in rr:
                 ax.annotate(r["setting"], (r[kt], max(r[ke], 1e-14)), fontsize=6)

@@ -85,7 +85,23 @@ class ArcCollocation:
         x = ca.vertcat(ca.vec(Xm), ca.vec(Xc), s1, n_y, f_z, c_z)
         self.nlp = {"x": x, "p": P, "f": 0, "g": ca.vertcat(*g)}
         self.n_x, self.n_g = x.numel(), self.nlp["g"].numel()
-        self._solvers: dict[bool, ca.Function] = {}
+        self._solvers: dict[Any, ca.Function] = {}
+
+    def block_solver(self, k: int) -> ca.Function:
+        """IPOPT ``nlpsol`` of ``k`` independent copies of the BVP with loads
+        ``p = (L, w, theta_c, f_z1, ..., f_zk)`` (warm-start options), built on first use.
+        One IPOPT call then advances the continuation by ``k`` loads, which amortises the
+        per-iteration overhead of IPOPT on these small systems."""
+        key = ("block", k)
+        if key not in self._solvers:
+            g1 = ca.Function("g1", [self.nlp["x"], self.nlp["p"]], [self.nlp["g"]])
+            X = ca.SX.sym("X", self.n_x, k)
+            P = ca.SX.sym("P", 3 + k)
+            gs = [g1(X[:, i], ca.vertcat(P[0], P[1], P[2], P[3 + i], 0)) for i in range(k)]
+            nlp = {"x": ca.vec(X), "p": P, "f": 0, "g": ca.vertcat(*gs)}
+            opts = ipopt_options(tol=self.tol, max_iter=self.max_iter, **warm_start_options())
+            self._solvers[key] = ca.nlpsol(f"rod_arc_colloc_x{k}", "ipopt", nlp, opts)
+        return self._solvers[key]
 
     def solver(self, warm: bool) -> ca.Function:
         """The IPOPT ``nlpsol`` (cold or warm-start options), built on first use."""
@@ -243,6 +259,51 @@ def continue_to(col: ArcCollocation, geom: Geometry, loads: np.ndarray, mode: st
         state, st = col.solve(geom, float(q), mode, **kw)
         sols.append(state)
         stats.append(st)
+    return sols, stats
+
+
+def block_curve(col: ArcCollocation, geom: Geometry, loads: np.ndarray, block: int = 10,
+                ) -> tuple[list[dict], list[dict]]:
+    """Continuation in ``f_z`` along ``loads`` in blocks of ``block`` loads per IPOPT call.
+
+    The first two loads are solved one by one (:func:`continue_to`); every block is then
+    started from the secant predictor (linear in log-load) through the two latest solutions
+    and the latest duals. If a block fails, the rest of the curve is done load by load.
+    Returns per-load solutions (``x``, ``lam_g`` and the unpacked unknowns) and IPOPT stats.
+    """
+    loads = np.asarray(loads, dtype=float)
+    m = loads.size
+    if m <= 2 + block:
+        return continue_to(col, geom, loads)
+    sols, stats = continue_to(col, geom, loads[:2])
+    logq = np.log(loads)
+    solver = col.block_solver(block)
+    lbx, ubx = np.full(col.n_x, -np.inf), np.full(col.n_x, np.inf)
+    lbx[-4], ubx[-4] = 1e-6, geom.length
+    while len(sols) < m:
+        idx = np.arange(len(sols), len(sols) + block)
+        idx = idx if idx[-1] < m else np.arange(m - block, m)
+        a, b = sols[-2]["x"], sols[-1]["x"]
+        la, lb = logq[len(sols) - 2], logq[len(sols) - 1]
+        x0 = np.concatenate([b + (logq[j] - lb) / (lb - la) * (b - a) for j in idx])
+        args = {"x0": x0, "lam_g0": np.tile(sols[-1]["lam_g"], block),
+                "lam_x0": np.zeros_like(x0),
+                "p": [geom.length, geom.width, geom.clamp_angle, *loads[idx]],
+                "lbg": 0.0, "ubg": 0.0, "lbx": np.tile(lbx, block), "ubx": np.tile(ubx, block)}
+        try:
+            sol, st = solve_checked(solver, args, f"rod_on_cylinder/collocation block "
+                                                  f"f_z = {loads[idx[0]]:g}..{loads[idx[-1]]:g}")
+        except SolverError:
+            rest, rst = continue_to(col, geom, loads[len(sols):], state=sols[-1])
+            return sols + rest, stats + rst
+        X = sol["x"].reshape((block, col.n_x))
+        L = sol["lam_g"].reshape((block, col.n_g))
+        for i, j in enumerate(idx):
+            if j >= len(sols):
+                out = col.unpack(X[i])
+                out.update(x=X[i], lam_x=np.zeros(col.n_x), lam_g=L[i])
+                sols.append(out)
+                stats.append(st)
     return sols, stats
 
 

@@ -97,3 +97,21 @@ def test_extensible_rod_B_collocation_vs_shooting():
     c = solve(scene("complementarity", params, eff, n_intervals=200))
     assert c.contact == "arc"
     assert abs(math.radians(c.phi_deg - a.phi_deg)) < (7.5 / 2 / 200) ** 2
+
+
+def test_block_continuation_equals_load_by_load():
+    import numpy as np
+
+    from claspopt.rod import collocation as colloc
+    from claspopt.rod.model import Geometry, Terms
+
+    geom = Geometry(20.0, 2.0, math.pi / 2)
+    col = colloc.ArcCollocation(10, 6, "legendre", Terms(False))
+    loads = np.geomspace(0.2, 0.05, 25)
+    seq, _ = colloc.continue_to(col, geom, loads)
+    blk, _ = colloc.block_curve(col, geom, loads, block=10)
+    assert len(blk) == loads.size
+    for a, b, q in zip(seq, blk, loads, strict=True):
+        assert b["f_z"] == pytest.approx(q, rel=1e-12)
+        assert col.arc_solution(geom, b).phi == pytest.approx(col.arc_solution(geom, a).phi,
+                                                             abs=1e-11)
