@@ -69,11 +69,11 @@ def _colloc_curve(n: int, d: int, repeats: int, block: int = 1,
     return phis, best, t_build
 
 
-def _bvp_curve(tol: float, repeats: int) -> tuple[np.ndarray, float]:
+def _bvp_curve(tol: float, repeats: int, predictor: bool = True) -> tuple[np.ndarray, float]:
     best = math.inf
     for _ in range(repeats):
         t0 = time.perf_counter()
-        sts = shoot.continuation(GEOM, TERMS, CURVE, tol=tol)
+        sts = shoot.continuation(GEOM, TERMS, CURVE, tol=tol, predictor=predictor)
         phis = np.array([math.degrees(shoot.arc_solution(GEOM, TERMS, s).phi) for s in sts])
         best = min(best, time.perf_counter() - t0)
     return phis, best
@@ -145,6 +145,11 @@ def bench_rod(out_dir: Path, quick: bool = False) -> str:
         rows.append({"method": "solve_bvp (SciPy)", "setting": f"tol={tol:g}",
                      "err1": abs(phi1 - ref_single), "t1": t1,
                      "errc": float(np.max(np.abs(phis - ref_curve))), "tc": tc, "build": 0.0})
+    for tol in bvp_tols[1:]:
+        phis, tc = _bvp_curve(tol, reps, predictor=False)
+        rows.append({"method": "solve_bvp (SciPy)", "setting": f"tol={tol:g}, previous "
+                     "solution as start", "err1": math.inf, "t1": math.inf,
+                     "errc": float(np.max(np.abs(phis - ref_curve))), "tc": tc, "build": 0.0})
     for n in ([200] if quick else [200, 400]):
         phi1, t1 = _single("complementarity", 1, n_intervals=n)
         phis, tc = _comp_curve(n)
@@ -152,9 +157,10 @@ def bench_rod(out_dir: Path, quick: bool = False) -> str:
                      "err1": abs(phi1 - ref_single), "t1": t1,
                      "errc": float(np.max(np.abs(phis - ref_curve))), "tc": tc, "build": 0.0})
 
-    def best(prefix: str, key_err: str, key_t: str, blocks: bool | None = None):
+    def best(prefix: str, key_err: str, key_t: str, blocks: bool | None = None,
+             key: str = "blocks"):
         ok = [r for r in rows if r["method"].startswith(prefix) and r[key_err] <= TARGET
-              and (blocks is None or ("blocks" in r["setting"]) == blocks)]
+              and (blocks is None or (key in r["setting"]) == blocks)]
         return min(ok, key=lambda r: r[key_t]) if ok else None
 
     lines = [
@@ -179,11 +185,16 @@ def bench_rod(out_dir: Path, quick: bool = False) -> str:
         lines.append(f"| {r['method']} | {r['setting']} | {single} | "
                      f"{r['errc']:.1e} | {r['tc']:.3f} | {r['build']:.2f} |")
     lines.append("")
-    for what, ke, kt, blk in (("single solve", "err1", "t1", None),
-                              ("50-point curve, load by load", "errc", "tc", False),
-                              ("50-point curve, blocks of loads", "errc", "tc", True)):
+    for what, ke, kt, blk, pred in (
+            ("single solve", "err1", "t1", None, None),
+            ("50-point curve, load by load, both with secant predictor", "errc", "tc", False,
+             True),
+            ("50-point curve, blocks of loads vs solve_bvp with secant predictor", "errc",
+             "tc", True, True),
+            ("50-point curve, load by load vs solve_bvp from the previous solution", "errc",
+             "tc", False, False)):
         a = best("collocation", ke, kt, blk)
-        b = best("solve_bvp", ke, kt)
+        b = best("solve_bvp", ke, kt, None if pred is None else not pred, key="previous")
         if a and b:
             lines.append(f"* {what} at {TARGET:g} deg: collocation {a['setting']} "
                          f"{a[kt]:.3f} s vs solve_bvp {b['setting']} {b[kt]:.3f} s: "

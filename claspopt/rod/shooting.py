@@ -77,17 +77,18 @@ def bvp_solve(geom: Geometry, terms: Terms, load: float, mode: str, start: BVPSt
 
 
 def continuation(geom: Geometry, terms: Terms, loads, tol: float = 1e-10,
-                 max_nodes: int = 100000, state: BVPState | None = None) -> list[BVPState]:
+                 max_nodes: int = 100000, state: BVPState | None = None,
+                 predictor: bool = True) -> list[BVPState]:
     """``solve_bvp`` along decreasing ``f_z`` loads, each started from the previous solution
     (mesh, states, parameters) moved by the same secant predictor in log-load as the
     collocation continuation (two previous solutions, the older one evaluated on the newer
-    mesh)."""
+    mesh); ``predictor=False``: the previous solution as it is."""
     loads = np.asarray(loads, dtype=float)
     out: list[BVPState] = []
     for k, q in enumerate(loads):
         if state is None:
             start = _guess(geom, float(q), terms)
-        elif len(out) >= 2:
+        elif len(out) >= 2 and predictor:
             a, b, c = np.log(loads[k - 2:k + 1])
             r = (c - b) / (b - a) if b != a else 0.0
             old = out[-2]
