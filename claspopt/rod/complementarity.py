@@ -131,7 +131,7 @@ class ContactNLP:
         tau = np.linspace(0, 1, 801)
         gs = string_guess(geom, f_z, self.terms, tau)
         half = geom.length / 2
-        e = 1 + math.hypot(gs["n_y"], f_z) if self.terms.extensible else 1.0
+        e = 1 + gs["n_y"] if self.terms.extensible else 1.0  # rough strain guess
         s_free = gs["s1"] * tau
         alpha = gs["theta"][-1]
         sig = np.linspace(gs["s1"], half, 200)[1:]
