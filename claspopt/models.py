@@ -34,3 +34,4 @@ def _load_builtin() -> None:
         return
     from .capstan import spec as _capstan  # noqa: F401
     from .clasp import spec as _clasp  # noqa: F401
+    from .rod import spec as _rod  # noqa: F401
