@@ -78,6 +78,18 @@ def _atlas(out: Path, quick: bool, problems: Path) -> str:
     return f"fig_atlas.png ({n} x {n} sweeps in atlas/)"
 
 
+def _figures_rod(out: Path, quick: bool, problems: Path) -> str:
+    import numpy as np
+
+    from . import figures
+
+    loads = np.geomspace(0.2, 0.002, 16) if quick else None  # continuation from high load
+    text = figures.rod_curves(out, loads=loads, verbose=False)
+    (out / "rod_contact_ranges.txt").write_text(text + "\n")
+    return ("rod_opening_angle_curves.png/.csv, rod_boundary_layers.png, "
+            "rod_contact_ranges.txt")
+
+
 def _claims(out: Path, quick: bool, problems: Path) -> str:
     from .claims import run_claims, write_claims
 
@@ -101,6 +113,7 @@ STEPS: list[tuple[str, Callable[[Path, bool, Path], str]]] = [
     ("clasp figures", _figures_clasp),
     ("capstan figure", _figures_capstan),
     ("atlas", _atlas),
+    ("rod figures", _figures_rod),
     ("claims", _claims),
     ("bench", _bench),
 ]

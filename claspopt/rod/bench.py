@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..bench import record_rows
 from ..scene import load_scene
 from . import collocation as colloc
 from . import complementarity as comp
@@ -208,6 +209,10 @@ def bench_rod(out_dir: Path, quick: bool = False) -> str:
         if b:
             lines.append(f"* curve including the one-off NLP build ({a['build']:.2f} s): "
                          f"**{b['tc'] / (a['tc'] + a['build']):.1f}x**")
+    record_rows(out_dir, "rod_on_cylinder", "rod_on_cylinder",
+                [{"case": f"rod A, {CURVE.size}-load curve", "method": r["method"],
+                  "setting": r["setting"], "error": r["errc"], "time_s": r["tc"]}
+                 for r in rows if math.isfinite(r["tc"])])
     _plot(rows, out_dir / "rod_bench.png")
     lines.append("")
     lines.append("![rod bench](rod_bench.png)")

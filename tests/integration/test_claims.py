@@ -22,6 +22,10 @@ EXPECTED = {
     "capstan.limits": C.HOLDS,
     # holds for every alpha < 1, though its premise 1 - kappa D/2 >= 0 fails near the apex
     "capstan.coefficient_sign": C.HOLDS,
+    # point or two-point contact at low loads for every rod of Fig. 2
+    "rod.circular_arc_contact": C.FAILS,
+    "rod.boundary_layer_scaling": C.HOLDS,
+    "rod.straight_rod_B": C.NOT_CHECKABLE,
 }
 
 
@@ -37,6 +41,8 @@ def test_verdict(claims, cid):
 
 
 def test_failures_say_where_and_by_how_much(claims):
+    c = claims["rod.circular_arc_contact"]
+    assert "at f_z = 0.005: complementarity finds 'point'" in c.detail
     c = claims["clasp.non_self_intersection"]
     assert "-1.142" in c.detail and "|s_A| < 0.017" in c.detail
     c = claims["clasp.tension_ratio_1058"]
@@ -46,5 +52,5 @@ def test_failures_say_where_and_by_how_much(claims):
 def test_markdown_and_json(tmp_path, claims):
     C.write_claims(list(claims.values()), tmp_path)
     md = (tmp_path / "claims.md").read_text()
-    assert md.count("\n| clasp.") + md.count("\n| capstan.") == len(EXPECTED)
+    assert sum(md.count(f"\n| {m}.") for m in ("clasp", "capstan", "rod")) == len(EXPECTED)
     assert "**fails**" in md and (tmp_path / "claims.json").stat().st_size > 0
