@@ -43,6 +43,7 @@ psi_A on [1/2, 1] and psi_B on [0, 1/2].
 from __future__ import annotations
 
 import functools
+import threading
 
 import casadi as ca
 import numpy as np
@@ -98,61 +99,66 @@ def half_functions() -> dict[str, ca.Function]:
     return funcs
 
 
-#: rows of the series computed by :func:`series_function`
+#: rows sampled by :func:`sample_function`
 SERIES_ROWS = ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt", "lam_A", "lam_B", "kappa_A", "kappa_B")
 
 
 @functools.cache
-def series_function(n: int) -> ca.Function:
-    """The whole quadrature of both halves in one CasADi call (no Python in the loop).
+def sample_function(n: int) -> ca.Function:
+    """Everything the quadrature needs in one CasADi call, as one flat vector.
 
-    ``F(theta_A, theta_B) -> (totals, tails, coef_A, coef_B, ends_A, ends_B)``: samples the
-    SERIES_ROWS at the
-    n+1 Chebyshev points of the first kind of each half, maps them to Chebyshev coefficients
-    ``coef_h`` (shape (n+1, 8), in the half's variable x in [-1, 1], x = -1 at the small-u end;
-    the first four rows are multiplied by |dt/dx|), and returns the integrals of the four
-    integrands over each half (``totals``: A then B, 8 values, Clenshaw-Curtis weights of the
-    interpolant) and an estimate of the relative error of each of these integrals
-    (``tails``: 8 values): the largest of the last three coefficients relative to the largest
-    coefficient, times the weight 2/(n^2 - 1) with which a coefficient of degree n enters the
-    integral (the neglected and aliased coefficients are of the size of the last ones).
-    ``ends_h`` (4, 2): the profiles Lambda_A, Lambda_B, kappa_A, kappa_B evaluated directly at
-    the two ends of half h (small u, large u).
+    ``F(theta_A, theta_B) -> v`` with, in order: the SERIES_ROWS at the n+1 Chebyshev points
+    of the first kind of half A (column-major (8, n+1): point by point), the same for half B,
+    the profiles (Lambda_A, Lambda_B, kappa_A, kappa_B) evaluated directly at the two ends
+    (small u, large u) of half A, then of half B (column-major (4, 2) each), and the half-widths
+    |t1 - t0|/2 of both halves. One flat output keeps the per-call overhead (conversion to
+    NumPy) to a single copy; the Chebyshev algebra is done in NumPy on the result.
     """
     from numpy.polynomial import chebyshev as C
 
     x = C.chebpts1(n + 1)
-    M = C.chebvander(x, n).T.copy()
-    M[0] /= n + 1
-    M[1:] /= 0.5 * (n + 1)
-    k = np.arange(n + 1)
-    w = np.where(k % 2 == 0, 2.0 / (1.0 - k**2 + (k % 2)), 0.0) @ M
     thA, thB = ca.SX.sym("theta_A"), ca.SX.sym("theta_B")
     p, q = ca.cos(thA / 2), ca.cos(thB / 2)
     t, ps, qs = ca.SX.sym("t"), ca.SX.sym("p"), ca.SX.sym("q")
     idx = [OUTPUTS.index(r) for r in SERIES_ROWS]
     ends = {"A": (ca.asin(p / 2), np.pi / 2 - thA / 2), "B": (np.pi / 2 - thB / 2, ca.asin(q / 2))}
-    totals, tails, coefs, end_values = [], [], [], []
+    samples, end_values, jacs = [], [], []
     for half in ("A", "B"):
         o = half_functions()[half](t, ps, qs)
-        f1 = ca.Function(f"rows_{half}", [t, ps, qs], [o[idx]]).map(n + 1)
         t0, t1 = ends[half]
-        jac = ca.fabs(t1 - t0) / 2
-        f = f1(t0 + (t1 - t0) * (ca.DM(x).T + 1) / 2, p, q).T  # (n+1, 8)
-        scale = ca.vertcat(jac, jac, jac, jac, 1, 1, 1, 1).T
-        c = ca.mtimes(ca.DM(M), f) * ca.repmat(scale, n + 1, 1)
-        totals.append(ca.mtimes(ca.DM(w).T, f[:, :4]).T * jac)
-        cabs = ca.fabs(c[:, :4])
-        tails.append([ca.mmax(cabs[-3:, j]) / ca.mmax(cabs[:, j]) * 2 / (n**2 - 1)
-                      for j in range(4)])
-        coefs.append(c)
+        f1 = ca.Function(f"rows_{half}", [t, ps, qs], [o[idx]]).map(n + 1)
+        samples.append(ca.vec(f1(t0 + (t1 - t0) * (ca.DM(x).T + 1) / 2, p, q)))
         f_end = ca.Function(f"ends_{half}", [t, ps, qs], [o[idx[4:]]]).map(2)
-        end_values.append(f_end(ca.horzcat(t0, t1), p, q))
-    return ca.Function(f"eqt_series_{n}", [thA, thB],
-                       [ca.vertcat(*totals), ca.vertcat(*tails[0], *tails[1]), *coefs,
-                        *end_values],
-                       ["theta_A", "theta_B"],
-                       ["totals", "tails", "coef_A", "coef_B", "ends_A", "ends_B"])
+        end_values.append(ca.vec(f_end(ca.horzcat(t0, t1), p, q)))
+        jacs.append(ca.fabs(t1 - t0) / 2)
+    return ca.Function(f"eqt_samples_{n}", [thA, thB],
+                       [ca.vertcat(*samples, *end_values, *jacs)], ["theta_A", "theta_B"],
+                       ["samples"])
+
+
+_LOCAL = threading.local()
+
+
+def samples(n: int, theta_A: float, theta_B: float) -> np.ndarray:
+    """Evaluate :func:`sample_function` (n) at the angles (radians): a new flat array.
+
+    Uses a CasADi ``FunctionBuffer`` (zero-copy evaluation into NumPy memory, three times
+    cheaper than a call plus conversion), one per thread so that thread pools are safe.
+    """
+    cache = _LOCAL.__dict__.setdefault("buffers", {})
+    if n not in cache:
+        f = sample_function(n)
+        buf, ev = f.buffer()
+        arg = np.zeros(2)
+        res = np.zeros(f.nnz_out(0))
+        buf.set_arg(0, memoryview(arg[0:1]))
+        buf.set_arg(1, memoryview(arg[1:2]))
+        buf.set_res(0, memoryview(res))
+        cache[n] = (buf, ev, arg, res)
+    _, ev, arg, res = cache[n]
+    arg[0], arg[1] = theta_A, theta_B
+    ev()
+    return res.copy()
 
 
 def half_interval(half: str, theta_A: float, theta_B: float) -> tuple[float, float]:

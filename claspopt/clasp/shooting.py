@@ -63,36 +63,59 @@ class _HalfSeries:
 
 
 
-def _series_pair(thA: float, thB: float, rtol: float) -> tuple[_HalfSeries, _HalfSeries]:
-    """Chebyshev series of both halves (:func:`geometry.series_function`), the degree doubled
-    until the estimated relative error of every integral is below ``rtol``.
+@functools.cache
+def _cheb_operators(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """For the n+1 Chebyshev points of the first kind: the matrix mapping values to
+    Chebyshev coefficients (as ``numpy.polynomial.chebyshev.chebinterpolate``) and the
+    Clenshaw-Curtis weights integrating the interpolant over [-1, 1]."""
+    x = C.chebpts1(n + 1)
+    M = C.chebvander(x, n).T.copy()
+    M[0] /= n + 1
+    M[1:] /= 0.5 * (n + 1)
+    k = np.arange(n + 1)
+    moments = np.where(k % 2 == 0, 2.0 / (1.0 - k**2 + (k % 2)), 0.0)
+    return M, moments @ M
 
-    The profile series (pressures, curvatures) share the degree but are not part of the
-    criterion: for small opening angles the other tube's apex curvature is a near-singular peak
-    at the end of a half, which the quadrature does not need to resolve. They are used only to
-    locate interior maxima; values at the ends are evaluated directly.
+
+def _series_pair(thA: float, thB: float, rtol: float) -> tuple[_HalfSeries, _HalfSeries]:
+    """Chebyshev series of both halves from one call of :func:`geometry.sample_function`,
+    the degree doubled until the estimated relative error of every integral is below ``rtol``.
+
+    The error estimate of an integral is the largest of the last three Chebyshev coefficients
+    of its integrand relative to the largest one, times the weight 2/(n^2 - 1) with which a
+    coefficient of degree n enters an integral (the neglected and aliased coefficients are of
+    the size of the last ones). The profile series (pressures, curvatures) share the degree but
+    are not part of the criterion: for small opening angles the other tube's apex curvature is
+    a near-singular peak at the end of a half, which the quadrature does not need to resolve.
+    They are used only to locate interior maxima; values at the ends are evaluated directly.
     """
     n = 16
     while True:
-        totals, tails, cA, cB, eA, eB = G.series_function(n)(thA, thB)
-        tails = tails.full().ravel()
-        if not np.all(np.isfinite(tails)):
+        v = G.samples(n, thA, thB)
+        if not np.all(np.isfinite(v)):
             raise SolverError(
                 f"EQT integrand is not finite (theta_A={np.degrees(thA)} deg, "
                 f"theta_B={np.degrees(thB)} deg): too close to a degenerate limit",
                 "non_finite_integrand")
-        if np.all(tails <= rtol):
+        m = 8 * (n + 1)
+        f = v[:2 * m].reshape(2, n + 1, 8)  # half A, half B
+        M, weights = _cheb_operators(n)
+        coefs = M @ f
+        absc = np.abs(coefs[:, :, :4])
+        tails = absc[:, -3:].max(axis=1) / absc.max(axis=1)
+        if (tails * (2 / (n**2 - 1)) <= rtol).all():
             break
         if n >= _MAX_DEGREE:
             raise SolverError(f"EQT quadrature did not reach rtol={rtol:g} at degree {n}",
                               "quadrature_not_converged")
         n *= 2
-    totals = totals.full().ravel()
+    ends = v[2 * m:2 * m + 16].reshape(2, 2, 4).transpose(0, 2, 1)  # (half, row, end)
+    totals = (f[:, :, :4].transpose(0, 2, 1) @ weights) * v[-2:, None]
     out = []
-    for h, c, tot, e in (("A", cA, totals[:4], eA), ("B", cB, totals[4:], eB)):
+    for i, h in enumerate("AB"):
         t0, t1 = G.half_interval(h, thA, thB)
-        c = c.full()
-        out.append(_HalfSeries(h, t0, t1, c[:, :4], n, c[:, 4:], tot, e.full()))
+        out.append(_HalfSeries(h, t0, t1, coefs[i, :, :4] * v[-2 + i], n, coefs[i, :, 4:],
+                               totals[i], ends[i]))
     return out[0], out[1]
 
 
