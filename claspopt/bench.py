@@ -40,6 +40,7 @@ def accuracy_figure(out: Path) -> Path | None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     rows = [r for f in sorted(out.glob("bench_rows_*.json")) for r in json.loads(f.read_text())]
     if not rows:
@@ -49,13 +50,20 @@ def accuracy_figure(out: Path) -> Path | None:
     for ax, model in zip(axes[0], models, strict=True):
         sub = [r for r in rows if r["model"] == model]
         case = sub[0]["case"]  # one representative case per model
-        for method in dict.fromkeys(r["method"] for r in sub if r["case"] == case):
+        # one curve per method and variant: the first item of a setting is the refinement
+        # parameter (mesh, tolerance), the rest names the variant (degree, blocks, ...)
+        def series(r: dict) -> str:
+            rest = ", ".join(r["setting"].split(", ")[1:])
+            return f"{r['method']} {rest}".strip()
+
+        for label in dict.fromkeys(series(r) for r in sub if r["case"] == case):
             pts = [(r["time_s"] * 1e3, max(r["error"], 1e-16)) for r in sub
-                   if r["case"] == case and r["method"] == method]  # in refinement order
-            ax.loglog(*zip(*pts, strict=True), "o-", label=method, ms=4)
+                   if r["case"] == case and series(r) == label]  # in refinement order
+            ax.loglog(*zip(*pts, strict=True), "o-", label=label, ms=4)
         ax.set(title=f"{model}: {case}", xlabel="median wall time per solve (ms)",
                ylabel="error")
         ax.title.set_fontsize(9)
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
     fig.suptitle("Accuracy versus wall time (claspopt bench); errors of 0 drawn at 1e-16",
