@@ -50,11 +50,14 @@ def _phi_colloc(col: colloc.ArcCollocation, sol: dict) -> float:
     return math.degrees(col.arc_solution(GEOM, sol).phi)
 
 
-def _colloc_curve(n: int, d: int, repeats: int, block: int = 1,
+def _colloc_curve(n: int, d: int, repeats: int, block: int = 1, newton: bool = True,
                   ) -> tuple[np.ndarray, float, float]:
     t0 = time.perf_counter()
-    col = colloc.ArcCollocation(n, d, "legendre", TERMS)  # fresh build, timed separately
+    # fresh build, timed separately
+    col = colloc.ArcCollocation(n, d, "legendre", TERMS, newton=newton)
     col.solver(False), col.solver(True)
+    if newton:
+        col.rootfinder()
     if block > 1:
         col.block_solver(block)
     t_build = time.perf_counter() - t0
@@ -129,13 +132,16 @@ def bench_rod(out_dir: Path, quick: bool = False) -> str:
     rows = []
     for n, d in colloc_settings:
         phi1, t1 = _single("collocation", reps, n_intervals=n, degree=d)
-        phis, tc, tb = _colloc_curve(n, d, reps)
-        rows.append({"method": "collocation (IPOPT)", "setting": f"N={n}, d={d}",
-                     "err1": abs(phi1 - ref_single), "t1": t1,
-                     "errc": float(np.max(np.abs(phis - ref_curve))), "tc": tc,
-                     "build": tb})
+        for newton, label in ((True, "collocation (Newton continuation)"),
+                              (False, "collocation (IPOPT)")):
+            phis, tc, tb = _colloc_curve(n, d, reps, newton=newton)
+            rows.append({"method": label, "setting": f"N={n}, d={d}",
+                         "err1": abs(phi1 - ref_single) if newton else math.inf,
+                         "t1": t1 if newton else math.inf,
+                         "errc": float(np.max(np.abs(phis - ref_curve))), "tc": tc,
+                         "build": tb})
     for n, d in block_settings:
-        phis, tc, tb = _colloc_curve(n, d, reps, BLOCK)
+        phis, tc, tb = _colloc_curve(n, d, reps, BLOCK, newton=False)
         rows.append({"method": "collocation (IPOPT)", "setting": f"N={n}, d={d}, "
                      f"blocks of {BLOCK}", "err1": math.inf, "t1": math.inf,
                      "errc": float(np.max(np.abs(phis - ref_curve))), "tc": tc,

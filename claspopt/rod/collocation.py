@@ -52,6 +52,7 @@ class ArcCollocation:
     terms: Terms
     tol: float = 1e-12
     max_iter: int = 500
+    newton: bool = True
     mesh: np.ndarray = field(init=False)
     tau_c: np.ndarray = field(init=False)
     nlp: dict = field(init=False)
@@ -102,6 +103,20 @@ class ArcCollocation:
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter, **warm_start_options())
             self._solvers[key] = ca.nlpsol(f"rod_arc_colloc_x{k}", "ipopt", nlp, opts)
         return self._solvers[key]
+
+    def rootfinder(self) -> ca.Function:
+        """Newton's method (CasADi ``rootfinder``, sparse LU) on the square collocation system
+        g(x; p) = 0, built on first use. The NLP has no objective and as many equations as
+        unknowns, so from a good predictor a few Newton steps solve it, without IPOPT's
+        per-iteration overhead; its multipliers vanish at the solution."""
+        if "newton" not in self._solvers:
+            x, P = self.nlp["x"], self.nlp["p"]
+            g = ca.Function("g", [x, P], [self.nlp["g"]])
+            self._solvers["newton"] = ca.rootfinder(
+                "rod_arc_newton", "newton", g,
+                {"abstol": 1e-12, "abstolStep": 1e-14, "max_iter": 20,
+                 "error_on_fail": False, "linear_solver": "csparse"})
+        return self._solvers["newton"]
 
     def solver(self, warm: bool) -> ca.Function:
         """The IPOPT ``nlpsol`` (cold or warm-start options), built on first use."""
@@ -171,6 +186,10 @@ class ArcCollocation:
         ubx[-4] = geom.length  # alpha may become negative: reported as inadmissible
         args = {"x0": x0, "p": p, "lbg": 0.0, "ubg": 0.0, "lbx": lbx, "ubx": ubx}
         warm = lam_x0 is not None and lam_g0 is not None
+        if warm and self.newton:
+            out = self._newton(x0, p, geom)
+            if out is not None:
+                return out
         if warm:
             args.update(lam_x0=lam_x0, lam_g0=lam_g0)
         sol, stats = solve_checked(self.solver(warm), args,
@@ -178,6 +197,23 @@ class ArcCollocation:
         self.last = sol
         out = self.unpack(sol["x"])
         out["x"], out["lam_x"], out["lam_g"] = sol["x"], sol["lam_x"], sol["lam_g"]
+        return out, stats
+
+    def _newton(self, x0: np.ndarray, p: list, geom: Geometry
+                ) -> tuple[dict[str, Any], dict[str, Any]] | None:
+        """A Newton solve from the predictor ``x0``; ``None`` (fall back to IPOPT) unless it
+        converges to a finite point with 0 < s1 <= L and residual below the tolerance."""
+        t0 = time.perf_counter()
+        rf = self.rootfinder()
+        x = np.asarray(rf(x0, p), dtype=float).ravel()
+        st = rf.stats()
+        ok = bool(st.get("success")) and np.all(np.isfinite(x)) and 0 < x[-4] <= geom.length
+        if not ok:
+            return None
+        out = self.unpack(x)
+        out["x"], out["lam_x"], out["lam_g"] = x, np.zeros(self.n_x), np.zeros(self.n_g)
+        stats = {"return_status": "Newton converged", "iterations": int(st.get("iter_count", -1)),
+                 "solve_time_s": time.perf_counter() - t0, "success": True}
         return out, stats
 
     def arc_solution(self, geom: Geometry, sol: dict[str, Any]) -> ArcSolution:
