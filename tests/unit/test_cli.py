@@ -48,3 +48,23 @@ def test_describe(problems, capsys):
 def test_unknown_method_on_cli(problems, capsys):
     assert main(["solve", str(problems / "clasp_schematic.toml"), "--method", "foo"]) == 2
     assert "got 'foo'" in capsys.readouterr().err
+
+
+def test_bench_unknown_name_is_exit_2(tmp_path, capsys):
+    assert main(["bench", "--only", "nope", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "--only: got 'nope'" in err and "clasp_shooting" in err
+
+
+def test_reproduce_without_scenes_is_exit_2(tmp_path, capsys):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(["reproduce", "--out", str(tmp_path / "out"), "--problems", str(empty)]) == 2
+    assert "no scenes" in capsys.readouterr().err
+
+
+def test_sweep_unknown_grid_key_is_exit_2(tmp_path, problems, capsys):
+    assert main(["sweep", str(problems / "clasp_schematic.toml"), "--grid", "theta=1:2:2",
+                 "--out", str(tmp_path / "s.csv")]) == 2
+    assert "unknown key 'theta'" in capsys.readouterr().err
+    assert not (tmp_path / "s.csv").exists()
