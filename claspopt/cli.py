@@ -73,18 +73,14 @@ def _sweep(args: argparse.Namespace) -> int:
 
     scene = load_scene(args.scene, overrides=args.overrides, method=args.method)
     grids = [parse_grid(g) for g in args.grid]
-    for g in grids:
-        scene.spec.param(g.key)  # an unknown grid key is a SceneError before anything runs
-    data = scene.to_dict()
-    data["params"] = {k: v for k, v in scene.params.items() if k not in scene.defaulted}
     if args.dask:
         from distributed import Client
 
         with Client(args.dask) as client:
-            path = run_sweep(data, grids, args.out, executor=client.get_executor(),
+            path = run_sweep(scene, grids, args.out, executor=client.get_executor(),
                              resume=args.resume, retry_failed=args.retry_failed)
     else:
-        path = run_sweep(data, grids, args.out, workers=args.workers, resume=args.resume,
+        path = run_sweep(scene, grids, args.out, workers=args.workers, resume=args.resume,
                          retry_failed=args.retry_failed)
     print(f"sweep written to {path}")
     return 0

@@ -179,12 +179,15 @@ class Scene:
         """A new validated scene solved by another method."""
         return replace(self, method=_check_method(self.spec, method))
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self, defaults: bool = True) -> dict[str, Any]:
+        """The scene as plain data; ``defaults=False`` leaves out the defaulted params (what a
+        scene file would say), so that the data reloads to the same scene."""
+        params = {k: v for k, v in self.params.items() if defaults or k not in self.defaulted}
         return {
             "model": self.model,
             "method": self.method,
             "effects": list(self.effects),
-            "params": dict(self.params),
+            "params": params,
             "options": {k: dict(v) for k, v in self.options.items()},
         }
 

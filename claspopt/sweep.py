@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from .scene import SceneError, load_scene
+from .scene import Scene, SceneError, load_scene
 
 __all__ = ["Grid", "parse_grid", "sweep_points", "run_sweep", "read_sweep", "evaluate_point"]
 
@@ -71,12 +71,14 @@ def sweep_points(grids: Sequence[Grid]) -> list[dict[str, float]]:
             for vals in itertools.product(*(g.values() for g in grids))]
 
 
-def _scene_data(scene: str | Path | Mapping[str, Any]) -> dict[str, Any]:
-    """The scene as plain data (picklable, JSON-able), validated."""
-    sc = load_scene(scene)
-    data = sc.to_dict()
-    data["params"] = {k: v for k, v in sc.params.items() if k not in sc.defaulted}
-    return data
+def _scene_data(scene: Scene | str | Path | Mapping[str, Any],
+                grids: Sequence[Grid]) -> dict[str, Any]:
+    """The scene as plain data (picklable, JSON-able), validated, with the grid keys checked
+    against the model's params before anything runs."""
+    sc = scene if isinstance(scene, Scene) else load_scene(scene)
+    for g in grids:
+        sc.spec.param(g.key)  # SceneError naming the key, with a close match
+    return sc.to_dict(defaults=False)
 
 
 def evaluate_point(scene: Mapping[str, Any], index: int, overrides: Mapping[str, Any]
@@ -130,7 +132,7 @@ def _repair_tail(path: Path) -> None:
 
 
 def run_sweep(
-    scene: str | Path | Mapping[str, Any],
+    scene: Scene | str | Path | Mapping[str, Any],
     grids: Sequence[Grid],
     out: str | Path,
     *,
@@ -146,7 +148,7 @@ def run_sweep(
     Parameters
     ----------
     scene:
-        Scene path or mapping; each point overrides the grid's params.
+        Scene, scene path or mapping; each point overrides the grid's params.
     grids:
         The grids (see :func:`parse_grid`).
     out:
@@ -169,7 +171,7 @@ def run_sweep(
         The CSV file.
     """
     out = Path(out)
-    data = _scene_data(scene)
+    data = _scene_data(scene, grids)
     points = sweep_points(grids)
     meta = {"scene": data, "grids": [g.__dict__ for g in grids], "n_points": len(points)}
     meta_path = out.with_name(out.name + ".meta.json")

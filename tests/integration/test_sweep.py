@@ -101,3 +101,10 @@ def test_dask_distributed_executor(tmp_path):
     rows = read_sweep(out)
     assert sorted(r["point"] for r in rows) == [0, 1, 2, 3]
     assert all(r["success"] for r in rows)
+
+
+def test_unknown_grid_key_fails_before_anything_runs(tmp_path):
+    out = tmp_path / "u.csv"
+    with pytest.raises(SceneError, match="did you mean 'theta_A_deg'"):
+        run_sweep(SCENE, [parse_grid("theta_A_dg=10:20:2")], out, progress=False)
+    assert not out.exists() and not out.with_name(out.name + ".meta.json").exists()
