@@ -229,19 +229,17 @@ def rod_curves(out: Path, loads: np.ndarray | None = None, verbose: bool = True)
     separatrix prediction and the paper's FEM fit. Writes ``rod_opening_angle_curves.png``,
     ``rod_opening_angle_curves.csv``, ``rod_boundary_layers.png`` into ``out``; returns the
     contact-type load ranges as text."""
-    import math
-
     from .rod import BENDING_MODULUS
     from .rod.curves import (
         DEFAULT_LOADS,
         FIG2_RODS,
         arc_transitions,
         contact_ranges,
+        layer_points,
         opening_angle_curve,
         write_csv,
     )
     from .rod.layers import separatrix_ratio
-    from .rod.results import boundary_layer_length
 
     loads = DEFAULT_LOADS if loads is None else loads
     report: list[str] = []
@@ -252,21 +250,9 @@ def rod_curves(out: Path, loads: np.ndarray | None = None, verbose: bool = True)
     for case, color in zip(FIG2_RODS, colors, strict=False):
         rows, stats = opening_angle_curve(case, loads)
         trans = arc_transitions(case, rows)
+        layers += [(case.name, n, lam1) for n, lam1 in layer_points(case, rows)]
         for r in rows:
-            st = r.pop("_state", None)
-            if st is not None and r["arc_status"] == "success":
-                from .rod import collocation as colloc
-                from .rod.model import Geometry, Terms
-
-                col = colloc.built(40, 4, "legendre", Terms(case.extensible).extensible,
-                                   1e-12, 500)
-                arc = col.arc_solution(Geometry(case.length, case.width,
-                                                math.radians(case.clamp_angle_deg)), st)
-                try:
-                    nn = math.hypot(arc.n_y, arc.f_z)
-                    layers.append((case.name, nn, boundary_layer_length(arc)))
-                except ValueError:
-                    pass
+            r.pop("_state", None)
         all_rows += rows
         f = np.array([r["f_z"] for r in rows])
         phi = np.array([r["phi_deg"] for r in rows])

@@ -24,7 +24,7 @@ from .model import Geometry, Terms
 from .results import arc_result
 
 __all__ = ["RodCase", "FIG2_RODS", "opening_angle_curve", "write_csv", "contact_ranges",
-           "arc_transitions", "DEFAULT_LOADS"]
+           "arc_transitions", "layer_points", "DEFAULT_LOADS"]
 
 #: 50 loads from 0.2 down to 0.002 (the range of the paper's Fig. 2)
 DEFAULT_LOADS = np.geomspace(0.2, 0.002, 50)
@@ -147,6 +147,29 @@ def arc_transitions(case: RodCase, rows: list[dict], n_intervals: int = 40,
 
                 out[name] = float(brentq(fun, b["f_z"], a["f_z"], xtol=1e-12))
                 break
+    return out
+
+
+def layer_points(case: RodCase, rows: list[dict], n_intervals: int = 40,
+                 degree: int = 4) -> list[tuple[float, float]]:
+    """``(|n|, lambda1)`` on the admissible arc points of a curve: the internal force norm of
+    the free part and the touch-down boundary-layer length (SI eq:boundary_layer_thickness_FEM,
+    5 % criterion), from the arc states kept in ``rows`` (mesh as in
+    :func:`opening_angle_curve`). Points whose layer is not resolved on the free part are
+    left out."""
+    from .results import boundary_layer_length
+
+    geom = Geometry(case.length, case.width, math.radians(case.clamp_angle_deg))
+    col = colloc.built(n_intervals, degree, "legendre", Terms(case.extensible).extensible,
+                       1e-12, 500)
+    out = []
+    for r in rows:
+        if "_state" in r and r["arc_status"] == "success":
+            arc = col.arc_solution(geom, r["_state"])
+            try:
+                out.append((math.hypot(arc.n_y, arc.f_z), boundary_layer_length(arc)))
+            except ValueError:
+                pass
     return out
 
 
