@@ -92,7 +92,8 @@ def bench_shooting(out: Path, quick: bool = False) -> str:
         ax.axhline(1e-10, color="grey", lw=0.8, ls=":")
     axes[0].set_ylabel("error in contact_halflength_A")
     axes[0].legend(fontsize=8)
-    fig.suptitle("Ideal clasp shooting: accuracy versus time (dotted: 1e-10)")
+    fig.suptitle("Ideal clasp shooting: accuracy versus time (dotted: 1e-10; errors of 0 "
+                 "drawn at 1e-17)")
     fig.tight_layout()
     fig.savefig(out / "bench_clasp_shooting.png", dpi=120)
     plt.close(fig)
