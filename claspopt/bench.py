@@ -46,7 +46,7 @@ def accuracy_figure(out: Path) -> Path | None:
     if not rows:
         return None
     models = list(dict.fromkeys(r["model"] for r in rows))
-    fig, axes = plt.subplots(1, len(models), figsize=(5.2 * len(models), 4.2), squeeze=False)
+    fig, axes = plt.subplots(1, len(models), figsize=(5.6 * len(models), 4.8), squeeze=False)
     for ax, model in zip(axes[0], models, strict=True):
         sub = [r for r in rows if r["model"] == model]
         case = sub[0]["case"]  # one representative case per model
@@ -56,6 +56,7 @@ def accuracy_figure(out: Path) -> Path | None:
             rest = ", ".join(r["setting"].split(", ")[1:])
             return f"{r['method']} {rest}".strip()
 
+        ax.set_prop_cycle(color=plt.cm.tab20.colors)  # more curves than the default 10
         for label in dict.fromkeys(series(r) for r in sub if r["case"] == case):
             pts = [(r["time_s"] * 1e3, max(r["error"], 1e-16)) for r in sub
                    if r["case"] == case and series(r) == label]  # in refinement order
@@ -65,7 +66,7 @@ def accuracy_figure(out: Path) -> Path | None:
         ax.title.set_fontsize(9)
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=6, loc="best", framealpha=0.6)
     fig.suptitle("Accuracy versus wall time (claspopt bench); errors of 0 drawn at 1e-16",
                  fontsize=10)
     fig.tight_layout()
