@@ -30,9 +30,10 @@ def solve(
     method:
         Override the scene's method.
     throw:
-        If true (default) a failed solve raises :class:`~claspopt.result.SolverError`;
-        otherwise the failed :class:`~claspopt.result.Result` is returned with
-        ``success=False``.
+        If true (default) a failed solve raises :class:`~claspopt.result.SolverError` (whose
+        ``result`` is always set); otherwise the failed :class:`~claspopt.result.Result` is
+        returned with ``success=False``. The finiteness check runs in both cases: a NaN or
+        infinite output gives ``success=False``, status ``non_finite_output``.
     **params:
         Parameter overrides.
 
@@ -54,16 +55,19 @@ def solve(
     try:
         result: Result = solver(scene)
     except SolverError as exc:
-        if throw or exc.result is None:
+        if exc.result is None:  # every SolverError leaving solve() carries a Result
+            exc.result = Result.failure(scene.model, scene.method, scene.effects,
+                                        scene.params, exc.status, str(exc))
+        exc.result.stats.setdefault("wall_time_s", time.perf_counter() - t0)
+        if throw:
             raise
-        result = exc.result
+        return exc.result
     result.stats.setdefault("wall_time_s", time.perf_counter() - t0)
-    if throw:
-        result.check_finite()
-        if not result.success:
-            raise SolverError(
-                f"{scene.model}/{scene.method} failed: {result.status}: {result.message}",
-                result.status,
-                result,
-            )
+    result.check_finite(throw=throw)
+    if throw and not result.success:
+        raise SolverError(
+            f"{scene.model}/{scene.method} failed: {result.status}: {result.message}",
+            result.status,
+            result,
+        )
     return result

@@ -1,37 +1,29 @@
-"""Registry of models: each model package contributes a :class:`~claspopt.scene.ModelSpec`.
+"""The one registry of models: each model package contributes a :class:`~claspopt.spec.ModelSpec`
+that names its parameters, effects, methods, claim checks and benchmark cases.
 
-Specs are plain data and import nothing heavy; solvers are imported only when a scene is solved.
+Specs are plain data and import nothing heavy (methods, claims and benches are module strings
+imported on use), so validating a scene never imports CasADi. To add a model, write its
+``spec.py`` and list its spec in :data:`MODELS` below.
 """
 
 from __future__ import annotations
 
-from .scene import ModelSpec, SceneError, _close
+from .capstan.spec import CAPSTAN
+from .clasp.spec import IDEAL_CLASP
+from .rod.spec import ROD_ON_CYLINDER
+from .spec import ModelSpec, SceneError, close_match
 
-__all__ = ["MODELS", "get_model", "register"]
+__all__ = ["MODELS", "get_model"]
 
-MODELS: dict[str, ModelSpec] = {}
-
-
-def register(spec: ModelSpec) -> ModelSpec:
-    """Add a model specification to the registry (used by the model packages)."""
-    MODELS[spec.name] = spec
-    return spec
+#: every model, in the order of the reports
+MODELS: dict[str, ModelSpec] = {s.name: s for s in (IDEAL_CLASP, CAPSTAN, ROD_ON_CYLINDER)}
 
 
 def get_model(name: object) -> ModelSpec:
     """The specification of model ``name``; :class:`SceneError` if there is none."""
-    _load_builtin()
     if not isinstance(name, str) or name not in MODELS:
-        hint = _close(name, MODELS) if isinstance(name, str) else ""
+        hint = close_match(name, MODELS) if isinstance(name, str) else ""
         raise SceneError(
             f"model: got {name!r}, expected one of {', '.join(sorted(MODELS))}" + hint
         )
     return MODELS[name]
-
-
-def _load_builtin() -> None:
-    if MODELS:
-        return
-    from .capstan import spec as _capstan  # noqa: F401
-    from .clasp import spec as _clasp  # noqa: F401
-    from .rod import spec as _rod  # noqa: F401

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import enum
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -9,15 +10,103 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Result", "SolverError"]
+__all__ = ["Result", "SolverError", "Status"]
+
+
+class Status(enum.StrEnum):
+    """Typed outcome of a solve: each member carries whether it counts as converged, a message
+    and a remedy (in the spirit of diffrax's ``RESULTS``).
+
+    Members compare equal to their string values (``res.status == "success"``) and serialise
+    to them in JSON. IPOPT's return statuses map onto members through
+    :func:`claspopt.numerics.ipopt.ipopt_status`; the raw IPOPT string stays in
+    ``stats["return_status"]``.
+    """
+
+    def __new__(cls, value: str, converged: bool, message: str, remedy: str) -> Status:
+        obj = str.__new__(cls, value)
+        obj._value_ = value
+        obj.converged = converged
+        obj.message = message
+        obj.remedy = remedy
+        return obj
+
+    # -- converged
+    SUCCESS = ("success", True, "converged; the method's checks passed", "")
+    ACCEPTABLE = ("solved_to_acceptable_level", True,
+                  "IPOPT stopped at its acceptable (looser) tolerances",
+                  "tighten or loosen the method's tol to reach Solve_Succeeded")
+    # -- generic failures
+    FAILED = ("failed", False, "the solve failed", "see the message")
+    NON_FINITE_OUTPUT = ("non_finite_output", False, "an output is NaN or infinite",
+                         "check the scene's magnitudes (lengths, tensions) and the mesh")
+    # -- IPOPT failures (see numerics/ipopt.py for the map)
+    INFEASIBLE = ("infeasible_problem", False, "IPOPT found the constraints infeasible",
+                  "check the geometry (clamps, loads) or start from a nearby solved scene")
+    MAX_ITERATIONS = ("maximum_iterations_exceeded", False,
+                      "IPOPT reached its iteration limit",
+                      "raise max_iter, refine continuation steps or start closer")
+    MAX_TIME = ("maximum_time_exceeded", False, "IPOPT reached its time limit",
+                "raise the time limit or use a coarser mesh")
+    RESTORATION_FAILED = ("restoration_failed", False,
+                          "IPOPT's feasibility restoration failed",
+                          "start from a better guess (continuation) or refine the mesh")
+    STEP_FAILED = ("step_computation_failed", False,
+                   "IPOPT could not compute a step (tiny search direction or a singular "
+                   "system)", "loosen tol or change the mesh")
+    DIVERGING = ("diverging_iterates", False, "IPOPT's iterates diverged",
+                 "bound the variables or start from a nearby solution")
+    INVALID_NUMBER = ("invalid_number_detected", False,
+                      "IPOPT met a NaN or infinity in a function or derivative",
+                      "move the scene away from a degenerate limit")
+    SOLVER_ERROR = ("solver_error", False,
+                    "IPOPT stopped on an internal, option or problem-definition error",
+                    "report this scene: it is a bug in the formulation")
+    # -- method-specific failures
+    NEWTON_FAILED = ("newton_failed", False, "Newton's method did not converge",
+                     "the method falls back to IPOPT; if this persists, refine the load steps")
+    NON_FINITE_INTEGRAND = ("non_finite_integrand", False,
+                            "the EQT integrand is not finite",
+                            "move the opening angles away from 0 and 180 degrees")
+    QUADRATURE_NOT_CONVERGED = ("quadrature_not_converged", False,
+                                "the Chebyshev quadrature did not reach rtol",
+                                "loosen rtol")
+    EVENT_NOT_REACHED = ("event_not_reached", False,
+                         "the arc-length ODE did not reach its stopping event",
+                         "use parametrisation = 'angle'")
+    NOT_CONVERGED = ("not_converged", False,
+                     "the adaptive Chebyshev pieces did not reach rtol",
+                     "raise max_pieces or loosen rtol")
+    SOLVE_BVP_FAILED = ("solve_bvp_failed", False, "SciPy's solve_bvp failed",
+                        "raise max_nodes, loosen tol or add continuation steps")
+    LOAD_OUT_OF_RANGE = ("load_out_of_range", False,
+                         "the prescribed displacement is not reached for any load in range",
+                         "prescribe the load f_z instead, or a reachable c_z")
+    NO_INITIAL_ITERATE = ("no_initial_iterate", False,
+                          "a displacement-prescribed solve needs an initial iterate",
+                          "solve at a prescribed load first")
+    NO_CONTACT = ("no_contact", False, "the bodies do not touch", "raise the load")
+    INADMISSIBLE_CONTACT = ("inadmissible_contact", False,
+                            "the solution violates the contact assumptions of its method",
+                            "use method = 'complementarity', which finds the contact set")
+    CHAIN_TOO_SHORT = ("chain_too_short", False, "the contact reaches the end of a chain",
+                       "increase chain_halflength or strand_margin")
+    ACTIVE_SET_NOT_CONVERGED = ("active_set_not_converged", False,
+                                "the contact active-set loop did not settle",
+                                "refine the mesh sequence (coarse_mesh_size) or raise band")
 
 
 class SolverError(RuntimeError):
-    """A solve failed. ``status`` is the solver's status; ``result`` the last iterate, if any."""
+    """A solve failed. ``status`` is a :class:`Status`; ``result`` the last iterate, if any.
 
-    def __init__(self, message: str, status: str = "failed", result: Result | None = None):
+    :func:`claspopt.solve` guarantees that every ``SolverError`` it raises carries a
+    ``result`` (a failed :class:`Result` when the method had no iterate to return).
+    """
+
+    def __init__(self, message: str, status: Status | str = Status.FAILED,
+                 result: Result | None = None):
         super().__init__(message)
-        self.status = status
+        self.status = Status(status)
         self.result = result
 
 
@@ -28,7 +117,8 @@ class Result:
     Attributes
     ----------
     success, status, message:
-        Whether the solve converged, the solver's status string and a readable message.
+        Whether the solve converged and its checks passed, a :class:`Status` (no default:
+        every method states its outcome) and a readable message.
     model, method, effects, params:
         What was solved.
     values:
@@ -49,13 +139,25 @@ class Result:
     method: str
     effects: tuple[str, ...]
     params: Mapping[str, Any]
-    success: bool = True
-    status: str = "success"
+    success: bool
+    status: Status
     message: str = ""
     values: dict[str, Any] = field(default_factory=dict)
     arrays: dict[str, np.ndarray] = field(default_factory=dict)
     interpolants: Mapping[str, Callable[..., Any]] = field(default_factory=dict)
     stats: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.status = Status(self.status)  # a ValueError for a status outside the enumeration
+        if self.success and not self.status.converged:
+            raise ValueError(f"Result: success=True with the failure status {self.status!r}")
+
+    @classmethod
+    def failure(cls, model: str, method: str, effects: tuple[str, ...],
+                params: Mapping[str, Any], status: Status | str, message: str) -> Result:
+        """A failed result without outputs (a method that raised before it had an iterate)."""
+        return cls(model=model, method=method, effects=tuple(effects), params=dict(params),
+                   success=False, status=Status(status), message=message)
 
     def __getattr__(self, name: str) -> Any:
         # only called when normal lookup fails
@@ -77,8 +179,9 @@ class Result:
             raise KeyError(f"no interpolant {name!r}; available: {', '.join(self.interpolants)}")
         return self.interpolants[name]
 
-    def check_finite(self) -> None:
-        """Raise :class:`SolverError` if a successful result holds a NaN or infinity."""
+    def check_finite(self, throw: bool = True) -> None:
+        """Mark a successful result that holds a NaN or infinity as failed (status
+        ``non_finite_output``) and, if ``throw``, raise :class:`SolverError`."""
         if not self.success:
             return
         bad = [k for k, v in self.values.items() if isinstance(v, float) and not math.isfinite(v)]
@@ -89,18 +192,17 @@ class Result:
         ]
         if bad:
             self.success = False
-            self.status = "non_finite_output"
-            raise SolverError(
-                f"{self.model}/{self.method}: non-finite output(s) {', '.join(bad)}",
-                "non_finite_output",
-                self,
-            )
+            self.status = Status.NON_FINITE_OUTPUT
+            self.message = f"non-finite output(s) {', '.join(bad)}"
+            if throw:
+                raise SolverError(f"{self.model}/{self.method}: {self.message}",
+                                  Status.NON_FINITE_OUTPUT, self)
 
     def to_dict(self, arrays: bool = False) -> dict[str, Any]:
         """JSON-ready dictionary: status fields, params, values, stats (and arrays if asked)."""
         out: dict[str, Any] = {
             "success": bool(self.success),
-            "status": self.status,
+            "status": str(self.status),
             "message": self.message,
             "model": self.model,
             "method": self.method,

@@ -20,119 +20,18 @@ lists every value and whether it was defaulted.
 
 from __future__ import annotations
 
-import difflib
-import math
 import tomllib
-from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, field, replace
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from .models import get_model
+from .spec import REQUIRED, ModelSpec, Param, SceneError, close_match
+
 __all__ = ["Param", "ModelSpec", "Scene", "SceneError", "load_scene", "parse_value"]
 
-REQUIRED = object()  # sentinel: parameter has no default
 TOP_LEVEL_KEYS = ("model", "method", "effects", "params", "options", "description")
-
-
-class SceneError(ValueError):
-    """A scene (file, dict or override) is invalid.
-
-    The message names the key, the bad value, what is allowed and a close match.
-    """
-
-
-def _close(name: str, allowed: Iterable[str]) -> str:
-    match = difflib.get_close_matches(name, list(allowed), n=1, cutoff=0.6)
-    return f"; did you mean {match[0]!r}?" if match else ""
-
-
-@dataclass(frozen=True)
-class Param:
-    """Specification of one scalar scene parameter (or method option).
-
-    ``low``/``high`` bound the value; ``low_open``/``high_open`` make the bound strict.
-    """
-
-    name: str
-    kind: type
-    default: Any = REQUIRED
-    doc: str = ""
-    low: float | None = None
-    high: float | None = None
-    low_open: bool = False
-    high_open: bool = False
-    choices: tuple[Any, ...] | None = None
-
-    def allowed(self) -> str:
-        """Human-readable description of the allowed values."""
-        if self.choices is not None:
-            return "one of " + ", ".join(repr(c) for c in self.choices)
-        kind = {float: "a number", int: "an integer", bool: "true or false", str: "a string"}[
-            self.kind
-        ]
-        if self.low is None and self.high is None:
-            return kind
-        lo = "" if self.low is None else f"{self.low} {'<' if self.low_open else '<='} "
-        hi = "" if self.high is None else f" {'<' if self.high_open else '<='} {self.high}"
-        return f"{kind} with {lo}{self.name}{hi}"
-
-    def validate(self, value: Any, where: str) -> Any:
-        """Return ``value`` coerced to this parameter's type, or raise :class:`SceneError`."""
-        bad = f"{where}: {self.name} = {value!r} is not allowed; expected {self.allowed()}"
-        if self.kind is float:
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise SceneError(bad)
-            value = float(value)
-            if not math.isfinite(value):
-                raise SceneError(bad)
-        elif self.kind is int:
-            if isinstance(value, bool):
-                raise SceneError(bad)
-            if isinstance(value, float) and value.is_integer():
-                value = int(value)
-            if not isinstance(value, int):
-                raise SceneError(bad)
-        elif not isinstance(value, self.kind):
-            raise SceneError(bad)
-        if self.choices is not None and value not in self.choices:
-            raise SceneError(bad + _close(str(value), map(str, self.choices)))
-        if self.low is not None and (value < self.low or (self.low_open and value == self.low)):
-            raise SceneError(bad)
-        if self.high is not None and (
-            value > self.high or (self.high_open and value == self.high)
-        ):
-            raise SceneError(bad)
-        return value
-
-
-@dataclass(frozen=True)
-class ModelSpec:
-    """What a model accepts: parameters, effects, methods and their options.
-
-    ``methods`` maps a method name to ``"module:function"``, imported only when solving, so
-    that validating a scene never imports CasADi. ``check`` validates combinations of values
-    (called with the filled scene) and raises :class:`SceneError`.
-    """
-
-    name: str
-    doc: str
-    params: tuple[Param, ...]
-    effects: tuple[str, ...]
-    methods: Mapping[str, str]
-    default_method: str
-    required_effects: tuple[str, ...] = ()
-    options: Mapping[str, tuple[Param, ...]] = field(default_factory=dict)
-    check: Callable[[Scene], None] | None = None
-
-    def param(self, name: str) -> Param:
-        for p in self.params:
-            if p.name == name:
-                return p
-        raise SceneError(
-            f"params: unknown key {name!r} for model {self.name!r}; allowed: "
-            + ", ".join(p.name for p in self.params)
-            + _close(name, (p.name for p in self.params))
-        )
 
 
 @dataclass(frozen=True)
@@ -150,8 +49,6 @@ class Scene:
 
     @property
     def spec(self) -> ModelSpec:
-        from .models import get_model
-
         return get_model(self.model)
 
     def method_options(self, method: str | None = None) -> dict[str, Any]:
@@ -222,7 +119,8 @@ def _check_method(spec: ModelSpec, method: Any) -> str:
     if not isinstance(method, str) or method not in spec.methods:
         raise SceneError(
             f"method: got {method!r}, expected one of {', '.join(spec.methods)} for model "
-            f"{spec.name!r}" + (_close(method, spec.methods) if isinstance(method, str) else "")
+            f"{spec.name!r}"
+            + (close_match(method, spec.methods) if isinstance(method, str) else "")
         )
     return method
 
@@ -245,7 +143,7 @@ def _validated(
             allowed = ", ".join(spec.effects) if spec.effects else "none"
             raise SceneError(
                 f"effects: unknown effect {e!r} for model {spec.name!r}; allowed: {allowed}"
-                + _close(e, spec.effects)
+                + close_match(e, spec.effects)
             )
     if len(set(effects)) != len(effects):
         raise SceneError(f"effects: {list(effects)!r} lists an effect twice")
@@ -283,7 +181,7 @@ def _validated(
                 raise SceneError(
                     f"options.{m}: unknown key {key!r}; allowed: "
                     + (", ".join(known) if known else "none")
-                    + _close(key, known)
+                    + close_match(key, known)
                 )
             checked_opts[m][key] = known[key].validate(value, f"options.{m}")
     scene = Scene(
@@ -351,8 +249,6 @@ def load_scene(
     SceneError
         On any unknown key, unknown model/method/effect, wrong type or out-of-range value.
     """
-    from .models import get_model
-
     origin: str | None = None
     if isinstance(source, Mapping):
         data = dict(source)
@@ -369,7 +265,7 @@ def load_scene(
         if key not in TOP_LEVEL_KEYS:
             raise SceneError(
                 f"unknown top-level key {key!r}; allowed: {', '.join(TOP_LEVEL_KEYS)}"
-                + _close(key, TOP_LEVEL_KEYS)
+                + close_match(key, TOP_LEVEL_KEYS)
             )
     if "model" not in data:
         raise SceneError("missing top-level key 'model'")

@@ -266,6 +266,7 @@ class CapstanOCP:
             stats["solve_time_s"] += st["solve_time_s"]
             stats["solves"] += 1
             stats["return_status"] = st["return_status"]
+            stats["status"] = st["status"]
             stats["success"] = st["success"]
             x0, lam_x, lam_g = sol["x"], sol["lam_x"], sol["lam_g"]
             if not st["success"]:
@@ -422,7 +423,7 @@ def solve(scene: Scene) -> Result:
     ok = bool(st["success"])
     return Result(model=scene.model, method=scene.method, effects=scene.effects,
                   params=dict(prm), success=ok,
-                  status="success" if ok else str(st["return_status"]),
+                  status=st["status"],
                   message=f"maximal-tension OCP, {len(ocp.nodes) - 1} intervals, "
                           f"{ocp.scheme} degree {ocp.degree}, MPCC {o['mpcc']}",
                   values=values, arrays=arrays, stats=st)

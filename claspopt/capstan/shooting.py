@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from ..result import Result, SolverError
+from ..result import Result, SolverError, Status
 from ..scene import Scene
 from .geometry import CapstanGeometry, capstan_geometry
 from .terms import CapstanTerms, build_terms
@@ -278,7 +278,7 @@ def solve(scene: Scene) -> Result:
             f"max_pieces={opts['max_pieces']} per segment (alpha={alpha:g}, mu={mu:g}: the "
             "touch-down layer of width ~mu*alpha*D is too thin; use the reduced model or raise "
             "max_pieces)",
-            "not_converged")
+            Status.NOT_CONVERGED)
     res = _result(scene, sh, out, direction)
     res.stats.update({"solve_time_s": t_solve, "setup_time_s": t1 - t0,
                       "chebyshev_degree": out["degree"], "chebyshev_pieces": out["pieces"]})
@@ -333,6 +333,6 @@ def _result(scene: Scene, sh: Shooter, out: dict, direction: int) -> Result:
         "min_capstan_coefficient": float(coef.min()),
     }
     return Result(model=scene.model, method=scene.method, effects=scene.effects,
-                  params=dict(prm), success=True, status="success",
+                  params=dict(prm), success=True, status=Status.SUCCESS,
                   message="saturated IVP by Chebyshev spectral collocation", values=values,
                   arrays=arrays, stats={})

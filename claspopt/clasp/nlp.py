@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from ..result import Result, SolverError
+from ..result import Result, SolverError, Status
 from ..scene import Scene
 from . import nlp_post as post
 from .nlp_model import Layout2D, Layout3D, Loads
@@ -178,7 +178,7 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
     LB, freeB = post.touchdown_arclength(hB, hB_, hA[0])
     if check and min(freeA, freeB) < 2:
         raise SolverError("clasp nlp: the contact reaches the end of a chain; increase "
-                          "chain_halflength or strand_margin", "chain_too_short")
+                          "chain_halflength or strand_margin", Status.CHAIN_TOO_SHORT)
     h = max(hA_, hB_)
     w = smoothing * h ** (1 / 3)
     out: dict = {"contact_halflength_A": LA, "contact_halflength_B": LB,
@@ -329,7 +329,7 @@ def solve(scene: Scene) -> Result:
     if extrap:
         stats["unextrapolated"] = {k: v[k] * D for k in EXTRAPOLATED}
     return Result(model=scene.model, method=scene.method, effects=scene.effects,
-                  params=dict(prm), success=True, status="success",
+                  params=dict(prm), success=True, status=Status.SUCCESS,
                   message=f"contact NLP ({opts['variant']}, {opts['distance']}, h = "
                           f"{levels[-1].layout.hA:.4g} D, {len(levels)} levels)",
                   values=values, arrays=arrays, stats=stats)

@@ -17,7 +17,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..numerics.ipopt import solve_checked, warm_start_options
-from ..result import SolverError
+from ..result import SolverError, Status
 from .nlp_model import Built, Layout2D, Layout3D, Loads, Pairs, build
 
 __all__ = ["Level", "find_pairs", "initial_guess", "solve_level", "refine"]
@@ -265,7 +265,7 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
             return Level(layout, x, sol["lam_g"], sol["lam_x"], pairs, built, rnd, iters,
                          build_t, solve_t, stats)
     raise SolverError(f"clasp nlp: active-set loop did not settle in {max_rounds} rounds",
-                      "active_set_not_converged")
+                      Status.ACTIVE_SET_NOT_CONVERGED)
 
 
 def _left_segment(pairs: Pairs, built: Built, lam_g: np.ndarray, rA, rB, drop) -> bool:

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.polynomial import chebyshev as C
 from scipy.interpolate import CubicSpline
 
-from ..result import Result, SolverError
+from ..result import Result, SolverError, Status
 from ..scene import Scene
 from . import geometry as G
 
@@ -107,7 +107,7 @@ def _series_pair(thA: float, thB: float, rtol: float) -> tuple[_HalfSeries, _Hal
             break
         if n >= _MAX_DEGREE:
             raise SolverError(f"EQT quadrature did not reach rtol={rtol:g} at degree {n}",
-                              "quadrature_not_converged")
+                              Status.QUADRATURE_NOT_CONVERGED)
         n *= 2
     ends = v[2 * m:2 * m + 16].reshape(2, 2, 4).transpose(0, 2, 1)  # (half, row, end)
     totals = (f[:, :, :4].transpose(0, 2, 1) @ weights) * v[-2:, None]
@@ -263,7 +263,8 @@ def solve(scene: Scene) -> Result:
     msg = f"EQT shooting ({opts['parametrisation']} parametrisation)"
     if g is None:
         return Result(model=scene.model, method=scene.method, effects=scene.effects,
-                      params=dict(prm), message=msg, values=values, stats=stats)
+                      params=dict(prm), success=True, status=Status.SUCCESS, message=msg,
+                      values=values, stats=stats)
 
     tot = g["cum_dsA_dt"][-1], g["cum_dsB_dt"][-1], g["cum_dxA_dt"][-1], g["cum_dxB_dt"][-1]
     s_A = g["cum_dsA_dt"]  # from A's apex (u = 0)
@@ -289,8 +290,8 @@ def solve(scene: Scene) -> Result:
                      lam_A=TA * lam_A / D, lam_B=TB * lam_B / D)
     return Result(
         model=scene.model, method=scene.method, effects=scene.effects, params=dict(prm),
-        message=msg, values=values, arrays=arrays, interpolants=_interpolants(arrays),
-        stats=stats,
+        success=True, status=Status.SUCCESS, message=msg, values=values, arrays=arrays,
+        interpolants=_interpolants(arrays), stats=stats,
     )
 
 
@@ -301,7 +302,7 @@ def _arclength_grid(thA: float, thB: float, rtol: float, n_points: int):
     sol = solve_arclength(thA, thB, rtol=rtol)
     if sol.status != 1 or len(sol.t_events[0]) == 0:
         raise SolverError(f"EQT ODE did not reach the apex event: {sol.message}",
-                          "event_not_reached")
+                          Status.EVENT_NOT_REACHED)
     L = float(sol.t_events[0][0])
     s = np.linspace(L, 0.0, n_points)  # increasing u = decreasing s
     v = sol.sol(s)

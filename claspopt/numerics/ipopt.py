@@ -19,12 +19,47 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ..result import SolverError
+from ..result import SolverError, Status
 
-__all__ = ["ipopt_options", "warm_start_options", "solve_checked", "SUCCESS_STATUSES"]
+__all__ = ["ipopt_options", "warm_start_options", "solve_checked", "ipopt_status",
+           "IPOPT_STATUS", "SUCCESS_STATUSES"]
+
+#: IPOPT's ``return_status`` strings (IpReturnCodes) -> :class:`~claspopt.result.Status`
+IPOPT_STATUS: dict[str, Status] = {
+    "Solve_Succeeded": Status.SUCCESS,
+    "Solved_To_Acceptable_Level": Status.ACCEPTABLE,
+    "Feasible_Point_Found": Status.ACCEPTABLE,
+    "Infeasible_Problem_Detected": Status.INFEASIBLE,
+    "Maximum_Iterations_Exceeded": Status.MAX_ITERATIONS,
+    "Maximum_CpuTime_Exceeded": Status.MAX_TIME,
+    "Maximum_WallTime_Exceeded": Status.MAX_TIME,
+    "Restoration_Failed": Status.RESTORATION_FAILED,
+    "Search_Direction_Becomes_Too_Small": Status.STEP_FAILED,
+    "Error_In_Step_Computation": Status.STEP_FAILED,
+    "Diverging_Iterates": Status.DIVERGING,
+    "Invalid_Number_Detected": Status.INVALID_NUMBER,
+    "User_Requested_Stop": Status.SOLVER_ERROR,
+    "Not_Enough_Degrees_Of_Freedom": Status.SOLVER_ERROR,
+    "Invalid_Problem_Definition": Status.SOLVER_ERROR,
+    "Invalid_Option": Status.SOLVER_ERROR,
+    "Invalid_Number_Detected_In_Problem": Status.INVALID_NUMBER,
+    "Unrecoverable_Exception": Status.SOLVER_ERROR,
+    "NonIpopt_Exception_Thrown": Status.SOLVER_ERROR,
+    "Insufficient_Memory": Status.SOLVER_ERROR,
+    "Internal_Error": Status.SOLVER_ERROR,
+}
 
 #: IPOPT return statuses counted as converged
-SUCCESS_STATUSES = frozenset({"Solve_Succeeded", "Solved_To_Acceptable_Level"})
+SUCCESS_STATUSES = frozenset(k for k, v in IPOPT_STATUS.items() if v.converged)
+
+
+def ipopt_status(return_status: str, finite: bool = True) -> Status:
+    """The :class:`~claspopt.result.Status` of an IPOPT ``return_status`` string; a
+    non-finite solution is :attr:`Status.NON_FINITE_OUTPUT` whatever IPOPT said, and an
+    unknown string is :attr:`Status.SOLVER_ERROR`."""
+    if not finite:
+        return Status.NON_FINITE_OUTPUT
+    return IPOPT_STATUS.get(return_status, Status.SOLVER_ERROR)
 
 
 def ipopt_options(tol: float = 1e-10, max_iter: int = 3000, exact_bounds: bool = True,
@@ -68,9 +103,10 @@ def solve_checked(solver: ca.Function, args: Mapping[str, Any], what: str,
     """Call an ``nlpsol`` and check its status.
 
     Returns ``(solution, stats)``: the solution as NumPy arrays (``x``, ``f``, ``g``,
-    ``lam_x``, ``lam_g``) and stats with ``return_status``, ``iterations``, ``solve_time_s``
-    and ``success``. Raises :class:`SolverError` with IPOPT's status if the solve failed or the
-    solution is not finite (unless ``throw=False``).
+    ``lam_x``, ``lam_g``) and stats with ``return_status`` (IPOPT's string), ``status`` (its
+    :class:`~claspopt.result.Status`), ``iterations``, ``solve_time_s`` and ``success``.
+    Raises :class:`SolverError` with that status if the solve failed or the solution is not
+    finite (unless ``throw=False``).
     """
     t0 = time.perf_counter()
     sol = solver(**args)
@@ -79,14 +115,16 @@ def solve_checked(solver: ca.Function, args: Mapping[str, Any], what: str,
     out = {k: np.asarray(v, dtype=float).ravel() for k, v in sol.items()}
     status = str(st.get("return_status", "unknown"))
     finite = all(np.all(np.isfinite(v)) for v in out.values())
+    typed = ipopt_status(status, finite)
     stats = {
         "return_status": status,
+        "status": typed,
         "iterations": int(st.get("iter_count", -1)),
         "solve_time_s": elapsed,
-        "success": bool(status in SUCCESS_STATUSES and finite),
+        "success": typed.converged,
     }
     if not stats["success"] and throw:
         why = status if finite else f"{status} (non-finite solution)"
         raise SolverError(f"{what}: IPOPT failed with status {why} after "
-                          f"{stats['iterations']} iterations", status)
+                          f"{stats['iterations']} iterations ({typed.remedy})", typed)
     return out, stats

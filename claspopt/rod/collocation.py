@@ -27,7 +27,7 @@ import numpy as np
 from scipy.interpolate import BarycentricInterpolator
 
 from ..numerics.ipopt import ipopt_options, solve_checked, warm_start_options
-from ..result import Result, SolverError
+from ..result import Result, SolverError, Status
 from ..scene import Scene
 from .model import Geometry, Terms, arc_bc, free_rhs, string_guess
 from .results import ArcSolution, arc_result
@@ -177,7 +177,7 @@ class ArcCollocation:
         if x0 is None:
             if mode != "f_z":
                 raise SolverError("a c_z-prescribed solve needs an initial iterate",
-                                  "no_initial_iterate")
+                                  Status.NO_INITIAL_ITERATE)
             x0 = self.guess(geom, load)
         p = [geom.length, geom.width, geom.clamp_angle, load, 1.0 if mode == "c_z" else 0.0]
         lbx = np.full(self.n_x, -np.inf)
@@ -366,7 +366,7 @@ def solve_scene_state(scene: Scene, col: ArcCollocation, opts: dict) -> tuple[di
         q = q / 1.5 if going_down else q * 1.5
         if q < 1e-7 or q > 1e4:
             raise SolverError(f"c_z = {target:g} is not reached by the arc branch for "
-                              f"f_z in [1e-7, 1e4]", "load_out_of_range")
+                              f"f_z in [1e-7, 1e4]", Status.LOAD_OUT_OF_RANGE)
         state, st = col.solve(geom, q, "f_z", state["x"], state["lam_x"], state["lam_g"])
         n_solves, iters = n_solves + 1, iters + st["iterations"]
     state, st = col.solve(geom, target, "c_z", state["x"], state["lam_x"], state["lam_g"])

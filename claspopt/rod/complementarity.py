@@ -34,7 +34,7 @@ import casadi as ca
 import numpy as np
 
 from ..numerics.ipopt import ipopt_options, solve_checked, warm_start_options
-from ..result import Result, SolverError
+from ..result import Result, SolverError, Status
 from ..scene import Scene
 from . import BENDING_MODULUS as BBAR
 from .model import Geometry, Terms, n1_n3, string_guess
@@ -157,7 +157,7 @@ class ContactNLP:
         if x0 is None:
             if mode != "f_z":
                 raise SolverError("a c_z-prescribed solve needs an initial iterate",
-                                  "no_initial_iterate")
+                                  Status.NO_INITIAL_ITERATE)
             x0 = self.guess(geom, load)
         lbx = np.full(self.n_x, -np.inf)
         ubx = np.full(self.n_x, np.inf)
@@ -306,7 +306,7 @@ def contact_result(scene: Scene, nlp: ContactNLP, sol: dict[str, Any],
         alpha, s_td = _point_location(big, F, psi, s)
     else:
         raise SolverError(f"no contact found at f_z = {f_z:g}: the rod does not touch the "
-                          "cylinder", "no_contact")
+                          "cylinder", Status.NO_CONTACT)
     # point forces of the full rod: the node on the symmetry plane carries both halves
     Ffull = F.copy()
     Ffull[-1] *= 2
@@ -345,7 +345,8 @@ def contact_result(scene: Scene, nlp: ContactNLP, sol: dict[str, Any],
     if ext:
         arrays["strain"] = np.interp(s, sc, sol["eps"])
     res = Result(model=scene.model, method=scene.method, effects=scene.effects,
-                 params=dict(scene.params), values=values, arrays=arrays,
+                 params=dict(scene.params), success=True, status=Status.SUCCESS,
+                 values=values, arrays=arrays,
                  message=f"energy minimum with non-penetration: {kind} contact")
     res.stats.update(stats)
     res.stats.update({"n_variables": nlp.n_x, "n_constraints": nlp.n_g,
@@ -405,7 +406,7 @@ def solve(scene: Scene) -> Result:
             q = q / 1.5 if down else q * 1.5
             if q < 1e-7 or q > 1e4:
                 raise SolverError(f"c_z = {p['c_z']:g} not reached for f_z in [1e-7, 1e4]",
-                                  "load_out_of_range")
+                                  Status.LOAD_OUT_OF_RANGE)
             st = step(q)
         st = step(p["c_z"], "c_z")
     res = contact_result(scene, nlp, state, st)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_bvp
 
-from ..result import SolverError
+from ..result import SolverError, Status
 from .model import Geometry, Terms, free_rhs
 
 __all__ = ["ContactBVP", "point_contact", "two_point_contact"]
@@ -63,7 +63,7 @@ def point_contact(geom: Geometry, f_z: float, s: np.ndarray, X: np.ndarray, c_z:
 
     sol = solve_bvp(fun, bc, s / half, X, p=[n_y, c_z], tol=tol, max_nodes=200000)
     if sol.status != 0:
-        raise SolverError(f"point-contact BVP: {sol.message}", "solve_bvp_failed")
+        raise SolverError(f"point-contact BVP: {sol.message}", Status.SOLVE_BVP_FAILED)
     tt = np.linspace(0, 1, 4001)
     Y = sol.sol(tt)
     gap = np.hypot(Y[2], Y[3] - sol.p[1]) - 1
@@ -100,7 +100,7 @@ def two_point_contact(geom: Geometry, f_z: float, s: np.ndarray, X: np.ndarray, 
 
     sol = solve_bvp(fun, bc, tau, Y0, p=[s_c, n_y, P0, c_z, beta], tol=tol, max_nodes=200000)
     if sol.status != 0:
-        raise SolverError(f"two-point-contact BVP: {sol.message}", "solve_bvp_failed")
+        raise SolverError(f"two-point-contact BVP: {sol.message}", Status.SOLVE_BVP_FAILED)
     sc, ny, P, cz, b = sol.p
     tt = np.linspace(0, 1, 4001)
     Y = sol.sol(tt)

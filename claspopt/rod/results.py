@@ -23,7 +23,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 
-from ..result import Result
+from ..result import Result, Status
 from ..scene import Scene
 from . import BENDING_MODULUS as BBAR
 from .model import Geometry, Terms, n1_n3
@@ -213,11 +213,11 @@ def arc_result(scene: Scene, arc: ArcSolution, n_points: int) -> Result:
         except ValueError:
             pass
     res = Result(model=scene.model, method=scene.method, effects=scene.effects,
-                 params=dict(scene.params), values=values, arrays=arrays)
+                 params=dict(scene.params), success=not failed,
+                 status=Status.INADMISSIBLE_CONTACT if failed else Status.SUCCESS,
+                 values=values, arrays=arrays)
     res.values["admissible"] = not failed
     if failed:
-        res.success = False
-        res.status = "inadmissible_contact"
         res.message = ("the arc solution of SI Sec. 4.C is not physical: " + "; ".join(failed)
                        + '. Use method = "complementarity", which finds the contact set.')
     else:

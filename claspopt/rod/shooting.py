@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_bvp
 
-from ..result import Result, SolverError
+from ..result import Result, SolverError, Status
 from ..scene import Scene
 from .model import Geometry, Terms, arc_bc, free_rhs, string_guess
 from .results import ArcSolution, arc_result
@@ -70,7 +70,7 @@ def bvp_solve(geom: Geometry, terms: Terms, load: float, mode: str, start: BVPSt
                     bc_tol=tol)
     if sol.status != 0:
         raise SolverError(f"rod_on_cylinder/shooting: solve_bvp failed at {mode} = {load:g}: "
-                          f"{sol.message}", "solve_bvp_failed")
+                          f"{sol.message}", Status.SOLVE_BVP_FAILED)
     s1, n_y, f_z, c_z = unpack(sol.p)
     return BVPState(sol.x, sol.y, float(s1), float(n_y), float(f_z), float(c_z), sol,
                     int(sol.niter), int(sol.x.size))
@@ -129,7 +129,7 @@ def solve(scene: Scene) -> Result:
             q = q / 1.5 if down else q * 1.5
             if q < 1e-7 or q > 1e4:
                 raise SolverError(f"c_z = {p['c_z']:g} not reached for f_z in [1e-7, 1e4]",
-                                  "load_out_of_range")
+                                  Status.LOAD_OUT_OF_RANGE)
             st = bvp_solve(geom, terms, q, "f_z", st, tol, opts["max_nodes"])
             n += 1
         st = bvp_solve(geom, terms, p["c_z"], "c_z", st, tol, opts["max_nodes"])
