@@ -20,12 +20,7 @@ from pathlib import Path
 from .result import SolverError
 from .scene import SceneError, load_scene
 
-__all__ = ["main", "bundled_problems"]
-
-
-def bundled_problems() -> Path:
-    """The ``problems/`` directory of the source checkout."""
-    return Path(__file__).resolve().parent.parent / "problems"
+__all__ = ["main"]
 
 
 def _scene_args(p: argparse.ArgumentParser) -> None:
@@ -104,14 +99,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(res.summary())
             return 0 if res.success else 1
         if args.command == "reproduce":
-            from .reproduce import reproduce
+            from .reporting.reproduce import reproduce
 
             return reproduce(Path(args.out), quick=args.quick,
                              problems=Path(args.problems) if args.problems else None)
         if args.command == "sweep":
             return _sweep(args)
         if args.command == "bench":
-            from .bench import run_bench
+            from .reporting.bench import run_bench
 
             return run_bench(Path(args.out), quick=args.quick, only=args.only)
     except SceneError as exc:

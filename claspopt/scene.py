@@ -29,7 +29,8 @@ from typing import Any
 from .models import get_model
 from .spec import REQUIRED, ModelSpec, Param, SceneError, close_match
 
-__all__ = ["Param", "ModelSpec", "Scene", "SceneError", "load_scene", "parse_value"]
+__all__ = ["Param", "ModelSpec", "Scene", "SceneError", "load_scene", "parse_value",
+           "bundled_problems"]
 
 TOP_LEVEL_KEYS = ("model", "method", "effects", "params", "options", "description")
 
@@ -197,6 +198,11 @@ def _validated(
     if spec.check is not None:
         spec.check(scene)
     return scene
+
+
+def bundled_problems() -> Path:
+    """The directory of the bundled scenes (``problems/`` of the source checkout)."""
+    return Path(__file__).resolve().parent.parent / "problems"
 
 
 def parse_value(text: str) -> Any:

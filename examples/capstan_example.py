@@ -19,7 +19,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from claspopt import figures, solve  # noqa: E402
+from claspopt import solve
+from claspopt.reporting import figures  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

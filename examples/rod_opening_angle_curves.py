@@ -4,8 +4,8 @@ Usage::
 
     python examples/rod_opening_angle_curves.py [OUT_DIR]
 
-Writes into OUT_DIR (default ``rod-curves``), through ``claspopt.figures.rod_curves`` (also part
-of ``claspopt reproduce``):
+Writes into OUT_DIR (default ``rod-curves``), through
+``claspopt.reporting.figures.rod_curves`` (also part of ``claspopt reproduce``):
 
 * ``rod_opening_angle_curves.csv``: per rod and load, phi (deg), its source, the contact type
   from the complementarity method, the arc-BVP phi and status;
@@ -23,7 +23,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from claspopt.figures import rod_curves
+from claspopt.reporting.figures import rod_curves
 
 if __name__ == "__main__":
     rod_curves(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("rod-curves"))

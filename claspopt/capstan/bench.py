@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..bench import record_rows
 from ..numerics.timing import median_time
+from ..reporting.bench import record_rows
 
 __all__ = ["BENCHES", "bench_ocp", "bench_shooting"]
 

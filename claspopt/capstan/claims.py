@@ -1,6 +1,6 @@
 """The paper's claims about the frictional tubular capstan (SI Sec. 4.E), as executable checks.
 
-Registered in :mod:`claspopt.claims`, which runs and reports them.
+Named by the model's spec; :mod:`claspopt.reporting.claims` runs and reports them.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from ..api import solve
-from ..claims import FAILS, HOLDS, Claim
+from ..claim import FAILS, HOLDS, Claim
 
 CAPSTAN = {"model": "capstan", "effects": ["friction", "groove", "finite_radius"],
            "params": {"theta_A_deg": 46.5, "theta_B_deg": 27.0, "mu": 0.32, "alpha": 0.5}}

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..bench import record_rows
+from ..reporting.bench import record_rows
 
 __all__ = ["BENCHES", "convergence", "scaling", "profiles"]
 

@@ -1,6 +1,6 @@
 """The paper's claims about the ideal clasp (SI Sec. 4.D, main text), as executable checks.
 
-Registered in :mod:`claspopt.claims`, which runs and reports them.
+Named by the model's spec; :mod:`claspopt.reporting.claims` runs and reports them.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..api import solve
-from ..claims import FAILS, HOLDS, Claim
+from ..claim import FAILS, HOLDS, Claim
 
 
 def _clasp(a: float, b: float, n_points: int = 201, **params: Any):

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..bench import record_rows
+from ..reporting.bench import record_rows
 from ..scene import load_scene
 from . import collocation as colloc
 from . import complementarity as comp

@@ -1,6 +1,6 @@
 """The paper's claims about the Kirchhoff rod on a cylinder (SI Sec. 4.A-4.C), as executable checks.
 
-Registered in :mod:`claspopt.claims`, which runs and reports them.
+Named by the model's spec; :mod:`claspopt.reporting.claims` runs and reports them.
 """
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..api import solve
-from ..claims import FAILS, HOLDS, NOT_CHECKABLE, Claim
+from ..claim import FAILS, HOLDS, NOT_CHECKABLE, Claim
 from ..result import SolverError
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from claspopt import claims as C
+from claspopt.reporting import claims as C
 
 EXPECTED = {
     "clasp.contact_length_2362": C.HOLDS,

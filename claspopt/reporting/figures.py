@@ -15,8 +15,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .api import solve  # noqa: E402
-from .result import Result  # noqa: E402
+from ..api import solve  # noqa: E402
+from ..result import Result  # noqa: E402
 
 __all__ = ["tube_surface", "clasp_3d", "contact_diamonds", "capstan_example", "atlas",
            "rod_curves"]
@@ -176,8 +176,8 @@ def atlas(out: Path, n: int = 35, workers: int | None = None, progress: bool = T
     """Atlas over (theta_A, theta_B) in [5, 175]^2 on an n x n grid: contact half-lengths and
     tip gap of the ideal clasp and the maximal capstan tension ratio (mu = 0.32, alpha = 1/2),
     computed by resumable sweeps (CSV files in ``out``) and drawn as heat maps."""
-    from .models import MODELS, get_model
-    from .sweep import Grid, read_sweep, run_sweep
+    from ..models import MODELS, get_model
+    from ..sweep import Grid, read_sweep, run_sweep
 
     out.mkdir(parents=True, exist_ok=True)
     grids = [Grid("theta_A_deg", 5.0, 175.0, n), Grid("theta_B_deg", 5.0, 175.0, n)]
@@ -229,8 +229,8 @@ def rod_curves(out: Path, loads: np.ndarray | None = None, verbose: bool = True)
     separatrix prediction and the paper's FEM fit. Writes ``rod_opening_angle_curves.png``,
     ``rod_opening_angle_curves.csv``, ``rod_boundary_layers.png`` into ``out``; returns the
     contact-type load ranges as text."""
-    from .rod import BENDING_MODULUS
-    from .rod.curves import (
+    from ..rod import BENDING_MODULUS
+    from ..rod.curves import (
         DEFAULT_LOADS,
         FIG2_RODS,
         arc_transitions,
@@ -239,7 +239,7 @@ def rod_curves(out: Path, loads: np.ndarray | None = None, verbose: bool = True)
         opening_angle_curve,
         write_csv,
     )
-    from .rod.layers import separatrix_ratio
+    from ..rod.layers import separatrix_ratio
 
     loads = DEFAULT_LOADS if loads is None else loads
     report: list[str] = []

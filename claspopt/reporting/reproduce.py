@@ -15,8 +15,8 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from .api import solve
-from .scene import SceneError, load_scene
+from ..api import solve
+from ..scene import SceneError, bundled_problems, load_scene
 
 __all__ = ["reproduce", "STEPS", "SUMMARY_KEYS"]
 
@@ -121,8 +121,6 @@ STEPS: list[tuple[str, Callable[[Path, bool, Path], str]]] = [
 
 def reproduce(out: Path, quick: bool = False, problems: Path | None = None) -> int:
     """Run every step into ``out``; print a compact table. Returns the exit status."""
-    from .cli import bundled_problems
-
     problems = problems or bundled_problems()
     out.mkdir(parents=True, exist_ok=True)
     report = []

@@ -6,7 +6,8 @@ each method, the tolerance, a verdict (``holds``, ``fails`` or ``not checkable``
 saying where and by how much a claim fails. A claim that fails is a result, reported as such.
 
 Each model's checks live in its own package (``claspopt/<model>/claims.py``, a list
-``CHECKS``), registered in :data:`CHECK_MODULES`; :func:`run_claims` runs them all.
+``CHECKS``), named by the model's spec (:mod:`claspopt.models`); :func:`run_claims` runs
+them all.
 """
 
 from __future__ import annotations
@@ -14,39 +15,22 @@ from __future__ import annotations
 import importlib
 import json
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Claim", "checks", "run_claims", "claims_markdown", "write_claims"]
+from ..claim import FAILS, HOLDS, NOT_CHECKABLE, VERDICTS, Claim
+from ..models import MODELS
 
-HOLDS, FAILS, NOT_CHECKABLE = "holds", "fails", "not checkable"
-
-
-@dataclass
-class Claim:
-    """One claim of the paper and what we computed for it."""
-
-    id: str
-    section: str
-    statement: str
-    paper_value: Any = None
-    computed: dict[str, Any] = field(default_factory=dict)
-    tolerance: Any = None
-    verdict: str = NOT_CHECKABLE
-    detail: str = ""
-
-
-#: the modules holding each model's checks (a list ``CHECKS`` of ``check(quick) -> Claim``)
-CHECK_MODULES = {"ideal_clasp": "claspopt.clasp.claims", "capstan": "claspopt.capstan.claims",
-                 "rod_on_cylinder": "claspopt.rod.claims"}
+__all__ = ["Claim", "checks", "run_claims", "claims_markdown", "write_claims", "HOLDS",
+           "FAILS", "NOT_CHECKABLE", "VERDICTS"]
 
 
 def checks() -> dict[str, list[Callable[[bool], Claim]]]:
-    """The registered checks, per model (imported on first use)."""
-    return {model: importlib.import_module(mod).CHECKS for model, mod in CHECK_MODULES.items()}
-
-
+    """The registered checks, per model: the module each model's spec names in ``claims``
+    (a list ``CHECKS`` of ``check(quick) -> Claim``), imported on first use."""
+    return {name: importlib.import_module(spec.claims).CHECKS
+            for name, spec in MODELS.items() if spec.claims}
 
 
 def run_claims(quick: bool = False, progress: Callable[[str], None] | None = None

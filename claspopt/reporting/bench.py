@@ -94,7 +94,7 @@ def bench_report(out: Path, quick: bool = False, only: Iterable[str] = (),
                  progress: bool = True) -> str:
     """Run the benchmarks (all, or those in ``only``), write ``out/bench.md`` and the figures,
     and return the Markdown."""
-    from .scene import SceneError
+    from ..scene import SceneError
 
     benches = collect_benches()
     only = list(only)
