@@ -19,6 +19,7 @@ from pathlib import Path
 
 from .result import SolverError
 from .scene import SceneError, load_scene
+from .sweep import SweepError
 
 __all__ = ["main"]
 
@@ -111,6 +112,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             return run_bench(Path(args.out), quick=args.quick, only=args.only)
     except SceneError as exc:
         print(f"claspopt: scene error: {exc}", file=sys.stderr)
+        return 2
+    except SweepError as exc:
+        print(f"claspopt: sweep error: {exc}", file=sys.stderr)
         return 2
     except SolverError as exc:
         print(f"claspopt: solver error [{exc.status}]: {exc}", file=sys.stderr)

@@ -8,7 +8,9 @@ file back and evaluates only the points that are missing; failed points are rows
 ``status`` and ``message`` are recorded), so they are not re-run unless ``retry_failed``.
 
 A sidecar ``FILE.meta.json`` records the scene and the grid; resuming with another scene or
-grid is refused.
+grid is refused (:class:`SweepError`, an ``OSError``: file problems are not scene errors).
+The header is the union of the columns of all rows: a column that only a later row has is
+added to the header when that row arrives (the file is rewritten once), never dropped.
 """
 
 from __future__ import annotations
@@ -30,9 +32,60 @@ from tqdm import tqdm
 
 from .scene import Scene, SceneError, load_scene
 
-__all__ = ["Grid", "parse_grid", "sweep_points", "run_sweep", "read_sweep", "evaluate_point"]
+__all__ = ["Grid", "parse_grid", "sweep_points", "run_sweep", "read_sweep", "evaluate_point",
+           "SweepError"]
 
 STATUS_COLUMNS = ("point", "success", "status", "message", "wall_time_s")
+
+
+class SweepError(OSError):
+    """A sweep's output file cannot be used: it exists without ``resume``, or it was written
+    for another scene or grid. (A bad grid or scene is a :class:`SceneError`.)"""
+
+
+class _RowWriter:
+    """Appends sweep rows to a CSV file whose header is the union of the columns seen so far.
+
+    The header grows when a row brings a column the file does not have yet (the value columns
+    of a model can depend on the point: the rod's ``lambda1`` exists only for admissible
+    arcs): the file is then rewritten once with the extended header (to a temporary file,
+    then atomically replaced), so no later column is ever dropped.
+    """
+
+    def __init__(self, path: Path, header: list[str] | None, leading: Sequence[str]):
+        self.path = path
+        self.leading = list(leading)  # status columns and grid keys, always first
+        self.fields: list[str] | None = header
+        self.fh = open(path, "a", newline="")
+
+    def write(self, rows: Sequence[Mapping[str, Any]]) -> None:
+        """Append rows (extending the header first if they bring new columns) and flush."""
+        new = [k for r in rows for k in r if self.fields is None or k not in self.fields]
+        if self.fields is None or new:
+            self._extend(list(dict.fromkeys(new)))
+        writer = csv.DictWriter(self.fh, fieldnames=self.fields)
+        writer.writerows(rows)
+        self.fh.flush()
+
+    def _extend(self, new: list[str]) -> None:
+        if self.fields is None:
+            self.fields = self.leading + [k for k in new if k not in self.leading]
+            csv.DictWriter(self.fh, fieldnames=self.fields).writeheader()
+            return
+        self.fields = self.fields + new
+        self.fh.close()
+        with open(self.path, newline="") as fh:
+            old = list(csv.DictReader(fh))
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        with open(tmp, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=self.fields)
+            w.writeheader()
+            w.writerows(old)
+        os.replace(tmp, self.path)
+        self.fh = open(self.path, "a", newline="")
+
+    def close(self) -> None:
+        self.fh.close()
 
 
 @dataclass(frozen=True)
@@ -163,82 +216,76 @@ def run_sweep(
     retry_failed:
         With ``resume``: also re-run the points recorded as failed (their rows are replaced).
     extra_columns:
-        Value columns to reserve in the header besides those of the first solved point.
+        Value columns to reserve in the header from the start (any column a later row brings
+        is added to the header then; none is dropped).
 
     Returns
     -------
     Path
         The CSV file.
+
+    Raises
+    ------
+    SceneError
+        The scene or a grid key is invalid (before anything runs).
+    SweepError
+        ``out`` exists without ``resume``, or was written for another scene or grid.
     """
     out = Path(out)
     data = _scene_data(scene, grids)
     points = sweep_points(grids)
     meta = {"scene": data, "grids": [g.__dict__ for g in grids], "n_points": len(points)}
-    meta_path = out.with_name(out.name + ".meta.json")
-    done: set[int] = set()
-    if out.exists():
-        if not resume:
-            raise SceneError(f"--out: {str(out)!r} exists; pass --resume to complete it")
-        if meta_path.exists() and json.loads(meta_path.read_text()) != meta:
-            raise SceneError(f"--resume: {str(out)!r} was written for another scene or grid "
-                             f"(see {meta_path.name})")
-        _repair_tail(out)
-        with open(out, newline="") as fh:
-            raw = list(csv.reader(fh))
-        header = raw[0] if raw else None
-        if header is not None:
-            ok_col, pt_col = header.index("success"), header.index("point")
-            if retry_failed:  # drop the failed rows; they are evaluated again
-                raw = [header] + [r for r in raw[1:] if r[ok_col] == "True"]
-                with open(out, "w", newline="") as fh:
-                    csv.writer(fh).writerows(raw)
-            done = {int(r[pt_col]) for r in raw[1:]}
-    else:
-        header = None
-        out.parent.mkdir(parents=True, exist_ok=True)
-        meta_path.write_text(json.dumps(meta, indent=1))
+    header, done = _open_output(out, meta, resume, retry_failed)
     todo = [(i, p) for i, p in enumerate(points) if i not in done]
     if not todo:
         return out
+    leading = [*STATUS_COLUMNS, *(g.key for g in grids), *extra_columns]
     own = executor is None
     if own:
         executor = ProcessPoolExecutor(max_workers=workers or os.cpu_count())
     assert executor is not None
+    writer = _RowWriter(out, header, leading)
     try:
         futures: dict[Future, int] = {
             executor.submit(evaluate_point, data, i, p): i for i, p in todo}
-        bar = tqdm(total=len(points), initial=len(points) - len(todo), desc="sweep",
-                   unit="pt", disable=not progress)
-        with open(out, "a", newline="") as fh:
-            writer: csv.DictWriter | None = None
-            if header is not None:
-                writer = csv.DictWriter(fh, fieldnames=header, extrasaction="ignore")
-            pending: list[dict[str, Any]] = []
+        with tqdm(total=len(points), initial=len(points) - len(todo), desc="sweep",
+                  unit="pt", disable=not progress) as bar:
             for fut in as_completed(futures):
-                row = fut.result()
-                if writer is None:
-                    pending.append(row)
-                    if not row["success"] and len(pending) < len(futures):
-                        continue  # wait for a solved point to fix the value columns
-                    keys = [g.key for g in grids]
-                    values = [k for r in pending for k in r
-                              if k not in STATUS_COLUMNS and k not in keys]
-                    fields = list(STATUS_COLUMNS) + keys + list(dict.fromkeys(
-                        [*values, *extra_columns]))
-                    writer = csv.DictWriter(fh, fieldnames=fields, extrasaction="ignore")
-                    writer.writeheader()
-                    rows, pending = pending, []
-                else:
-                    rows = [row]
-                for r in rows:
-                    writer.writerow(r)
-                    bar.update()
-                fh.flush()
-        bar.close()
+                writer.write([fut.result()])
+                bar.update()
     finally:
+        writer.close()
         if own:
             executor.shutdown(wait=True, cancel_futures=True)
     return out
+
+
+def _open_output(out: Path, meta: dict[str, Any], resume: bool, retry_failed: bool
+                 ) -> tuple[list[str] | None, set[int]]:
+    """Check (or create) the output and its sidecar; return the existing header (``None`` for
+    a new file) and the points already done."""
+    meta_path = out.with_name(out.name + ".meta.json")
+    if not out.exists():
+        out.parent.mkdir(parents=True, exist_ok=True)
+        meta_path.write_text(json.dumps(meta, indent=1))
+        return None, set()
+    if not resume:
+        raise SweepError(f"--out: {str(out)!r} exists; pass --resume to complete it")
+    if meta_path.exists() and json.loads(meta_path.read_text()) != meta:
+        raise SweepError(f"--resume: {str(out)!r} was written for another scene or grid "
+                         f"(see {meta_path.name})")
+    _repair_tail(out)
+    with open(out, newline="") as fh:
+        raw = list(csv.reader(fh))
+    if not raw:
+        return None, set()
+    header = raw[0]
+    ok_col, pt_col = header.index("success"), header.index("point")
+    if retry_failed:  # drop the failed rows; they are evaluated again
+        raw = [header] + [r for r in raw[1:] if r[ok_col] == "True"]
+        with open(out, "w", newline="") as fh:
+            csv.writer(fh).writerows(raw)
+    return header, {int(r[pt_col]) for r in raw[1:]}
 
 
 def to_markdown(rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> str:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import subprocess
@@ -12,7 +13,7 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 
 from claspopt import SceneError, solve
-from claspopt.sweep import Grid, parse_grid, read_sweep, run_sweep, sweep_points
+from claspopt.sweep import Grid, SweepError, parse_grid, read_sweep, run_sweep, sweep_points
 from tests.conftest import clasp
 
 SCENE = clasp(46.5, 27.0, options={"shooting": {"arrays": False}})
@@ -38,9 +39,10 @@ def test_sweep_rows_match_direct_solves(tmp_path):
     for r in rows:
         direct = solve(clasp(r["theta_A_deg"], r["theta_B_deg"]))
         assert r["success"] and r["contact_halflength_A"] == direct.contact_halflength_A
-    with pytest.raises(SceneError, match="exists"):
+    # file problems are not scene errors (issue 9): SweepError, an OSError
+    with pytest.raises(SweepError, match="exists"):
         run_sweep(SCENE, grids, out, progress=False)
-    with pytest.raises(SceneError, match="another scene or grid"):
+    with pytest.raises(SweepError, match="another scene or grid"):
         run_sweep(SCENE, grids[:1], out, resume=True, progress=False)
 
 
@@ -108,3 +110,37 @@ def test_unknown_grid_key_fails_before_anything_runs(tmp_path):
     with pytest.raises(SceneError, match="did you mean 'theta_A_deg'"):
         run_sweep(SCENE, [parse_grid("theta_A_dg=10:20:2")], out, progress=False)
     assert not out.exists() and not out.with_name(out.name + ".meta.json").exists()
+
+
+def test_a_column_that_only_a_later_row_has_is_kept(tmp_path):
+    """Issue 9: the header is the union of the columns; rows come in point order with one
+    worker. At f_z = 0.005 rod A of configuration 1 touches at a point, so the arc solution is
+    inadmissible and has no boundary-layer length ``lambda1``; at f_z = 0.1 it has one."""
+    rod = {"model": "rod_on_cylinder", "method": "collocation", "effects": ["bending"],
+           "params": {"length": 20.0, "width": 2.0, "f_z": 0.1}}
+    out = tmp_path / "rod.csv"
+    with ThreadPoolExecutor(1) as ex:
+        run_sweep(rod, [parse_grid("f_z=0.005:0.1:2")], out, executor=ex, progress=False)
+    rows = sorted(read_sweep(out), key=lambda r: r["point"])
+    assert [r["success"] for r in rows] == [False, True]
+    direct = solve({**rod, "params": {**rod["params"], "f_z": 0.1}})
+    # the later column survived (equal up to the solver tolerance: the cached problem's
+    # warm-start history differs between the sweep and this solve)
+    assert rows[1]["lambda1"] == pytest.approx(direct.lambda1, rel=1e-10)
+    assert math.isnan(rows[0]["lambda1"])  # and the earlier row has it empty
+    assert out.read_text().splitlines()[0].split(",").count("lambda1") == 1
+
+
+def test_row_writer_extends_the_header_without_losing_rows(tmp_path):
+    from claspopt.sweep import _RowWriter
+
+    path = tmp_path / "w.csv"
+    w = _RowWriter(path, None, ["point", "success"])
+    w.write([{"point": 0, "success": False}])
+    w.write([{"point": 1, "success": True, "a": 1.5}])
+    w.write([{"point": 2, "success": True, "b": "x", "a": 2.5}])
+    w.close()
+    rows = read_sweep(path)
+    assert [r["point"] for r in rows] == [0, 1, 2]
+    assert rows[1]["a"] == 1.5 and rows[2]["a"] == 2.5 and rows[2]["b"] == "x"
+    assert math.isnan(rows[0]["a"]) and math.isnan(rows[1]["b"])
