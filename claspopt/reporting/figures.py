@@ -229,17 +229,14 @@ def rod_curves(out: Path, loads: np.ndarray | None = None, verbose: bool = True)
     separatrix prediction and the paper's FEM fit. Writes ``rod_opening_angle_curves.png``,
     ``rod_opening_angle_curves.csv``, ``rod_boundary_layers.png`` into ``out``; returns the
     contact-type load ranges as text."""
-    from ..rod import BENDING_MODULUS
     from ..rod.curves import (
         DEFAULT_LOADS,
         FIG2_RODS,
         arc_transitions,
-        contact_ranges,
         layer_points,
         opening_angle_curve,
         write_csv,
     )
-    from ..rod.layers import separatrix_ratio
 
     loads = DEFAULT_LOADS if loads is None else loads
     report: list[str] = []
@@ -266,15 +263,7 @@ def rod_curves(out: Path, loads: np.ndarray | None = None, verbose: bool = True)
         if bad:
             fb, pb = np.array(bad).T
             ax.plot(fb, pb, ":", color=color, lw=1)
-        report.append(f"\n{case.name}: l = {case.length:g}, w = {case.width:g}, clamp angle "
-              f"{case.clamp_angle_deg:g} deg, extensible = {case.extensible}  "
-              f"(arc {stats['arc_time_s']:.1f} s, complementarity "
-              f"{stats['complementarity_time_s']:.1f} s)")
-        for kind, lo, hi in contact_ranges(rows):
-            report.append(f"  {kind:<10} f_z in [{lo:.4g}, {hi:.4g}] (sampled)")
-        for k, v in trans.items():
-            what = "alpha = 0 (arc <-> point)" if k == "f_alpha" else "T = 0 (arc pressure)"
-            report.append(f"  arc BVP {what} at f_z = {v:.6g}")
+        report += _rod_case_report(case, rows, stats, trans)
     for kind, m in _ROD_MARK.items():
         ax.plot([], [], m, color="k", mfc="none", label=f"contact: {kind}")
     ax.plot([], [], ":", color="k", label="arc BVP where inadmissible")
@@ -289,8 +278,40 @@ def rod_curves(out: Path, loads: np.ndarray | None = None, verbose: bool = True)
     plt.close(fig)
     write_csv(all_rows, out / "rod_opening_angle_curves.csv")
 
+    _rod_layers_figure(out / "rod_boundary_layers.png", [c.name for c in FIG2_RODS], layers,
+                       colors)
+    text = "\n".join(report)
+    if verbose:
+        print(text)
+    return text
+
+
+def _rod_case_report(case, rows: list[dict], stats: dict, trans: dict) -> list[str]:
+    """The text lines of one rod of :func:`rod_curves`: geometry, timings, contact ranges and
+    the arc BVP's transition loads."""
+    from ..rod.curves import contact_ranges
+
+    report = [f"\n{case.name}: l = {case.length:g}, w = {case.width:g}, clamp angle "
+              f"{case.clamp_angle_deg:g} deg, extensible = {case.extensible}  "
+              f"(arc {stats['arc_time_s']:.1f} s, complementarity "
+              f"{stats['complementarity_time_s']:.1f} s)"]
+    for kind, lo, hi in contact_ranges(rows):
+        report.append(f"  {kind:<10} f_z in [{lo:.4g}, {hi:.4g}] (sampled)")
+    for k, v in trans.items():
+        what = "alpha = 0 (arc <-> point)" if k == "f_alpha" else "T = 0 (arc pressure)"
+        report.append(f"  arc BVP {what} at f_z = {v:.6g}")
+    return report
+
+
+def _rod_layers_figure(path: Path, names: list[str], layers: list[tuple[str, float, float]],
+                       colors: list[str]) -> None:
+    """Touch-down boundary-layer length against |n| with the elastica length sqrt(Bbar/|n|),
+    the separatrix prediction and the paper's FEM fit."""
+    from ..rod import BENDING_MODULUS
+    from ..rod.layers import separatrix_ratio
+
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    for (name, color) in zip([c.name for c in FIG2_RODS], colors, strict=False):
+    for (name, color) in zip(names, colors, strict=False):
         pts = np.array([(n, lam1) for nm, n, lam1 in layers if nm == name])
         if pts.size:
             ax.plot(pts[:, 0], pts[:, 1], "o", ms=3, color=color, label=f"lambda1, {name}")
@@ -305,9 +326,5 @@ def rod_curves(out: Path, loads: np.ndarray | None = None, verbose: bool = True)
     ax.set_ylabel("touch-down boundary layer (D)")
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out / "rod_boundary_layers.png", dpi=130)
+    fig.savefig(path, dpi=130)
     plt.close(fig)
-    text = "\n".join(report)
-    if verbose:
-        print(text)
-    return text
