@@ -95,7 +95,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             res = solve(scene, throw=False)
             if args.json:
-                print(json.dumps(res.to_dict(arrays=args.arrays)))
+                print(json.dumps(res.to_dict(arrays=args.arrays), allow_nan=False))
             else:
                 print(res.summary())
             return 0 if res.success else 1

@@ -199,7 +199,11 @@ class Result:
                                   Status.NON_FINITE_OUTPUT, self)
 
     def to_dict(self, arrays: bool = False) -> dict[str, Any]:
-        """JSON-ready dictionary: status fields, params, values, stats (and arrays if asked)."""
+        """JSON-ready dictionary: status fields, params, values, stats (and arrays if asked).
+
+        Strict JSON: a NaN or infinity (possible only in a failed result) becomes ``null``, so
+        ``json.dumps(res.to_dict(), allow_nan=False)`` never fails.
+        """
         out: dict[str, Any] = {
             "success": bool(self.success),
             "status": str(self.status),
@@ -214,7 +218,7 @@ class Result:
             out[k] = _jsonable(v)
         out["stats"] = {k: _jsonable(v) for k, v in self.stats.items()}
         if arrays:
-            out["arrays"] = {k: np.asarray(v).tolist() for k, v in self.arrays.items()}
+            out["arrays"] = {k: _json_array(v) for k, v in self.arrays.items()}
         return out
 
     def summary(self) -> str:
@@ -238,5 +242,17 @@ def _jsonable(v: Any) -> Any:
     if isinstance(v, float) and not math.isfinite(v):
         return None
     if isinstance(v, np.ndarray):
-        return v.tolist()
+        return _json_array(v)
+    if isinstance(v, list | tuple):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, dict):
+        return {str(k): _jsonable(x) for k, x in v.items()}
     return v
+
+
+def _json_array(v: Any) -> Any:
+    """Nested lists of an array with NaN and infinities as ``None`` (strict JSON)."""
+    a = np.asarray(v)
+    if np.issubdtype(a.dtype, np.floating) and not np.all(np.isfinite(a)):
+        a = np.where(np.isfinite(a), a, None)
+    return a.tolist()

@@ -20,6 +20,7 @@ lists every value and whether it was defaulted.
 
 from __future__ import annotations
 
+import stat
 import tomllib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
@@ -27,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from .models import get_model
-from .spec import REQUIRED, ModelSpec, Param, SceneError, close_match
+from .spec import REQUIRED, ModelSpec, Param, SceneError, close_match, show
 
 __all__ = ["Param", "ModelSpec", "Scene", "SceneError", "load_scene", "parse_value",
            "bundled_problems"]
@@ -205,23 +206,77 @@ def bundled_problems() -> Path:
     return Path(__file__).resolve().parent.parent / "problems"
 
 
+#: the largest scene file read (a scene is a few hundred bytes; this refuses /dev/zero & co.)
+MAX_SCENE_BYTES = 1 << 20
+
+
+def read_scene_file(path: Path) -> dict[str, Any]:
+    """The TOML table of a scene file; :class:`SceneError` naming the path and the reason for
+    anything that is not a readable, UTF-8, valid TOML regular file of reasonable size."""
+    where = f"scene file {str(path)!r}"
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        raise SceneError(f"{where} does not exist") from None
+    except OSError as exc:
+        raise SceneError(f"{where} cannot be read: {exc.strerror or exc}") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise SceneError(f"{where} is a directory, expected a TOML file")
+    if not stat.S_ISREG(st.st_mode):
+        raise SceneError(f"{where} is not a regular file (a device, FIFO or socket), "
+                         "expected a TOML file")
+    if st.st_size > MAX_SCENE_BYTES:
+        raise SceneError(f"{where} has {st.st_size} bytes; a scene has at most "
+                         f"{MAX_SCENE_BYTES}")
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise SceneError(f"{where} cannot be read: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SceneError(f"{where} is not UTF-8 text (byte {exc.start}: "
+                         f"{raw[exc.start:exc.start + 1]!r}); save it as UTF-8") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{where} is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise SceneError(f"{where} is not valid TOML: nested too deeply") from None
+
+
 def parse_value(text: str) -> Any:
-    """Parse a ``--set`` value as a TOML value (``1``, ``2.5``, ``true``, ``"x"``), else text."""
+    """Parse a ``--set`` value as one TOML value (``1``, ``2.5``, ``true``, ``"x"``), else text.
+
+    A value that spans lines or holds control characters is refused: one ``--set`` sets one
+    key, and a newline would let a second assignment slip in unseen.
+    """
+    if any(ord(c) < 32 or ord(c) == 127 for c in text):
+        raise SceneError(f"--set: value {show(text)} holds a newline or control character; "
+                         "give one KEY=VALUE per --set")
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
+    except RecursionError:
+        raise SceneError(f"--set: value {show(text)} is nested too deeply") from None
 
 
 def apply_overrides(data: dict[str, Any], overrides: Iterable[str]) -> dict[str, Any]:
     """Apply ``KEY=VALUE`` overrides: ``KEY`` is a param, or ``METHOD.OPTION`` for an option."""
     data = {**data, "params": dict(data.get("params", {})),
             "options": {k: dict(v) for k, v in data.get("options", {}).items()}}
+    if isinstance(overrides, str):
+        raise SceneError(f"--set: got the string {show(overrides)}, expected a list of "
+                         "KEY=VALUE strings")
     for item in overrides:
-        if "=" not in item:
-            raise SceneError(f"--set: got {item!r}, expected KEY=VALUE")
+        if not isinstance(item, str) or "=" not in item:
+            raise SceneError(f"--set: got {show(item)}, expected KEY=VALUE")
         key, text = item.split("=", 1)
         key = key.strip()
+        if not key or any(ord(c) < 33 or ord(c) == 127 for c in key):
+            raise SceneError(f"--set: key {show(key)} in {show(item)} is empty or holds "
+                             "white space or control characters; expected KEY=VALUE")
         value = parse_value(text.strip())
         if "." in key:
             method, opt = key.split(".", 1)
@@ -258,15 +313,12 @@ def load_scene(
     origin: str | None = None
     if isinstance(source, Mapping):
         data = dict(source)
+    elif isinstance(source, str | Path):
+        origin = str(source)
+        data = read_scene_file(Path(source))
     else:
-        path = Path(source)
-        origin = str(path)
-        if not path.is_file():
-            raise SceneError(f"scene file {str(path)!r} does not exist")
-        try:
-            data = tomllib.loads(path.read_text())
-        except tomllib.TOMLDecodeError as exc:
-            raise SceneError(f"scene file {str(path)!r} is not valid TOML: {exc}") from None
+        raise SceneError(f"scene: got {show(source)} ({type(source).__name__}), expected a "
+                         "path to a TOML file, a mapping or a Scene")
     for key in data:
         if key not in TOP_LEVEL_KEYS:
             raise SceneError(
@@ -276,6 +328,13 @@ def load_scene(
     if "model" not in data:
         raise SceneError("missing top-level key 'model'")
     spec = get_model(data["model"])
+    for key, kind in (("params", "a table of parameters"),
+                      ("options", "a table of per-method tables")):
+        if key in data and not isinstance(data[key], Mapping):
+            raise SceneError(f"{key}: got {show(data[key])}, expected {kind}")
+    for m, table in data.get("options", {}).items():
+        if not isinstance(table, Mapping):
+            raise SceneError(f"options.{m}: got {show(table)}, expected a table of options")
     data = apply_overrides(data, overrides)
     data["params"].update(params)
     if method is not None:

@@ -9,14 +9,24 @@ from __future__ import annotations
 
 import difflib
 import math
+import numbers
+import sys
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 if TYPE_CHECKING:  # annotations only: a Scene is what ``ModelSpec.check`` receives
     from .scene import Scene
 
-__all__ = ["Param", "ModelSpec", "SceneError", "REQUIRED", "close_match"]
+__all__ = ["Param", "ModelSpec", "SceneError", "REQUIRED", "close_match", "show", "SCALE_MIN",
+           "SCALE_MAX", "MIN_ANGLE_DEG", "check_opening_angles"]
+
+#: bounds on a dimensional scale (a diameter, a tension): the models are scale-free, but the
+#: outputs multiply and divide the scales (pressures ~ T/D, curvatures ~ 1/D, squares in the
+#: invariants), which must stay finite in double precision
+SCALE_MIN, SCALE_MAX = 1e-100, 1e100
 
 REQUIRED = object()  # sentinel: parameter has no default
 
@@ -65,21 +75,17 @@ class Param:
         return f"{kind} with {lo}{self.name}{hi}"
 
     def validate(self, value: Any, where: str) -> Any:
-        """Return ``value`` coerced to this parameter's type, or raise :class:`SceneError`."""
-        bad = f"{where}: {self.name} = {value!r} is not allowed; expected {self.allowed()}"
+        """Return ``value`` coerced to this parameter's type, or raise :class:`SceneError`.
+
+        Numbers may be Python or NumPy scalars (``np.float32(30)``, ``np.int64(3)``); booleans
+        are not numbers; a float must be finite after conversion (an integer too large for a
+        float is refused, not overflowed); an integer must fit in 64 bits.
+        """
+        bad = f"{where}: {self.name} = {show(value)} is not allowed; expected {self.allowed()}"
         if self.kind is float:
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise SceneError(bad)
-            value = float(value)
-            if not math.isfinite(value):
-                raise SceneError(bad)
+            value = _as_float(value, bad)
         elif self.kind is int:
-            if isinstance(value, bool):
-                raise SceneError(bad)
-            if isinstance(value, float) and value.is_integer():
-                value = int(value)
-            if not isinstance(value, int):
-                raise SceneError(bad)
+            value = _as_int(value, bad)
         elif not isinstance(value, self.kind):
             raise SceneError(bad)
         if self.choices is not None and value not in self.choices:
@@ -91,6 +97,63 @@ class Param:
         ):
             raise SceneError(bad)
         return value
+
+
+#: the smallest opening angle (degrees) the EQT models accept: below it the angle's radians
+#: lose all precision (5e-324 degrees is 0 radians), and the limit itself is degenerate
+MIN_ANGLE_DEG = 1e-10
+
+
+def check_opening_angles(params: Mapping[str, Any], names: Iterable[str]) -> None:
+    """Refuse opening angles below :data:`MIN_ANGLE_DEG` (the open bound 0 of the params
+    would let 5e-324 through, which is 0 rad: the degenerate case)."""
+    for name in names:
+        if params[name] < MIN_ANGLE_DEG:
+            raise SceneError(
+                f"params: {name} = {params[name]!r} is not allowed; the usable range is "
+                f"{MIN_ANGLE_DEG:g} <= {name} < 180.0 (smaller angles are the degenerate "
+                "limit theta -> 0 to floating-point precision)")
+
+
+def show(value: Any, width: int = 60) -> str:
+    """``repr(value)`` for messages, shortened to ``width`` characters (a 5000-digit integer
+    has no repr in Python >= 3.11: its length is said instead)."""
+    try:
+        text = repr(value)
+    except ValueError:
+        return f"<an integer of more than {sys.get_int_max_str_digits()} digits>"
+    return text if len(text) <= width else text[:width - 12] + "..." + text[-9:]
+
+
+def _is_bool(value: Any) -> bool:
+    return isinstance(value, bool | np.bool_)
+
+
+def _as_float(value: Any, bad: str) -> float:
+    if _is_bool(value) or not isinstance(value, numbers.Real):
+        raise SceneError(bad)
+    try:
+        out = float(value)
+    except (OverflowError, ValueError):
+        raise SceneError(bad + " (too large for a floating-point number)") from None
+    if not math.isfinite(out):
+        raise SceneError(bad)
+    return out
+
+
+def _as_int(value: Any, bad: str) -> int:
+    if _is_bool(value):
+        raise SceneError(bad)
+    if isinstance(value, numbers.Real) and not isinstance(value, numbers.Integral):
+        if not (math.isfinite(float(value)) and float(value).is_integer()):
+            raise SceneError(bad)
+        value = int(value)
+    if not isinstance(value, numbers.Integral):
+        raise SceneError(bad)
+    value = int(value)
+    if not -(2**63) <= value < 2**63:
+        raise SceneError(bad + " (outside the 64-bit integer range)")
+    return value
 
 
 @dataclass(frozen=True)

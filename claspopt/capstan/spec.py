@@ -4,7 +4,14 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from ..spec import ModelSpec, Param, SceneError
+from ..spec import (
+    SCALE_MAX,
+    SCALE_MIN,
+    ModelSpec,
+    Param,
+    SceneError,
+    check_opening_angles,
+)
 
 if TYPE_CHECKING:
     from ..scene import Scene
@@ -16,6 +23,7 @@ _REVERSE = Param("reverse", bool, False,
 
 
 def _check(scene: Scene) -> None:
+    check_opening_angles(scene.params, ("theta_A_deg", "theta_B_deg"))
     eff = set(scene.effects)
     for e in ("groove", "finite_radius"):
         if e in eff and "friction" not in eff:
@@ -39,10 +47,12 @@ CAPSTAN = ModelSpec(
               low=0.0, high=180.0, low_open=True, high_open=True),
         Param("alpha", float, 0.5, doc="R_A / D, radius ratio of the flexible tube",
               low=0.0, high=1.0, low_open=True, high_open=True),
-        Param("mu", float, doc="friction coefficient", low=0.0, low_open=True),
-        Param("diameter", float, 1.0, doc="D = R_A + R_B", low=0.0, low_open=True),
-        Param("tension_touchdown", float, 1.0, doc="T(0), the applied load",
-              low=0.0, low_open=True),
+        Param("mu", float, doc="friction coefficient (at most 100: the tension ratio "
+                               "exp(mu phi) must stay finite)", low=0.0, high=100.0,
+              low_open=True),
+        Param("diameter", float, 1.0, doc="D = R_A + R_B", low=SCALE_MIN, high=SCALE_MAX),
+        Param("tension_touchdown", float, 1.0, doc="T(0), the applied load", low=SCALE_MIN,
+              high=SCALE_MAX),
     ),
     effects=("friction", "groove", "finite_radius"),
     methods={

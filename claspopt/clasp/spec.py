@@ -4,14 +4,15 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from ..spec import ModelSpec, Param, SceneError
+from ..spec import SCALE_MAX, SCALE_MIN, ModelSpec, Param, SceneError, check_opening_angles
 
 if TYPE_CHECKING:
     from ..scene import Scene
 
 
 def _check(scene: Scene) -> None:
-    """Effects that only some methods implement."""
+    """Usable angles; effects that only some methods implement."""
+    check_opening_angles(scene.params, ("theta_A_deg", "theta_B_deg"))
     if "thickness" in scene.effects and scene.method != "nlp":
         raise SceneError(
             f"effects: got 'thickness' with method {scene.method!r}, expected method 'nlp' "
@@ -27,14 +28,15 @@ IDEAL_CLASP = ModelSpec(
         Param("theta_B_deg", float, doc="opening angle of tube B, degrees",
               low=0.0, high=180.0, low_open=True, high_open=True),
         Param("diameter", float, 1.0, doc="D = R_A + R_B, distance of touching centrelines",
-              low=0.0, low_open=True),
-        Param("tension_A", float, 1.0, doc="tension T_A of tube A", low=0.0, low_open=True),
+              low=SCALE_MIN, high=SCALE_MAX),
+        Param("tension_A", float, 1.0, doc="tension T_A of tube A", low=SCALE_MIN,
+              high=SCALE_MAX),
         Param("radius_ratio_A", float, 0.5,
               doc="R_A / D: where the contact line divides each contact chord",
               low=0.0, high=1.0, low_open=True, high_open=True),
         Param("strand_length", float, 2.0,
               doc="length of the straight strands drawn beyond touch-down (output only)",
-              low=0.0),
+              low=0.0, high=SCALE_MAX),
     ),
     effects=("thickness",),
     methods={

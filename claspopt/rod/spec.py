@@ -46,12 +46,13 @@ ROD_ON_CYLINDER = ModelSpec(
     doc="planar Kirchhoff rod clamped at both ends, wrapped on a rigid cylinder "
         "(lengths in D, forces in EA, bending modulus 1/16)",
     params=(
-        Param("length", float, doc="rod length l = L/D", low=0.0, low_open=True),
-        Param("width", float, doc="distance of the clamped ends w = W/D", low=1.0),
+        Param("length", float, doc="rod length l = L/D", low=0.0, high=1e4, low_open=True),
+        Param("width", float, doc="distance of the clamped ends w = W/D", low=1.0, high=1e4),
         Param("f_z", float, None,
-              doc="vertical force of each clamp F_z/EA (give f_z or c_z)"),
+              doc="vertical force of each clamp F_z/EA (give f_z or c_z)", high=1e3),
         Param("c_z", float, None,
-              doc="height of the cylinder axis above the clamps / D (give f_z or c_z)"),
+              doc="height of the cylinder axis above the clamps / D (give f_z or c_z)",
+              low=-1e4, high=1e4),
         Param("clamp_angle_deg", float, 90.0,
               doc="tangent angle of the clamped end from the y axis (90: vertical "
                   "clamps of SI eq:BC_theta_free; 0: along the chord)",

@@ -78,13 +78,25 @@ def test_result_has_no_optimistic_defaults():
     assert r.status is Status.FAILED
 
 
-def test_non_finite_output_is_a_failure_also_without_throw():
-    bad = {**CLASP, "params": {**CLASP["params"], "diameter": 1e308}}  # lengths overflow
-    res = solve(bad, throw=False)
+def test_non_finite_output_is_a_failure_also_without_throw(monkeypatch):
+    """A method that reports success with a NaN output (simulated: the scene bounds keep the
+    real methods finite) is turned into a failure by solve(), with or without throw."""
+    import claspopt.clasp.shooting as method
+
+    def nan_method(scene):
+        return Result(model=scene.model, method=scene.method, effects=scene.effects,
+                      params=dict(scene.params), success=True, status=Status.SUCCESS,
+                      values={"contact_halflength_A": float("nan"), "tip_gap": 0.1},
+                      arrays={"s_A": np.array([0.0, np.inf])})
+
+    monkeypatch.setattr(method, "solve", nan_method)
+    res = solve(CLASP, throw=False)
     assert not res.success and res.status is Status.NON_FINITE_OUTPUT
-    assert "contact_length_A" in res.message
+    assert "contact_halflength_A" in res.message and "s_A" in res.message
+    text = json.dumps(res.to_dict(arrays=True), allow_nan=False)  # strict JSON, no NaN token
+    assert json.loads(text)["arrays"]["s_A"] == [0.0, None]
     with pytest.raises(SolverError) as err:
-        solve(bad)
+        solve(CLASP)
     assert err.value.status is Status.NON_FINITE_OUTPUT and err.value.result is not None
 
 
