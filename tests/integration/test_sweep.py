@@ -13,6 +13,7 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 
 from claspopt import SceneError, solve
+from claspopt.result import Status
 from claspopt.sweep import Grid, SweepError, parse_grid, read_sweep, run_sweep, sweep_points
 from tests.conftest import clasp
 
@@ -46,22 +47,37 @@ def test_sweep_rows_match_direct_solves(tmp_path):
         run_sweep(SCENE, grids[:1], out, resume=True, progress=False)
 
 
+ROD = {"model": "rod_on_cylinder", "method": "collocation", "effects": ["bending"],
+       "params": {"length": 20.0, "width": 2.0, "f_z": 0.1}}
+
+
 def test_failed_points_are_recorded_not_dropped(tmp_path):
     out = tmp_path / "f.csv"
-    # theta_A = 180 is outside the open interval: a SceneError for that point only
-    grids = [parse_grid("theta_A_deg=60:180:3")]
+    # at f_z = 0.005 rod A touches at a point: the arc method fails for that point only
+    # (inadmissible arc, or IPOPT infeasible, depending on the warm start it continues from)
+    grids = [parse_grid("f_z=0.1:0.005:3")]
     with ThreadPoolExecutor(1) as ex:
-        run_sweep(SCENE, grids, out, executor=ex, progress=False)
+        run_sweep(ROD, grids, out, executor=ex, progress=False)
     rows = {r["point"]: r for r in read_sweep(out)}
     assert sorted(rows) == [0, 1, 2]
     assert rows[0]["success"] and rows[1]["success"]
-    assert not rows[2]["success"] and rows[2]["status"] == "SceneError"
-    assert "theta_A_deg = 180.0" in rows[2]["message"]
+    assert not rows[2]["success"] and not Status(rows[2]["status"]).converged
+    assert rows[2]["message"]
     # resume does not re-run recorded failures; retry_failed does (and replaces the row)
-    run_sweep(SCENE, grids, out, resume=True, progress=False)
+    run_sweep(ROD, grids, out, resume=True, progress=False)
     assert len(read_sweep(out)) == 3
-    run_sweep(SCENE, grids, out, resume=True, retry_failed=True, progress=False)
+    run_sweep(ROD, grids, out, resume=True, retry_failed=True, progress=False)
     assert sorted(r["point"] for r in read_sweep(out)) == [0, 1, 2]
+
+
+def test_a_grid_outside_the_params_range_is_refused_before_anything_runs(tmp_path):
+    out = tmp_path / "g.csv"
+    for text, fragment in (("theta_A_deg=60:180:3", "theta_A_deg = 180.0"),
+                           ("theta_A_deg=0:180:3", "theta_A_deg = 0.0"),
+                           ("theta_A_deg=nan:nan:2", "non-finite")):
+        with pytest.raises(SceneError, match=fragment):
+            run_sweep(SCENE, [text], out, progress=False)
+    assert not out.exists()  # nothing ran, nothing was written
 
 
 def test_killed_sweep_resumes_without_loss_or_duplicates(tmp_path, problems):
@@ -116,14 +132,12 @@ def test_a_column_that_only_a_later_row_has_is_kept(tmp_path):
     """Issue 9: the header is the union of the columns; rows come in point order with one
     worker. At f_z = 0.005 rod A of configuration 1 touches at a point, so the arc solution is
     inadmissible and has no boundary-layer length ``lambda1``; at f_z = 0.1 it has one."""
-    rod = {"model": "rod_on_cylinder", "method": "collocation", "effects": ["bending"],
-           "params": {"length": 20.0, "width": 2.0, "f_z": 0.1}}
     out = tmp_path / "rod.csv"
     with ThreadPoolExecutor(1) as ex:
-        run_sweep(rod, [parse_grid("f_z=0.005:0.1:2")], out, executor=ex, progress=False)
+        run_sweep(ROD, [parse_grid("f_z=0.005:0.1:2")], out, executor=ex, progress=False)
     rows = sorted(read_sweep(out), key=lambda r: r["point"])
     assert [r["success"] for r in rows] == [False, True]
-    direct = solve({**rod, "params": {**rod["params"], "f_z": 0.1}})
+    direct = solve(ROD)
     # the later column survived (equal up to the solver tolerance: the cached problem's
     # warm-start history differs between the sweep and this solve)
     assert rows[1]["lambda1"] == pytest.approx(direct.lambda1, rel=1e-10)
