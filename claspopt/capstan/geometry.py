@@ -26,7 +26,7 @@ derivative jump) and a mesh uniform in tau is automatically graded where kappa i
 
 [eq:tangential_force_balance], [eq:normal_force_balance] multiplied by ds/dtau; here
 ``s_tau = ds/dtau`` and ``psi_tau = |dpsi_A/dtau| = kappa s_tau``. The arc length s(tau) is a
-Chebyshev quadrature (:func:`claspopt.clasp.shooting.quadrature`, spectrally accurate).
+Chebyshev quadrature (:func:`claspopt.clasp.kinematics.quadrature`, spectrally accurate).
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..clasp import geometry as EQT
-from ..clasp.shooting import ClaspHalves, quadrature
+from ..clasp.kinematics import ClaspHalves, quadrature
 
 __all__ = ["CapstanGeometry", "capstan_geometry", "COEFFICIENTS"]
 

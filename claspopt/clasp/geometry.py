@@ -48,6 +48,8 @@ import threading
 import casadi as ca
 import numpy as np
 
+from ..numerics.chebyshev import first_kind_points
+
 __all__ = ["half_functions", "OUTPUTS"]
 
 #: names of the outputs of the functions returned by :func:`half_functions`
@@ -114,9 +116,7 @@ def sample_function(n: int) -> ca.Function:
     |t1 - t0|/2 of both halves. One flat output keeps the per-call overhead (conversion to
     NumPy) to a single copy; the Chebyshev algebra is done in NumPy on the result.
     """
-    from numpy.polynomial import chebyshev as C
-
-    x = C.chebpts1(n + 1)
+    x = first_kind_points(n)
     thA, thB = ca.SX.sym("theta_A"), ca.SX.sym("theta_B")
     p, q = ca.cos(thA / 2), ca.cos(thB / 2)
     t, ps, qs = ca.SX.sym("t"), ca.SX.sym("p"), ca.SX.sym("q")

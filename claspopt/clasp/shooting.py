@@ -4,10 +4,11 @@ Two parametrisations of the same EQT ODE system (option ``parametrisation``):
 
 ``angle`` (default)
     Event-free: by the monotone parameter u of :mod:`claspopt.clasp.geometry`, in which the
-    chord is closed-form and the arc lengths and x-coordinates are quadratures. Each quadrature
-    is a Chebyshev interpolant of its (analytic) integrand on the two halves of the u-interval,
-    with the degree doubled until the trailing coefficients fall below ``rtol``; its integral is
-    exact for the interpolant (spectral accuracy).
+    chord is closed-form and the arc lengths and x-coordinates are quadratures
+    (:func:`claspopt.clasp.kinematics.quadrature`). Each quadrature is a Chebyshev interpolant
+    of its (analytic) integrand on the two halves of the u-interval, with the degree doubled
+    until the trailing coefficients fall below ``rtol``; its integral is exact for the
+    interpolant (spectral accuracy).
 ``arclength``
     The paper's ODE in s with the stopping event y = 0, integrated by SciPy's DOP853
     (:mod:`claspopt.clasp.ode`).
@@ -15,132 +16,25 @@ Two parametrisations of the same EQT ODE system (option ``parametrisation``):
 
 from __future__ import annotations
 
-import functools
 import time
 from collections.abc import Callable, Iterator, Mapping
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.polynomial import chebyshev as C
 from scipy.interpolate import CubicSpline
 
+from ..numerics.chebyshev import uniform_vandermonde
 from ..result import Result, SolverError, Status
 from ..scene import Scene
 from . import geometry as G
+from .kinematics import INTEGRANDS, ClaspHalves, quadrature
+from .ode import rhs, solve_arclength
 
+# ClaspHalves and quadrature live in .kinematics (shared with the capstan); they are
+# re-exported because the shooting is their first user (claspopt.clasp.bench imports them here)
 __all__ = ["solve", "ClaspHalves", "quadrature"]
 
-_INTEGRANDS = ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt")
-_MAX_DEGREE = 2048
 _PROFILE_ROWS = ("lam_A", "lam_B", "kappa_A", "kappa_B")
-
-
-@dataclass
-class _HalfSeries:
-    half: str
-    t0: float  # t at the end of the half with smaller u
-    t1: float
-    coef: np.ndarray  # Chebyshev coefficients of the 4 integrands (times dt/dx), (n+1, 4)
-    degree: int
-    profile_coef: np.ndarray  # Chebyshev coefficients of Lambda_A, Lambda_B (per unit
-    # tension), kappa_A, kappa_B; shape (n+1, 4)
-    totals: np.ndarray  # the 4 integrals over the half (Clenshaw-Curtis weights)
-    ends: np.ndarray  # profiles (Lambda_A, Lambda_B, kappa_A, kappa_B) at (t0, t1), exact
-
-    def x_of_t(self, t: np.ndarray) -> np.ndarray:
-        return 2 * (np.asarray(t) - self.t0) / (self.t1 - self.t0) - 1
-
-    @functools.cached_property
-    def _antiderivative(self) -> np.ndarray:
-        return C.chebint(self.coef, lbnd=-1)
-
-    def cumulative(self, t: np.ndarray) -> np.ndarray:
-        """Integrals from the small-u end to t, shape (4, len(t))."""
-        return C.chebval(self.x_of_t(t), self._antiderivative)
-
-    def total(self) -> np.ndarray:
-        return self.totals
-
-
-
-@functools.cache
-def _cheb_operators(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """For the n+1 Chebyshev points of the first kind: the matrix mapping values to
-    Chebyshev coefficients (as ``numpy.polynomial.chebyshev.chebinterpolate``) and the
-    Clenshaw-Curtis weights integrating the interpolant over [-1, 1]."""
-    x = C.chebpts1(n + 1)
-    M = C.chebvander(x, n).T.copy()
-    M[0] /= n + 1
-    M[1:] /= 0.5 * (n + 1)
-    k = np.arange(n + 1)
-    moments = np.where(k % 2 == 0, 2.0 / (1.0 - k**2 + (k % 2)), 0.0)
-    return M, moments @ M
-
-
-def _series_pair(thA: float, thB: float, rtol: float) -> tuple[_HalfSeries, _HalfSeries]:
-    """Chebyshev series of both halves from one call of :func:`geometry.sample_function`,
-    the degree doubled until the estimated relative error of every integral is below ``rtol``.
-
-    The error estimate of an integral is the largest of the last three Chebyshev coefficients
-    of its integrand relative to the largest one, times the weight 2/(n^2 - 1) with which a
-    coefficient of degree n enters an integral (the neglected and aliased coefficients are of
-    the size of the last ones). The profile series (pressures, curvatures) share the degree but
-    are not part of the criterion: for small opening angles the other tube's apex curvature is
-    a near-singular peak at the end of a half, which the quadrature does not need to resolve.
-    They are used only to locate interior maxima; values at the ends are evaluated directly.
-    """
-    n = 16
-    while True:
-        v = G.samples(n, thA, thB)
-        if not np.all(np.isfinite(v)):
-            raise SolverError(
-                f"EQT integrand is not finite (theta_A={np.degrees(thA)} deg, "
-                f"theta_B={np.degrees(thB)} deg): too close to a degenerate limit",
-                "non_finite_integrand")
-        m = 8 * (n + 1)
-        f = v[:2 * m].reshape(2, n + 1, 8)  # half A, half B
-        M, weights = _cheb_operators(n)
-        coefs = M @ f
-        absc = np.abs(coefs[:, :, :4])
-        tails = absc[:, -3:].max(axis=1) / absc.max(axis=1)
-        if (tails * (2 / (n**2 - 1)) <= rtol).all():
-            break
-        if n >= _MAX_DEGREE:
-            raise SolverError(f"EQT quadrature did not reach rtol={rtol:g} at degree {n}",
-                              Status.QUADRATURE_NOT_CONVERGED)
-        n *= 2
-    ends = v[2 * m:2 * m + 16].reshape(2, 2, 4).transpose(0, 2, 1)  # (half, row, end)
-    totals = (f[:, :, :4].transpose(0, 2, 1) @ weights) * v[-2:, None]
-    out = []
-    for i, h in enumerate("AB"):
-        t0, t1 = G.half_interval(h, thA, thB)
-        out.append(_HalfSeries(h, t0, t1, coefs[i, :, :4] * v[-2 + i], n, coefs[i, :, 4:],
-                               totals[i], ends[i]))
-    return out[0], out[1]
-
-
-@dataclass
-class ClaspHalves:
-    """The quadratures of one (theta_A, theta_B) pair (D = 1), reusable for any output grid."""
-
-    p: float
-    q: float
-    A: _HalfSeries
-    B: _HalfSeries
-
-    @property
-    def totals(self) -> np.ndarray:
-        return self.A.total() + self.B.total()
-
-    @property
-    def degree(self) -> int:
-        return max(self.A.degree, self.B.degree)
-
-
-def quadrature(theta_A: float, theta_B: float, rtol: float = 1e-13) -> ClaspHalves:
-    """Chebyshev quadratures of the EQT arc lengths and x-coordinates (angles in radians)."""
-    p, q = float(np.cos(theta_A / 2)), float(np.cos(theta_B / 2))
-    return ClaspHalves(p, q, *_series_pair(theta_A, theta_B, rtol))
 
 
 def _grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
@@ -152,18 +46,12 @@ def _grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
         t = np.linspace(series.t0, series.t1, n)
         vals = G.evaluate(series.half, t, h.p, h.q)
         cum = series.cumulative(t) + base[:, None]
-        vals.update({f"cum_{k}": cum[i] for i, k in enumerate(_INTEGRANDS)})
+        vals.update({f"cum_{k}": cum[i] for i, k in enumerate(INTEGRANDS)})
         vals["half"] = np.full(n, series.half)
         vals["t"] = t
         parts.append(vals)
     # drop the duplicated point u = 1/2
     return {k: np.concatenate([parts[0][k], parts[1][k][1:]]) for k in parts[0]}
-
-
-@functools.cache
-def _fine_vandermonde(n: int) -> np.ndarray:
-    """Chebyshev-Vandermonde matrix of degree n on a grid eight times finer than n."""
-    return C.chebvander(np.linspace(-1.0, 1.0, 8 * (n + 1) + 1), n)
 
 
 def _max_profiles(h: ClaspHalves, ends: dict[str, np.ndarray]) -> np.ndarray:
@@ -176,7 +64,7 @@ def _max_profiles(h: ClaspHalves, ends: dict[str, np.ndarray]) -> np.ndarray:
     """
     best = np.maximum(ends["A"].max(axis=1), ends["B"].max(axis=1))
     for series in (h.A, h.B):
-        v = _fine_vandermonde(series.degree) @ series.profile_coef  # (m, 4)
+        v = uniform_vandermonde(series.degree) @ series.profile_coef  # (m, 4)
         i = np.argmax(v, axis=0)
         for row in np.nonzero((i > 0) & (i < len(v) - 1) & (v.max(axis=0) > best))[0]:
             c = series.profile_coef[:, row]
@@ -297,8 +185,6 @@ def solve(scene: Scene) -> Result:
 
 def _arclength_grid(thA: float, thB: float, rtol: float, n_points: int):
     """The grid of :func:`_grid` computed from the paper's ODE in arc length."""
-    from .ode import rhs, solve_arclength
-
     sol = solve_arclength(thA, thB, rtol=rtol)
     if sol.status != 1 or len(sol.t_events[0]) == 0:
         raise SolverError(f"EQT ODE did not reach the apex event: {sol.message}",

@@ -1,0 +1,140 @@
+"""EQT kinematics of the ideal clasp by quadrature (SI Sec. 4.D): arc lengths and x-coordinates.
+
+Physics shared by the ideal clasp's shooting and the capstan (:mod:`claspopt.capstan.geometry`,
+whose flexible tube is tube A of the clasp). The chord is closed-form in the monotone
+parameter u (:mod:`claspopt.clasp.geometry`); the arc lengths ``s_A``, ``s_B`` and the
+x-coordinates ``x_A``, ``x_B`` are quadratures of analytic integrands. Each quadrature is a
+Chebyshev interpolant of its integrand on one of the two halves of the u-interval (first-kind
+points, :func:`claspopt.numerics.chebyshev.first_kind_operators`), with the degree doubled until
+the trailing coefficients fall below ``rtol``; its integral is exact for the interpolant
+(spectral accuracy).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.polynomial import chebyshev as C
+
+from ..numerics.chebyshev import first_kind_operators, tail_and_scale
+from ..result import SolverError, Status
+from . import geometry as G
+
+__all__ = ["ClaspHalves", "quadrature", "INTEGRANDS"]
+
+#: the four integrands of the quadrature, in the column order of the series
+INTEGRANDS = ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt")
+_MAX_DEGREE = 2048
+
+
+@dataclass
+class _HalfSeries:
+    half: str
+    t0: float  # t at the end of the half with smaller u
+    t1: float
+    coef: np.ndarray  # Chebyshev coefficients of the 4 integrands (times dt/dx), (n+1, 4)
+    degree: int
+    profile_coef: np.ndarray  # Chebyshev coefficients of Lambda_A, Lambda_B (per unit
+    # tension), kappa_A, kappa_B; shape (n+1, 4)
+    totals: np.ndarray  # the 4 integrals over the half (Fejer / Clenshaw-Curtis weights)
+    ends: np.ndarray  # profiles (Lambda_A, Lambda_B, kappa_A, kappa_B) at (t0, t1), exact
+
+    def x_of_t(self, t: np.ndarray) -> np.ndarray:
+        return 2 * (np.asarray(t) - self.t0) / (self.t1 - self.t0) - 1
+
+    @functools.cached_property
+    def _antiderivative(self) -> np.ndarray:
+        return C.chebint(self.coef, lbnd=-1)
+
+    def cumulative(self, t: np.ndarray) -> np.ndarray:
+        """Integrals from the small-u end to t, shape (4, len(t))."""
+        return C.chebval(self.x_of_t(t), self._antiderivative)
+
+    def total(self) -> np.ndarray:
+        return self.totals
+
+
+def _series_pair(thA: float, thB: float, rtol: float) -> tuple[_HalfSeries, _HalfSeries]:
+    """Chebyshev series of both halves from one call of :func:`geometry.sample_function`,
+    the degree doubled until the estimated relative error of every integral is below ``rtol``.
+
+    The error estimate of an integral is the largest of the last three Chebyshev coefficients
+    of its integrand relative to the largest one, times the weight 2/(n^2 - 1) with which a
+    coefficient of degree n enters an integral (the neglected and aliased coefficients are of
+    the size of the last ones). The profile series (pressures, curvatures) share the degree but
+    are not part of the criterion: for small opening angles the other tube's apex curvature is
+    a near-singular peak at the end of a half, which the quadrature does not need to resolve.
+    They are used only to locate interior maxima; values at the ends are evaluated directly.
+    """
+    n = 16
+    while True:
+        v = G.samples(n, thA, thB)
+        if not np.all(np.isfinite(v)):
+            raise SolverError(
+                f"EQT integrand is not finite (theta_A={np.degrees(thA)} deg, "
+                f"theta_B={np.degrees(thB)} deg): too close to a degenerate limit",
+                Status.NON_FINITE_INTEGRAND)
+        m = 8 * (n + 1)
+        f = v[:2 * m].reshape(2, n + 1, 8)  # half A, half B
+        M, weights = first_kind_operators(n)
+        coefs = M @ f
+        tail, scale = tail_and_scale(coefs[:, :, :4], axis=1)
+        if (tail / scale * (2 / (n**2 - 1)) <= rtol).all():
+            break
+        if n >= _MAX_DEGREE:
+            raise SolverError(f"EQT quadrature did not reach rtol={rtol:g} at degree {n}",
+                              Status.QUADRATURE_NOT_CONVERGED)
+        n *= 2
+    ends = v[2 * m:2 * m + 16].reshape(2, 2, 4).transpose(0, 2, 1)  # (half, row, end)
+    totals = (f[:, :, :4].transpose(0, 2, 1) @ weights) * v[-2:, None]
+    out = []
+    for i, h in enumerate("AB"):
+        t0, t1 = G.half_interval(h, thA, thB)
+        out.append(_HalfSeries(h, t0, t1, coefs[i, :, :4] * v[-2 + i], n, coefs[i, :, 4:],
+                               totals[i], ends[i]))
+    return out[0], out[1]
+
+
+@dataclass
+class ClaspHalves:
+    """The quadratures of one (theta_A, theta_B) pair (D = 1), reusable for any output grid.
+
+    ``A`` covers u in [1/2, 1] (t = psi_A), ``B`` covers u in [0, 1/2] (t = psi_B); each holds
+    the Chebyshev series of the four :data:`INTEGRANDS` and of the profiles.
+    """
+
+    p: float
+    q: float
+    A: _HalfSeries
+    B: _HalfSeries
+
+    @property
+    def totals(self) -> np.ndarray:
+        """(L_A, L_B, X_A, X_B): the half-lengths and x-extents of both contacts (D = 1)."""
+        return self.A.total() + self.B.total()
+
+    @property
+    def degree(self) -> int:
+        return max(self.A.degree, self.B.degree)
+
+
+def quadrature(theta_A: float, theta_B: float, rtol: float = 1e-13) -> ClaspHalves:
+    """Chebyshev quadratures of the EQT arc lengths and x-coordinates (SI Sec. 4.D).
+
+    Parameters
+    ----------
+    theta_A, theta_B:
+        Opening angles, radians.
+    rtol:
+        Relative accuracy of the four integrals.
+
+    Raises
+    ------
+    SolverError
+        ``non_finite_integrand`` near a degenerate limit, ``quadrature_not_converged`` if
+        degree 2048 does not reach ``rtol``.
+    """
+    p, q = float(np.cos(theta_A / 2)), float(np.cos(theta_B / 2))
+    return ClaspHalves(p, q, *_series_pair(theta_A, theta_B, rtol))
