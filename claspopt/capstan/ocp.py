@@ -46,8 +46,8 @@ import numpy as np
 from ..numerics.ipopt import ipopt_options, solve_checked, warm_start_options
 from ..result import Result
 from ..scene import Scene
+from .closed_forms import closed_forms
 from .geometry import CapstanGeometry, capstan_geometry
-from .shooting import closed_forms
 from .terms import CapstanTerms, build_terms
 
 __all__ = ["CapstanOCP", "build", "solve", "mesh", "mpcc_steps"]

@@ -1,4 +1,4 @@
-r"""Capstan by shooting: the saturated linear IVP of SI Sec. 4.F and the reduced closed forms.
+r"""Capstan by shooting: the saturated linear IVP of SI Sec. 4.F.
 
 With ``finite_radius`` the maximal-tension equilibrium saturates the friction inequality,
 P = S/mu, and (T, S) solve the linear IVP [eq:tangential_force_balance_sat],
@@ -13,16 +13,17 @@ with G = sec(beta/2) (``groove``) or 1. Without ``finite_radius``: the alpha -> 
 [eq:max_tension_delta_zero] ``T_tau = mu G psi_tau T``; without ``friction``: T constant.
 
 The IVP is solved segment by segment (4 segments, the apex is a segment boundary) by Chebyshev
-spectral collocation: on n+1 Chebyshev-Lobatto points the linear system
-``(M (x) D_xi - A) Y = 0`` with the rows of the initial point replaced by the initial values
-is solved directly (a dense LU of size 2(n+1)); n is doubled (16, 32, 64) until the trailing
+spectral collocation (:func:`claspopt.numerics.chebyshev.lobatto_unit_interval`): on n+1
+Chebyshev-Lobatto points the linear system ``(M (x) D_xi - A) Y = 0`` with the rows of the
+initial point replaced by the initial values is solved directly (a dense LU of size 2(n+1));
+n is doubled (16, 32, 64) until the trailing
 Chebyshev coefficients of the solution fall below ``rtol``, else the piece is bisected
 (chebfun-style adaptivity, which resolves the touch-down layer of width ~mu alpha D for small
 alpha). Spectral accuracy, no Python in any time-stepping loop. The geometry at the nodes
 is cached per (scene, piece, n), so that re-solves with new (mu, alpha, T0) cost only the LU solves.
 
-The reduced-model closed forms: ``tension_ratio_alpha0 = exp(mu \int kappa sec(beta/2) ds)``
-and ``tension_ratio_classic = exp(mu phi)``, phi = \int kappa ds = pi - theta_A.
+The Result also carries the reduced-model closed forms of :mod:`claspopt.capstan.closed_forms`
+(``tension_ratio_alpha0``, ``tension_ratio_classic``).
 """
 
 from __future__ import annotations
@@ -34,34 +35,14 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from ..numerics.chebyshev import lobatto_unit_interval, tail_and_scale
 from ..result import Result, SolverError, Status
 from ..scene import Scene
+from .closed_forms import closed_forms
 from .geometry import CapstanGeometry, capstan_geometry
 from .terms import CapstanTerms, build_terms
 
-__all__ = ["solve", "Shooter", "closed_forms"]
-
-
-@functools.lru_cache(maxsize=32)
-def _cheb(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Lobatto points xi in [0, 1] (ascending), d/dxi matrix, values -> Chebyshev coefficients."""
-    j = np.arange(n + 1)
-    x = np.cos(np.pi * j / n)  # descending in [-1, 1]
-    c = np.ones(n + 1)
-    c[0] = c[-1] = 2.0
-    c *= (-1.0) ** j
-    X = np.tile(x, (n + 1, 1)).T
-    dX = X - X.T
-    Dx = np.outer(c, 1.0 / c) / (dX + np.eye(n + 1))
-    Dx -= np.diag(Dx.sum(axis=1))
-    xi = (1.0 - x) / 2.0
-    # coefficients of the interpolant in T_k(x): discrete cosine transform of the values
-    w = np.ones(n + 1)
-    w[0] = w[-1] = 0.5
-    V = np.cos(np.pi * np.outer(j, j) / n) * w[None, :] * (2.0 / n)
-    V[0] *= 0.5
-    V[-1] *= 0.5
-    return xi, -2.0 * Dx, V
+__all__ = ["solve", "Shooter"]
 
 
 def _solve(K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -70,21 +51,6 @@ def _solve(K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     if K.shape[0] < 60:
         return np.linalg.solve(K, rhs)
     return scipy.linalg.solve(K, rhs, check_finite=False, overwrite_a=True)
-
-
-def closed_forms(geom: CapstanGeometry, mu: float) -> dict[str, float]:
-    """Reduced-model tension ratios (SI eq:max_tension_delta_zero and the classic capstan).
-
-    Returns
-    -------
-    dict
-        ``tension_ratio_alpha0`` = exp(mu int kappa sec(beta/2) ds) and
-        ``tension_ratio_classic`` = exp(mu (pi - theta_A)).
-    """
-    return {
-        "tension_ratio_alpha0": float(np.exp(mu * geom.grooved_turning())),
-        "tension_ratio_classic": float(np.exp(mu * geom.turning_angle())),
-    }
 
 
 @dataclass
@@ -105,8 +71,9 @@ class Shooter:
         """Geometry at the n+1 Lobatto points of [a, b] in segment k (cached)."""
         key = (k, a, b, n)
         if key not in self._nodes:
-            c = self.geom.at_segment(k, a + (b - a) * _cheb(n)[0])
-            c["tau"] = k + a + (b - a) * _cheb(n)[0]
+            xi = lobatto_unit_interval(n)[0]
+            c = self.geom.at_segment(k, a + (b - a) * xi)
+            c["tau"] = k + a + (b - a) * xi
             # tau-derivatives of the piece: d/dxi_local = (b - a) d/dxi
             c["s_tau"] = c["s_tau"] * (b - a)
             c["psi_tau"] = c["psi_tau"] * (b - a)
@@ -133,7 +100,7 @@ class Shooter:
 
     def _piece(self, k: int, a: float, b: float, n: int, y_in: np.ndarray,
                prm: dict[str, float], direction: int):
-        xi, Dxi, V = _cheb(n)
+        _, Dxi, V = lobatto_unit_interval(n)
         c = self.nodes(k, a, b, n)
         mass, A = self._system(c, prm, direction)
         ms, N = len(mass), n + 1
@@ -151,8 +118,8 @@ class Shooter:
             rhs[i * N + row] = y_in[i]
         Y = _solve(K, rhs).reshape(ms, N)
         coef = Y @ V.T
-        scale = np.maximum(np.max(np.abs(coef), axis=1), 1e-300)
-        tail = np.max(np.abs(coef[:, -3:]), axis=1)
+        tail, scale = tail_and_scale(coef, axis=1)
+        scale = np.maximum(scale, 1e-300)
         return Y, c, bool(np.all(tail <= self.rtol * scale)), coef
 
     def _segment(self, k: int, y_in: np.ndarray, prm: dict[str, float], direction: int):
@@ -272,20 +239,23 @@ def solve(scene: Scene) -> Result:
     t1 = time.perf_counter()
     out = sh.run(mu, alpha, D, T0, direction)
     t_solve = time.perf_counter() - t1
+    status = Status.SUCCESS if out["converged"] else Status.NOT_CONVERGED
+    res = _result(scene, sh, out, direction, status)
+    res.stats.update({"solve_time_s": t_solve, "setup_time_s": t1 - t0,
+                      "chebyshev_degree": out["degree"], "chebyshev_pieces": out["pieces"]})
     if not out["converged"]:
         raise SolverError(
             f"capstan/shooting: Chebyshev pieces did not reach rtol={opts['rtol']:g} with "
             f"max_pieces={opts['max_pieces']} per segment (alpha={alpha:g}, mu={mu:g}: the "
             "touch-down layer of width ~mu*alpha*D is too thin; use the reduced model or raise "
             "max_pieces)",
-            Status.NOT_CONVERGED)
-    res = _result(scene, sh, out, direction)
-    res.stats.update({"solve_time_s": t_solve, "setup_time_s": t1 - t0,
-                      "chebyshev_degree": out["degree"], "chebyshev_pieces": out["pieces"]})
+            status, res)
     return res
 
 
-def _result(scene: Scene, sh: Shooter, out: dict, direction: int) -> Result:
+def _result(scene: Scene, sh: Shooter, out: dict, direction: int, status: Status) -> Result:
+    """The Result of a :meth:`Shooter.run`; ``status`` says whether its pieces converged
+    (an unconverged run is the last iterate of a failed solve)."""
     prm = scene.params
     mu, alpha, D, T0 = prm["mu"], prm["alpha"], prm["diameter"], prm["tension_touchdown"]
     m = sh.model
@@ -333,6 +303,6 @@ def _result(scene: Scene, sh: Shooter, out: dict, direction: int) -> Result:
         "min_capstan_coefficient": float(coef.min()),
     }
     return Result(model=scene.model, method=scene.method, effects=scene.effects,
-                  params=dict(prm), success=True, status=Status.SUCCESS,
+                  params=dict(prm), success=status.converged, status=status,
                   message="saturated IVP by Chebyshev spectral collocation", values=values,
                   arrays=arrays, stats={})
