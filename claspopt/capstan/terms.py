@@ -5,7 +5,8 @@ Each effect is one small object that adds only its own terms; an absent effect a
 variable and no constraint:
 
 ``Tension`` (always)
-    the state T with T(0) = T0 (touch-down) and dT/dtau = sum of the terms' tension rates.
+    the state T with T(0) = T0 (touch-down) and dT/dtau = sum of the terms' tension rates
+    (it adds none itself).
 ``Friction``
     the shear S = f cos(beta/2) and the slip rate sigma, the friction cone |S| <= mu P
     [eq:friction_inequality] and the friction law as the complementarity
@@ -20,7 +21,8 @@ variable and no constraint:
     ``-alpha D psi_tau S``. Without it the alpha -> 0 model: P = kappa T is eliminated
     [eq:friction_inequality_zero] and S is algebraic.
 
-The terms work on NumPy arrays (shooting) and CasADi expressions (ocp) alike.
+The terms work on NumPy arrays (shooting) and CasADi expressions (ocp) alike;
+:class:`CapstanTerms` combines their hooks through :class:`claspopt.terms.TermSet`.
 """
 
 from __future__ import annotations
@@ -28,6 +30,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
+
+from ..terms import TermSet
 
 __all__ = ["Tension", "Friction", "Groove", "FiniteRadius", "CapstanTerms", "build_terms"]
 
@@ -39,10 +43,6 @@ class Tension:
     name: str = "tension"
     variables: tuple[tuple[str, str], ...] = (("T", "state"),)
 
-    def tension_rate(self, c: Mapping[str, Any], v: Mapping[str, Any], prm: Mapping[str, Any],
-                     model: CapstanTerms) -> Any:
-        return 0.0
-
 
 @dataclass(frozen=True)
 class Groove:
@@ -53,9 +53,6 @@ class Groove:
 
     def factor(self, c: Mapping[str, Any]) -> Any:
         return c["sec_half_beta"]
-
-    def tension_rate(self, c, v, prm, model) -> Any:
-        return 0.0
 
 
 @dataclass(frozen=True)
@@ -99,33 +96,18 @@ class FiniteRadius:
 
 
 @dataclass(frozen=True)
-class CapstanTerms:
-    """The model: the tuple of its terms, with the couplings the terms ask for."""
+class CapstanTerms(TermSet):
+    """The capstan model: its terms (a :class:`claspopt.terms.TermSet`) with the couplings the
+    terms ask for.
 
-    terms: tuple[Any, ...]
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        return tuple(t.name for t in self.terms)
-
-    def has(self, name: str) -> bool:
-        return name in self.names
-
-    def get(self, name: str) -> Any:
-        for t in self.terms:
-            if t.name == name:
-                return t
-        raise KeyError(name)
-
-    @property
-    def variables(self) -> dict[str, str]:
-        """Variable name -> kind ('state', 'algebraic' at collocation points, 'node')."""
-        out: dict[str, str] = {}
-        for t in self.terms:
-            out.update(dict(t.variables))
-        return out
+    Hooks of the capstan's terms, each called with the model as the coupling argument:
+    ``tension_rate(c, v, prm, model)`` (summed) and ``path(c, v, prm, model, direction)``
+    (concatenated). Variable kinds: ``"state"`` (mesh and collocation values),
+    ``"algebraic"`` (collocation points only), ``"node"`` (one per mesh node).
+    """
 
     def groove_factor(self, c: Mapping[str, Any]) -> Any:
+        """G = sec(beta/2) with ``groove``, else 1 [eq:tangential_force_balance]."""
         return self.get("groove").factor(c) if self.has("groove") else 1.0
 
     def pressure(self, c: Mapping[str, Any], v: Mapping[str, Any], prm: Mapping[str, Any]) -> Any:
@@ -134,21 +116,16 @@ class CapstanTerms:
             return v["P"]
         return c["psi_tau"] / c["s_tau"] * v["T"] / prm["D"]
 
-    def tension_rate(self, c, v, prm) -> Any:
+    def tension_rate(self, c: Mapping[str, Any], v: Mapping[str, Any],
+                     prm: Mapping[str, Any]) -> Any:
         """dT/dtau: the sum of the terms' contributions [eq:tangential_force_balance]."""
-        rate: Any = 0.0
-        for t in self.terms:
-            r = t.tension_rate(c, v, prm, self)
-            if not (isinstance(r, float) and r == 0.0):
-                rate = rate + r
-        return rate
+        return self.total("tension_rate", c, v, prm, self)
 
-    def path(self, c, v, prm, direction: int) -> list[tuple[str, Any, str]]:
-        out: list[tuple[str, Any, str]] = []
-        for t in self.terms:
-            if hasattr(t, "path"):
-                out += t.path(c, v, prm, self, direction)
-        return out
+    def path(self, c: Mapping[str, Any], v: Mapping[str, Any], prm: Mapping[str, Any],
+             direction: int) -> list[tuple[str, Any, str]]:
+        """The path constraints ``(name, expression, 'ge0' | 'le_eps')`` at one collocation
+        point, term by term."""
+        return self.collect("path", c, v, prm, self, direction)
 
 
 def build_terms(effects: Sequence[str]) -> CapstanTerms:
