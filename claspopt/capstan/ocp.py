@@ -43,16 +43,18 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from ..numerics.collocation import lagrange_extrapolate, table
 from ..numerics.ipopt import ipopt_options, solve_checked, warm_start_options
 from ..result import Result
 from ..scene import Scene
 from .closed_forms import closed_forms
 from .geometry import CapstanGeometry, capstan_geometry
+from .ocp_transcription import PARAMS as _PARAMS
+from .ocp_transcription import transcribe
 from .terms import CapstanTerms, build_terms
 
 __all__ = ["CapstanOCP", "build", "solve", "mesh", "mpcc_steps"]
 
-_PARAMS = ("mu", "alpha", "D", "T0", "eps", "delta", "rho")
 RELAXED = 1e20  # the value of eps that switches the Scholtes constraint off
 
 
@@ -99,136 +101,23 @@ class CapstanOCP:
 
     def __post_init__(self) -> None:
         t_build = time.perf_counter()
-        self._transcribe()
-        self.build_time_s = time.perf_counter() - t_build
-
-    # ------------------------------------------------------------------ transcription
-    def _transcribe(self) -> None:
-        m, d = self.model, self.degree
-        theta = np.array(ca.collocation_points(d, self.scheme))
-        C, Dend, Bq = (np.asarray(a) for a in ca.collocation_coeff(list(theta)))
-        Bq = Bq.ravel()
-        slip_reg: Any = 0.0
-        comp_pen: Any = 0.0
-        Dend = Dend.ravel()
-        N = len(self.nodes) - 1
-        prm_sym = ca.SX.sym("p", len(_PARAMS))
-        prm = dict(zip(_PARAMS, ca.vertsplit(prm_sym), strict=True))
-        kinds = m.variables
-        fr = m.has("finite_radius")
-
-        w, lbw, ubw, w0, names = [], [], [], [], []
-        groups: dict[str, list[list[int]]] = {k: [] for k in kinds}
-
-        def var(name: str, n: int, lb: float, ub: float, guess: np.ndarray | float):
-            sym = ca.SX.sym(name, n)
-            start = sum(int(v.numel()) for v in w)
-            w.append(sym)
-            lbw.append(np.full(n, lb))
-            ubw.append(np.full(n, ub))
-            w0.append(np.broadcast_to(np.asarray(guess, dtype=float), (n,)).copy())
-            names.append(name)
-            groups[name].append(list(range(start, start + n)))
-            return ca.vertsplit(sym)
-
-        g, lbg, ubg, gname = [], [], [], []
-
-        def con(name: str, expr: Any, lb: float, ub: Any) -> None:
-            if isinstance(ub, ca.SX):  # a parametric upper bound: expr - ub <= 0
-                expr, ub = expr - ub, 0.0
-            g.append(expr)
-            lbg.append(lb)
-            ubg.append(float(ub))
-            gname.append(name)
-
-        k_seg = np.clip(np.floor(0.5 * (self.nodes[:-1] + self.nodes[1:])).astype(int), 0, 3)
-        pts_tau, pts_coef = [], []
-        impulses = var("w", N + 1, 0.0, np.inf, 0.0) if "w" in kinds else None
-        prev_T = prev_S = None
-        T_first = None
-        obj_end = None
-        for i in range(N):
-            a, b = self.nodes[i], self.nodes[i + 1]
-            h = b - a
-            k = int(k_seg[i])
-            c = self.geom.at_segment(k, a + h * theta - k)
-            c = {key: np.asarray(val) for key, val in c.items()}
-            pts_tau.append(a + h * theta)
-            pts_coef.append(c)
-            T = var("T", d + 1, -np.inf, np.inf, 1.0)
-            S = P = sig = None
-            if "S" in kinds:
-                n_s = d + 1 if kinds["S"] == "state" else d
-                S = var("S", n_s, -np.inf, np.inf, 0.0)
-                sig = var("sigma", d, 0.0, 1.0, 0.5)
-                # slip-rate selection: delta * int (1 - sigma) dtau (see module docstring)
-                slip_reg = slip_reg + prm["delta"] * h * sum(
-                    float(Bq[j]) * (1.0 - sig[j]) for j in range(d))
-            if fr:
-                P = var("P", d, 0.0, np.inf, c["kappa"])
-            # continuity / boundary conditions at the left node
-            if i == 0:
-                T_first = T[0]
-            else:
-                con("continuity_T", T[0] - prev_T, 0.0, 0.0)
-            if fr:
-                aD = prm["alpha"] * prm["D"]
-                left = 0.0 if i == 0 else prev_S
-                con("jump_S", aD * (S[0] - left) + impulses[i], 0.0, 0.0)
-            for j in range(d):
-                cj = {key: float(val[j]) for key, val in c.items()}
-                cjD = {**cj, "s_tau": cj["s_tau"] * prm["D"]}
-                v = {"T": T[j + 1]}
-                if S is not None:
-                    v["S"] = S[j + 1] if kinds["S"] == "state" else S[j]
-                    v["sigma"] = sig[j]
-                if P is not None:
-                    v["P"] = P[j]
-                dT = sum(C[r, j] * T[r] for r in range(d + 1))
-                con("collocation_T", dT - h * m.tension_rate(cjD, v, prm), 0.0, 0.0)
-                if fr:
-                    dS = sum(C[r, j] * S[r] for r in range(d + 1))
-                    ch = {**cjD, "s_tau": cjD["s_tau"] * h, "psi_tau": cj["psi_tau"] * h}
-                    con("collocation_S", m.get("finite_radius").shear_residual(ch, v, dS, prm),
-                        0.0, 0.0)
-                for name, expr, kind in m.path(cjD, v, prm, self.direction):
-                    if kind == "ge0":
-                        con(name, expr, 0.0, np.inf)
-                    else:
-                        con(name, expr, -np.inf, prm["eps"])
-                        comp_pen = comp_pen + prm["rho"] * h * float(Bq[j]) * expr
-            prev_T = sum(Dend[r] * T[r] for r in range(d + 1))
-            if fr:
-                prev_S = sum(Dend[r] * S[r] for r in range(d + 1))
-        T_last = prev_T
-        if fr:
-            con("jump_S", prm["alpha"] * prm["D"] * (0.0 - prev_S) + impulses[N], 0.0, 0.0)
-        if self.direction > 0:
-            con("touchdown_T", T_first - prm["T0"], 0.0, 0.0)
-            obj_end = T_last
-        else:
-            con("touchdown_T", T_last - prm["T0"], 0.0, 0.0)
-            obj_end = T_first
-        x = ca.vertcat(*w)
-        self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
-        gvec = ca.vertcat(*g)
-        self._lbx, self._ubx = np.concatenate(lbw), np.concatenate(ubw)
-        self._x0 = np.concatenate(w0)
-        self._groups = {k: np.array(sum(v, []), dtype=int) for k, v in groups.items()}
-        self.n_variables = int(x.numel())
-        self.n_constraints = int(gvec.numel())
-        self.variable_counts = {k: len(v) for k, v in self._groups.items()}
-        self.constraint_counts = {n: gname.count(n) for n in dict.fromkeys(gname)}
-        self._pts_tau = np.concatenate(pts_tau)
-        self._pts = {key: np.concatenate([c[key] for c in pts_coef]) for key in pts_coef[0]}
-        nlp = {"x": x, "p": prm_sym, "f": -obj_end / prm["T0"] + slip_reg + comp_pen, "g": gvec}
-        self._nlp = nlp
-        self._solver_cold = ca.nlpsol("capstan_ocp", "ipopt", nlp,
+        self._tab = table(self.degree, self.scheme)
+        tr = transcribe(self.geom, self.model, self.nodes, self._tab, self.direction)
+        self._nlp = tr.nlp
+        self._lbx, self._ubx, self._x0 = tr.lbx, tr.ubx, tr.x0
+        self._lbg, self._ubg = tr.lbg, tr.ubg
+        self._groups = tr.groups
+        self._pts_tau, self._pts = tr.pts_tau, tr.pts
+        self.n_variables = int(tr.nlp["x"].numel())
+        self.n_constraints = int(tr.nlp["g"].numel())
+        self.variable_counts = tr.variable_counts
+        self.constraint_counts = tr.constraint_counts
+        self._solver_cold = ca.nlpsol("capstan_ocp", "ipopt", tr.nlp,
                                       ipopt_options(tol=self.tol))
-        self._solver_warm = ca.nlpsol("capstan_ocp_warm", "ipopt", nlp,
+        self._solver_warm = ca.nlpsol("capstan_ocp_warm", "ipopt", tr.nlp,
                                       {**ipopt_options(tol=self.tol),
                                        **warm_start_options(self.warm_mu_init)})
-        self._theta = theta
+        self.build_time_s = time.perf_counter() - t_build
 
     # ------------------------------------------------------------------ solving
     def solve(self, mu: float, alpha: float, D: float = 1.0, T0: float = 1.0,
@@ -253,7 +142,9 @@ class CapstanOCP:
             x0, lam_x, lam_g = self.last["x"], self.last["lam_x"], self.last["lam_g"]
         sol: dict[str, np.ndarray] = {}
         for eps, rho in steps:
-            args: dict[str, Any] = {"x0": x0, "p": [mu, alpha, D, T0, eps, slip_reward, rho],
+            p = {"mu": mu, "alpha": alpha, "D": D, "T0": T0, "eps": eps, "delta": slip_reward,
+                 "rho": rho}
+            args: dict[str, Any] = {"x0": x0, "p": [p[k] for k in _PARAMS],
                                     "lbx": self._lbx, "ubx": self._ubx, "lbg": self._lbg,
                                     "ubg": self._ubg}
             solver = self._solver_cold
@@ -296,12 +187,12 @@ class CapstanOCP:
         s_pts = self._pts["s"] * D
         dirn = self.direction
         reserve = mu * Pc - dirn * Sc
-        Dend = np.asarray(ca.collocation_coeff(list(self._theta))[1]).ravel()
-        T_end = float(T[-1] @ Dend)
+        tab = self._tab
+        T_end = float(T[-1] @ tab.D)
         T_lo, T_td = (T_end, T[0, 0]) if dirn > 0 else (T[0, 0], T_end)
         wts = x[self._groups["w"]] if fr else np.zeros(N + 1)
         if fr:
-            S_end = float(Sv[-1] @ Dend)
+            S_end = float(Sv[-1] @ tab.D)
             shear_lo = S_end if dirn > 0 else -float(Sv[0, 0])
         else:
             shear_lo = 0.0
@@ -309,14 +200,15 @@ class CapstanOCP:
         # points of the end interval, leaving out a point at theta = 1 (Radau) at s = L, whose
         # P the optimum does not determine (NUMERICS.md)
         Pm = Pc.reshape(N, d)
-        P0, PL = _extrapolate(Pm[0], self._theta, 0.0), _extrapolate(Pm[-1], self._theta, 1.0)
+        P0 = lagrange_extrapolate(Pm[0], tab.tau, 0.0)
+        PL = lagrange_extrapolate(Pm[-1], tab.tau, 1.0)
         p_td, p_lo = (P0, PL) if dirn > 0 else (PL, P0)
         td_w, lo_w = (wts[0], wts[N]) if dirn > 0 else (wts[N], wts[0])
         pscale = max(float(np.max(np.abs(mu * Pc))), 1e-300)
         # the optimum does not determine P at a collocation point exactly at lift-off
         # (NUMERICS.md): leave it out of the saturation and complementarity measures
         det = np.ones(reserve.shape, dtype=bool)
-        if dirn > 0 and self._theta[-1] > 1.0 - 1e-12:
+        if dirn > 0 and tab.tau[-1] > 1.0 - 1e-12:
             det[-1] = False
         values = {
             "tension_liftoff": float(T_lo / T_td),
@@ -340,15 +232,6 @@ class CapstanOCP:
             "impulse": wts,
         }
         return values, arrays
-
-
-def _extrapolate(values: np.ndarray, theta: np.ndarray, where: float) -> float:
-    """Lagrange extrapolation of collocation values to ``where`` in {0, 1} of the interval."""
-    keep = np.abs(theta - where) > 1e-12 if len(theta) > 1 else np.ones(theta.shape, bool)
-    th, v = theta[keep], values[keep]
-    lag = [np.prod([(where - th[q]) / (th[p] - th[q]) for q in range(len(th)) if q != p])
-           for p in range(len(th))]
-    return float(np.dot(lag, v))
 
 
 @functools.lru_cache(maxsize=16)
