@@ -30,7 +30,8 @@ penalty from the cold point instead of the LP could cycle (seen at mu = 0.1, alp
 
 (mu, alpha, D, T0, eps, delta, rho) are CasADi parameters: a built problem is cached and
 re-solved warm-started from its previous solution for new values (build once, solve many). IPOPT via
-:func:`claspopt.numerics.ipopt.solve_checked` with ``bound_relax_factor = 0``.
+:func:`claspopt.numerics.ipopt.solve_checked` with ``bound_relax_factor = 0``. The
+transcription (variable and constraint order) is in :mod:`claspopt.capstan.ocp_transcription`.
 """
 
 from __future__ import annotations

@@ -207,7 +207,7 @@ def transcribe(geom: CapstanGeometry, model: CapstanTerms, nodes: np.ndarray, ta
     prm_sym = ca.SX.sym("p", len(PARAMS))
     prm = dict(zip(PARAMS, ca.vertsplit(prm_sym), strict=True))
     b = _Builder(model.variables)
-    # the interval of each mesh interval: the segment holding its midpoint
+    # the segment of each mesh interval: the one holding its midpoint (nodes sit on segment ends)
     k_seg = np.clip(np.floor(0.5 * (nodes[:-1] + nodes[1:])).astype(int), 0, 3)
     pts_tau = points_on_mesh(nodes, tab.tau).reshape(N, tab.degree)
     pts_coef = []

@@ -20,7 +20,8 @@ the angles from the unit chord ``(d, y, z)/D`` with ``y = d tan psi_A``, ``z = d
           Q = \sqrt{1 - s_A^2 s_B^2},
 
 (``s_A = sin psi_A`` etc.). The chord is therefore an explicit function of the monotone
-parameter u; only the arc lengths and the x-coordinates need a quadrature:
+parameter u; only the arc lengths and the x-coordinates need a quadrature
+(:mod:`claspopt.clasp.kinematics`):
 ``ds_A = |dy|/cos psi_A``, ``ds_B = |dz|/cos psi_B``, ``dx_A = tan psi_A |dy|``,
 ``dx_B = tan psi_B |dz|``. This is the event-free reparametrisation of the EQT ODE
 [eq:curve_A]-[eq:curve_B]: the stopping criterion [eq:stopping_criteria] is u = 0.
