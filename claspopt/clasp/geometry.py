@@ -20,7 +20,8 @@ the angles from the unit chord ``(d, y, z)/D`` with ``y = d tan psi_A``, ``z = d
           Q = \sqrt{1 - s_A^2 s_B^2},
 
 (``s_A = sin psi_A`` etc.). The chord is therefore an explicit function of the monotone
-parameter u; only the arc lengths and the x-coordinates need a quadrature:
+parameter u; only the arc lengths and the x-coordinates need a quadrature
+(:mod:`claspopt.clasp.kinematics`):
 ``ds_A = |dy|/cos psi_A``, ``ds_B = |dz|/cos psi_B``, ``dx_A = tan psi_A |dy|``,
 ``dx_B = tan psi_B |dz|``. This is the event-free reparametrisation of the EQT ODE
 [eq:curve_A]-[eq:curve_B]: the stopping criterion [eq:stopping_criteria] is u = 0.
@@ -47,6 +48,8 @@ import threading
 
 import casadi as ca
 import numpy as np
+
+from ..numerics.chebyshev import first_kind_points
 
 __all__ = ["half_functions", "OUTPUTS"]
 
@@ -114,9 +117,7 @@ def sample_function(n: int) -> ca.Function:
     |t1 - t0|/2 of both halves. One flat output keeps the per-call overhead (conversion to
     NumPy) to a single copy; the Chebyshev algebra is done in NumPy on the result.
     """
-    from numpy.polynomial import chebyshev as C
-
-    x = C.chebpts1(n + 1)
+    x = first_kind_points(n)
     thA, thB = ca.SX.sym("theta_A"), ca.SX.sym("theta_B")
     p, q = ca.cos(thA / 2), ca.cos(thB / 2)
     t, ps, qs = ca.SX.sym("t"), ca.SX.sym("p"), ca.SX.sym("q")
