@@ -174,7 +174,11 @@ class Result:
         return getattr(self, name)
 
     def interp(self, name: str) -> Callable[..., Any]:
-        """The interpolant of array ``name`` (e.g. ``curvature_A`` as a function of ``s_A``)."""
+        """The interpolant of array ``name`` (e.g. ``curvature_A`` as a function of ``s_A``).
+
+        Interpolants return NaN outside the sampled range of their argument (they never
+        extrapolate).
+        """
         if name not in self.interpolants:
             raise KeyError(f"no interpolant {name!r}; available: {', '.join(self.interpolants)}")
         return self.interpolants[name]

@@ -286,11 +286,14 @@ class _LazySplines(Mapping):
 
 def _interpolants(arr: dict[str, np.ndarray]) -> Mapping[str, CubicSpline]:
     """Cubic-spline interpolants of the per-tube profiles against arc length from the apex:
-    ``curvature_A(s_A)``, ``beta_A``, ``line_pressure_A``, the same for B, ``s_B_of_s_A``."""
+    ``curvature_A(s_A)``, ``beta_A``, ``line_pressure_A``, the same for B, ``s_B_of_s_A``.
+    Outside the sampled range (0 <= s <= the contact half-length) they return NaN: the
+    profiles are not defined beyond touch-down, and a spline would extrapolate wildly."""
     sA, sB = arr["s_A"], arr["s_B"][::-1]
     fac: dict[str, Callable[[], CubicSpline]] = {}
     for key in ("curvature", "beta", "line_pressure"):
-        fac[f"{key}_A"] = lambda k=key: CubicSpline(sA, arr[f"{k}_A"])
-        fac[f"{key}_B"] = lambda k=key: CubicSpline(sB, arr[f"{k}_B"][::-1])
-    fac["s_B_of_s_A"] = lambda: CubicSpline(sA, arr["s_B"])
+        fac[f"{key}_A"] = lambda k=key: CubicSpline(sA, arr[f"{k}_A"], extrapolate=False)
+        fac[f"{key}_B"] = lambda k=key: CubicSpline(sB, arr[f"{k}_B"][::-1],
+                                                    extrapolate=False)
+    fac["s_B_of_s_A"] = lambda: CubicSpline(sA, arr["s_B"], extrapolate=False)
     return _LazySplines(fac)
