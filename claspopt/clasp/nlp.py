@@ -17,6 +17,7 @@ Richardson-extrapolated from the last two levels.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -34,7 +35,8 @@ __all__ = ["solve", "solve_levels", "level_values", "EXTRAPOLATED"]
 EXTRAPOLATED = ("contact_halflength_A", "contact_halflength_B", "tip_gap")
 
 
-def solve_levels(theta_A: float, theta_B: float, opts: dict, thickness: bool) -> list[Level]:
+def solve_levels(theta_A: float, theta_B: float, opts: dict,
+                 effects: Sequence[str] = ()) -> list[Level]:
     """Solve the contact NLP on all mesh levels, coarse to fine (D = 1, T_A = 1).
 
     Parameters
@@ -43,8 +45,9 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict, thickness: bool) ->
         Opening angles in radians.
     opts:
         The scene's ``[options.nlp]`` with defaults filled in.
-    thickness:
-        Add the tube non-self-intersection rows (effect ``thickness``).
+    effects:
+        The scene's effects; each adds its term (:mod:`claspopt.clasp.nlp_terms`), e.g.
+        ``thickness`` the tube non-self-intersection rows.
 
     Returns
     -------
@@ -62,7 +65,7 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict, thickness: bool) ->
     n0 = max(int(np.ceil(ell / h0)), 4)
     lay = Lay(n0, n0, ell / n0, ell / n0)
     x0 = initial_guess(lay, loads, perturb=opts["perturbation"], seed=opts["seed"])
-    common = dict(distance=opts["distance"], window=opts["window"], thickness=thickness,
+    common = dict(distance=opts["distance"], window=opts["window"], effects=tuple(effects),
                   tol=opts["tol"])
     level = solve_level(lay, loads, x0, band=0.5, **common)
     levels = [level]
@@ -301,12 +304,11 @@ def solve(scene: Scene) -> Result:
     """
     prm = scene.params
     opts = scene.method_options("nlp")
-    thickness = "thickness" in scene.effects
     t0 = time.perf_counter()
     thA, thB = np.radians(prm["theta_A_deg"]), np.radians(prm["theta_B_deg"])
     D, TA, rho = prm["diameter"], prm["tension_A"], prm["radius_ratio_A"]
     loads = Loads(thA, thB)
-    levels = solve_levels(thA, thB, opts, thickness)
+    levels = solve_levels(thA, thB, opts, scene.effects)
     v = level_values(levels[-1], loads, rho, opts["smoothing"])
     extrap = {}
     if opts["extrapolation"] and len(levels) >= 2:

@@ -11,6 +11,7 @@ directions interpolated in arc length.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,7 +19,7 @@ from scipy.spatial import cKDTree
 
 from ..numerics.ipopt import solve_checked, warm_start_options
 from ..result import SolverError, Status
-from .nlp_model import Built, Layout2D, Layout3D, Loads, Pairs, build
+from .nlp_model import Built, Layout2D, Layout3D, Loads, Pairs, build, nlp_terms
 
 __all__ = ["Level", "find_pairs", "initial_guess", "solve_level", "refine"]
 
@@ -194,7 +195,7 @@ def _perturb(r: np.ndarray, h: float, eps: float, rng: np.random.Generator) -> n
 
 
 def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, distance: str,
-                band: float, window: int, thickness: bool, max_rounds: int = 60,
+                band: float, window: int, effects: Sequence[str] = (), max_rounds: int = 60,
                 tol: float = 1e-10, lam0: dict | None = None,
                 mu_init: float | None = None) -> Level:
     """Active-set rounds on one mesh until the trust region is inactive and all pairs clear D.
@@ -210,8 +211,8 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
     band, window:
         Candidate radius D + band and partner window (see :func:`find_pairs`); the trust
         region is band/(2√3) per coordinate.
-    thickness:
-        Effect ``thickness``.
+    effects:
+        The scene's effects (terms of :mod:`claspopt.clasp.nlp_terms`).
     max_rounds, tol, lam0, mu_init:
         Round limit, IPOPT tolerance, multipliers to warm-start from, initial barrier.
 
@@ -239,7 +240,7 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
                            halves3d=layout.variant == "3d")
         ipopt = {"tol": tol, **(warm_start_options(1e-6) if prev is not None else
                                 {"mu_init": mu_init} if mu_init else {})}
-        built = build(layout, loads, pairs, thickness=thickness, centre=x, trust=trust,
+        built = build(layout, nlp_terms(layout, loads, pairs, effects), centre=x, trust=trust,
                       ipopt=ipopt)
         build_t += built.build_time_s
         args = {"x0": x, "lbx": built.lbx, "ubx": built.ubx, "lbg": built.lbg,

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from claspopt.clasp.nlp_model import Layout2D, Layout3D, Loads, build, max_turning
+from claspopt.clasp.nlp_model import Layout2D, Layout3D, Loads, build, max_turning, nlp_terms
 from claspopt.clasp.nlp_post import local_slope, touchdown_arclength
 from claspopt.clasp.nlp_solver import find_pairs, initial_guess
 from claspopt.scene import SceneError, load_scene
@@ -37,14 +37,38 @@ def test_thickness_adds_only_its_rows(Lay):
     x = initial_guess(lay, loads)
     rA, rB = lay.positions(x)
     pairs = find_pairs(rA, rB, "node_node", 1.5, 3)
-    plain = build(lay, loads, pairs, thickness=False)
-    thick = build(lay, loads, pairs, thickness=True)
+    plain = build(lay, nlp_terms(lay, loads, pairs))
+    thick = build(lay, nlp_terms(lay, loads, pairs, ["thickness"]))
     assert plain.solver.size_in(0) == thick.solver.size_in(0) == (lay.nx, 1)
     assert "thickness" not in plain.rows
     n_extra = len(thick.lbg) - len(plain.lbg)
     expected = (20 + 24) if Lay is Layout2D else (2 * 20 - 1) + (2 * 24 - 1)
     assert n_extra == expected
     assert thick.rows["thickness"].stop - thick.rows["thickness"].start == expected
+
+
+@pytest.mark.parametrize("Lay", [Layout2D, Layout3D])
+def test_terms_build_only_their_rows(Lay):
+    """The problem is the sum of its terms: each term's rows in the term order, the base rows
+    identical with or without the effect, and no term but the string declares variables."""
+    lay = Lay(10, 12, 0.2, 0.2)
+    loads = Loads(np.radians(46.5), np.radians(27.0))
+    rA, rB = lay.positions(initial_guess(lay, loads))
+    pairs = find_pairs(rA, rB, "node_segment", 1.5, 3)
+    plain, thick = nlp_terms(lay, loads, pairs), nlp_terms(lay, loads, pairs, ["thickness"])
+    assert plain.names == ("string", "gauge", "contact")
+    assert thick.names == ("string", "gauge", "contact", "thickness")
+    assert plain.variables == thick.variables == dict(lay.variables)
+    assert all(not t.variables for t in thick if t.name != "string")
+    bp, bt = build(lay, plain), build(lay, thick)
+    base = ["links", "unit", "pin", "contact"] if Lay is Layout3D else ["links", "pin", "contact"]
+    assert list(bp.rows) == base and list(bt.rows) == base + ["thickness"]
+    assert all(bp.rows[k] == bt.rows[k] for k in base)
+    assert bp.rows["contact"].stop - bp.rows["contact"].start == pairs.count
+    assert bp.thickness is None and bt.thickness is not None
+    np.testing.assert_array_equal(bt.lbg[:len(bp.lbg)], bp.lbg)
+    with pytest.raises(ValueError, match="no term"):
+        nlp_terms(lay, loads, pairs, ["friction"])
 
 
 def test_max_turning_is_the_radius_bound():
