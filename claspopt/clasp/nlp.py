@@ -21,6 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..numerics.collocation import richardson
 from ..result import Result, SolverError, Status
 from ..scene import Scene
 from . import nlp_post as post
@@ -314,7 +315,7 @@ def solve(scene: Scene) -> Result:
     if opts["extrapolation"] and len(levels) >= 2:
         vc = level_values(levels[-2], loads, rho, opts["smoothing"])
         for key in EXTRAPOLATED:
-            extrap[key] = (4 * v[key] - vc[key]) / 3
+            extrap[key] = richardson(vc[key], v[key], order=2)
     values = scaled_values(v, extrap, loads, D, TA, levels[-1])
     arrays = arrays_of(v, D, TA, rho, prm["strand_length"], loads)
     stats = {
