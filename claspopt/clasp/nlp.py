@@ -53,7 +53,8 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict,
     Returns
     -------
     list of Level
-        The converged level of every mesh; the last one is the finest.
+        The converged level of every mesh; the last one is the finest. If a level's active-set
+        loop did not settle the list ends with it (``settled = False``).
     """
     loads = Loads(theta_A, theta_B)
     Lay = Layout3D if opts["variant"] == "3d" else Layout2D
@@ -70,7 +71,7 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict,
                   tol=opts["tol"])
     level = solve_level(lay, loads, x0, band=0.5, **common)
     levels = [level]
-    if k == 0:
+    if k == 0 or not level.settled:
         return levels
     # trim the chains to the contact plus a margin: the strands beyond carry no information
     vals = level_values(level, loads, 0.5, opts["smoothing"], check=False)
@@ -83,6 +84,8 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict,
         level = solve_level(lay, loads, refine(level, lay), band=opts["band"] * h,
                             mu_init=1e-4, **common)
         levels.append(level)
+        if not level.settled:
+            break
     return levels
 
 
@@ -283,6 +286,34 @@ def _symmetry(level: Level) -> dict:
     return {"distance_from_planar": float(planar), "distance_from_symmetric": float(sym)}
 
 
+def _stats(levels: list[Level], t0: float) -> dict:
+    """Per-level and total solver statistics."""
+    return {
+        "levels": [{"mesh_size": lv.layout.hA, "nodes": int(lv.layout.nx), "rounds": lv.rounds,
+                    "iterations": lv.iterations, "pairs": lv.pairs.count,
+                    "build_time_s": lv.build_time_s, "solve_time_s": lv.solve_time_s}
+                   for lv in levels],
+        "iterations": sum(lv.iterations for lv in levels),
+        "build_time_s": sum(lv.build_time_s for lv in levels),
+        "solve_time_s": sum(lv.solve_time_s for lv in levels),
+        "return_status": levels[-1].stats[-1]["return_status"],
+        "wall_time_s": time.perf_counter() - t0,
+    }
+
+
+def _failure(scene: Scene, levels: list[Level], t0: float, message: str,
+             status: Status) -> Result:
+    """The failed Result with the last iterate: the nodes of the finest level reached (half
+    tubes from the apex for ``planar``), in units of D, and the statistics so far."""
+    D = scene.params["diameter"]
+    last = levels[-1]
+    rA, rB = last.layout.positions(last.x)
+    return Result(model=scene.model, method=scene.method, effects=scene.effects,
+                  params=dict(scene.params), success=False, status=status, message=message,
+                  values={"mesh_size": float(last.layout.hA) * D},
+                  arrays={"nodes_A": rA * D, "nodes_B": rB * D}, stats=_stats(levels, t0))
+
+
 def solve(scene: Scene) -> Result:
     """Solve an ``ideal_clasp`` scene by the contact NLP. See the module docstring.
 
@@ -301,7 +332,8 @@ def solve(scene: Scene) -> Result:
     Raises
     ------
     SolverError
-        If IPOPT fails, the active-set loop does not settle or a chain is too short.
+        If IPOPT fails, the active-set loop does not settle or a chain is too short; in the
+        last two cases its ``result`` holds the last iterate (``nodes_A``, ``nodes_B``).
     """
     prm = scene.params
     opts = scene.method_options("nlp")
@@ -310,25 +342,22 @@ def solve(scene: Scene) -> Result:
     D, TA, rho = prm["diameter"], prm["tension_A"], prm["radius_ratio_A"]
     loads = Loads(thA, thB)
     levels = solve_levels(thA, thB, opts, scene.effects)
-    v = level_values(levels[-1], loads, rho, opts["smoothing"])
+    if not levels[-1].settled:
+        msg = f"clasp nlp: active-set loop did not settle in {levels[-1].rounds} rounds"
+        status = Status.ACTIVE_SET_NOT_CONVERGED
+        raise SolverError(msg, status, _failure(scene, levels, t0, msg, status))
     extrap = {}
-    if opts["extrapolation"] and len(levels) >= 2:
-        vc = level_values(levels[-2], loads, rho, opts["smoothing"])
-        for key in EXTRAPOLATED:
-            extrap[key] = richardson(vc[key], v[key], order=2)
+    try:
+        v = level_values(levels[-1], loads, rho, opts["smoothing"])
+        if opts["extrapolation"] and len(levels) >= 2:
+            vc = level_values(levels[-2], loads, rho, opts["smoothing"])
+            extrap = {key: richardson(vc[key], v[key], order=2) for key in EXTRAPOLATED}
+    except SolverError as exc:  # a chain too short: hand back the iterate
+        exc.result = _failure(scene, levels, t0, str(exc), exc.status)
+        raise
     values = scaled_values(v, extrap, loads, D, TA, levels[-1])
     arrays = arrays_of(v, D, TA, rho, prm["strand_length"], loads)
-    stats = {
-        "levels": [{"mesh_size": lv.layout.hA, "nodes": int(lv.layout.nx), "rounds": lv.rounds,
-                    "iterations": lv.iterations, "pairs": lv.pairs.count,
-                    "build_time_s": lv.build_time_s, "solve_time_s": lv.solve_time_s}
-                   for lv in levels],
-        "iterations": sum(lv.iterations for lv in levels),
-        "build_time_s": sum(lv.build_time_s for lv in levels),
-        "solve_time_s": sum(lv.solve_time_s for lv in levels),
-        "return_status": levels[-1].stats[-1]["return_status"],
-        "wall_time_s": time.perf_counter() - t0,
-    }
+    stats = _stats(levels, t0)
     if extrap:
         stats["unextrapolated"] = {k: v[k] * D for k in EXTRAPOLATED}
     return Result(model=scene.model, method=scene.method, effects=scene.effects,

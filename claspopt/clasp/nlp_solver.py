@@ -18,7 +18,6 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..numerics.ipopt import solve_checked, warm_start_options
-from ..result import SolverError, Status
 from .nlp_model import Built, Layout2D, Layout3D, Loads, Pairs, build, nlp_terms
 
 __all__ = ["Level", "find_pairs", "initial_guess", "solve_level", "refine"]
@@ -31,7 +30,8 @@ SLACK = 0.05
 
 @dataclass
 class Level:
-    """The converged solution on one mesh."""
+    """The solution on one mesh: converged, or the last round's iterate if ``settled`` is
+    false (the active-set loop reached its round limit)."""
 
     layout: Layout2D | Layout3D
     x: np.ndarray
@@ -44,6 +44,7 @@ class Level:
     build_time_s: float
     solve_time_s: float
     stats: list[dict] = field(default_factory=list)
+    settled: bool = True
 
 
 def find_pairs(rA: np.ndarray, rB: np.ndarray, distance: str, radius: float, window: int,
@@ -219,11 +220,13 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
     Returns
     -------
     Level
+        Converged, or with ``settled = False`` the iterate of the last round if the rounds
+        did not settle within ``max_rounds``.
 
     Raises
     ------
     SolverError
-        If IPOPT fails or the rounds do not settle.
+        If IPOPT fails.
     """
     x = np.asarray(x0, float).copy()
     trust = band / (2 * np.sqrt(3.0))
@@ -262,11 +265,11 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
         bad = violations(rA, rB, distance, h)
         extra = np.unique(np.concatenate([extra, bad]), axis=0)
         left = _left_segment(pairs, built, sol["lam_g"], rA, rB, drop)
-        if not active and not len(bad) and not left:
-            return Level(layout, x, sol["lam_g"], sol["lam_x"], pairs, built, rnd, iters,
-                         build_t, solve_t, stats)
-    raise SolverError(f"clasp nlp: active-set loop did not settle in {max_rounds} rounds",
-                      Status.ACTIVE_SET_NOT_CONVERGED)
+        settled = not active and not len(bad) and not left
+        if settled or rnd == max_rounds:
+            break
+    return Level(layout, x, sol["lam_g"], sol["lam_x"], pairs, built, rnd, iters, build_t,
+                 solve_t, stats, settled)
 
 
 def _left_segment(pairs: Pairs, built: Built, lam_g: np.ndarray, rA, rB, drop) -> bool:

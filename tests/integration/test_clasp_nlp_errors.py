@@ -1,5 +1,6 @@
 """Error paths and units of the clasp NLP."""
 
+import numpy as np
 import pytest
 
 import claspopt
@@ -31,3 +32,32 @@ def test_units_scale_with_diameter_and_tension():
                                                        rel=1e-9)
     assert big["total_contact_force"] == pytest.approx(T * one["total_contact_force"], rel=1e-9)
     assert big["tension_B"] == pytest.approx(T * one["tension_B"], rel=1e-14)
+
+
+def test_chain_too_short_hands_back_the_iterate():
+    scene = {**BASE, "params": {"theta_A_deg": 20.0, "theta_B_deg": 20.0},
+             "options": {"nlp": {"chain_halflength": 0.5, "mesh_size": 0.025}}}
+    res = claspopt.solve(scene, throw=False)
+    assert not res.success and res.status == "chain_too_short"
+    assert "contact reaches the end" in res.message
+    assert res.nodes_A.shape[1] == 3 and res.nodes_B.shape[1] == 3
+    assert res.stats["levels"]
+
+
+def test_active_set_not_settled_hands_back_the_iterate(monkeypatch):
+    """A round limit the loop cannot meet: the error names it and carries the last round."""
+    from functools import partial
+
+    from claspopt.clasp import nlp
+
+    monkeypatch.setattr(nlp, "solve_level", partial(nlp.solve_level, max_rounds=1))
+    scene = {**BASE, "params": {"theta_A_deg": 46.5, "theta_B_deg": 27.0},
+             "options": {"nlp": {"mesh_size": 0.05}}}
+    with pytest.raises(SolverError, match="did not settle in 1 rounds") as info:
+        claspopt.solve(scene)
+    assert info.value.status == "active_set_not_converged"
+    res = info.value.result
+    assert not res.success and res.status == "active_set_not_converged"
+    assert res.mesh_size == res.stats["levels"][-1]["mesh_size"]
+    assert np.all(np.isfinite(res.nodes_A)) and np.all(np.isfinite(res.nodes_B))
+    assert res.stats["levels"][-1]["rounds"] == 1
