@@ -10,7 +10,6 @@ directions interpolated in arc length.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -333,9 +332,3 @@ def refine(level: Level, layout: Layout2D | Layout3D) -> np.ndarray:
         new.append(out + mid)
     return layout.from_positions(*new)
 
-
-def timed(fn, *a, **k):
-    """Call ``fn`` and return (result, seconds)."""
-    t0 = time.perf_counter()
-    out = fn(*a, **k)
-    return out, time.perf_counter() - t0
