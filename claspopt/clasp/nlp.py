@@ -17,9 +17,11 @@ Richardson-extrapolated from the last two levels.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 
 import numpy as np
 
+from ..numerics.collocation import richardson
 from ..result import Result, SolverError, Status
 from ..scene import Scene
 from . import nlp_post as post
@@ -34,7 +36,8 @@ __all__ = ["solve", "solve_levels", "level_values", "EXTRAPOLATED"]
 EXTRAPOLATED = ("contact_halflength_A", "contact_halflength_B", "tip_gap")
 
 
-def solve_levels(theta_A: float, theta_B: float, opts: dict, thickness: bool) -> list[Level]:
+def solve_levels(theta_A: float, theta_B: float, opts: dict,
+                 effects: Sequence[str] = ()) -> list[Level]:
     """Solve the contact NLP on all mesh levels, coarse to fine (D = 1, T_A = 1).
 
     Parameters
@@ -43,13 +46,15 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict, thickness: bool) ->
         Opening angles in radians.
     opts:
         The scene's ``[options.nlp]`` with defaults filled in.
-    thickness:
-        Add the tube non-self-intersection rows (effect ``thickness``).
+    effects:
+        The scene's effects; each adds its term (:mod:`claspopt.clasp.nlp_terms`), e.g.
+        ``thickness`` the tube non-self-intersection rows.
 
     Returns
     -------
     list of Level
-        The converged level of every mesh; the last one is the finest.
+        The converged level of every mesh; the last one is the finest. If a level's active-set
+        loop did not settle the list ends with it (``settled = False``).
     """
     loads = Loads(theta_A, theta_B)
     Lay = Layout3D if opts["variant"] == "3d" else Layout2D
@@ -62,11 +67,11 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict, thickness: bool) ->
     n0 = max(int(np.ceil(ell / h0)), 4)
     lay = Lay(n0, n0, ell / n0, ell / n0)
     x0 = initial_guess(lay, loads, perturb=opts["perturbation"], seed=opts["seed"])
-    common = dict(distance=opts["distance"], window=opts["window"], thickness=thickness,
+    common = dict(distance=opts["distance"], window=opts["window"], effects=tuple(effects),
                   tol=opts["tol"])
     level = solve_level(lay, loads, x0, band=0.5, **common)
     levels = [level]
-    if k == 0:
+    if k == 0 or not level.settled:
         return levels
     # trim the chains to the contact plus a margin: the strands beyond carry no information
     vals = level_values(level, loads, 0.5, opts["smoothing"], check=False)
@@ -79,6 +84,8 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict, thickness: bool) ->
         level = solve_level(lay, loads, refine(level, lay), band=opts["band"] * h,
                             mu_init=1e-4, **common)
         levels.append(level)
+        if not level.settled:
+            break
     return levels
 
 
@@ -279,6 +286,34 @@ def _symmetry(level: Level) -> dict:
     return {"distance_from_planar": float(planar), "distance_from_symmetric": float(sym)}
 
 
+def _stats(levels: list[Level], t0: float) -> dict:
+    """Per-level and total solver statistics."""
+    return {
+        "levels": [{"mesh_size": lv.layout.hA, "nodes": int(lv.layout.nx), "rounds": lv.rounds,
+                    "iterations": lv.iterations, "pairs": lv.pairs.count,
+                    "build_time_s": lv.build_time_s, "solve_time_s": lv.solve_time_s}
+                   for lv in levels],
+        "iterations": sum(lv.iterations for lv in levels),
+        "build_time_s": sum(lv.build_time_s for lv in levels),
+        "solve_time_s": sum(lv.solve_time_s for lv in levels),
+        "return_status": levels[-1].stats[-1]["return_status"],
+        "wall_time_s": time.perf_counter() - t0,
+    }
+
+
+def _failure(scene: Scene, levels: list[Level], t0: float, message: str,
+             status: Status) -> Result:
+    """The failed Result with the last iterate: the nodes of the finest level reached (half
+    tubes from the apex for ``planar``), in units of D, and the statistics so far."""
+    D = scene.params["diameter"]
+    last = levels[-1]
+    rA, rB = last.layout.positions(last.x)
+    return Result(model=scene.model, method=scene.method, effects=scene.effects,
+                  params=dict(scene.params), success=False, status=status, message=message,
+                  values={"mesh_size": float(last.layout.hA) * D},
+                  arrays={"nodes_A": rA * D, "nodes_B": rB * D}, stats=_stats(levels, t0))
+
+
 def solve(scene: Scene) -> Result:
     """Solve an ``ideal_clasp`` scene by the contact NLP. See the module docstring.
 
@@ -297,35 +332,32 @@ def solve(scene: Scene) -> Result:
     Raises
     ------
     SolverError
-        If IPOPT fails, the active-set loop does not settle or a chain is too short.
+        If IPOPT fails, the active-set loop does not settle or a chain is too short; in the
+        last two cases its ``result`` holds the last iterate (``nodes_A``, ``nodes_B``).
     """
     prm = scene.params
     opts = scene.method_options("nlp")
-    thickness = "thickness" in scene.effects
     t0 = time.perf_counter()
     thA, thB = np.radians(prm["theta_A_deg"]), np.radians(prm["theta_B_deg"])
     D, TA, rho = prm["diameter"], prm["tension_A"], prm["radius_ratio_A"]
     loads = Loads(thA, thB)
-    levels = solve_levels(thA, thB, opts, thickness)
-    v = level_values(levels[-1], loads, rho, opts["smoothing"])
+    levels = solve_levels(thA, thB, opts, scene.effects)
+    if not levels[-1].settled:
+        msg = f"clasp nlp: active-set loop did not settle in {levels[-1].rounds} rounds"
+        status = Status.ACTIVE_SET_NOT_CONVERGED
+        raise SolverError(msg, status, _failure(scene, levels, t0, msg, status))
     extrap = {}
-    if opts["extrapolation"] and len(levels) >= 2:
-        vc = level_values(levels[-2], loads, rho, opts["smoothing"])
-        for key in EXTRAPOLATED:
-            extrap[key] = (4 * v[key] - vc[key]) / 3
+    try:
+        v = level_values(levels[-1], loads, rho, opts["smoothing"])
+        if opts["extrapolation"] and len(levels) >= 2:
+            vc = level_values(levels[-2], loads, rho, opts["smoothing"])
+            extrap = {key: richardson(vc[key], v[key], order=2) for key in EXTRAPOLATED}
+    except SolverError as exc:  # a chain too short: hand back the iterate
+        exc.result = _failure(scene, levels, t0, str(exc), exc.status)
+        raise
     values = scaled_values(v, extrap, loads, D, TA, levels[-1])
     arrays = arrays_of(v, D, TA, rho, prm["strand_length"], loads)
-    stats = {
-        "levels": [{"mesh_size": lv.layout.hA, "nodes": int(lv.layout.nx), "rounds": lv.rounds,
-                    "iterations": lv.iterations, "pairs": lv.pairs.count,
-                    "build_time_s": lv.build_time_s, "solve_time_s": lv.solve_time_s}
-                   for lv in levels],
-        "iterations": sum(lv.iterations for lv in levels),
-        "build_time_s": sum(lv.build_time_s for lv in levels),
-        "solve_time_s": sum(lv.solve_time_s for lv in levels),
-        "return_status": levels[-1].stats[-1]["return_status"],
-        "wall_time_s": time.perf_counter() - t0,
-    }
+    stats = _stats(levels, t0)
     if extrap:
         stats["unextrapolated"] = {k: v[k] * D for k in EXTRAPOLATED}
     return Result(model=scene.model, method=scene.method, effects=scene.effects,

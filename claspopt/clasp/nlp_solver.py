@@ -10,15 +10,14 @@ directions interpolated in arc length.
 
 from __future__ import annotations
 
-import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from ..numerics.ipopt import solve_checked, warm_start_options
-from ..result import SolverError, Status
-from .nlp_model import Built, Layout2D, Layout3D, Loads, Pairs, build
+from .nlp_model import Built, Layout2D, Layout3D, Loads, Pairs, build, nlp_terms
 
 __all__ = ["Level", "find_pairs", "initial_guess", "solve_level", "refine"]
 
@@ -30,7 +29,8 @@ SLACK = 0.05
 
 @dataclass
 class Level:
-    """The converged solution on one mesh."""
+    """The solution on one mesh: converged, or the last round's iterate if ``settled`` is
+    false (the active-set loop reached its round limit)."""
 
     layout: Layout2D | Layout3D
     x: np.ndarray
@@ -43,6 +43,7 @@ class Level:
     build_time_s: float
     solve_time_s: float
     stats: list[dict] = field(default_factory=list)
+    settled: bool = True
 
 
 def find_pairs(rA: np.ndarray, rB: np.ndarray, distance: str, radius: float, window: int,
@@ -194,7 +195,7 @@ def _perturb(r: np.ndarray, h: float, eps: float, rng: np.random.Generator) -> n
 
 
 def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, distance: str,
-                band: float, window: int, thickness: bool, max_rounds: int = 60,
+                band: float, window: int, effects: Sequence[str] = (), max_rounds: int = 60,
                 tol: float = 1e-10, lam0: dict | None = None,
                 mu_init: float | None = None) -> Level:
     """Active-set rounds on one mesh until the trust region is inactive and all pairs clear D.
@@ -210,19 +211,21 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
     band, window:
         Candidate radius D + band and partner window (see :func:`find_pairs`); the trust
         region is band/(2√3) per coordinate.
-    thickness:
-        Effect ``thickness``.
+    effects:
+        The scene's effects (terms of :mod:`claspopt.clasp.nlp_terms`).
     max_rounds, tol, lam0, mu_init:
         Round limit, IPOPT tolerance, multipliers to warm-start from, initial barrier.
 
     Returns
     -------
     Level
+        Converged, or with ``settled = False`` the iterate of the last round if the rounds
+        did not settle within ``max_rounds``.
 
     Raises
     ------
     SolverError
-        If IPOPT fails or the rounds do not settle.
+        If IPOPT fails.
     """
     x = np.asarray(x0, float).copy()
     trust = band / (2 * np.sqrt(3.0))
@@ -239,7 +242,7 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
                            halves3d=layout.variant == "3d")
         ipopt = {"tol": tol, **(warm_start_options(1e-6) if prev is not None else
                                 {"mu_init": mu_init} if mu_init else {})}
-        built = build(layout, loads, pairs, thickness=thickness, centre=x, trust=trust,
+        built = build(layout, nlp_terms(layout, loads, pairs, effects), centre=x, trust=trust,
                       ipopt=ipopt)
         build_t += built.build_time_s
         args = {"x0": x, "lbx": built.lbx, "ubx": built.ubx, "lbg": built.lbg,
@@ -261,11 +264,11 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
         bad = violations(rA, rB, distance, h)
         extra = np.unique(np.concatenate([extra, bad]), axis=0)
         left = _left_segment(pairs, built, sol["lam_g"], rA, rB, drop)
-        if not active and not len(bad) and not left:
-            return Level(layout, x, sol["lam_g"], sol["lam_x"], pairs, built, rnd, iters,
-                         build_t, solve_t, stats)
-    raise SolverError(f"clasp nlp: active-set loop did not settle in {max_rounds} rounds",
-                      Status.ACTIVE_SET_NOT_CONVERGED)
+        settled = not active and not len(bad) and not left
+        if settled or rnd == max_rounds:
+            break
+    return Level(layout, x, sol["lam_g"], sol["lam_x"], pairs, built, rnd, iters, build_t,
+                 solve_t, stats, settled)
 
 
 def _left_segment(pairs: Pairs, built: Built, lam_g: np.ndarray, rA, rB, drop) -> bool:
@@ -329,9 +332,3 @@ def refine(level: Level, layout: Layout2D | Layout3D) -> np.ndarray:
         new.append(out + mid)
     return layout.from_positions(*new)
 
-
-def timed(fn, *a, **k):
-    """Call ``fn`` and return (result, seconds)."""
-    t0 = time.perf_counter()
-    out = fn(*a, **k)
-    return out, time.perf_counter() - t0
