@@ -244,12 +244,12 @@ def solve(scene: Scene) -> Result:
     res.stats.update({"solve_time_s": t_solve, "setup_time_s": t1 - t0,
                       "chebyshev_degree": out["degree"], "chebyshev_pieces": out["pieces"]})
     if not out["converged"]:
-        raise SolverError(
+        res.message = (
             f"capstan/shooting: Chebyshev pieces did not reach rtol={opts['rtol']:g} with "
             f"max_pieces={opts['max_pieces']} per segment (alpha={alpha:g}, mu={mu:g}: the "
             "touch-down layer of width ~mu*alpha*D is too thin; use the reduced model or raise "
-            "max_pieces)",
-            status, res)
+            "max_pieces); the arrays are the last, unconverged iterate")
+        raise SolverError(res.message, status, res)
     return res
 
 
