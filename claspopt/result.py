@@ -94,6 +94,27 @@ class Status(enum.StrEnum):
     ACTIVE_SET_NOT_CONVERGED = ("active_set_not_converged", False,
                                 "the contact active-set loop did not settle",
                                 "refine the mesh sequence (coarse_mesh_size) or raise band")
+    # -- a-posteriori checks that failed (the solver converged, the answer is not trusted)
+    COMPLEMENTARITY_VIOLATED = ("complementarity_violated", False,
+                                "the complementarity residual exceeds its tolerance",
+                                "refine the mesh where the contact or slip changes, or use "
+                                "the MPCC penalty")
+    FRICTION_RESERVE_VIOLATED = ("friction_reserve_violated", False,
+                                 "friction is not saturated where the tube slides",
+                                 "refine the mesh (grading) or tighten tol")
+    MULTIPLIER_SIGN = ("multiplier_sign", False,
+                       "a contact force or pressure has the wrong sign",
+                       "refine the mesh; check the contact set")
+    MESH_NOT_CONVERGED = ("mesh_not_converged", False,
+                          "two meshes disagree on a reported output beyond its tolerance",
+                          "refine the mesh (more intervals or a smaller mesh_size)")
+    INVARIANT_VIOLATED = ("invariant_violated", False,
+                          "an invariant of the integrated solution is violated",
+                          "tighten rtol, or move the scene away from a degenerate limit")
+    DISAGREES_WITH_ORACLE = ("disagrees_with_oracle", False,
+                             "the solution fails its admissibility check against an "
+                             "independent method",
+                             "use the method the message names for this scene")
 
 
 class SolverError(RuntimeError):
