@@ -19,11 +19,11 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from ..claim import FAILS, HOLDS, NOT_CHECKABLE, VERDICTS, Claim
+from ..claim import ASSUMPTION_VIOLATED, FAILS, HOLDS, NOT_CHECKABLE, VERDICTS, Claim
 from ..models import MODELS
 
 __all__ = ["Claim", "checks", "run_claims", "claims_markdown", "write_claims", "HOLDS",
-           "FAILS", "NOT_CHECKABLE", "VERDICTS"]
+           "FAILS", "ASSUMPTION_VIOLATED", "NOT_CHECKABLE", "VERDICTS"]
 
 
 def checks() -> dict[str, list[Callable[[bool], Claim]]]:
@@ -58,12 +58,14 @@ def _fmt(v: Any) -> str:
 
 def claims_markdown(claims: list[Claim]) -> str:
     """The claims table (Markdown)."""
-    lines = ["| id | section | claim | paper | computed | tolerance | verdict | detail |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| id | section | claim | paper | computed | tolerance | verdict | detail | "
+             "checked independently | by construction |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for c in claims:
         comp = "; ".join(f"{k}: {_fmt(v)}" for k, v in c.computed.items())
         lines.append(f"| {c.id} | {c.section} | {c.statement} | {_fmt(c.paper_value)} | "
-                     f"{comp} | {_fmt(c.tolerance)} | **{c.verdict}** | {c.detail} |")
+                     f"{comp} | {_fmt(c.tolerance)} | **{c.verdict}** | {c.detail} | "
+                     f"{c.checked} | {c.by_construction} |")
     return "\n".join(lines)
 
 
