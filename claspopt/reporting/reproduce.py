@@ -95,8 +95,9 @@ def _claims(out: Path, quick: bool, problems: Path) -> str:
 
     claims = run_claims(quick=quick)
     write_claims(claims, out)
-    counts = {v: sum(c.verdict == v for c in claims) for v in ("holds", "fails",
-                                                                "not checkable")}
+    from ..claim import VERDICTS
+
+    counts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
     return ", ".join(f"{n} {v}" for v, n in counts.items())
 
 
