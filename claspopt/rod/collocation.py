@@ -16,7 +16,6 @@ continuation warm-starts it (:func:`claspopt.numerics.ipopt.warm_start_options`)
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -24,22 +23,40 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
-from scipy.interpolate import BarycentricInterpolator
 
+from ..numerics.collocation import (
+    chebyshev_graded_mesh,
+    collocation_residuals,
+    end_value,
+    interval_quadrature,
+    piecewise_interpolant,
+    points_on_mesh,
+    table,
+)
+from ..numerics.continuation import (
+    SolveAt,
+    follow,
+    load_path,
+    log_secant_ratio,
+    secant_primal,
+    secant_ratio,
+    warm_start,
+)
 from ..numerics.ipopt import ipopt_options, solve_checked, warm_start_options
 from ..result import Result, SolverError, Status
 from ..scene import Scene
+from .loading import reach_scene_load
 from .model import Geometry, Terms, arc_bc, free_rhs, string_guess
 from .results import ArcSolution, arc_result
 
-__all__ = ["ArcCollocation", "solve", "graded_mesh"]
+__all__ = ["ArcCollocation", "solve", "graded_mesh", "built", "continue_to", "block_curve",
+           "load_path", "secant_ratio"]
 
 NX = 4  # theta, kappa, y, z
 
-
-def graded_mesh(n: int) -> np.ndarray:
-    """Chebyshev-graded mesh on [0, 1], refined at both ends where the layers are."""
-    return 0.5 * (1 - np.cos(np.pi * np.arange(n + 1) / n))
+#: the Chebyshev-graded mesh on [0, 1] (refined at both ends, where the layers are); the
+#: name is kept for compatibility
+graded_mesh = chebyshev_graded_mesh
 
 
 @dataclass
@@ -59,26 +76,16 @@ class ArcCollocation:
     last: dict | None = field(default=None, init=False)
 
     def __post_init__(self) -> None:
-        self.mesh = graded_mesh(self.n_intervals)
-        d = self.degree
-        self.tau_c = np.array(ca.collocation_points(d, self.scheme))
-        C, D, B = ca.collocation_coeff(self.tau_c.tolist())
-        self._quad = np.array(B).ravel()
+        self.mesh = chebyshev_graded_mesh(self.n_intervals)
+        self.table = table(self.degree, self.scheme)
+        self.tau_c = self.table.tau
         s1, n_y, f_z, c_z = (ca.SX.sym(k) for k in ("s1", "n_y", "f_z", "c_z"))
         P = ca.SX.sym("p", 5)  # L, w, theta_c, load, mode
         L, w, thc, load, mode = (P[i] for i in range(5))
         N = self.n_intervals
         Xm = ca.SX.sym("Xm", NX, N + 1)  # mesh points
-        Xc = ca.SX.sym("Xc", NX, N * d)  # collocation points
-        g = []
-        for k in range(N):
-            h = float(self.mesh[k + 1] - self.mesh[k])
-            Z = ca.horzcat(Xm[:, k], Xc[:, k * d:(k + 1) * d])
-            dZ = Z @ C
-            for j in range(d):
-                f = ca.vertcat(*free_rhs(Xc[:, k * d + j], s1, n_y, f_z, self.terms, ca))
-                g.append(dZ[:, j] - h * f)
-            g.append(Z @ D - Xm[:, k + 1])  # continuity
+        Xc = ca.SX.sym("Xc", NX, N * self.degree)  # collocation points
+        g = self._free_part(Xm, Xc, s1, n_y, f_z)
         x0 = Xm[:, 0]
         g.append(ca.vertcat(x0[0] - thc, x0[2] + w / 2, x0[3]))  # SI eq:BC_*_free, left
         g.append(ca.vertcat(*arc_bc(Xm[:, N], s1, n_y, f_z, c_z, L, self.terms, ca)))
@@ -87,6 +94,18 @@ class ArcCollocation:
         self.nlp = {"x": x, "p": P, "f": 0, "g": ca.vertcat(*g)}
         self.n_x, self.n_g = x.numel(), self.nlp["g"].numel()
         self._solvers: dict[Any, ca.Function] = {}
+
+    def _free_part(self, Xm: ca.SX, Xc: ca.SX, s1: ca.SX, n_y: ca.SX, f_z: ca.SX) -> list:
+        """Collocation equations and continuity of SI eq:theta..eq:u2 on every interval."""
+        d, tab, g = self.degree, self.table, []
+        for k in range(self.n_intervals):
+            h = float(self.mesh[k + 1] - self.mesh[k])
+            Z = ca.horzcat(Xm[:, k], Xc[:, k * d:(k + 1) * d])
+            rates = [ca.vertcat(*free_rhs(Xc[:, k * d + j], s1, n_y, f_z, self.terms, ca))
+                     for j in range(d)]
+            g += collocation_residuals(Z, h, rates, tab)
+            g.append(end_value(Z, tab) - Xm[:, k + 1])  # continuity
+        return g
 
     def block_solver(self, k: int) -> ca.Function:
         """IPOPT ``nlpsol`` of ``k`` independent copies of the BVP with loads
@@ -142,7 +161,7 @@ class ArcCollocation:
         """Decision vector from states ``X`` (4 x len(tau)) given on any grid ``tau``."""
         N, d = self.n_intervals, self.degree
         Xm = np.array([np.interp(self.mesh, tau, X[i]) for i in range(NX)])
-        tc = (self.mesh[:-1, None] + np.diff(self.mesh)[:, None] * self.tau_c[None, :]).ravel()
+        tc = points_on_mesh(self.mesh, self.tau_c)
         Xc = np.array([np.interp(tc, tau, X[i]) for i in range(NX)])
         assert Xc.shape[1] == N * d
         return np.concatenate([Xm.ravel(order="F"), Xc.ravel(order="F"),
@@ -166,6 +185,13 @@ class ArcCollocation:
         X = np.array([gs["theta"], gs["kappa"], gs["y"], gs["z"]])
         return self.pack(tau, X, gs["s1"], gs["n_y"], gs["f_z"], gs["c_z"])
 
+    def bounds(self, geom: Geometry) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds of the decision vector: only ``0 < s1 <= L`` (a negative ``alpha`` is
+        allowed, and reported as inadmissible)."""
+        lbx, ubx = np.full(self.n_x, -np.inf), np.full(self.n_x, np.inf)
+        lbx[-4], ubx[-4] = 1e-6, geom.length
+        return lbx, ubx
+
     def solve(self, geom: Geometry, load: float, mode: str = "f_z",
               x0: np.ndarray | None = None, lam_x0: np.ndarray | None = None,
               lam_g0: np.ndarray | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -180,10 +206,7 @@ class ArcCollocation:
                                   Status.NO_INITIAL_ITERATE)
             x0 = self.guess(geom, load)
         p = [geom.length, geom.width, geom.clamp_angle, load, 1.0 if mode == "c_z" else 0.0]
-        lbx = np.full(self.n_x, -np.inf)
-        ubx = np.full(self.n_x, np.inf)
-        lbx[-4] = 1e-6  # s1 > 0
-        ubx[-4] = geom.length  # alpha may become negative: reported as inadmissible
+        lbx, ubx = self.bounds(geom)
         args = {"x0": x0, "p": p, "lbg": 0.0, "ubg": 0.0, "lbx": lbx, "ubx": ubx}
         warm = lam_x0 is not None and lam_g0 is not None
         if warm and self.newton:
@@ -223,26 +246,7 @@ class ArcCollocation:
                            nodes_tau=self.tau_all(), quad=self._free_quadrature(sol))
 
     def _interpolant(self, sol: dict[str, Any]):
-        N, d = self.n_intervals, self.degree
-        mesh, Xm, Xc = self.mesh, sol["Xm"], sol["Xc"]
-        pieces = []
-        for k in range(N):
-            h = mesh[k + 1] - mesh[k]
-            t = np.concatenate([[0.0], self.tau_c])
-            Z = np.concatenate([Xm[:, k:k + 1], Xc[:, k * d:(k + 1) * d]], axis=1)
-            pieces.append(BarycentricInterpolator(mesh[k] + h * t, Z.T))
-
-        def free(tau: np.ndarray) -> np.ndarray:
-            tau = np.atleast_1d(np.asarray(tau, dtype=float))
-            k = np.clip(np.searchsorted(mesh, tau, side="right") - 1, 0, N - 1)
-            out = np.empty((NX, tau.size))
-            for i in np.unique(k):
-                m = k == i
-                out[:, m] = pieces[i](tau[m]).T
-            out[:, tau >= 1.0] = Xm[:, -1:]
-            return out
-
-        return free
+        return piecewise_interpolant(self.mesh, self.tau_c, sol["Xm"], sol["Xc"])
 
     def _free_quadrature(self, sol: dict[str, Any]):
         """``integrand -> integral over the free part in s`` with the collocation weights."""
@@ -252,9 +256,15 @@ class ArcCollocation:
 
         def integrate(fun) -> float:
             vals = fun(Xc).reshape(N, d)
-            return float(s1 * np.sum(h[:, None] * self._quad[None, :] * vals))
+            return float(s1 * sum(interval_quadrature(h[k], vals[k], self.table)
+                                  for k in range(N)))
 
         return integrate
+
+    def solve_at(self, geom: Geometry, mode: str = "f_z") -> SolveAt:
+        """``(load, start) -> (solution, stats)`` for :mod:`claspopt.numerics.continuation`:
+        :meth:`solve` warm-started from ``start`` (a solution, or a predicted one)."""
+        return lambda load, start: self.solve(geom, load, mode, **warm_start(start))
 
 
 @lru_cache(maxsize=32)
@@ -264,38 +274,13 @@ def built(n_intervals: int, degree: int, scheme: str, extensible: bool, tol: flo
     return ArcCollocation(n_intervals, degree, scheme, Terms(extensible), tol, max_iter)
 
 
-def load_path(target: float, start: float, steps: int) -> np.ndarray:
-    """Geometric load steps from ``start`` to ``target`` (both included)."""
-    if steps <= 0 or math.isclose(target, start):
-        return np.array([target])
-    return np.geomspace(start, target, steps + 1)
-
-
-def secant_ratio(loads: np.ndarray, k: int) -> float:
-    """Step ratio of the secant predictor in log-load between steps k-1 -> k -> k+1."""
-    a, b, c = (math.log(abs(float(loads[i]))) for i in (k - 1, k, k + 1))
-    return (c - b) / (b - a) if b != a else 0.0
-
-
 def continue_to(col: ArcCollocation, geom: Geometry, loads: np.ndarray, mode: str = "f_z",
                 state: dict | None = None) -> tuple[list[dict], list[dict]]:
     """Solve along ``loads`` warm-starting each solve from the previous one; the primal
     starting point is the secant predictor through the two previous solutions (linear in
     log-load), the duals are the previous ones."""
-    loads = np.asarray(loads, dtype=float)
-    sols: list[dict] = []
-    stats: list[dict] = []
-    for k, q in enumerate(loads):
-        kw = {}
-        if state is not None:
-            x0 = state["x"]
-            if len(sols) >= 2:
-                x0 = x0 + secant_ratio(loads, k - 1) * (x0 - sols[-2]["x"])
-            kw = {"x0": x0, "lam_x0": state["lam_x"], "lam_g0": state["lam_g"]}
-        state, st = col.solve(geom, float(q), mode, **kw)
-        sols.append(state)
-        stats.append(st)
-    return sols, stats
+    trace = follow(col.solve_at(geom, mode), loads, state, predict=secant_primal)
+    return trace.states, trace.stats
 
 
 def block_curve(col: ArcCollocation, geom: Geometry, loads: np.ndarray, block: int = 10,
@@ -312,16 +297,14 @@ def block_curve(col: ArcCollocation, geom: Geometry, loads: np.ndarray, block: i
     if m <= 2 + block:
         return continue_to(col, geom, loads)
     sols, stats = continue_to(col, geom, loads[:2])
-    logq = np.log(loads)
     solver = col.block_solver(block)
-    lbx, ubx = np.full(col.n_x, -np.inf), np.full(col.n_x, np.inf)
-    lbx[-4], ubx[-4] = 1e-6, geom.length
+    lbx, ubx = col.bounds(geom)
     while len(sols) < m:
         idx = np.arange(len(sols), len(sols) + block)
         idx = idx if idx[-1] < m else np.arange(m - block, m)
         a, b = sols[-2]["x"], sols[-1]["x"]
-        la, lb = logq[len(sols) - 2], logq[len(sols) - 1]
-        x0 = np.concatenate([b + (logq[j] - lb) / (lb - la) * (b - a) for j in idx])
+        qa, qb = loads[len(sols) - 2], loads[len(sols) - 1]
+        x0 = np.concatenate([b + log_secant_ratio(qa, qb, loads[j]) * (b - a) for j in idx])
         args = {"x0": x0, "lam_g0": np.tile(sols[-1]["lam_g"], block),
                 "lam_x0": np.zeros_like(x0),
                 "p": [geom.length, geom.width, geom.clamp_angle, *loads[idx]],
@@ -343,42 +326,13 @@ def block_curve(col: ArcCollocation, geom: Geometry, loads: np.ndarray, block: i
     return sols, stats
 
 
-def solve_scene_state(scene: Scene, col: ArcCollocation, opts: dict) -> tuple[dict, dict]:
-    """Reach the scene's load from the string guess at ``start_f_z`` by continuation."""
-    p, geom = scene.params, Geometry.from_params(scene.params)
-    start, steps = opts["start_f_z"], opts["continuation_steps"]
-    iters = 0
-    if p["f_z"] is not None:
-        sols, st = continue_to(col, geom, load_path(p["f_z"], max(start, p["f_z"]) if steps
-                                                    else p["f_z"], steps))
-        iters = sum(s["iterations"] for s in st)
-        return sols[-1], {"iterations": iters, "solves": len(st),
-                          "return_status": st[-1]["return_status"]}
-    # c_z prescribed: follow f_z down (or up) until c_z is bracketed, then switch the mode
-    target = p["c_z"]
-    state, st = col.solve(geom, start, "f_z")
-    n_solves, iters = 1, st["iterations"]
-    q = start
-    going_down = state["c_z"] > target
-    for _ in range(200):
-        if (state["c_z"] > target) != going_down:
-            break
-        q = q / 1.5 if going_down else q * 1.5
-        if q < 1e-7 or q > 1e4:
-            raise SolverError(f"c_z = {target:g} is not reached by the arc branch for "
-                              f"f_z in [1e-7, 1e4]", Status.LOAD_OUT_OF_RANGE)
-        state, st = col.solve(geom, q, "f_z", state["x"], state["lam_x"], state["lam_g"])
-        n_solves, iters = n_solves + 1, iters + st["iterations"]
-    state, st = col.solve(geom, target, "c_z", state["x"], state["lam_x"], state["lam_g"])
-    return state, {"iterations": iters + st["iterations"], "solves": n_solves + 1,
-                   "return_status": st["return_status"]}
-
-
 def solve(scene: Scene) -> Result:
     """Solve a ``rod_on_cylinder`` scene by collocation of the arc BVP (SI Sec. 4.C).
 
-    The result is checked for admissibility (SI Sec. 4.C assumes one contact arc); an
-    inadmissible arc solution has ``success=False`` and a message naming the failed condition.
+    The scene's load is reached by continuation (:func:`claspopt.rod.loading.reach_scene_load`,
+    secant predictor along the load path). The result is checked for admissibility (SI Sec.
+    4.C assumes one contact arc); an inadmissible arc solution has ``success=False`` and a
+    message naming the failed condition.
     """
     opts = scene.method_options("collocation")
     t0 = time.perf_counter()
@@ -386,16 +340,18 @@ def solve(scene: Scene) -> Result:
     col = built(opts["n_intervals"], opts["degree"], opts["scheme"], terms.extensible,
                 opts["tol"], opts["max_iter"])
     t_build = time.perf_counter() - t0
+    geom = Geometry.from_params(scene.params)
     try:
-        state, st = solve_scene_state(scene, col, opts)
+        trace = reach_scene_load(scene, opts, lambda mode: col.solve_at(geom, mode),
+                                 lambda sol: sol["c_z"], predict=secant_primal)
     except SolverError as exc:
         raise SolverError(
             f"{exc} -- the arc branch of SI Sec. 4.C was lost on the way to the scene's load, "
             "which happens where the contact is not one arc (point or two-point contact): "
-            'use method = "complementarity"', exc.status) from exc
-    arc = col.arc_solution(Geometry.from_params(scene.params), state)
-    res = arc_result(scene, arc, scene.params["n_points"])
-    res.stats.update(st)
+            'use method = "complementarity"', exc.status, exc.result) from exc
+    res = arc_result(scene, col.arc_solution(geom, trace.state), scene.params["n_points"])
+    res.stats.update({"iterations": trace.sum("iterations"), "solves": trace.n_solves,
+                      "return_status": trace.stats[-1]["return_status"]})
     res.stats.update({"build_time_s": t_build, "n_variables": col.n_x,
                       "n_constraints": col.n_g, "wall_time_s": time.perf_counter() - t0})
     return res

@@ -12,9 +12,9 @@ strain n3/EA). Contact arc ``s1 < s < L/2`` on the circle of radius 1 about ``(0
 (frictionless, SI Sec. 4.C): ``n1 = 0``, ``n3 = T`` constant, curvature ``e`` per reference
 length, pressure ``p1 = T e`` and a point force ``P = n1(s1-)`` at touch-down.
 
-The effects are small term objects (:class:`Terms`): ``bending`` gives eq:theta/eq:u2,
-``extensible`` only changes the stretch factor and, in the complementarity method, adds the
-strain variables and the strain energy.
+The effects are term objects (:mod:`claspopt.rod.terms`, re-exported here as :class:`Terms`):
+``bending`` gives eq:u2 and the bending energy, ``extensible`` the stretch factor and, in the
+complementarity method, the strain variables and the strain energy.
 """
 
 from __future__ import annotations
@@ -27,25 +27,9 @@ import numpy as np
 from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import brentq
 
-from . import BENDING_MODULUS as BBAR
+from .terms import Terms
 
 __all__ = ["Terms", "Geometry", "string_guess", "free_rhs", "arc_bc", "n1_n3"]
-
-
-@dataclass(frozen=True)
-class Terms:
-    """The effect terms of a scene: ``bending`` is always on; ``extensible`` is optional."""
-
-    extensible: bool = False
-
-    @classmethod
-    def from_effects(cls, effects: tuple[str, ...]) -> Terms:
-        """The terms of a scene's ``effects``."""
-        return cls(extensible="extensible" in effects)
-
-    def stretch(self, n3: Any) -> Any:
-        """Stretch ``e = ds_current/ds_reference``: 1, or ``1 + n3/EA`` when extensible."""
-        return 1 + n3 if self.extensible else 1
 
 
 @dataclass(frozen=True)
@@ -75,7 +59,8 @@ def free_rhs(x: Any, s1: Any, n_y: Any, f_z: Any, terms: Terms, lib: Any = np) -
     theta, kappa = x[0], x[1]
     n1, n3 = n1_n3(theta, n_y, f_z, lib)
     e = terms.stretch(n3)
-    return [-s1 * kappa, s1 * e * n1 / BBAR, s1 * e * lib.cos(theta), s1 * e * lib.sin(theta)]
+    return [-s1 * kappa, terms.bending.curvature_rate(s1, e, n1), s1 * e * lib.cos(theta),
+            s1 * e * lib.sin(theta)]
 
 
 def arc_bc(x1: Any, s1: Any, n_y: Any, f_z: Any, c_z: Any, geom_L: Any, terms: Terms,
@@ -115,9 +100,9 @@ def string_guess(g: Geometry, f_z: float, terms: Terms, tau: np.ndarray) -> dict
     ``lambda = sqrt(Bbar/|n|)`` (SI eq:boundary_layer_thickness) at the clamp and touch-down."""
     a = _string_alpha(g, f_z, terms.extensible)
     T = f_z / max(math.sin(a), 1e-3)
-    e = 1 + T if terms.extensible else 1.0
+    e = terms.stretch(T)
     s1 = max(g.length / 2 - a / e, 0.1 * g.length / 2)
-    lam = math.sqrt(BBAR / max(T, 1e-6))
+    lam = math.sqrt(terms.bending.modulus / max(T, 1e-6))
     s = s1 * tau
     # clamp layer to the strand direction; touch-down layer to curvature 1
     theta = a + (g.clamp_angle - a) * np.exp(-s / lam)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -87,15 +88,15 @@ class ArcSolution:
         """SI eq:hamiltonian in the variables of eq:theta..eq:u2:
         ``H = Bbar kappa^2/2 + n3`` (``+ n3^2/2`` when extensible)."""
         _, n3 = n1_n3(theta, self.n_y, self.f_z)
-        return BBAR * kappa**2 / 2 + n3 + (n3**2 / 2 if self.terms.extensible else 0.0)
+        return self.terms.hamiltonian(kappa, n3)
 
     def energy(self) -> float:
         """Elastic energy of the whole rod (both halves): bending plus, if extensible, strain."""
-        ext = self.terms.extensible
+        terms = self.terms
 
         def dens(X: np.ndarray) -> np.ndarray:
             _, n3 = n1_n3(X[0], self.n_y, self.f_z)
-            return BBAR * X[1] ** 2 / 2 + (n3**2 / 2 if ext else 0.0)
+            return terms.energy_density(X[1], terms.strain(n3))
 
         if self.quad is not None:
             free = self.quad(dens)
@@ -104,7 +105,7 @@ class ArcSolution:
             tau = np.concatenate([(t + 1) / 4, (t + 3) / 4])
             free = self.s1 * float(np.sum(np.concatenate([wq, wq]) / 4 * dens(self.free(tau))))
         T, e = self.tension_arc(), self.stretch1
-        arc = (BBAR * e**2 / 2 + (T**2 / 2 if ext else 0.0)) * (self.geom.length / 2 - self.s1)
+        arc = terms.energy_density(e, terms.strain(T)) * (self.geom.length / 2 - self.s1)
         return 2 * (free + arc)
 
 
@@ -136,22 +137,14 @@ def _free_samples(arc: ArcSolution, s: np.ndarray) -> dict[str, np.ndarray]:
     return {"theta": X[0], "curvature": X[1], "y": X[2], "z": X[3], "n1": n1, "n3": n3}
 
 
-def arc_result(scene: Scene, arc: ArcSolution, n_points: int) -> Result:
-    """Values, arrays, invariants and admissibility of an arc solution (SI Sec. 4.C)."""
-    g, tol = arc.geom, ADMISSIBILITY_TOL
+def _arc_arrays(arc: ArcSolution, n_points: int) -> dict[str, np.ndarray]:
+    """The half rod sampled from the clamp: ``n_points`` (about) over the free part and the
+    contact arc, in proportion to their lengths."""
     alpha, T, P, e = arc.alpha, arc.tension_arc(), arc.point_force(), arc.stretch1
-    half = g.length / 2
+    half = arc.geom.length / 2
     n_free = int(max(n_points * arc.s1 / max(half, arc.s1), 11))
     s_free = np.linspace(0.0, arc.s1, n_free)
     fr = _free_samples(arc, s_free)
-    # dense check of the free part (nodes of the method plus a fine uniform grid)
-    tau_chk = np.linspace(0.0, 1.0, 4001)
-    if arc.nodes_tau is not None:
-        tau_chk = np.union1d(tau_chk, arc.nodes_tau)
-    Xc = arc.free(tau_chk)
-    gap = np.hypot(Xc[2], Xc[3] - arc.c_z) - 1.0
-    H = arc.hamiltonian(Xc[0], Xc[1])
-    H_arc = float(arc.hamiltonian(np.array(alpha), np.array(e)))
     n_arc = max(int(n_points - s_free.size), 2) if alpha > 0 else 0
     sig = np.linspace(arc.s1, half, n_arc)[1:] if n_arc else np.zeros(0)
     th_arc = alpha - e * (sig - arc.s1)
@@ -170,8 +163,22 @@ def arc_result(scene: Scene, arc: ArcSolution, n_points: int) -> Result:
     if arc.terms.extensible:
         arrays["strain"] = arrays["n3"].copy()
     arrays["centreline"] = np.stack([arrays["y"], arrays["z"]], axis=1)
+    return arrays
+
+
+def _arc_values(arc: ArcSolution, clamp_curvature: float) -> dict[str, Any]:
+    """Scalar outputs, the free-part gap and the Hamiltonian invariants (checked on the
+    method's nodes plus a fine uniform grid)."""
+    alpha, T, P, e = arc.alpha, arc.tension_arc(), arc.point_force(), arc.stretch1
+    tau_chk = np.linspace(0.0, 1.0, 4001)
+    if arc.nodes_tau is not None:
+        tau_chk = np.union1d(tau_chk, arc.nodes_tau)
+    Xc = arc.free(tau_chk)
+    gap = np.hypot(Xc[2], Xc[3] - arc.c_z) - 1.0
+    H = arc.hamiltonian(Xc[0], Xc[1])
+    H_arc = float(arc.hamiltonian(np.array(alpha), np.array(e)))
     nn = math.hypot(arc.n_y, arc.f_z)
-    values = {
+    return {
         "phi_deg": math.degrees(arc.phi),
         "contact": "arc",
         "contact_half_angle": alpha,
@@ -181,7 +188,7 @@ def arc_result(scene: Scene, arc: ArcSolution, n_points: int) -> Result:
         "f_z": arc.f_z,
         "clamp_force_y": -arc.n_y,
         "clamp_force_z": -arc.f_z,
-        "clamp_moment": BBAR * float(fr["curvature"][0]),
+        "clamp_moment": BBAR * clamp_curvature,
         "internal_force_norm": nn,
         "tension_arc": T,
         "arc_pressure": T * e,
@@ -194,6 +201,12 @@ def arc_result(scene: Scene, arc: ArcSolution, n_points: int) -> Result:
         "lambda_elastica": math.sqrt(BBAR / nn),
         "lambda_fem_fit": 1.0 / (2.63 * math.sqrt(nn)),
     }
+
+
+def _failed_conditions(arc: ArcSolution, min_gap: float) -> list[str]:
+    """The admissibility conditions of the module docstring that the solution violates."""
+    tol, alpha, T, P, e = (ADMISSIBILITY_TOL, arc.alpha, arc.tension_arc(), arc.point_force(),
+                           arc.stretch1)
     failed = []
     if alpha < -tol:
         failed.append(f"contact half-angle alpha = {alpha:.6g} < 0 (the rod touches the "
@@ -203,8 +216,16 @@ def arc_result(scene: Scene, arc: ArcSolution, n_points: int) -> Result:
                       "onto the cylinder along the arc)")
     if P < -tol:
         failed.append(f"touch-down point force P = {P:.6g} < 0")
-    if gap.min() < -1e-8:
-        failed.append(f"the free part penetrates the cylinder (minimum gap {gap.min():.3g})")
+    if min_gap < -1e-8:
+        failed.append(f"the free part penetrates the cylinder (minimum gap {min_gap:.3g})")
+    return failed
+
+
+def arc_result(scene: Scene, arc: ArcSolution, n_points: int) -> Result:
+    """Values, arrays, invariants and admissibility of an arc solution (SI Sec. 4.C)."""
+    arrays = _arc_arrays(arc, n_points)
+    values = _arc_values(arc, float(arrays["curvature"][0]))
+    failed = _failed_conditions(arc, values["min_gap_free"])
     if not failed:
         try:
             lam1 = boundary_layer_length(arc)
