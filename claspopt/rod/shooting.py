@@ -13,16 +13,19 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_bvp
 
+from ..numerics.continuation import SolveAt, follow
 from ..result import Result, SolverError, Status
 from ..scene import Scene
+from .loading import reach_scene_load
 from .model import Geometry, Terms, arc_bc, free_rhs, string_guess
 from .results import ArcSolution, arc_result
 
-__all__ = ["BVPState", "bvp_solve", "solve"]
+__all__ = ["BVPState", "bvp_solve", "solve", "continuation", "arc_solution"]
 
 
 @dataclass
@@ -76,32 +79,39 @@ def bvp_solve(geom: Geometry, terms: Terms, load: float, mode: str, start: BVPSt
                     int(sol.niter), int(sol.x.size))
 
 
+def solve_at(geom: Geometry, terms: Terms, mode: str, tol: float = 1e-10,
+             max_nodes: int = 100000) -> SolveAt:
+    """``(load, start) -> (state, stats)`` for :mod:`claspopt.numerics.continuation`:
+    :func:`bvp_solve` from ``start`` (``None``: the string guess at that load)."""
+
+    def at(load: float, start: BVPState | None) -> tuple[BVPState, dict[str, Any]]:
+        if start is None:
+            start = _guess(geom, load, terms)
+        st = bvp_solve(geom, terms, load, mode, start, tol, max_nodes)
+        return st, {"iterations": st.nfev}
+
+    return at
+
+
+def secant_state(older: BVPState, newer: BVPState, ratio: float) -> BVPState:
+    """The secant predictor of a ``solve_bvp`` solution: on the newer mesh, states and
+    parameters moved along the last step (the older solution evaluated on the newer mesh)."""
+    y_old = older.sol.sol(newer.x)
+    return BVPState(newer.x, newer.y + ratio * (newer.y - y_old),
+                    newer.s1 + ratio * (newer.s1 - older.s1),
+                    newer.n_y + ratio * (newer.n_y - older.n_y), newer.f_z,
+                    newer.c_z + ratio * (newer.c_z - older.c_z), None)
+
+
 def continuation(geom: Geometry, terms: Terms, loads, tol: float = 1e-10,
                  max_nodes: int = 100000, state: BVPState | None = None,
                  predictor: bool = True) -> list[BVPState]:
     """``solve_bvp`` along decreasing ``f_z`` loads, each started from the previous solution
     (mesh, states, parameters) moved by the same secant predictor in log-load as the
-    collocation continuation (two previous solutions, the older one evaluated on the newer
-    mesh); ``predictor=False``: the previous solution as it is."""
-    loads = np.asarray(loads, dtype=float)
-    out: list[BVPState] = []
-    for k, q in enumerate(loads):
-        if state is None:
-            start = _guess(geom, float(q), terms)
-        elif len(out) >= 2 and predictor:
-            a, b, c = np.log(loads[k - 2:k + 1])
-            r = (c - b) / (b - a) if b != a else 0.0
-            old = out[-2]
-            y_old = old.sol.sol(state.x)
-            start = BVPState(state.x, state.y + r * (state.y - y_old),
-                             state.s1 + r * (state.s1 - old.s1),
-                             state.n_y + r * (state.n_y - old.n_y), float(q),
-                             state.c_z + r * (state.c_z - old.c_z), None)
-        else:
-            start = state
-        state = bvp_solve(geom, terms, float(q), "f_z", start, tol, max_nodes)
-        out.append(state)
-    return out
+    collocation continuation (:func:`secant_state`); ``predictor=False``: the previous
+    solution as it is."""
+    return follow(solve_at(geom, terms, "f_z", tol, max_nodes), loads, state,
+                  predict=secant_state if predictor else None).states
 
 
 def arc_solution(geom: Geometry, terms: Terms, st: BVPState) -> ArcSolution:
@@ -114,27 +124,13 @@ def solve(scene: Scene) -> Result:
     """Solve a ``rod_on_cylinder`` scene with ``solve_bvp`` (arc contact assumed, checked)."""
     opts = scene.method_options("shooting")
     t0 = time.perf_counter()
-    geom, terms, p = Geometry.from_params(scene.params), Terms.from_effects(scene.effects), \
-        scene.params
-    start, steps, tol = opts["start_f_z"], opts["continuation_steps"], opts["tol"]
-    if p["f_z"] is not None:
-        first = max(start, p["f_z"]) if steps else p["f_z"]
-        loads = np.geomspace(first, p["f_z"], steps + 1) if steps else [p["f_z"]]
-        st = continuation(geom, terms, loads, tol, opts["max_nodes"])[-1]
-        n = len(loads)
-    else:
-        st = continuation(geom, terms, [start], tol, opts["max_nodes"])[-1]
-        q, down, n = start, st.c_z > p["c_z"], 1
-        while (st.c_z > p["c_z"]) == down:
-            q = q / 1.5 if down else q * 1.5
-            if q < 1e-7 or q > 1e4:
-                raise SolverError(f"c_z = {p['c_z']:g} not reached for f_z in [1e-7, 1e4]",
-                                  Status.LOAD_OUT_OF_RANGE)
-            st = bvp_solve(geom, terms, q, "f_z", st, tol, opts["max_nodes"])
-            n += 1
-        st = bvp_solve(geom, terms, p["c_z"], "c_z", st, tol, opts["max_nodes"])
-        n += 1
-    res = arc_result(scene, arc_solution(geom, terms, st), p["n_points"])
-    res.stats.update({"solves": n, "n_nodes": st.n_nodes,
+    geom, terms = Geometry.from_params(scene.params), Terms.from_effects(scene.effects)
+    tol, max_nodes = opts["tol"], opts["max_nodes"]
+    trace = reach_scene_load(scene, opts,
+                             lambda mode: solve_at(geom, terms, mode, tol, max_nodes),
+                             lambda st: st.c_z, predict=secant_state)
+    st = trace.state
+    res = arc_result(scene, arc_solution(geom, terms, st), scene.params["n_points"])
+    res.stats.update({"solves": trace.n_solves, "n_nodes": st.n_nodes,
                       "wall_time_s": time.perf_counter() - t0})
     return res
