@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..result import SolverError
+from ..numerics.continuation import follow, secant_primal
 from ..scene import load_scene
 from . import collocation as colloc
 from . import complementarity as comp
@@ -72,45 +72,27 @@ def opening_angle_curve(case: RodCase, loads: np.ndarray = DEFAULT_LOADS,
     geom = Geometry(case.length, case.width, math.radians(case.clamp_angle_deg))
     col = colloc.built(n_intervals, degree, "legendre", terms.extensible, 1e-12, 500)
     t0 = time.perf_counter()
-    rows: list[dict] = []
-    state, older = None, None
-    alive = True
-    for k, q in enumerate(loads):
-        row: dict = {"rod": case.name, "f_z": float(q)}
-        if alive:
-            try:
-                kw = {}
-                if state is not None:
-                    x0 = state["x"]
-                    if older is not None:  # secant predictor in log-load
-                        x0 = x0 + colloc.secant_ratio(loads, k - 1) * (x0 - older["x"])
-                    kw = {"x0": x0, "lam_x0": state["lam_x"], "lam_g0": state["lam_g"]}
-                older = state
-                state, _ = col.solve(geom, float(q), "f_z", **kw)
-                arc = col.arc_solution(geom, state)
-                res = arc_result(case.scene(float(q)), arc, 101)
-                row.update(phi_arc_deg=res.phi_deg, arc_status=res.status,
-                           alpha_arc=arc.alpha, tension_arc=arc.tension_arc(),
-                           point_force_arc=arc.point_force(), _state=state,
-                           arc_message=res.message if not res.success else "",
-                           c_z_arc=res.c_z)
-            except SolverError as exc:
-                alive = False
-                row.update(arc_status="no_arc_solution", arc_message=str(exc))
-        else:
-            row.update(arc_status="no_arc_solution", arc_message="arc branch lost")
-        rows.append(row)
+    # the arc branch, secant predictor in log-load, until it is lost
+    arc = follow(col.solve_at(geom), loads, predict=secant_primal, stop_on_error=True)
+    rows: list[dict] = [{"rod": case.name, "f_z": float(q)} for q in loads]
+    for row, state in zip(rows, arc.states, strict=False):
+        sol = col.arc_solution(geom, state)
+        res = arc_result(case.scene(row["f_z"]), sol, 101)
+        row.update(phi_arc_deg=res.phi_deg, arc_status=res.status, alpha_arc=sol.alpha,
+                   tension_arc=sol.tension_arc(), point_force_arc=sol.point_force(),
+                   _state=state, arc_message=res.message if not res.success else "",
+                   c_z_arc=res.c_z)
+    for i, row in enumerate(rows[arc.n_solves:]):
+        row.update(arc_status="no_arc_solution",
+                   arc_message=str(arc.error) if i == 0 else "arc branch lost")
     t_arc = time.perf_counter() - t0
     t1 = time.perf_counter()
     if with_complementarity:
         nlp = comp.built(comp_intervals, 2, terms.extensible, 1e-10, 500)
-        cstate = None
-        for row in rows:
-            q = row["f_z"]
-            kw = {} if cstate is None else {"x0": cstate["x"], "lam_x0": cstate["lam_x"],
-                                            "lam_g0": cstate["lam_g"]}
-            cstate, st = nlp.solve(geom, q, "f_z", **kw)
-            cres = comp.contact_result(case.scene(q, "complementarity"), nlp, cstate, st)
+        cont = follow(nlp.solve_at(geom), [row["f_z"] for row in rows])
+        for row, cstate, st in zip(rows, cont.states, cont.stats, strict=True):
+            cres = comp.contact_result(case.scene(row["f_z"], "complementarity"), nlp, cstate,
+                                       st)
             row.update(phi_comp_deg=cres.phi_deg, contact=cres.contact, c_z_comp=cres.c_z)
     t_comp = time.perf_counter() - t1
     for row in rows:

@@ -10,15 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from claspopt.numerics.continuation import (
-    bracket,
-    follow,
-    load_path,
-    log_secant_ratio,
-    secant_primal,
-    secant_ratio,
-    warm_start,
-)
+from claspopt.numerics import continuation as cont
 from claspopt.result import SolverError, Status
 
 
@@ -39,24 +31,24 @@ def predict(older: dict, newer: dict, ratio: float) -> dict:
 
 
 def test_load_path_is_geometric_and_inclusive():
-    p = load_path(0.01, 1.0, 4)
+    p = cont.load_path(0.01, 1.0, 4)
     assert p[0] == 1.0 and p[-1] == pytest.approx(0.01) and p.size == 5
     assert np.allclose(p[1:] / p[:-1], 10 ** -0.5)
-    assert load_path(0.5, 1.0, 0).tolist() == [0.5]
-    assert load_path(0.5, 0.5 * (1 + 1e-12), 12).tolist() == [0.5]
+    assert cont.load_path(0.5, 1.0, 0).tolist() == [0.5]
+    assert cont.load_path(0.5, 0.5 * (1 + 1e-12), 12).tolist() == [0.5]
 
 
 def test_secant_ratio_in_log_load():
-    p = load_path(0.01, 1.0, 6)
-    assert secant_ratio(p, 1) == pytest.approx(1.0)  # equal steps in log-load
-    assert log_secant_ratio(1.0, 0.5, 0.125) == pytest.approx(2.0)
-    assert log_secant_ratio(0.5, 0.5, 0.1) == 0.0  # zero-length last step
+    p = cont.load_path(0.01, 1.0, 6)
+    assert cont.secant_ratio(p, 1) == pytest.approx(1.0)  # equal steps in log-load
+    assert cont.log_secant_ratio(1.0, 0.5, 0.125) == pytest.approx(2.0)
+    assert cont.log_secant_ratio(0.5, 0.5, 0.1) == 0.0  # zero-length last step
 
 
 def test_follow_warm_starts_and_predicts():
-    loads = load_path(1.0, 8.0, 6)
-    plain = follow(spring, loads)
-    pred = follow(spring, loads, predict=predict)
+    loads = cont.load_path(1.0, 8.0, 6)
+    plain = cont.follow(spring, loads)
+    pred = cont.follow(spring, loads, predict=predict)
     assert plain.n_solves == pred.n_solves == loads.size
     assert plain.loads == pytest.approx(list(loads))
     for a, b, q in zip(plain.states, pred.states, loads, strict=True):
@@ -73,20 +65,20 @@ def test_follow_warm_starts_and_predicts():
 
 def test_follow_from_a_given_state():
     first, _ = spring(8.0, None)
-    tr = follow(spring, [4.0, 2.0], state=first, predict=predict)
+    tr = cont.follow(spring, [4.0, 2.0], state=first, predict=predict)
     assert tr.states[0]["x0"] == first["x"]  # no predictor with fewer than two states of the run
     assert tr.states[1]["x0"] == tr.states[0]["x"]
 
 
 def test_follow_stops_on_error_when_asked():
-    loads = load_path(0.1, 8.0, 8)
+    loads = cont.load_path(0.1, 8.0, 8)
 
     def solve_at(q, start):
         return spring(q, start, fail_below=0.5)
 
     with pytest.raises(SolverError):
-        follow(solve_at, loads)
-    tr = follow(solve_at, loads, stop_on_error=True)
+        cont.follow(solve_at, loads)
+    tr = cont.follow(solve_at, loads, stop_on_error=True)
     assert tr.error is not None and tr.error.status == Status.NEWTON_FAILED
     assert tr.n_solves == int(np.sum(loads >= 0.5)) and min(tr.loads) >= 0.5
 
@@ -99,7 +91,7 @@ def test_bracket_then_hand_over(start):
         # the "displacement-prescribed" solve: q = x + x^3, started from the bracketing state
         return {"x": x_target, "x0": state["x"], "q": x_target + x_target**3}, {"iterations": 1}
 
-    tr = bracket(spring, lambda s: s["x"], target, start, hand_over, factor=1.5)
+    tr = cont.bracket(spring, lambda s: s["x"], target, start, hand_over, factor=1.5)
     steps = np.array(tr.loads[:-1])
     assert steps[0] == start
     assert np.allclose(steps[1:] / steps[:-1], 1 / 1.5 if start > 1 else 1.5)
@@ -113,18 +105,18 @@ def test_bracket_then_hand_over(start):
 
 def test_bracket_out_of_range():
     with pytest.raises(SolverError, match=r"x = -1 is not reached for q in \[1e-7, 1e4\]") as e:
-        bracket(spring, lambda s: s["x"], -1.0, 1.0, names=("q", "x"))
+        cont.bracket(spring, lambda s: s["x"], -1.0, 1.0, names=("q", "x"))
     assert e.value.status == Status.LOAD_OUT_OF_RANGE
     with pytest.raises(ValueError):
-        bracket(spring, lambda s: s["x"], 1.0, 1.0, factor=1.0)
+        cont.bracket(spring, lambda s: s["x"], 1.0, 1.0, factor=1.0)
 
 
 def test_ipopt_state_adaptors():
-    assert warm_start(None) == {}
+    assert cont.warm_start(None) == {}
     st = {"x": np.array([1.0, 2.0]), "lam_x": np.zeros(2), "lam_g": np.ones(1), "s1": 3.0}
-    kw = warm_start(st)
+    kw = cont.warm_start(st)
     assert set(kw) == {"x0", "lam_x0", "lam_g0"} and kw["lam_g0"] is st["lam_g"]
     old = {**st, "x": np.array([0.0, 1.0])}
-    p = secant_primal(old, st, 0.5)
+    p = cont.secant_primal(old, st, 0.5)
     assert p["x"].tolist() == [1.5, 2.5] and p["lam_g"] is st["lam_g"] and p["s1"] == 3.0
     assert st["x"].tolist() == [1.0, 2.0]  # the state itself is not moved
