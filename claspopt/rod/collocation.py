@@ -3,7 +3,8 @@ collocation, solved by IPOPT.
 
 The free part ``0 < s < s1`` is mapped to ``tau in [0, 1]`` (``s = s1 tau``, the touch-down
 arc length ``s1`` is an unknown) on a Chebyshev-graded mesh (boundary layers at both ends,
-SI Sec. 4.B) and transcribed with CasADi's ``collocation_points`` / ``collocation_coeff``.
+SI Sec. 4.B) and transcribed with the shared collocation kit (:mod:`claspopt.numerics.collocation`:
+CasADi's ``collocation_points`` / ``collocation_coeff``).
 Gauss-Legendre collocation of degree d is superconvergent at the mesh points: the states at
 ``tau = 1`` and hence the parameters ``s1``, ``n_y``, ``c_z`` and the opening angle converge
 like ``h^(2d)`` (Radau: ``h^(2d-1)``).
@@ -11,7 +12,9 @@ like ``h^(2d)`` (Radau: ``h^(2d-1)``).
 Build once, solve many: rod length, width, clamp angle and the load are NLP parameters
 ``p = (L, w, theta_c, load, mode)`` where ``mode = 0`` prescribes ``f_z = load`` and
 ``mode = 1`` prescribes ``c_z = load``; a built problem is cached and reused, and
-continuation warm-starts it (:func:`claspopt.numerics.ipopt.warm_start_options`).
+continuation (:mod:`claspopt.numerics.continuation`, secant predictor in log-load) warm-starts
+it (:func:`claspopt.numerics.ipopt.warm_start_options`); from a predictor a Newton solve of the
+square system (CasADi ``rootfinder``) usually replaces IPOPT.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ import casadi as ca
 import numpy as np
 
 from ..numerics.collocation import (
+    Table,
     chebyshev_graded_mesh,
     collocation_residuals,
     end_value,
@@ -71,6 +75,7 @@ class ArcCollocation:
     max_iter: int = 500
     newton: bool = True
     mesh: np.ndarray = field(init=False)
+    table: Table = field(init=False)
     tau_c: np.ndarray = field(init=False)
     nlp: dict = field(init=False)
     last: dict | None = field(default=None, init=False)
