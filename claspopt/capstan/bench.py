@@ -1,6 +1,6 @@
 """Benchmarks of the capstan methods for ``claspopt bench``: accuracy versus wall time.
 
-``BENCHES`` maps a name to ``(out_dir, quick) -> markdown section``. Goals (issue 4):
+Exposes :data:`BENCHES` (``capstan_shooting``, ``capstan_ocp``). Goals (issue 4):
 ``tension_liftoff`` to 1e-6 relative in <= 0.2 s per OCP solve, <= 1 ms per shooting solve,
 warm-started re-solves of a built problem with new (mu, alpha).
 """
@@ -8,19 +8,22 @@ warm-started re-solves of a built problem with new (mu, alpha).
 from __future__ import annotations
 
 import statistics
-import time
-from collections.abc import Callable
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from ..benchcase import BenchSection, Column, Figure, Measured, Panel, Row, Series, fastest
 from ..numerics.timing import median_time
-from ..reporting.bench import record_rows
 
-__all__ = ["BENCHES", "bench_ocp", "bench_shooting"]
+__all__ = ["BENCHES", "measure_ocp", "measure_shooting"]
 
 THETA_A, THETA_B, MU, ALPHA = 46.5, 27.0, 0.32, 0.5
 FULL = ("finite_radius", "friction", "groove")
+WARM = (0.35, 0.45)  # (mu, alpha) of the warm re-solve
+OCP_GOAL_ERROR, OCP_GOAL_TIME, SHOOTING_GOAL_TIME = 1e-6, 0.2, 1e-3
+SHOOTING_CASES = (("paper example", MU, ALPHA, THETA_B), ("alpha = 0.01", MU, 0.01, THETA_B),
+                  ("alpha = 1e-4", MU, 1e-4, THETA_B), ("mu = 2", 2.0, ALPHA, THETA_B),
+                  ("theta_B = 2", MU, ALPHA, 2.0))
 
 
 def _reference(mu: float = MU, alpha: float = ALPHA, theta_B: float = THETA_B) -> float:
@@ -33,192 +36,205 @@ def _reference(mu: float = MU, alpha: float = ALPHA, theta_B: float = THETA_B) -
     return float(sh.run(mu, alpha)["end"][0])
 
 
-def _median_time(fn: Callable[[], object], reps: int) -> float:
-    """Median of ``reps`` single calls (the shared timer with one call per sample)."""
-    return median_time(fn, repeat=reps, min_time=0.0)
-
-
-def bench_ocp(out_dir: Path, quick: bool) -> str:
-    """Error of ``tension_liftoff`` versus solve time over mesh size and collocation degree."""
-    from .geometry import capstan_geometry
-    from .ocp import CapstanOCP, mesh
-    from .terms import build_terms
-
-    geom = capstan_geometry(np.radians(THETA_A), np.radians(THETA_B))
-    model = build_terms(FULL)
-    ref = _reference()
-    ref_warm = _reference(0.35, 0.45)
-    configs = ([("legendre", 2), ("legendre", 3), ("radau", 3)] if quick else
-               [("legendre", 2), ("legendre", 3), ("legendre", 4), ("radau", 2), ("radau", 3)])
-    sizes = (8, 16, 32, 64) if quick else (8, 16, 32, 64, 128)
-    reps = 1 if quick else 3
-    rows = [
-        "| scheme | degree | intervals | variables | build (s) | cold solve (s) | iterations | "
-        "rel. error T(L) | observed order | P(0+) | warm re-solve (s) | warm iterations | "
-        "warm rel. error |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    curves: dict[str, list[tuple[float, float]]] = {}
-    best: tuple[float, str, int, int, float] | None = None
-    for scheme, d in configs:
-        prev = None
-        for N in sizes:
-            t0 = time.perf_counter()
-            ocp = CapstanOCP(geom, model, mesh(N), d, scheme)
-            build = time.perf_counter() - t0
-
-            def cold(ocp=ocp):
-                ocp.last = None
-                return ocp.solve(MU, ALPHA, warm=False)
-
-            t_cold = _median_time(cold, reps)
-            sol, st = cold()
-            vals, _ = ocp.unpack(sol, MU, ALPHA, 1.0, 1.0)
-            err = abs(vals["tension_liftoff"] / ref - 1)
-            # warm re-solve with new parameters from the converged solution
-            ocp.solve(MU, ALPHA, warm=False)
-            t1 = time.perf_counter()
-            sol_w, st_w = ocp.solve(0.35, 0.45, warm=True)
-            t_warm = time.perf_counter() - t1
-            vw, _ = ocp.unpack(sol_w, 0.35, 0.45, 1.0, 1.0)
-            err_w = abs(vw["tension_liftoff"] / ref_warm - 1)
-            p_order = f"{np.log2(prev / err):.2f}" if prev and err > 0 else "-"
-            prev = err
-            curves.setdefault(f"{scheme} d={d}", []).append((t_cold, err))
-            rows.append(f"| {scheme} | {d} | {N} | {ocp.n_variables} | {build:.3f} | "
-                        f"{t_cold:.4f} | "
-                        f"{st['iterations']} | {err:.2e} | {p_order} | "
-                        f"{vals['pressure_touchdown']:.2e} | {t_warm:.4f} | {st_w['iterations']} "
-                        f"| {err_w:.2e} |")
-            if err <= 1e-6 and (best is None or t_cold < best[0]):
-                best = (t_cold, scheme, d, N, err)
-    # a parameter sweep on one built problem (build once, solve many)
-    ocp = CapstanOCP(geom, model, mesh(32), 3)
-    ocp.solve(MU, ALPHA, warm=False)
-    sweep = [(m, a) for m in np.linspace(0.1, 1.0, 4 if quick else 10)
-             for a in (0.2, 0.5, 0.8)]
-    t_sweep, errs, its = [], [], []
-    for m, a in sweep:
-        t0 = time.perf_counter()
-        sol, st = ocp.solve(float(m), a, warm=True)
-        t_sweep.append(time.perf_counter() - t0)
-        its.append(st["iterations"])
-        v, _ = ocp.unpack(sol, float(m), a, 1.0, 1.0)
-        errs.append(abs(v["tension_liftoff"] / _reference(float(m), a) - 1))
-    head = [
-        "### capstan: `ocp` (paper example, theta_A = 46.5, theta_B = 27, mu = 0.32, "
-        "alpha = 1/2)",
-        "",
-        f"Reference: spectral shooting T(L) = {ref:.12f} (rtol 1e-15). Collocation, "
-        "l1-penalty MPCC, IPOPT tol 1e-10, cold start from T = 1, S = 0 (median of "
-        f"{reps}). Warm re-solve: new (mu, alpha) = (0.35, 0.45) from the converged "
-        "primal-dual point.",
-        "",
-        *rows,
-        "",
-    ]
-    if best is not None:
-        head.append(f"**Headline:** 1e-6 relative on `tension_liftoff` fastest with {best[1]} "
-                    f"degree {best[2]}, {best[3]} intervals: error {best[4]:.1e} in "
-                    f"{best[0]:.3f} s per cold solve (goal <= 0.2 s: "
-                    f"{'met' if best[0] <= 0.2 else 'NOT met'}).")
-    else:
-        head.append("**Headline:** 1e-6 relative was not reached on these meshes.")
-    head += [
-        "",
-        f"Sweep of {len(sweep)} warm-started re-solves (mu in [0.1, 1], alpha in "
-        "{0.2, 0.5, 0.8}) of one built problem (Gauss-Legendre, 32 intervals, degree 3): median "
-        f"{statistics.median(t_sweep):.4f} s, max {max(t_sweep):.4f} s per solve, max "
-        f"relative error {max(errs):.1e}, {statistics.mean(its):.1f} IPOPT iterations on "
-        "average.",
-        "",
-    ]
-    record_rows(out_dir, "capstan_ocp", "capstan",
-                [{"case": "paper example", "method": f"ocp {name}", "setting": f"point {i}",
-                  "error": e, "time_s": t} for name, pts in curves.items()
-                 for i, (t, e) in enumerate(pts)])
-    fig = _plot(curves, out_dir / "capstan_ocp_error_vs_time.png")
-    if fig:
-        head += [f"![capstan OCP error versus time]({fig.name})", ""]
-    return "\n".join(head)
-
-
-def _plot(curves: dict[str, list[tuple[float, float]]], path: Path) -> Path | None:
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:  # pragma: no cover
-        return None
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for name, pts in curves.items():
-        t, e = zip(*pts, strict=True)
-        ax.loglog(t, e, "o-", label=name)
-    ax.axhline(1e-6, color="k", ls=":", lw=1)
-    ax.axvline(0.2, color="k", ls=":", lw=1)
-    ax.set_xlabel("cold OCP solve time (s)")
-    ax.set_ylabel("relative error of T(L)")
-    ax.set_title("capstan OCP, paper example (goal: 1e-6 in 0.2 s)")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
-def bench_shooting(out_dir: Path, quick: bool) -> str:
-    """Time per shooting solve (built problem) and its error against a 1e-15 reference."""
+# ---------------------------------------------------------------------------- shooting
+def measure_shooting(quick: bool) -> Measured:
+    """Time per shooting solve of a built problem (geometry cached by the warm-up call) and
+    its error against a 1e-15 reference; the time through ``solve(scene)``."""
+    from ..api import solve
     from .geometry import capstan_geometry
     from .shooting import Shooter
     from .terms import build_terms
 
     reps = 20 if quick else 200
-    cases = [("paper example", MU, ALPHA, THETA_B), ("alpha = 0.01", MU, 0.01, THETA_B),
-             ("alpha = 1e-4", MU, 1e-4, THETA_B), ("mu = 2", 2.0, ALPHA, THETA_B),
-             ("theta_B = 2", MU, ALPHA, 2.0)]
-    rows = ["| case | rtol | time per solve (ms) | pieces | max degree | rel. error T(L) |",
-            "|---|---|---|---|---|---|"]
-    recorded = []
-    headline = None
-    for name, mu, alpha, thB in cases:
+    rows = []
+    for name, mu, alpha, thB in SHOOTING_CASES:
         ref = _reference(mu, alpha, thB)
         for rtol in (1e-6, 1e-10, 1e-13):
             sh = Shooter(capstan_geometry(np.radians(THETA_A), np.radians(thB)),
                          build_terms(FULL), rtol=rtol, max_pieces=256)
-            out = sh.run(mu, alpha)  # warms the geometry cache and the degree choice
-            t = _median_time(lambda sh=sh, mu=mu, alpha=alpha: sh.run(mu, alpha), reps)
-            err = abs(out["end"][0] / ref - 1)
-            rows.append(f"| {name} | {rtol:g} | {1e3 * t:.3f} | {out['pieces']} | "
-                        f"{out['degree']} | {err:.1e} |")
-            if name == "paper example":
-                recorded.append({"case": "paper example", "method": "shooting",
-                                 "setting": f"rtol={rtol:g}", "error": err, "time_s": t})
-            if name == "paper example" and rtol == 1e-13:
-                headline = (t, err)
-    # the closed forms and the full API path
-    from ..api import solve
-
+            t = median_time(lambda sh=sh, mu=mu, alpha=alpha: sh.run(mu, alpha), reps)
+            rows.append({"case": name, "rtol": rtol, "time_s": t.seconds,
+                         "pieces": t.value["pieces"], "degree": t.value["degree"],
+                         "error": abs(t.value["end"][0] / ref - 1)})
     scene = {"model": "capstan", "effects": list(FULL),
              "params": {"theta_A_deg": THETA_A, "theta_B_deg": THETA_B, "mu": MU,
                         "alpha": ALPHA}}
-    solve(scene)
-    t_api = _median_time(lambda: solve(scene), max(5, reps // 10))
-    record_rows(out_dir, "capstan_shooting", "capstan", recorded)
-    out = ["### capstan: `shooting` (saturated IVP, Chebyshev spectral collocation)", "",
-           f"Median over {reps} solves of a built problem (geometry cached); error against "
-           "rtol = 1e-15.", "", *rows, ""]
-    if headline:
-        out.append(f"**Headline:** paper example {1e3 * headline[0]:.3f} ms per solve at "
-                   f"relative error {headline[1]:.1e} (goal <= 1 ms: "
-                   f"{'met' if headline[0] <= 1e-3 else 'NOT met'}); through `solve(scene)` "
-                   f"(validation, closed forms, Result) {1e3 * t_api:.2f} ms.")
-    out.append("")
-    return "\n".join(out)
+    api = median_time(lambda: solve(scene), max(5, reps // 10))
+    return Measured(rows, {"reps": reps, "api_s": api.seconds})
 
 
-BENCHES: dict[str, Callable[[Path, bool], str]] = {
-    "capstan_shooting": bench_shooting,
-    "capstan_ocp": bench_ocp,
+def _shooting_headline(rows: list[Row], info: dict) -> list[str]:
+    head = [r for r in rows if r["case"] == "paper example" and r["rtol"] == 1e-13]
+    if not head:
+        return []
+    t, err = head[0]["time_s"], head[0]["error"]
+    return [f"**Headline:** paper example {1e3 * t:.3f} ms per solve at relative error "
+            f"{err:.1e} (goal <= 1 ms: {'met' if t <= SHOOTING_GOAL_TIME else 'NOT met'}); "
+            f"through `solve(scene)` (validation, closed forms, Result) "
+            f"{1e3 * info['api_s']:.2f} ms."]
+
+
+def _shooting_accuracy(m: Measured) -> list[Row]:
+    return [{"case": "paper example", "method": "shooting", "setting": f"rtol={r['rtol']:g}",
+             "error": r["error"], "time_s": r["time_s"]}
+            for r in m.rows if r["case"] == "paper example"]
+
+
+# ---------------------------------------------------------------------------- OCP
+def _ocp_row(geom: Any, model: Any, scheme: str, d: int, N: int, reps: int,
+             refs: tuple[float, float]) -> Row:
+    """Build, cold solve and warm re-solve of one mesh, each timed by the one timer."""
+    from .ocp import CapstanOCP, mesh
+
+    built = median_time(lambda: CapstanOCP(geom, model, mesh(N), d, scheme), 1)
+    ocp = built.value
+
+    def cold():
+        ocp.last = None
+        return ocp.solve(MU, ALPHA, warm=False)
+
+    c = median_time(cold, reps)
+    sol, st = c.value
+    vals, _ = ocp.unpack(sol, MU, ALPHA, 1.0, 1.0)
+    converged = ocp.last
+
+    def from_converged():  # every warm re-solve starts from the cold solution
+        ocp.last = converged
+
+    w = median_time(lambda: ocp.solve(*WARM, warm=True), reps, setup=from_converged)
+    sol_w, st_w = w.value
+    vw, _ = ocp.unpack(sol_w, *WARM, 1.0, 1.0)
+    return {"scheme": scheme, "degree": d, "intervals": N, "variables": ocp.n_variables,
+            "build_s": built.seconds, "cold_s": c.seconds, "iterations": st["iterations"],
+            "error": abs(vals["tension_liftoff"] / refs[0] - 1),
+            "pressure_touchdown": vals["pressure_touchdown"], "warm_s": w.seconds,
+            "warm_iterations": st_w["iterations"],
+            "warm_error": abs(vw["tension_liftoff"] / refs[1] - 1)}
+
+
+def _ocp_sweep(geom: Any, model: Any, quick: bool, reps: int) -> dict[str, float]:
+    """Warm-started re-solves of one built problem over a (mu, alpha) grid, each starting
+    from the previous point's solution (build once, solve many)."""
+    from .ocp import CapstanOCP, mesh
+
+    ocp = CapstanOCP(geom, model, mesh(32), 3)
+    ocp.solve(MU, ALPHA, warm=False)
+    times, errs, its = [], [], []
+    for m in np.linspace(0.1, 1.0, 4 if quick else 10):
+        for a in (0.2, 0.5, 0.8):
+            start = ocp.last
+
+            def from_previous(start=start):
+                ocp.last = start
+
+            t = median_time(lambda m=float(m), a=a: ocp.solve(m, a, warm=True), reps,
+                            setup=from_previous)
+            sol, st = t.value
+            v, _ = ocp.unpack(sol, float(m), a, 1.0, 1.0)
+            times.append(t.seconds)
+            its.append(st["iterations"])
+            errs.append(abs(v["tension_liftoff"] / _reference(float(m), a) - 1))
+    return {"sweep_n": len(times), "sweep_median_s": statistics.median(times),
+            "sweep_max_s": max(times), "sweep_error": max(errs),
+            "sweep_iterations": statistics.mean(its)}
+
+
+def measure_ocp(quick: bool) -> Measured:
+    """Error of ``tension_liftoff`` versus solve time over mesh size and collocation degree,
+    and a warm-started parameter sweep."""
+    from .geometry import capstan_geometry
+    from .terms import build_terms
+
+    geom = capstan_geometry(np.radians(THETA_A), np.radians(THETA_B))
+    model = build_terms(FULL)
+    refs = (_reference(), _reference(*WARM))
+    configs = ([("legendre", 2), ("legendre", 3), ("radau", 3)] if quick else
+               [("legendre", 2), ("legendre", 3), ("legendre", 4), ("radau", 2), ("radau", 3)])
+    reps = 1 if quick else 3
+    rows = []
+    for scheme, d in configs:
+        prev = None
+        for N in (8, 16, 32, 64) if quick else (8, 16, 32, 64, 128):
+            row = _ocp_row(geom, model, scheme, d, N, reps, refs)
+            err = row["error"]
+            row["order"] = float(np.log2(prev / err)) if prev and err > 0 else None
+            prev = err
+            rows.append(row)
+    return Measured(rows, {"ref": refs[0], "reps": reps,
+                           **_ocp_sweep(geom, model, quick, reps)})
+
+
+def _ocp_notes(rows: list[Row], info: dict) -> list[str]:
+    best = fastest(rows, OCP_GOAL_ERROR, time="cold_s")
+    if best is None:
+        head = "**Headline:** 1e-6 relative was not reached on these meshes."
+    else:
+        met = "met" if best["cold_s"] <= OCP_GOAL_TIME else "NOT met"
+        head = (f"**Headline:** 1e-6 relative on `tension_liftoff` fastest with "
+                f"{best['scheme']} degree {best['degree']}, {best['intervals']} intervals: "
+                f"error {best['error']:.1e} in {best['cold_s']:.3f} s per cold solve "
+                f"(goal <= 0.2 s: {met}).")
+    sweep = (f"Sweep of {info['sweep_n']} warm-started re-solves (mu in [0.1, 1], alpha in "
+             "{0.2, 0.5, 0.8}) of one built problem (Gauss-Legendre, 32 intervals, degree 3): "
+             f"median {info['sweep_median_s']:.4f} s, max {info['sweep_max_s']:.4f} s per "
+             f"solve, max relative error {info['sweep_error']:.1e}, "
+             f"{info['sweep_iterations']:.1f} IPOPT iterations on average.")
+    return [head, "", sweep]
+
+
+def _ocp_curves(rows: list[Row]) -> dict[str, list[Row]]:
+    """The rows of each scheme and degree, in mesh order."""
+    names = dict.fromkeys(f"{r['scheme']} d={r['degree']}" for r in rows)
+    return {n: [r for r in rows if f"{r['scheme']} d={r['degree']}" == n] for n in names}
+
+
+def _ocp_panels(m: Measured) -> list[Panel]:
+    series = [Series(name, [(r["cold_s"], r["error"]) for r in rr])
+              for name, rr in _ocp_curves(m.rows).items()]
+    return [Panel("capstan OCP, paper example (goal: 1e-6 in 0.2 s)",
+                  "cold OCP solve time (s)", "relative error of T(L)", series,
+                  hlines=(OCP_GOAL_ERROR,), vlines=(OCP_GOAL_TIME,))]
+
+
+def _ocp_accuracy(m: Measured) -> list[Row]:
+    return [{"case": "paper example", "method": f"ocp {name}", "setting": f"point {i}",
+             "error": r["error"], "time_s": r["cold_s"]}
+            for name, rr in _ocp_curves(m.rows).items() for i, r in enumerate(rr)]
+
+
+BENCHES: dict[str, BenchSection] = {
+    "capstan_shooting": BenchSection(
+        title="### capstan: `shooting` (saturated IVP, Chebyshev spectral collocation)",
+        measure=measure_shooting,
+        intro="Median over {reps} solves of a built problem (geometry cached, after a warm-up "
+              "solve); error against rtol = 1e-15.",
+        columns=(Column("case", "case"), Column("rtol", "rtol", "g"),
+                 Column("time per solve (ms)", "time_s", ".3f", scale=1e3),
+                 Column("pieces", "pieces"), Column("max degree", "degree"),
+                 Column("rel. error T(L)", "error", ".1e")),
+        notes=_shooting_headline,
+        accuracy=_shooting_accuracy),
+    "capstan_ocp": BenchSection(
+        title="### capstan: `ocp` (paper example, theta_A = 46.5, theta_B = 27, mu = 0.32, "
+              "alpha = 1/2)",
+        measure=measure_ocp,
+        intro="Reference: spectral shooting T(L) = {ref:.12f} (rtol 1e-15). Collocation, "
+              "l1-penalty MPCC, IPOPT tol 1e-10, cold start from T = 1, S = 0 (median of "
+              "{reps} after a warm-up solve; build: one after a warm-up build). Warm "
+              "re-solve: new (mu, alpha) = (0.35, 0.45) from the converged primal-dual point.",
+        columns=(Column("scheme", "scheme"), Column("degree", "degree"),
+                 Column("intervals", "intervals"), Column("variables", "variables"),
+                 Column("build (s)", "build_s", ".3f"),
+                 Column("cold solve (s)", "cold_s", ".4f"),
+                 Column("iterations", "iterations"),
+                 Column("rel. error T(L)", "error", ".2e"),
+                 Column("observed order", "order", ".2f", missing="-"),
+                 Column("P(0+)", "pressure_touchdown", ".2e"),
+                 Column("warm re-solve (s)", "warm_s", ".4f"),
+                 Column("warm iterations", "warm_iterations"),
+                 Column("warm rel. error", "warm_error", ".2e")),
+        notes=_ocp_notes,
+        figures=(Figure("capstan_ocp_error_vs_time.png", "capstan OCP error versus time",
+                        panels=_ocp_panels, size=(6.0, 4.0)),),
+        accuracy=_ocp_accuracy),
 }

@@ -1,38 +1,38 @@
-"""Benchmarks of the clasp ``nlp`` method: error versus mesh versus wall time.
+"""Benchmarks of the clasp ``nlp`` method: error versus mesh versus wall time, cost per level,
+profiles against shooting. Exposes :data:`BENCHES` (sections of ``claspopt bench``).
 
-``BENCHES`` maps a name to ``bench(out_dir, quick) -> markdown section``; ``claspopt bench``
-runs them. Times are measured on the machine that runs the bench; tests never assert them.
+Times are measured on the machine that runs the bench; tests never assert them.
 """
 
 from __future__ import annotations
 
-import json
-import time
-from collections.abc import Callable
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from ..reporting.bench import record_rows
+from ..benchcase import BenchSection, Column, Figure, Measured, Row
+from ..numerics.timing import median_time
 
-__all__ = ["BENCHES", "convergence", "scaling", "profiles"]
+__all__ = ["BENCHES", "CASE", "measure_convergence", "measure_scaling", "measure_profiles"]
 
 CASE = (46.5, 27.0)
+BASE = {"model": "ideal_clasp", "params": {"theta_A_deg": CASE[0], "theta_B_deg": CASE[1]}}
 
 
-def _run(mesh: float, distance: str, extrapolation: bool = True,
-         case: tuple[float, float] = CASE) -> dict:
+def _scene(mesh: float, distance: str, extrapolation: bool = True) -> dict:
+    return {**BASE, "method": "nlp", "options": {"nlp": {
+        "mesh_size": mesh, "distance": distance, "extrapolation": extrapolation}}}
+
+
+def _timed_run(mesh: float, distance: str) -> Row:
+    """One NLP solve (the whole coarse-to-fine sequence), timed; build and solve times are
+    the solver's own, of the timed run."""
     import claspopt
 
-    scene = {"model": "ideal_clasp", "method": "nlp",
-             "params": {"theta_A_deg": case[0], "theta_B_deg": case[1]},
-             "options": {"nlp": {"mesh_size": mesh, "distance": distance,
-                                 "extrapolation": extrapolation}}}
-    t0 = time.perf_counter()
-    res = claspopt.solve(scene)
-    wall = time.perf_counter() - t0
+    t = median_time(lambda: claspopt.solve(_scene(mesh, distance)), repeat=1)
+    res = t.value
     raw = res.stats.get("unextrapolated", {})
-    return {"mesh_size": mesh, "distance": distance, "wall_s": wall,
+    return {"mesh_size": mesh, "distance": distance, "wall_s": t.seconds,
             "build_s": res.stats["build_time_s"], "solve_s": res.stats["solve_time_s"],
             "iterations": res.stats["iterations"],
             "nodes_A": int(round(res.values["contact_halflength_A"] / mesh)),
@@ -43,108 +43,85 @@ def _run(mesh: float, distance: str, extrapolation: bool = True,
             "tip_gap_extrapolated": res.values["tip_gap"]}
 
 
-def convergence(out_dir: Path, quick: bool) -> str:
-    """Error of ``contact_halflength_A`` and ``tip_gap`` versus h, cost split, per model."""
+def measure_convergence(quick: bool) -> Measured:
+    """Errors of ``contact_halflength_A`` and ``tip_gap`` (raw and extrapolated) against
+    shooting, and the cost split, for both distance models over a sequence of meshes."""
     import claspopt
 
-    ref = claspopt.solve({"model": "ideal_clasp",
-                          "params": {"theta_A_deg": CASE[0], "theta_B_deg": CASE[1]}}).values
+    ref = claspopt.solve(BASE).values
     meshes = {"node_node": [0.025, 0.0125, 0.00625] + ([] if quick else [0.003125]),
               "node_segment": [0.025, 0.0125] + ([] if quick else [0.00625])}
     rows = []
     for distance, hs in meshes.items():
         for h in hs:
-            r = _run(h, distance)
+            r = _timed_run(h, distance)
             r["err_L_A"] = r["L_A"] - ref["contact_halflength_A"]
             r["err_L_A_extrap"] = r["L_A_extrapolated"] - ref["contact_halflength_A"]
             r["err_gap"] = r["tip_gap"] - ref["tip_gap"]
             r["err_gap_extrap"] = r["tip_gap_extrapolated"] - ref["tip_gap"]
             rows.append(r)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "clasp_nlp_convergence.json").write_text(json.dumps(rows, indent=1))
-    record_rows(out_dir, "clasp_nlp", "ideal_clasp",
-                [{"case": f"({CASE[0]}, {CASE[1]}) deg", "method": f"nlp {r['distance']}"
-                  + (" extrap." if ex else ""), "setting": f"h={r['mesh_size']:g}",
-                  "error": abs(r["err_L_A_extrap" if ex else "err_L_A"]),
-                  "time_s": r["wall_s"]} for ex in (False, True) for r in rows])
-    lines = [
-        f"### Clasp NLP: error versus mesh and time, ({CASE[0]}°, {CASE[1]}°)",
-        "",
-        "Errors against shooting; *extrap.* = Richardson (4 Q_h − Q_2h)/3 from the last two "
-        "levels (same solve). Times in s for the whole coarse-to-fine sequence.",
-        "",
-        "| distance | h/D | nodes on A's contact | err L_A | err L_A extrap. | err tip gap "
-        "| err gap extrap. | build | solve | wall | IPOPT it. |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    for r in rows:
-        lines.append(
-            f"| {r['distance']} | {r['mesh_size']:g} | {r['nodes_A']} | {r['err_L_A']:+.2e} "
-            f"| {r['err_L_A_extrap']:+.2e} | {r['err_gap']:+.2e} | {r['err_gap_extrap']:+.2e} "
-            f"| {r['build_s']:.2f} | {r['solve_s']:.2f} | {r['wall_s']:.2f} "
-            f"| {r['iterations']} |")
-    return "\n".join(lines) + "\n"
+    return Measured(rows)
 
 
-def scaling(out_dir: Path, quick: bool) -> str:
-    """Cost per level versus number of nodes (node_node): fitted exponent of build and solve."""
-    r = _run(0.00625 if quick else 0.0015625, "node_node", extrapolation=False)
-    lv = r["levels"][1:]  # the first level starts from the hairpin guess: not comparable
-    n = np.array([x["nodes"] for x in lv], float)
-    b = np.array([x["build_time_s"] for x in lv])
-    s = np.array([x["solve_time_s"] for x in lv])
-    pairs = np.array([x["pairs"] for x in lv], float)
-    fit = {k: float(np.polyfit(np.log(n[-3:]), np.log(v[-3:]), 1)[0])
-           for k, v in (("build", b), ("solve", s), ("pairs", pairs))}
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "clasp_nlp_scaling.json").write_text(json.dumps({"levels": lv, "fit": fit},
-                                                               indent=1))
-    lines = [
-        "### Clasp NLP: cost versus problem size (node_node, warm-started levels)",
-        "",
-        "| h/D | variables | candidate pairs | rounds | IPOPT it. | build s | solve s |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    for x in lv:
-        lines.append(f"| {x['mesh_size']:.5g} | {x['nodes']} | {x['pairs']} | {x['rounds']} "
-                     f"| {x['iterations']} | {x['build_time_s']:.3f} | "
-                     f"{x['solve_time_s']:.3f} |")
-    lines += ["", f"Fitted exponents over the last three levels (cost ∝ N^p): pairs "
-              f"p = {fit['pairs']:.2f}, build p = {fit['build']:.2f}, "
-              f"solve p = {fit['solve']:.2f}."]
-    return "\n".join(lines) + "\n"
+def _convergence_accuracy(m: Measured) -> list[Row]:
+    return [{"case": f"({CASE[0]}, {CASE[1]}) deg",
+             "method": f"nlp {r['distance']}" + (" extrap." if ex else ""),
+             "setting": f"h={r['mesh_size']:g}",
+             "error": abs(r["err_L_A_extrap" if ex else "err_L_A"]), "time_s": r["wall_s"]}
+            for ex in (False, True) for r in m.rows]
 
 
-def profiles(out_dir: Path, quick: bool) -> str:
-    """Figure: smoothed NLP profiles (and raw nodal values) against shooting; contact set."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+def measure_scaling(quick: bool) -> Measured:
+    """Per-level cost (the solver's own build and solve times) of one fine node_node solve,
+    and the exponents p of cost ~ N^p fitted over the last three levels."""
     import claspopt
 
-    base = {"model": "ideal_clasp", "params": {"theta_A_deg": CASE[0], "theta_B_deg": CASE[1]}}
-    ref = claspopt.solve(base)
+    res = claspopt.solve(_scene(0.00625 if quick else 0.0015625, "node_node",
+                                extrapolation=False))
+    lv = res.stats["levels"][1:]  # the first level starts from the hairpin guess: not comparable
+    log_n = np.log([x["nodes"] for x in lv][-3:])
+    fit = {k: float(np.polyfit(log_n, np.log([x[key] for x in lv][-3:]), 1)[0])
+           for k, key in (("build", "build_time_s"), ("solve", "solve_time_s"),
+                          ("pairs", "pairs"))}
+    return Measured(lv, {"fit": fit})
+
+
+def _scaling_notes(rows: list[Row], info: dict) -> list[str]:
+    fit = info["fit"]
+    return [f"Fitted exponents over the last three levels (cost ∝ N^p): pairs "
+            f"p = {fit['pairs']:.2f}, build p = {fit['build']:.2f}, "
+            f"solve p = {fit['solve']:.2f}."]
+
+
+def measure_profiles(quick: bool) -> Measured:
+    """The shooting solution and one NLP solution (node_node) for the profiles figure."""
+    import claspopt
+
     h = 0.0125 if quick else 0.003125
-    res = claspopt.solve({**base, "method": "nlp", "options": {"nlp": {"mesh_size": h}}})
-    fig, ax = plt.subplots(2, 2, figsize=(10, 7.5))
+    res = claspopt.solve({**BASE, "method": "nlp", "options": {"nlp": {"mesh_size": h}}})
+    return Measured([], {"ref": claspopt.solve(BASE), "res": res, "h": h})
+
+
+def _draw_pressures(ax: Any, ref: Any, res: Any, h: float, t: str) -> None:
+    ax.plot(ref[f"s_{t}"], ref[f"line_pressure_{t}"], "k-", lw=1.5, label="shooting")
+    F = res[f"nodal_force_{t}"]
+    w = np.ones(len(F))
+    w[0] = 0.5  # the apex node carries half a cell
+    ax.plot(h * np.arange(len(F)), F / (h * w), "-", color="0.7", lw=0.6,
+            label="NLP raw nodal force / h")
+    ax.plot(res[f"s_{t}"], res[f"line_pressure_{t}"], "r--", lw=1.2, label="NLP smoothed")
+    ax.set_xlim(0, 1.1 * res.values[f"contact_halflength_{t}"])
+    ax.set_ylim(0, 1.15 * ref.values[f"max_line_pressure_{t}"])
+    ax.set_xlabel(f"s_{t} / D (from the apex)")
+    ax.set_ylabel(f"line pressure Λ_{t} · D / T_A")
+
+
+def _draw_profiles(m: Measured, fig: Any) -> None:
+    """Smoothed NLP profiles (and raw nodal values) against shooting; the contact set."""
+    ref, res, h = m.info["ref"], m.info["res"], m.info["h"]
+    ax = fig.subplots(2, 2)
     for k, t in enumerate("AB"):
-        a = ax[0, k]
-        s_ref = ref[f"s_{t}"]
-        a.plot(s_ref, ref[f"line_pressure_{t}"], "k-", lw=1.5, label="shooting")
-        F = res[f"nodal_force_{t}"]
-        w = np.ones(len(F))
-        w[0] = 0.5
-        a.plot(h * np.arange(len(F)), F / (h * w), "-", color="0.7", lw=0.6,
-               label="NLP raw nodal force / h")
-        a.plot(res[f"s_{t}"], res[f"line_pressure_{t}"], "r--", lw=1.2,
-               label="NLP smoothed")
-        a.set_xlim(0, 1.1 * res.values[f"contact_halflength_{t}"])
-        a.set_ylim(0, 1.15 * ref.values[f"max_line_pressure_{t}"])
-        a.set_xlabel(f"s_{t} / D (from the apex)")
-        a.set_ylabel(f"line pressure Λ_{t} · D / T_A")
-        a.legend(fontsize=8)
+        _draw_pressures(ax[0, k], ref, res, h, t)
     a = ax[1, 0]
     a.plot(ref.s_A, ref.curvature_A, "k-", label="κ_A shooting")
     a.plot(res.s_A, res.curvature_A, "r--", label="κ_A NLP smoothed")
@@ -152,30 +129,50 @@ def profiles(out_dir: Path, quick: bool) -> str:
     a.plot(res.s_B, res.curvature_B, "c--", label="κ_B NLP smoothed")
     a.set_xlabel("s / D")
     a.set_ylabel("curvature · D")
-    a.legend(fontsize=8)
     a = ax[1, 1]
-    cs = ref.contact_set
+    cs, c2 = ref.contact_set, res.contact_set
     a.plot(cs[:, 0], cs[:, 1], "k-", lw=1.5, label="shooting")
-    c2 = res.contact_set
     a.plot(c2[:, 0], c2[:, 1], "r.", ms=2, label="NLP chord map")
     a.set_xlabel("s_A / D")
     a.set_ylabel("s_B / D")
     a.set_aspect("equal")
-    a.legend(fontsize=8)
-    fig.suptitle(f"ideal clasp ({CASE[0]}°, {CASE[1]}°): contact NLP (node_node, h = {h} D) "
-                 "vs shooting")
-    fig.tight_layout()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    path = out_dir / "clasp_nlp_profiles.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return (f"### Clasp NLP: profiles against shooting\n\n![profiles]({path.name})\n\n"
-            f"Smoothed line pressures and curvatures (window w = 0.5 h^(1/3)), raw nodal "
-            f"forces, and the contact set, h = {h} D.\n")
+    for a in ax.flat:
+        a.legend(fontsize=8)
 
 
-BENCHES: dict[str, Callable[[Path, bool], str]] = {
-    "clasp_nlp_profiles": profiles,
-    "clasp_nlp_convergence": convergence,
-    "clasp_nlp_scaling": scaling,
+BENCHES: dict[str, BenchSection] = {
+    "clasp_nlp_profiles": BenchSection(
+        title="### Clasp NLP: profiles against shooting",
+        measure=measure_profiles,
+        intro="Smoothed line pressures and curvatures (window w = 0.5 h^(1/3)), raw nodal "
+              "forces, and the contact set, h = {h} D.",
+        figures=(Figure("clasp_nlp_profiles.png", "profiles", draw=_draw_profiles,
+                        title=f"ideal clasp ({CASE[0]}°, {CASE[1]}°): contact NLP (node_node, "
+                              "h = {h} D) vs shooting", size=(10, 7.5)),)),
+    "clasp_nlp_convergence": BenchSection(
+        title=f"### Clasp NLP: error versus mesh and time, ({CASE[0]}°, {CASE[1]}°)",
+        measure=measure_convergence,
+        intro="Errors against shooting; *extrap.* = Richardson (4 Q_h − Q_2h)/3 from the last "
+              "two levels (same solve). Times in s for the whole coarse-to-fine sequence "
+              "(wall: one run after a warm-up run; build and solve: of that run).",
+        columns=(Column("distance", "distance"), Column("h/D", "mesh_size", "g"),
+                 Column("nodes on A's contact", "nodes_A"),
+                 Column("err L_A", "err_L_A", "+.2e"),
+                 Column("err L_A extrap.", "err_L_A_extrap", "+.2e"),
+                 Column("err tip gap", "err_gap", "+.2e"),
+                 Column("err gap extrap.", "err_gap_extrap", "+.2e"),
+                 Column("build", "build_s", ".2f"), Column("solve", "solve_s", ".2f"),
+                 Column("wall", "wall_s", ".2f"), Column("IPOPT it.", "iterations")),
+        accuracy=_convergence_accuracy,
+        save=lambda m: m.rows),
+    "clasp_nlp_scaling": BenchSection(
+        title="### Clasp NLP: cost versus problem size (node_node, warm-started levels)",
+        measure=measure_scaling,
+        columns=(Column("h/D", "mesh_size", ".5g"), Column("variables", "nodes"),
+                 Column("candidate pairs", "pairs"), Column("rounds", "rounds"),
+                 Column("IPOPT it.", "iterations"),
+                 Column("build s", "build_time_s", ".3f"),
+                 Column("solve s", "solve_time_s", ".3f")),
+        notes=_scaling_notes,
+        save=lambda m: {"levels": m.rows, "fit": m.info["fit"]}),
 }

@@ -1,100 +1,95 @@
 """``claspopt bench``: accuracy versus wall time of every model and method against baselines.
 
-Each model package exposes ``BENCHES: dict[name, (out_dir, quick) -> markdown]``; this module
-runs them in one process (ratios are against baselines run in the same process) and writes
-``bench.md`` and the PNGs into the output directory.
+The protocol between this harness and the model packages:
+
+* each model's :class:`~claspopt.spec.ModelSpec` names its bench modules (``benches``); each
+  exposes ``BENCHES: dict[name, BenchSection]`` (:mod:`claspopt.benchcase`, a leaf) and
+  imports nothing from :mod:`claspopt.reporting`;
+* a section's ``measure(quick)`` solves and times, and returns a
+  :class:`~claspopt.benchcase.Measured` (rows and section-wide info). Every time is taken by
+  the one timer, :func:`claspopt.numerics.timing.median_time`: the median of ``repeat`` runs
+  after a warm-up run. All sections run in this one process, so every ratio against a
+  baseline compares timings taken in the same process;
+* from the measured data this harness writes the tables (:mod:`.bench_tables`, the one
+  Markdown writer), the figures (:mod:`.bench_figures`, the one figure writer), the section's
+  ``<name>.json`` if it has ``save``, and ``bench_rows_<name>.json`` (case, method, setting,
+  error, time) from which ``fig_accuracy_vs_time.png`` draws one panel per model.
+
+``bench.md`` is the sections in registry order, each followed by how long it ran.
 """
 
 from __future__ import annotations
 
 import importlib
+import json
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from pathlib import Path
 
 from tqdm import tqdm
 
-__all__ = ["collect_benches", "bench_report", "run_bench", "record_rows", "accuracy_figure"]
+from ..benchcase import BenchSection
+from .bench_figures import accuracy_figure, section_figure
+from .bench_tables import section_markdown
 
-BENCH_MODULES = ("claspopt.clasp.bench", "claspopt.clasp.bench_nlp", "claspopt.capstan.bench",
-                 "claspopt.rod.bench")
+__all__ = ["collect_benches", "run_section", "bench_report", "run_bench", "record_rows",
+           "accuracy_figure"]
 
 
 def record_rows(out: Path, name: str, model: str, rows: Iterable[dict]) -> None:
-    """Save a benchmark's measurements for :func:`accuracy_figure`.
+    """Save a benchmark's accuracy-versus-time points for :func:`accuracy_figure`.
 
     Each row: ``case`` (str), ``method`` (str), ``setting`` (str), ``error`` (float),
     ``time_s`` (float, median wall time per solve).
     """
-    import json
-
     data = [{"model": model, **r} for r in rows]
     (out / f"bench_rows_{name}.json").write_text(json.dumps(data, indent=1))
 
 
-def accuracy_figure(out: Path) -> Path | None:
-    """Accuracy versus wall time, one panel per model, from every ``bench_rows_*.json``."""
-    import json
+def collect_benches() -> dict[str, tuple[str, BenchSection]]:
+    """Every registered benchmark: name -> (model name, section), in the order of
+    :data:`claspopt.models.MODELS` and of each spec's ``benches``."""
+    from ..models import MODELS
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import matplotlib.ticker
-
-    rows = [r for f in sorted(out.glob("bench_rows_*.json")) for r in json.loads(f.read_text())]
-    if not rows:
-        return None
-    models = list(dict.fromkeys(r["model"] for r in rows))
-    fig, axes = plt.subplots(1, len(models), figsize=(5.6 * len(models), 4.8), squeeze=False)
-    for ax, model in zip(axes[0], models, strict=True):
-        sub = [r for r in rows if r["model"] == model]
-        case = sub[0]["case"]  # one representative case per model
-        # one curve per method and variant: the first item of a setting is the refinement
-        # parameter (mesh, tolerance), the rest names the variant (degree, blocks, ...)
-        def series(r: dict) -> str:
-            rest = ", ".join(r["setting"].split(", ")[1:])
-            return f"{r['method']} {rest}".strip()
-
-        ax.set_prop_cycle(color=plt.cm.tab20.colors)  # more curves than the default 10
-        for label in dict.fromkeys(series(r) for r in sub if r["case"] == case):
-            pts = [(r["time_s"] * 1e3, max(r["error"], 1e-16)) for r in sub
-                   if r["case"] == case and series(r) == label]  # in refinement order
-            ax.loglog(*zip(*pts, strict=True), "o-", label=label, ms=4)
-        ax.set(title=f"{model}: {case}", xlabel="median wall time per solve (ms)",
-               ylabel="error")
-        ax.title.set_fontsize(9)
-        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=6, loc="best", framealpha=0.6)
-    fig.suptitle("Accuracy versus wall time (claspopt bench); errors of 0 drawn at 1e-16",
-                 fontsize=10)
-    fig.tight_layout()
-    path = out / "fig_accuracy_vs_time.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
-
-
-def collect_benches() -> dict[str, Callable[[Path, bool], str]]:
-    """All registered benchmarks, in a fixed order."""
-    out: dict[str, Callable[[Path, bool], str]] = {}
-    for name in BENCH_MODULES:
-        try:
-            mod = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name is None or not name.startswith(exc.name):
-                raise
-            continue
-        out.update(mod.BENCHES)
+    out: dict[str, tuple[str, BenchSection]] = {}
+    for spec in MODELS.values():
+        for module in spec.benches:
+            try:
+                mod = importlib.import_module(module)
+            except ModuleNotFoundError as exc:
+                # a bench module that is not installed is skipped; a missing import inside
+                # one is an error
+                if exc.name is None or not module.startswith(exc.name):
+                    raise
+                continue
+            out.update({name: (spec.name, section) for name, section in mod.BENCHES.items()})
     return out
+
+
+def _run(name: str, model: str, section: BenchSection, out: Path, quick: bool) -> str:
+    """Measure one section, write its files into ``out`` and return its Markdown."""
+    out.mkdir(parents=True, exist_ok=True)
+    measured = section.measure(quick)
+    if section.save is not None:
+        (out / f"{name}.json").write_text(json.dumps(section.save(measured), indent=1))
+    if section.accuracy is not None:
+        record_rows(out, name, model, section.accuracy(measured))
+    for figure in section.figures:
+        section_figure(out, figure, measured)
+    return section_markdown(section, measured)
+
+
+def run_section(name: str, out: Path, quick: bool = False) -> str:
+    """Run the benchmark ``name`` alone, write its files into ``out``, return its Markdown."""
+    model, section = collect_benches()[name]
+    return _run(name, model, section, out, quick)
 
 
 def bench_report(out: Path, quick: bool = False, only: Iterable[str] = (),
                  progress: bool = True) -> str:
     """Run the benchmarks (all, or those in ``only``), write ``out/bench.md`` and the figures,
     and return the Markdown."""
-    from ..scene import SceneError
+    from ..spec import SceneError
 
     benches = collect_benches()
     only = list(only)
@@ -104,10 +99,12 @@ def bench_report(out: Path, quick: bool = False, only: Iterable[str] = (),
     selected = {k: v for k, v in benches.items() if not only or k in only}
     out.mkdir(parents=True, exist_ok=True)
     sections = [f"# claspopt bench{' (quick)' if quick else ''}", ""]
-    for name, fn in tqdm(selected.items(), desc="bench", unit="bench", disable=not progress):
+    for name, (model, section) in tqdm(selected.items(), desc="bench", unit="bench",
+                                       disable=not progress):
+        # how long the section ran, for the reader; not a measurement (those use the timer)
         t0 = time.perf_counter()
-        sections.append(fn(out, quick))
-        sections.append(f"\n_{name}: {time.perf_counter() - t0:.1f} s_\n")
+        sections.append(_run(name, model, section, out, quick))
+        sections.append(f"_{name}: {time.perf_counter() - t0:.1f} s_\n")
     if accuracy_figure(out) is not None:
         sections.append("![accuracy versus time](fig_accuracy_vs_time.png)")
     text = "\n".join(sections)

@@ -6,6 +6,7 @@ import pytest
 
 import claspopt
 from claspopt.clasp.bench_nlp import BENCHES
+from claspopt.reporting.bench import run_section
 
 pytestmark = pytest.mark.slow
 
@@ -34,7 +35,7 @@ def test_3d_tight_case_recovers_symmetry():
 
 @pytest.mark.parametrize("name", sorted(BENCHES))
 def test_bench_quick(name, tmp_path: Path):
-    text = BENCHES[name](tmp_path, True)
+    text = run_section(name, tmp_path, True)
     assert text.startswith("### ")
     if name == "clasp_nlp_profiles":
         assert (tmp_path / "clasp_nlp_profiles.png").stat().st_size > 10_000
