@@ -99,7 +99,8 @@ def measure_profiles(quick: bool) -> Measured:
 
     h = 0.0125 if quick else 0.003125
     res = claspopt.solve({**BASE, "method": "nlp", "options": {"nlp": {"mesh_size": h}}})
-    return Measured([], {"ref": claspopt.solve(BASE), "res": res, "h": h})
+    return Measured([], {"ref": claspopt.solve(BASE), "res": res, "h": h, "a": CASE[0],
+                         "b": CASE[1]})
 
 
 def _draw_pressures(ax: Any, ref: Any, res: Any, h: float, t: str) -> None:
@@ -147,8 +148,8 @@ BENCHES: dict[str, BenchSection] = {
         intro="Smoothed line pressures and curvatures (window w = 0.5 h^(1/3)), raw nodal "
               "forces, and the contact set, h = {h} D.",
         figures=(Figure("clasp_nlp_profiles.png", "profiles", draw=_draw_profiles,
-                        title=f"ideal clasp ({CASE[0]}°, {CASE[1]}°): contact NLP (node_node, "
-                              "h = {h} D) vs shooting", size=(10, 7.5)),)),
+                        title="ideal clasp ({a}°, {b}°): contact NLP (node_node, h = {h} D) "
+                              "vs shooting", size=(10, 7.5)),)),
     "clasp_nlp_convergence": BenchSection(
         title=f"### Clasp NLP: error versus mesh and time, ({CASE[0]}°, {CASE[1]}°)",
         measure=measure_convergence,

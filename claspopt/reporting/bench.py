@@ -105,7 +105,8 @@ def bench_report(out: Path, quick: bool = False, only: Iterable[str] = (),
         t0 = time.perf_counter()
         sections.append(_run(name, model, section, out, quick))
         sections.append(f"_{name}: {time.perf_counter() - t0:.1f} s_\n")
-    if accuracy_figure(out) is not None:
+    # rows of benches run earlier into the same directory stay in the figure
+    if accuracy_figure(out, benches) is not None:
         sections.append("![accuracy versus time](fig_accuracy_vs_time.png)")
     text = "\n".join(sections)
     (out / "bench.md").write_text(text + "\n")

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -113,10 +113,14 @@ def _series_label(row: dict) -> str:
     return f"{row['method']} {rest}".strip()
 
 
-def accuracy_figure(out: Path) -> Path | None:
-    """Accuracy versus wall time, one panel per model, from every ``bench_rows_*.json`` in
-    ``out`` (one representative case per model: the first one recorded)."""
-    rows = [r for f in sorted(out.glob("bench_rows_*.json")) for r in json.loads(f.read_text())]
+def accuracy_figure(out: Path, names: Iterable[str] | None = None) -> Path | None:
+    """Accuracy versus wall time, one panel per model, from the ``bench_rows_<name>.json`` in
+    ``out`` (of ``names`` only, if given: a file of an older bench is then ignored), one
+    representative case per model: the first one recorded."""
+    files = sorted(out.glob("bench_rows_*.json"))
+    if names is not None:
+        files = [f for f in files if f.stem.removeprefix("bench_rows_") in set(names)]
+    rows = [r for f in files for r in json.loads(f.read_text())]
     if not rows:
         return None
     panels = []

@@ -243,6 +243,7 @@ def _accuracy(m: Measured) -> list[Row]:
 BENCHES: dict[str, BenchSection] = {"rod_on_cylinder": BenchSection(
     title="## rod_on_cylinder: arc BVP, accuracy versus wall time",
     measure=measure,
+    # constants filled in here; {ref_check} and {reps} are filled from Measured.info
     intro=f"Rod A of Fig. 2 (l = {GEOM.length:g}, w = {GEOM.width:g}). Single solve: f_z = "
           f"{SINGLE_LOAD} from the string guess at 0.2 (12-step continuation, warm starts). "
           f"Curve: {CURVE.size} loads {CURVE[0]:g} -> {CURVE[-1]:g}, warm-started. Error: max "

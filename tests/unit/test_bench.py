@@ -144,3 +144,12 @@ def test_bench_modules_import_no_reporting_and_read_no_clock():
         source = Path(importlib.import_module(module).__file__).read_text()
         for clock in ("perf_counter", "timeit", "time.time", "monotonic"):
             assert clock not in source, (module, clock)
+
+
+def test_accuracy_figure_ignores_rows_of_unknown_benches(tmp_path: Path):
+    from claspopt.reporting.bench import accuracy_figure, record_rows
+
+    record_rows(tmp_path, "old_name", "m", [{"case": "c", "method": "x", "setting": "h=1",
+                                             "error": 1e-3, "time_s": 0.1}])
+    assert accuracy_figure(tmp_path, ["new_name"]) is None
+    assert accuracy_figure(tmp_path) == tmp_path / "fig_accuracy_vs_time.png"
