@@ -11,7 +11,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..api import solve
-from ..claim import FAILS, HOLDS, Claim
+from ..claim import ASSUMPTION_VIOLATED, FAILS, HOLDS, Claim
 
 
 def _clasp(a: float, b: float, n_points: int = 201, **params: Any):
@@ -30,6 +30,8 @@ def claim_contact_length(quick: bool = False) -> Claim:
     c.verdict = HOLDS if err <= c.tolerance else FAILS
     c.detail = (f"L = 2 L_A = {r.contact_length_A:.10f}; |L - 2.362| = {err:.1e} "
                 "(printed to 4 digits)")
+    c.checked = ("the paper's printed L against the shooting's L_A, itself cross-checked "
+                 "against the arc-length ODE (1e-11) and the contact NLP (O(h^2)) in the tests")
     return c
 
 
@@ -42,6 +44,9 @@ def claim_tension_ratio_schematic(quick: bool = False) -> Claim:
     err = abs(c.computed["shooting"] - 1.732)
     c.verdict = HOLDS if err <= c.tolerance else FAILS
     c.detail = f"T_B/T_A = cos(30 deg)/cos(60 deg) = {c.computed['shooting']:.10f}"
+    c.checked = "the paper's printed number against the closed form"
+    c.by_construction = ("T_B/T_A = cos(theta_A/2)/cos(theta_B/2) is the conserved x-force "
+                         "balance, which the shooting imposes")
     return c
 
 
@@ -61,6 +66,8 @@ def claim_tension_ratio_pressure_figure(quick: bool = False) -> Claim:
                     f"T_B/T_A = cos(23.25 deg)/cos(13.5 deg) = {ratio:.4f}; the printed 1.058 "
                     f"is its inverse T_A/T_B = {1 / ratio:.4f} (or the ratio with the angles "
                     "swapped): a labelling slip, the geometry itself is consistent")
+    c.checked = "the paper's printed ratio against the x-force balance"
+    c.by_construction = "the ratio itself is the closed form cos(theta_A/2)/cos(theta_B/2)"
     return c
 
 
@@ -71,7 +78,7 @@ def _grid(quick: bool) -> list[float]:
 
 def claim_diamond_with_gap(quick: bool = False) -> Claim:
     c = Claim("clasp.diamond_gap", "main text; SI 4.D",
-              "For every pair of opening angles in (0, 180 deg) the contact set is a closed "
+              "For each 0 <= theta_A, theta_B < 180 deg the contact set is a closed "
               "curvilinear diamond line, with a gap between the tube surfaces at the tips.",
               tolerance="tip_gap > 0, closed contact curve with 4 corners")
     grid = _grid(quick)
@@ -93,7 +100,15 @@ def claim_diamond_with_gap(quick: bool = False) -> Claim:
     c.verdict = HOLDS if not bad else FAILS
     c.detail = (f"{len(grid)}x{len(grid)} grid from {grid[0]} to {grid[-1]} deg; smallest tip "
                 f"gap {worst[0]:.3g} D at {worst[1]} deg (the gap closes only in the limit "
-                f"theta -> 180 deg)" + (f"; fails at {bad}" if bad else ""))
+                f"theta -> 180 deg)" + (f"; fails at {bad}" if bad else "")
+                + ". The paper's interval is closed at 0: there the other tube's apex "
+                "curvature 1/(D sin(theta/2)) is infinite (its apex becomes a corner), so "
+                "theta = 0 is checked as a limit: the half-lengths converge as theta -> 0 "
+                "(tests/integration/test_clasp_hard_cases.py, down to 1e-8 deg) and claspopt "
+                "accepts angles from 1e-10 deg")
+    c.checked = "tip_gap > 0 on every pair of the grid (computed from the integrated chords)"
+    c.by_construction = ("the closed curve with four corners: the contact set is assembled "
+                         "from the two mirrored chord families, so it closes by construction")
     return c
 
 
@@ -147,10 +162,13 @@ def claim_tube_non_self_intersection(quick: bool = False) -> Claim:
                 fails.append(f"({a}, {b}) deg, tube {tube}: 1 - kappa D/2 = {m:.3f} at the "
                              f"apex, negative for |s_{tube}| < {w:.4f} D (of a half-contact of "
                              f"{r[f'contact_halflength_{tube}']:.4f} D)")
-    c.verdict = FAILS if fails else HOLDS
-    c.detail = ("; ".join(fails) + ". Closed form: kappa_A(apex) = 1/(D sin(theta_B/2)), so "
-                "tube A self-intersects at its apex whenever theta_B < 60 deg; (60, 120) "
+    c.verdict = ASSUMPTION_VIOLATED if fails else HOLDS
+    c.detail = ("the paper's own friction example violates the condition it states: "
+                + "; ".join(fails) + ". Closed form: kappa_A(apex) = 1/(D sin(theta_B/2)), "
+                "so tube A self-intersects at its apex whenever theta_B < 60 deg; (60, 120) "
                 "has kappa_B D = 2 exactly at B's apex (the limit)")
+    c.checked = ("1 - kappa D/2 along both tubes from the shooting's curvature, whose apex "
+                 "value matches the closed form 1/(D sin(theta_other/2)) to 1e-14")
     return c
 
 
@@ -167,6 +185,9 @@ def claim_four_fold(quick: bool = False) -> Claim:
                                  / r.curvature_A)))
     c.computed["shooting: max rel. asymmetry"] = worst
     c.verdict = HOLDS if worst <= 1e-10 else FAILS
+    c.checked = ("half-lengths and curvature profiles of A and B computed separately by the "
+                 "shooting, compared")
+    c.by_construction = "T_A = T_B follows from the x-force balance with equal angles"
     return c
 
 
@@ -192,6 +213,9 @@ def claim_two_fold_symmetry(quick: bool = False) -> Claim:
                 "clasp; the frictionless line pressure Lambda = T kappa / (2 cos(beta/2)) is a "
                 "function of that geometry, so it inherits the symmetry (the NLP's pressure "
                 "arrays report one half)")
+    c.checked = ("the 3D NLP imposes neither planarity nor symmetry: both are measured "
+                 "on its solution from an asymmetric start")
+    c.by_construction = "the pressure's symmetry follows from the geometry's"
     return c
 
 

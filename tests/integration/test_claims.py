@@ -13,8 +13,9 @@ EXPECTED = {
     "clasp.tension_ratio_1058": C.FAILS,
     "clasp.diamond_gap": C.HOLDS,
     "clasp.pressure_peaks_corners": C.HOLDS,
-    # kappa_A D = 1/sin(13.5 deg) = 4.28 > 2 at the apex of the paper's own example
-    "clasp.non_self_intersection": C.FAILS,
+    # kappa_A D = 1/sin(13.5 deg) = 4.28 > 2 at the apex of the paper's own example: the
+    # paper's stated condition does not hold for its own example
+    "clasp.non_self_intersection": C.ASSUMPTION_VIOLATED,
     "clasp.four_fold_equal_angles": C.HOLDS,
     "clasp.two_fold_symmetry": C.HOLDS,
     "capstan.touchdown_pressure_zero": C.HOLDS,
