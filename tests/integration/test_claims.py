@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from claspopt.reporting import claims as C
@@ -41,13 +43,33 @@ def test_verdict(claims, cid):
     assert c.verdict == EXPECTED[cid], c.detail
 
 
-def test_failures_say_where_and_by_how_much(claims):
-    c = claims["rod.circular_arc_contact"]
-    assert "at f_z = 0.005: complementarity finds 'point'" in c.detail
-    c = claims["clasp.non_self_intersection"]
-    assert "-1.142" in c.detail and "|s_A| < 0.017" in c.detail
+def _sind(x):
+    return math.sin(math.radians(x))
+
+
+def _cosd(x):
+    return math.cos(math.radians(x))
+
+
+def test_clasp_claims_numbers_against_closed_forms(claims):
+    """The numbers behind the verdicts, against closed forms written here (not the code's):
+    T_B/T_A = cos(theta_A/2)/cos(theta_B/2) (x-force balance) and the apex curvature
+    kappa_A = 1/(D sin(theta_B/2)), so min(1 - kappa D/2) = 1 - 1/(2 sin(theta_other/2))."""
+    c = claims["clasp.tension_ratio_1732"]
+    assert c.computed["shooting"] == pytest.approx(_cosd(30) / _cosd(60), rel=1e-14)
     c = claims["clasp.tension_ratio_1058"]
-    assert "0.9449" in c.detail and "1.0583" in c.detail
+    ratio = _cosd(23.25) / _cosd(13.5)
+    assert c.computed["shooting"] == pytest.approx(ratio, rel=1e-14)
+    assert abs(1 / ratio - 1.058) < 5e-4 < abs(ratio - 1.058)  # the printed value inverted
+    c = claims["clasp.non_self_intersection"]
+    for (a, b), tube, other in (((46.5, 27.0), "A", 27.0), ((46.5, 27.0), "B", 46.5),
+                                ((60.0, 120.0), "A", 120.0), ((60.0, 120.0), "B", 60.0)):
+        key = f"({a}, {b}) tube {tube}: min(1 - kappa D/2)"
+        assert c.computed[key] == pytest.approx(1 - 1 / (2 * _sind(other / 2)), abs=1e-12)
+    c = claims["clasp.diamond_gap"]
+    assert c.computed["shooting: smallest tip gap / D"] > 0
+    c = claims["clasp.four_fold_equal_angles"]
+    assert c.computed["shooting: max rel. asymmetry"] <= 1e-10
 
 
 def test_markdown_and_json(tmp_path, claims):
