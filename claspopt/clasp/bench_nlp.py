@@ -13,15 +13,18 @@ import numpy as np
 from ..benchcase import BenchSection, Column, Figure, Measured, Row
 from ..numerics.timing import median_time
 
-__all__ = ["BENCHES", "CASE", "measure_convergence", "measure_scaling", "measure_profiles"]
+__all__ = ["BENCHES", "CASE", "CORNER_PAIRS", "closed_corners", "measure_convergence",
+           "measure_scaling", "measure_profiles", "measure_corners"]
 
 CASE = (46.5, 27.0)
 BASE = {"model": "ideal_clasp", "params": {"theta_A_deg": CASE[0], "theta_B_deg": CASE[1]}}
 
 
 def _scene(mesh: float, distance: str, extrapolation: bool = True) -> dict:
+    # integral outputs only: the corner values are checked in the corners section
     return {**BASE, "method": "nlp", "options": {"nlp": {
-        "mesh_size": mesh, "distance": distance, "extrapolation": extrapolation}}}
+        "mesh_size": mesh, "distance": distance, "extrapolation": extrapolation,
+        "mesh_check": False}}}
 
 
 def _timed_run(mesh: float, distance: str) -> Row:
@@ -98,7 +101,8 @@ def measure_profiles(quick: bool) -> Measured:
     import claspopt
 
     h = 0.0125 if quick else 0.003125
-    res = claspopt.solve({**BASE, "method": "nlp", "options": {"nlp": {"mesh_size": h}}})
+    res = claspopt.solve({**BASE, "method": "nlp",
+                          "options": {"nlp": {"mesh_check": False, "mesh_size": h}}})
     return Measured([], {"ref": claspopt.solve(BASE), "res": res, "h": h, "a": CASE[0],
                          "b": CASE[1]})
 
@@ -141,6 +145,50 @@ def _draw_profiles(m: Measured, fig: Any) -> None:
         a.legend(fontsize=8)
 
 
+#: angle pairs of the corner-accuracy table (both angles in [10°, 170°])
+CORNER_PAIRS = ((46.5, 27.0), (60.0, 120.0), (90.0, 90.0), (100.0, 15.0), (20.0, 20.0),
+                (150.0, 150.0), (30.0, 160.0), (120.0, 45.0), (170.0, 170.0), (10.0, 90.0))
+
+
+def closed_corners(a: float, b: float) -> dict[str, float]:
+    """Closed forms (D = T_A = 1) of the apex and touch-down curvature and line pressure."""
+    ta, tb = np.radians(a) / 2, np.radians(b) / 2
+    TB = np.cos(ta) / np.cos(tb)
+    out = {}
+    for t, T, other in (("A", 1.0, tb), ("B", TB, ta)):
+        out.update({f"curvature_{t}_apex": 1 / np.sin(other),
+                    f"line_pressure_{t}_apex": T / (2 * np.sin(other) ** 2),
+                    f"curvature_{t}_touchdown": 1.0, f"line_pressure_{t}_touchdown": T / 2})
+    return out
+
+
+def measure_corners(quick: bool) -> Measured:
+    """Worst relative error of the eight corner values against the closed forms, its observed
+    order between successive meshes, the two-mesh indicator, the status and the wall time."""
+    import claspopt
+
+    pairs = CORNER_PAIRS[:2] if quick else CORNER_PAIRS
+    hs = (0.0125, 0.00625) if quick else (0.0125, 0.00625, 0.003125)
+    rows = []
+    for a, b in pairs:
+        prev = None
+        exact = closed_corners(a, b)
+        for h in hs:
+            scene = {"model": "ideal_clasp", "method": "nlp",
+                     "params": {"theta_A_deg": a, "theta_B_deg": b},
+                     "options": {"nlp": {"mesh_size": h}}}
+            t = median_time(lambda sc=scene: claspopt.solve(sc, throw=False), repeat=1)
+            v = t.value.values
+            err = {k: abs(v[k] - x) / x for k, x in exact.items()}
+            worst = max(err, key=err.get)
+            rows.append({"pair": f"({a:g}, {b:g})", "mesh_size": h, "worst": worst,
+                         "error": err[worst], "indicator": v["mesh_indicator"],
+                         "order": (float(np.log2(prev / err[worst])) if prev else float("nan")),
+                         "status": str(t.value.status), "success": t.value.success,
+                         "wall_s": t.seconds})
+            prev = err[worst]
+    return Measured(rows)
+
 BENCHES: dict[str, BenchSection] = {
     "clasp_nlp_profiles": BenchSection(
         title="### Clasp NLP: profiles against shooting",
@@ -177,3 +225,18 @@ BENCHES: dict[str, BenchSection] = {
         notes=_scaling_notes,
         save=lambda m: {"levels": m.rows, "fit": m.info["fit"]}),
 }
+
+#: the corner-accuracy table as a bench section, not yet in BENCHES: registering it needs
+#: its name in tests/unit/test_bench.py (not this branch's file)
+CORNERS = BenchSection(
+    title="### Clasp NLP: apex and touch-down values against the closed forms",
+    measure=measure_corners,
+    intro="Worst relative error over kappa and Lambda at both apices and touch-downs "
+          "(nodal cell-mean fits, claspopt.clasp.nlp_recovery), observed order against the "
+          "previous mesh, the method's own two-mesh indicator (success needs <= 1 %) and "
+          "the wall time of the whole coarse-to-fine solve.",
+    columns=(Column("pair (deg)", "pair"), Column("h/D", "mesh_size", "g"),
+             Column("worst value", "worst"), Column("rel. error", "error", ".2e"),
+             Column("order", "order", ".2f"), Column("indicator", "indicator", ".2e"),
+             Column("status", "status"), Column("wall s", "wall_s", ".2f")),
+    save=lambda m: m.rows)

@@ -97,10 +97,34 @@ def claim_diamond_with_gap(quick: bool = False) -> Claim:
     return c
 
 
+def _nlp_peak_nodes(a: float, b: float, h: float) -> dict[str, Any]:
+    """Contact NLP at mesh h: where each tube's nodal line pressure peaks, and its apex value.
+
+    The nodal pressure F_i/h comes from the multipliers alone (nothing of the EQT structure is
+    imposed), so its argmax is an independent test of where the peak lies.
+    """
+    r = solve({"model": "ideal_clasp", "method": "nlp",
+               "params": {"theta_A_deg": a, "theta_B_deg": b},
+               "options": {"nlp": {"mesh_size": h, "coarse_mesh_size": 4 * h}}}, throw=False)
+    out: dict[str, Any] = {"status": str(r.status),
+                           "indicator": r.values.get("mesh_indicator", np.nan)}
+    for t in "AB":
+        out[f"argmax_{t}"] = int(np.argmax(r.arrays[f"nodal_force_{t}"]))
+        out[f"apex_{t}"] = r.values[f"line_pressure_{t}_apex"]
+    return out
+
+
 def claim_pressure_peaks_at_corners(quick: bool = False) -> Claim:
     c = Claim("clasp.pressure_peaks_corners", "main text (pressure maps)",
               "The pressure peaks lie near the four corners of the diamond.",
-              tolerance="max line pressure of each tube at a corner, rel 1e-9")
+              tolerance="shooting: max line pressure at the apex, rel 1e-9; contact NLP: the "
+                        "nodal line pressure peaks at the apex node of both tubes",
+              checked="the paper shows this for its FEM pressure maps; here its ideal-clasp "
+                      "analogue: the shooting's maximum against the closed form at the apex, and "
+                      "independently the contact NLP's nodal pressures (from its multipliers) "
+                      "peaking at the apex node (the apex of A pairs with B's touch-down: a "
+                      "corner)",
+              by_construction="the closed form itself is the shooting's apex value")
     grid = _grid(quick)
     off = []
     for a in grid:
@@ -110,10 +134,21 @@ def claim_pressure_peaks_at_corners(quick: bool = False) -> Claim:
             if abs(r.max_line_pressure_A - peak_A) > 1e-9 * peak_A:
                 off.append((a, b))
     c.computed["shooting: pairs checked"] = len(grid) ** 2
+    nlp_pairs = [(60.0, 120.0), (100.0, 15.0)] if quick else [(60.0, 120.0), (100.0, 15.0),
+                                                              (46.5, 27.0), (150.0, 30.0)]
+    h = 0.025 if quick else 0.00625
+    for a, b in nlp_pairs:
+        p = _nlp_peak_nodes(a, b, h)
+        c.computed[f"nlp h={h} ({a:g}, {b:g}): peak node A, B / mesh indicator"] = (
+            f"{p['argmax_A']}, {p['argmax_B']} / {p['indicator']:.3g}")
+        if p["argmax_A"] or p["argmax_B"]:
+            off.append((a, b, "nlp"))
     c.verdict = HOLDS if not off else FAILS
     c.detail = ("in the ideal clasp each tube's line pressure peaks at its own apex, which is a "
                 "corner of the diamond (s_A = 0, s_B = +-L_B for tube A), with the closed form "
-                "Lambda_A = T_A / (2 D sin^2(theta_B/2))" + (f"; not at {off}" if off else ""))
+                "Lambda_A = T_A / (2 D sin^2(theta_B/2)); the contact NLP puts the peak of its "
+                "nodal pressures at the apex node too (its apex VALUES at this coarse mesh are "
+                "not converged: see the mesh indicator)" + (f"; not at {off}" if off else ""))
     return c
 
 
@@ -180,7 +215,7 @@ def claim_two_fold_symmetry(quick: bool = False) -> Claim:
     # the shooting imposes the symmetry; the full 3D NLP does not
     r = solve({"model": "ideal_clasp", "method": "nlp",
                "params": {"theta_A_deg": 46.5, "theta_B_deg": 27.0},
-               "options": {"nlp": {"variant": "3d", "mesh_size": 0.05,
+               "options": {"nlp": {"variant": "3d", "mesh_size": 0.05, "mesh_check": False,
                                    "coarse_mesh_size": 0.1, "perturbation": 0.1,
                                    "seed": 2}}})
     c.computed["nlp 3d: distance from planar / D"] = r.distance_from_planar

@@ -27,6 +27,7 @@ from ..scene import Scene
 from . import nlp_post as post
 from .nlp_model import Layout2D, Layout3D, Loads
 from .nlp_post import local_slope
+from .nlp_recovery import CELLS, corner_values, mesh_indicator, self_checks
 from .nlp_result import arrays_of, scaled_values
 from .nlp_solver import Level, initial_guess, projection, refine, solve_level
 
@@ -195,11 +196,19 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
         s_eval = np.concatenate([s_nodes[s_nodes < L], [L]])
         prof = post.half_profiles(half, hh, F, L, w, s_eval)
         lp, kap = prof["line_pressure"], prof["curvature"]
+        # the corners from the nodes' cell means (nlp_recovery), not the window fits, which
+        # overshoot at the apex cusp; the peaks are taken over both
+        cv = corner_values(half, hh, F, L)
+        inner = s_eval >= CELLS * hh
+        lp[0], kap[0] = cv["line_pressure_apex"], cv["curvature_apex"]
+        lp[-1], kap[-1] = cv["line_pressure_touchdown"], cv["curvature_touchdown"]
         out.update({
             f"curvature_{tube}_apex": float(kap[0]),
             f"curvature_{tube}_touchdown": float(kap[-1]),
-            f"max_curvature_{tube}": float(kap.max()),
-            f"max_line_pressure_{tube}": float(lp.max()),
+            f"line_pressure_{tube}_apex": float(lp[0]),
+            f"line_pressure_{tube}_touchdown": float(lp[-1]),
+            f"max_curvature_{tube}": float(max(kap[0], kap[inner].max(initial=0.0))),
+            f"max_line_pressure_{tube}": float(max(lp[0], lp[inner].max(initial=0.0))),
             f"max_nodal_curvature_{tube}": prof["max_nodal_curvature"],
             f"_s_{tube}": s_eval, f"_lp_{tube}": lp, f"_kappa_{tube}": kap,
             f"_cum_s_{tube}": prof["cumulative_s"], f"_cum_{tube}": prof["cumulative_force"],
@@ -346,22 +355,32 @@ def solve(scene: Scene) -> Result:
         msg = f"clasp nlp: active-set loop did not settle in {levels[-1].rounds} rounds"
         status = Status.ACTIVE_SET_NOT_CONVERGED
         raise SolverError(msg, status, _failure(scene, levels, t0, msg, status))
-    extrap = {}
+    extrap, vc = {}, None
     try:
         v = level_values(levels[-1], loads, rho, opts["smoothing"])
-        if opts["extrapolation"] and len(levels) >= 2:
-            vc = level_values(levels[-2], loads, rho, opts["smoothing"])
+        if len(levels) >= 2:  # the previous level is the two-mesh check, at no extra solve
+            vc = level_values(levels[-2], loads, rho, opts["smoothing"], check=False)
+        if opts["extrapolation"] and vc is not None:
             extrap = {key: richardson(vc[key], v[key], order=2) for key in EXTRAPOLATED}
     except SolverError as exc:  # a chain too short: hand back the iterate
         exc.result = _failure(scene, levels, t0, str(exc), exc.status)
         raise
+    indicator = mesh_indicator(v, vc)
+    failed, why = self_checks(v, indicator, opts["corner_tolerance"], opts["mesh_check"])
     values = scaled_values(v, extrap, loads, D, TA, levels[-1])
+    if vc is not None:  # one level: no indicator (the message says so)
+        values["mesh_indicator"] = max(indicator.values())
     arrays = arrays_of(v, D, TA, rho, prm["strand_length"], loads)
     stats = _stats(levels, t0)
     if extrap:
         stats["unextrapolated"] = {k: v[k] * D for k in EXTRAPOLATED}
+    stats["mesh_indicator"] = indicator
+    status = Status[failed] if failed else Status.SUCCESS
     return Result(model=scene.model, method=scene.method, effects=scene.effects,
-                  params=dict(prm), success=True, status=Status.SUCCESS,
-                  message=f"contact NLP ({opts['variant']}, {opts['distance']}, h = "
-                          f"{levels[-1].layout.hA:.4g} D, {len(levels)} levels)",
+                  params=dict(prm), success=failed is None, status=status,
+                  message=(f"contact NLP ({opts['variant']}, {opts['distance']}, h = "
+                           f"{levels[-1].layout.hA:.4g} D, {len(levels)} levels)"
+                           + (f": {why}" if failed else "")
+                           + ("" if vc is not None else "; corner values not mesh-checked "
+                              "(one level: lower mesh_size below coarse_mesh_size)")),
                   values=values, arrays=arrays, stats=stats)

@@ -36,6 +36,9 @@ def scaled_values(v: dict, extrap: dict, loads: Loads, D: float, TA: float,
         out[f"max_curvature_{t}"] = v[f"max_curvature_{t}"] / D
     for t in "AB":
         out[f"max_nodal_curvature_{t}"] = v[f"max_nodal_curvature_{t}"] / D
+    for t in "AB":
+        for where in ("apex", "touchdown"):
+            out[f"line_pressure_{t}_{where}"] = TA * v[f"line_pressure_{t}_{where}"] / D
     out["max_line_pressure_A"] = TA * v["max_line_pressure_A"] / D
     out["max_line_pressure_B"] = TA * v["max_line_pressure_B"] / D
     out["theta_A_end_deg"] = float(np.degrees(2 * np.arctan2(abs(tA[1]), -tA[0])))

@@ -10,7 +10,7 @@ from claspopt.clasp.nlp_solver import initial_guess
 
 H = 0.1
 BASE = {"model": "ideal_clasp", "params": {"theta_A_deg": 46.5, "theta_B_deg": 27.0}}
-OPTS = {"mesh_size": H / 2, "coarse_mesh_size": H}
+OPTS = {"mesh_size": H / 2, "coarse_mesh_size": H, "mesh_check": False}
 
 
 @pytest.fixture(scope="module")

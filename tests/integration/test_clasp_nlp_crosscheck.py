@@ -27,6 +27,10 @@ K_FORCE = 4.0  # total contact force, relative to 2 T_A cos(theta_A/2)
 K_CUM = 0.1  # cumulative line-pressure profile, |error| <= K h T_A
 K_MAP = 0.6  # chord map s_B(s_A) inside the contact, |error| <= K h (first order)
 
+#: these tests check integral outputs; the corner values have their own tests
+#: (test_clasp_nlp_corners.py), so the two-mesh corner check is off here
+NOCHECK = {"mesh_check": False}
+
 
 def _distance_to_polyline(points: np.ndarray, curve: np.ndarray) -> np.ndarray:
     """Distance from points to a dense polyline (nearest vertex, then its two segments)."""
@@ -48,7 +52,8 @@ def solutions():
     for a, b in CASES:
         base = {"model": "ideal_clasp", "params": {"theta_A_deg": a, "theta_B_deg": b}}
         ref = claspopt.solve({**base, "options": {"shooting": {"n_points": 20001}}})
-        nlp = [claspopt.solve({**base, "method": "nlp", "options": {"nlp": {"mesh_size": h}}})
+        nlp = [claspopt.solve({**base, "method": "nlp", "options": {"nlp": {"mesh_size": h,
+                                                                           **NOCHECK}}})
                for h in MESHES]
         out[(a, b)] = (ref, nlp)
     return out
@@ -143,7 +148,8 @@ def test_hard_cases_converge_at_the_claimed_order(case):
     base = {"model": "ideal_clasp", "params": {"theta_A_deg": case[0], "theta_B_deg": case[1]}}
     ref = claspopt.solve(base).values
     h = 0.0125
-    v = claspopt.solve({**base, "method": "nlp", "options": {"nlp": {"mesh_size": h}}}).values
+    v = claspopt.solve({**base, "method": "nlp", "options": {"nlp": {"mesh_size": h,
+                                                                           **NOCHECK}}}).values
     for key in ("contact_halflength_A", "contact_halflength_B"):
         assert abs(v[key] - ref[key]) <= K_LENGTH * h**2, key
     assert abs(v["tip_gap"] - ref["tip_gap"]) <= K_GAP * h**2

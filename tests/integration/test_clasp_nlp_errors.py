@@ -8,17 +8,21 @@ from claspopt.result import SolverError
 
 BASE = {"model": "ideal_clasp", "method": "nlp"}
 
+#: these tests check integral outputs; the corner values have their own tests
+#: (test_clasp_nlp_corners.py), so the two-mesh corner check is off here
+NOCHECK = {"mesh_check": False}
+
 
 def test_chain_too_short_is_a_clear_error():
     scene = {**BASE, "params": {"theta_A_deg": 20.0, "theta_B_deg": 20.0},
-             "options": {"nlp": {"chain_halflength": 0.5, "mesh_size": 0.025}}}
+             "options": {"nlp": {"chain_halflength": 0.5, "mesh_size": 0.025, **NOCHECK}}}
     with pytest.raises(SolverError, match="contact reaches the end") as info:
         claspopt.solve(scene)
     assert info.value.status == "chain_too_short"
 
 
 def test_units_scale_with_diameter_and_tension():
-    opts = {"nlp": {"mesh_size": 0.025}}
+    opts = {"nlp": {"mesh_size": 0.025, **NOCHECK}}
     one = claspopt.solve({**BASE, "params": {"theta_A_deg": 90.0, "theta_B_deg": 60.0},
                           "options": opts}).values
     D, T = 2.0, 3.0
@@ -36,7 +40,7 @@ def test_units_scale_with_diameter_and_tension():
 
 def test_chain_too_short_hands_back_the_iterate():
     scene = {**BASE, "params": {"theta_A_deg": 20.0, "theta_B_deg": 20.0},
-             "options": {"nlp": {"chain_halflength": 0.5, "mesh_size": 0.025}}}
+             "options": {"nlp": {"chain_halflength": 0.5, "mesh_size": 0.025, **NOCHECK}}}
     res = claspopt.solve(scene, throw=False)
     assert not res.success and res.status == "chain_too_short"
     assert "contact reaches the end" in res.message
@@ -52,7 +56,7 @@ def test_active_set_not_settled_hands_back_the_iterate(monkeypatch):
 
     monkeypatch.setattr(nlp, "solve_level", partial(nlp.solve_level, max_rounds=1))
     scene = {**BASE, "params": {"theta_A_deg": 46.5, "theta_B_deg": 27.0},
-             "options": {"nlp": {"mesh_size": 0.05}}}
+             "options": {"nlp": {"mesh_size": 0.05, **NOCHECK}}}
     with pytest.raises(SolverError, match="did not settle in 1 rounds") as info:
         claspopt.solve(scene)
     assert info.value.status == "active_set_not_converged"

@@ -5,6 +5,7 @@ from pathlib import Path
 import pytest
 
 import claspopt
+from claspopt.result import Status
 from claspopt.scene import load_scene
 
 PROBLEMS = Path(__file__).resolve().parents[2] / "problems"
@@ -14,8 +15,11 @@ FILES = sorted(PROBLEMS.glob("clasp_nlp_*.toml"))
 @pytest.mark.parametrize("path", FILES, ids=[f.stem for f in FILES])
 def test_bundled_nlp_scene(path):
     scene = load_scene(path)
-    res = claspopt.solve(scene)
-    assert res.success and res.method == "nlp"
+    res = claspopt.solve(scene, throw=False)
+    # the bundled meshes resolve the integral outputs checked here; where they do not resolve
+    # the apex peaks the method must say so (and only that)
+    assert res.method == "nlp"
+    assert res.success or res.status is Status.MESH_NOT_CONVERGED, res.message
     ref = claspopt.solve(scene.with_method("shooting")) if not scene.effects else None
     h = res.values["mesh_size"]
     if ref is not None:

@@ -5,17 +5,22 @@ the ideal clasp violates the condition there and the effect must change the answ
 theta_A, theta_B > 60 deg it must not.
 """
 
+import numpy as np
 import pytest
 
 import claspopt
 
 H = 0.0125
 
+#: these tests check integral outputs; the corner values have their own tests
+#: (test_clasp_nlp_corners.py), so the two-mesh corner check is off here
+NOCHECK = {"mesh_check": False}
+
 
 def _solve(a, b, effects):
     return claspopt.solve({"model": "ideal_clasp", "method": "nlp", "effects": effects,
                            "params": {"theta_A_deg": a, "theta_B_deg": b},
-                           "options": {"nlp": {"mesh_size": H}}})
+                           "options": {"nlp": {"mesh_size": H, **NOCHECK}}})
 
 
 def test_thickness_changes_a_violating_clasp():
@@ -42,8 +47,12 @@ def test_thickness_leaves_a_valid_clasp_unchanged(case):
         assert thick.values[key] == pytest.approx(plain.values[key], abs=1e-7), key
     # nodal multipliers of the (nearly degenerate) contact set are fixed by IPOPT's dual
     # tolerance, not its primal one: the smoothed pressure agrees to ~1e-6 relative
-    assert thick.values["max_line_pressure_A"] == pytest.approx(
-        plain.values["max_line_pressure_A"], rel=1e-5)
+    inner = (slice(1, -1),)  # the window-smoothed profile (the ends are the corner fits)
+    assert np.max(thick.arrays["line_pressure_A"][inner]) == pytest.approx(
+        np.max(plain.arrays["line_pressure_A"][inner]), rel=1e-5)
+    # the apex value extrapolates a least-squares fit over 6 cells (noise amplification ~20)
+    assert thick.values["line_pressure_A_apex"] == pytest.approx(
+        plain.values["line_pressure_A_apex"], rel=1e-4)
 
 
 def test_thickness_in_3d_matches_planar():
@@ -54,7 +63,8 @@ def test_thickness_in_3d_matches_planar():
             "model": "ideal_clasp", "method": "nlp", "effects": ["thickness"],
             "params": {"theta_A_deg": 46.5, "theta_B_deg": 27.0},
             "options": {"nlp": {"variant": variant, "mesh_size": 0.05,
-                                "perturbation": 0.05 if variant == "3d" else 0.0}}}).values
+                                "perturbation": 0.05 if variant == "3d" else 0.0,
+                                **NOCHECK}}}).values
     assert out["3d"]["max_nodal_curvature_A"] <= 2.0 * (1 + 1e-6)
     assert out["3d"]["distance_from_symmetric"] < 1e-6
     for key in ("contact_halflength_A", "contact_halflength_B", "tip_gap"):

@@ -5,7 +5,15 @@ import pytest
 
 from claspopt.clasp.nlp_model import Layout2D, Layout3D, Loads, build, max_turning, nlp_terms
 from claspopt.clasp.nlp_post import local_slope, touchdown_arclength
+from claspopt.clasp.nlp_recovery import (
+    CORNER_KEYS,
+    apex_value,
+    mesh_indicator,
+    self_checks,
+    touchdown_value,
+)
 from claspopt.clasp.nlp_solver import find_pairs, initial_guess
+from claspopt.result import Status
 from claspopt.scene import SceneError, load_scene
 
 BASE = {"model": "ideal_clasp", "params": {"theta_A_deg": 46.5, "theta_B_deg": 27.0}}
@@ -122,3 +130,54 @@ def test_local_slope_cusp_fit_exact_for_sqrt_profiles():
                                2.0 - 3.0 * np.sqrt(x), atol=1e-9)
     # the plain quadratic fit is biased there: the option matters
     assert abs(local_slope(s, F, x[:1], 0.1, 0.0, 1.0)[0] - 2.0) > 0.1
+
+
+def _cell_means_of(f_int, h: float, n: int) -> np.ndarray:
+    """Exact cell means of a function with antiderivative f_int over the nodal cells."""
+    a = np.maximum(h * (np.arange(n) - 0.5), 0.0)
+    b = h * (np.arange(n) + 0.5)
+    return (f_int(b) - f_int(a)) / (b - a)
+
+
+def test_apex_fit_is_exact_for_its_basis():
+    # Lambda = 3 - 5 sqrt(s) + 2 s, as at an apex (focal square-root branch)
+    h = 0.01
+    means = _cell_means_of(lambda s: 3 * s - 5 * (2 / 3) * s**1.5 + s**2, h, 20)
+    assert apex_value(means, h) == pytest.approx(3.0, abs=1e-12)
+    # a plain nodal average would be far off: the square root is what the fit is for
+    assert abs(means[0] - 3.0) > 0.1
+
+
+def test_touchdown_fit_skips_the_straddling_cell():
+    h, L = 0.01, 0.3737
+    s = h * np.arange(60)
+    means = 0.5 + 0.2 * (L - s)
+    means[s > L - h / 2] = 0.123  # the straddling cell and the free strand: arbitrary
+    assert touchdown_value(means, h, L) == pytest.approx(0.5, abs=1e-12)
+
+
+def test_self_checks_fail_and_say_why():
+    ok = {"kkt_residual": 1e-9, "complementarity_residual": 1e-12,
+          "total_contact_force": 2.0, "min_contact_multiplier": 0.0}
+    ind = {"curvature_A_apex": 0.002, "line_pressure_B_apex": 0.03}
+    status, why = self_checks(ok, ind, 0.01, True)
+    assert status == "MESH_NOT_CONVERGED" and "line_pressure_B_apex" in why
+    assert "mesh_size" in why
+    assert self_checks(ok, ind, 0.01, False) == (None, "")
+    assert self_checks(ok, {"curvature_A_apex": 0.002}, 0.01, True) == (None, "")
+    assert self_checks({**ok, "min_contact_multiplier": -1e-3}, ind, 1.0, True)[0] == \
+        "MULTIPLIER_SIGN"
+    assert self_checks({**ok, "kkt_residual": 1e-3}, ind, 1.0, True)[0] == "NOT_CONVERGED"
+    assert self_checks({**ok, "complementarity_residual": 1e-3}, ind, 1.0, True)[0] == \
+        "COMPLEMENTARITY_VIOLATED"
+    assert status in Status.__members__
+
+
+def test_mesh_indicator_is_relative_and_handles_zero():
+    keys = [k.format(t) for t in "AB" for k in CORNER_KEYS]
+    fine = dict.fromkeys(keys, 1.0)
+    coarse = {**fine, "curvature_A_apex": 1.1}
+    ind = mesh_indicator(fine, coarse)
+    assert ind["curvature_A_apex"] == pytest.approx(0.1 / 1.1)
+    assert mesh_indicator(dict.fromkeys(keys, 0.0), dict.fromkeys(keys, 0.0))[keys[0]] == 0.0
+    assert np.isnan(mesh_indicator(fine, None)[keys[0]])
