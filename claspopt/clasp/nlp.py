@@ -12,6 +12,12 @@ loop of :mod:`claspopt.clasp.nlp_solver`. Outputs (:mod:`claspopt.clasp.nlp_post
 extent from the touch-down geometry, smoothed line pressures and curvatures, the contact set
 and contact line. With ``extrapolation`` the O(h²) outputs (contact half-lengths, tip gap) are
 Richardson-extrapolated from the last two levels.
+
+Corner values (apex and touch-down curvature and line pressure) come from fits to the nodes'
+cell means (:mod:`claspopt.clasp.nlp_recovery`). Self-checks: KKT and complementarity
+residuals, the contact multipliers' sign and, with ``mesh_check``, the two-mesh indicator of the
+corner values (the previous level, no extra solve); a failed check gives ``success = False``
+with the status and a message naming the check and the remedy.
 """
 
 from __future__ import annotations
@@ -192,28 +198,7 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
     out: dict = {"contact_halflength_A": LA, "contact_halflength_B": LB,
                  "tip_gap": float(np.linalg.norm(hA[0] - hB[0]) - 1.0)}
     for tube, half, hh, F, L in (("A", hA, hA_, H["FA"], LA), ("B", hB, hB_, H["FB"], LB)):
-        s_nodes = hh * np.arange(len(half))
-        s_eval = np.concatenate([s_nodes[s_nodes < L], [L]])
-        prof = post.half_profiles(half, hh, F, L, w, s_eval)
-        lp, kap = prof["line_pressure"], prof["curvature"]
-        # the corners from the nodes' cell means (nlp_recovery), not the window fits, which
-        # overshoot at the apex cusp; the peaks are taken over both
-        cv = corner_values(half, hh, F, L)
-        inner = s_eval >= CELLS * hh
-        lp[0], kap[0] = cv["line_pressure_apex"], cv["curvature_apex"]
-        lp[-1], kap[-1] = cv["line_pressure_touchdown"], cv["curvature_touchdown"]
-        out.update({
-            f"curvature_{tube}_apex": float(kap[0]),
-            f"curvature_{tube}_touchdown": float(kap[-1]),
-            f"line_pressure_{tube}_apex": float(lp[0]),
-            f"line_pressure_{tube}_touchdown": float(lp[-1]),
-            f"max_curvature_{tube}": float(max(kap[0], kap[inner].max(initial=0.0))),
-            f"max_line_pressure_{tube}": float(max(lp[0], lp[inner].max(initial=0.0))),
-            f"max_nodal_curvature_{tube}": prof["max_nodal_curvature"],
-            f"_s_{tube}": s_eval, f"_lp_{tube}": lp, f"_kappa_{tube}": kap,
-            f"_cum_s_{tube}": prof["cumulative_s"], f"_cum_{tube}": prof["cumulative_force"],
-            f"_nodal_{tube}": F, f"_half_{tube}": half,
-        })
+        out.update(_tube_values(tube, half, hh, F, L, w))
     # chord map on A+: for every A+ node carrying contact force, the nearest point of the B+
     # polygon (the contact chord is normal to B there); a force-weighted partner would be
     # biased near the apices, where many B nodes share the force (focal degeneracy)
@@ -240,6 +225,33 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
     if level.layout.variant == "3d":
         out.update(_symmetry(level))
     return out
+
+
+def _tube_values(tube: str, half: np.ndarray, hh: float, F: np.ndarray, L: float,
+                 w: float) -> dict:
+    """Profiles and corner values of one half tube (see :func:`level_values`)."""
+    s_nodes = hh * np.arange(len(half))
+    s_eval = np.concatenate([s_nodes[s_nodes < L], [L]])
+    prof = post.half_profiles(half, hh, F, L, w, s_eval)
+    lp, kap = prof["line_pressure"], prof["curvature"]
+    # the corners from the nodes' cell means (nlp_recovery), not the window fits, which
+    # overshoot at the apex cusp; the peaks are taken over both
+    cv = corner_values(half, hh, F, L)
+    inner = s_eval >= CELLS * hh
+    lp[0], kap[0] = cv["line_pressure_apex"], cv["curvature_apex"]
+    lp[-1], kap[-1] = cv["line_pressure_touchdown"], cv["curvature_touchdown"]
+    return {
+        f"curvature_{tube}_apex": float(kap[0]),
+        f"curvature_{tube}_touchdown": float(kap[-1]),
+        f"line_pressure_{tube}_apex": float(lp[0]),
+        f"line_pressure_{tube}_touchdown": float(lp[-1]),
+        f"max_curvature_{tube}": float(max(kap[0], kap[inner].max(initial=0.0))),
+        f"max_line_pressure_{tube}": float(max(lp[0], lp[inner].max(initial=0.0))),
+        f"max_nodal_curvature_{tube}": prof["max_nodal_curvature"],
+        f"_s_{tube}": s_eval, f"_lp_{tube}": lp, f"_kappa_{tube}": kap,
+        f"_cum_s_{tube}": prof["cumulative_s"], f"_cum_{tube}": prof["cumulative_force"],
+        f"_nodal_{tube}": F, f"_half_{tube}": half,
+    }
 
 
 def _point_at(r: np.ndarray, h: float, s: np.ndarray) -> np.ndarray:
@@ -336,7 +348,9 @@ def solve(scene: Scene) -> Result:
     Result
         Values: the shooting keys plus ``kkt_residual``, ``complementarity_residual``,
         ``pin_reaction``, ``n_active_contacts`` and the extras listed in the README section;
-        arrays: per-tube profiles, contact set, contact line, centrelines.
+        arrays: per-tube profiles, contact set, contact line, centrelines. ``success`` is
+        false if a self-check fails (status ``mesh_not_converged``, ``multiplier_sign``,
+        ``complementarity_violated`` or ``not_converged`` for the KKT residual).
 
     Raises
     ------

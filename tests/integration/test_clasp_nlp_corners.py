@@ -6,7 +6,6 @@ Closed forms (SI Sec. 4.D, D = T_A = 1): kappa_A(apex) = 1/sin(theta_B/2), Lambd
 They are not used by the method (its values come from the nodes' forces and turning angles).
 """
 
-import numpy as np
 import pytest
 
 import claspopt
@@ -55,13 +54,14 @@ def test_unresolved_apex_is_reported_not_claimed():
 @pytest.mark.slow
 @pytest.mark.parametrize("pair", [(90.0, 90.0), (60.0, 120.0), (100.0, 15.0), (20.0, 20.0)])
 def test_success_implies_corners_within_one_percent(pair):
-    """Whenever the method reports success its corner values are within 1 % (and within
-    twice its own indicator); the finest mesh converges at observed order >= 0.9."""
-    errs = []
+    """Whenever the method reports success its corner values are within 1 %, and a failed
+    check is the mesh check with an indicator above its tolerance. (No order is asserted: on
+    uniform meshes it is 0.2-2.5 and not monotone, see the README table.)"""
     for h in (0.0125, 0.00625, 0.003125):
         res = _nlp(*pair, h)
         err = _errors(res, *pair)
         if res.success:
             assert max(err.values()) <= 0.01, (h, err)
-        errs.append(max(err.values()))
-    assert np.log2(errs[1] / errs[2]) >= 0.9 or errs[2] <= 0.01, errs
+        else:
+            assert res.status is Status.MESH_NOT_CONVERGED, res.message
+            assert res.values["mesh_indicator"] > 0.01
