@@ -12,6 +12,12 @@ loop of :mod:`claspopt.clasp.nlp_solver`. Outputs (:mod:`claspopt.clasp.nlp_post
 extent from the touch-down geometry, smoothed line pressures and curvatures, the contact set
 and contact line. With ``extrapolation`` the O(h²) outputs (contact half-lengths, tip gap) are
 Richardson-extrapolated from the last two levels.
+
+Corner values (apex and touch-down curvature and line pressure) come from fits to the nodes'
+cell means (:mod:`claspopt.clasp.nlp_recovery`). Self-checks: KKT and complementarity
+residuals, the contact multipliers' sign and, with ``mesh_check``, the two-mesh indicator of the
+corner values (the previous level, no extra solve); a failed check gives ``success = False``
+with the status and a message naming the check and the remedy.
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from ..scene import Scene
 from . import nlp_post as post
 from .nlp_model import Layout2D, Layout3D, Loads
 from .nlp_post import local_slope
+from .nlp_recovery import CELLS, corner_values, mesh_indicator, self_checks
 from .nlp_result import arrays_of, scaled_values
 from .nlp_solver import Level, initial_guess, projection, refine, solve_level
 
@@ -191,20 +198,7 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
     out: dict = {"contact_halflength_A": LA, "contact_halflength_B": LB,
                  "tip_gap": float(np.linalg.norm(hA[0] - hB[0]) - 1.0)}
     for tube, half, hh, F, L in (("A", hA, hA_, H["FA"], LA), ("B", hB, hB_, H["FB"], LB)):
-        s_nodes = hh * np.arange(len(half))
-        s_eval = np.concatenate([s_nodes[s_nodes < L], [L]])
-        prof = post.half_profiles(half, hh, F, L, w, s_eval)
-        lp, kap = prof["line_pressure"], prof["curvature"]
-        out.update({
-            f"curvature_{tube}_apex": float(kap[0]),
-            f"curvature_{tube}_touchdown": float(kap[-1]),
-            f"max_curvature_{tube}": float(kap.max()),
-            f"max_line_pressure_{tube}": float(lp.max()),
-            f"max_nodal_curvature_{tube}": prof["max_nodal_curvature"],
-            f"_s_{tube}": s_eval, f"_lp_{tube}": lp, f"_kappa_{tube}": kap,
-            f"_cum_s_{tube}": prof["cumulative_s"], f"_cum_{tube}": prof["cumulative_force"],
-            f"_nodal_{tube}": F, f"_half_{tube}": half,
-        })
+        out.update(_tube_values(tube, half, hh, F, L, w))
     # chord map on A+: for every A+ node carrying contact force, the nearest point of the B+
     # polygon (the contact chord is normal to B there); a force-weighted partner would be
     # biased near the apices, where many B nodes share the force (focal degeneracy)
@@ -231,6 +225,33 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
     if level.layout.variant == "3d":
         out.update(_symmetry(level))
     return out
+
+
+def _tube_values(tube: str, half: np.ndarray, hh: float, F: np.ndarray, L: float,
+                 w: float) -> dict:
+    """Profiles and corner values of one half tube (see :func:`level_values`)."""
+    s_nodes = hh * np.arange(len(half))
+    s_eval = np.concatenate([s_nodes[s_nodes < L], [L]])
+    prof = post.half_profiles(half, hh, F, L, w, s_eval)
+    lp, kap = prof["line_pressure"], prof["curvature"]
+    # the corners from the nodes' cell means (nlp_recovery), not the window fits, which
+    # overshoot at the apex cusp; the peaks are taken over both
+    cv = corner_values(half, hh, F, L)
+    inner = s_eval >= CELLS * hh
+    lp[0], kap[0] = cv["line_pressure_apex"], cv["curvature_apex"]
+    lp[-1], kap[-1] = cv["line_pressure_touchdown"], cv["curvature_touchdown"]
+    return {
+        f"curvature_{tube}_apex": float(kap[0]),
+        f"curvature_{tube}_touchdown": float(kap[-1]),
+        f"line_pressure_{tube}_apex": float(lp[0]),
+        f"line_pressure_{tube}_touchdown": float(lp[-1]),
+        f"max_curvature_{tube}": float(max(kap[0], kap[inner].max(initial=0.0))),
+        f"max_line_pressure_{tube}": float(max(lp[0], lp[inner].max(initial=0.0))),
+        f"max_nodal_curvature_{tube}": prof["max_nodal_curvature"],
+        f"_s_{tube}": s_eval, f"_lp_{tube}": lp, f"_kappa_{tube}": kap,
+        f"_cum_s_{tube}": prof["cumulative_s"], f"_cum_{tube}": prof["cumulative_force"],
+        f"_nodal_{tube}": F, f"_half_{tube}": half,
+    }
 
 
 def _point_at(r: np.ndarray, h: float, s: np.ndarray) -> np.ndarray:
@@ -327,7 +348,9 @@ def solve(scene: Scene) -> Result:
     Result
         Values: the shooting keys plus ``kkt_residual``, ``complementarity_residual``,
         ``pin_reaction``, ``n_active_contacts`` and the extras listed in the README section;
-        arrays: per-tube profiles, contact set, contact line, centrelines.
+        arrays: per-tube profiles, contact set, contact line, centrelines. ``success`` is
+        false if a self-check fails (status ``mesh_not_converged``, ``multiplier_sign``,
+        ``complementarity_violated`` or ``not_converged`` for the KKT residual).
 
     Raises
     ------
@@ -346,22 +369,32 @@ def solve(scene: Scene) -> Result:
         msg = f"clasp nlp: active-set loop did not settle in {levels[-1].rounds} rounds"
         status = Status.ACTIVE_SET_NOT_CONVERGED
         raise SolverError(msg, status, _failure(scene, levels, t0, msg, status))
-    extrap = {}
+    extrap, vc = {}, None
     try:
         v = level_values(levels[-1], loads, rho, opts["smoothing"])
-        if opts["extrapolation"] and len(levels) >= 2:
-            vc = level_values(levels[-2], loads, rho, opts["smoothing"])
+        if len(levels) >= 2:  # the previous level is the two-mesh check, at no extra solve
+            vc = level_values(levels[-2], loads, rho, opts["smoothing"], check=False)
+        if opts["extrapolation"] and vc is not None:
             extrap = {key: richardson(vc[key], v[key], order=2) for key in EXTRAPOLATED}
     except SolverError as exc:  # a chain too short: hand back the iterate
         exc.result = _failure(scene, levels, t0, str(exc), exc.status)
         raise
+    indicator = mesh_indicator(v, vc)
+    failed, why = self_checks(v, indicator, opts["corner_tolerance"], opts["mesh_check"])
     values = scaled_values(v, extrap, loads, D, TA, levels[-1])
+    if vc is not None:  # one level: no indicator (the message says so)
+        values["mesh_indicator"] = max(indicator.values())
     arrays = arrays_of(v, D, TA, rho, prm["strand_length"], loads)
     stats = _stats(levels, t0)
     if extrap:
         stats["unextrapolated"] = {k: v[k] * D for k in EXTRAPOLATED}
+    stats["mesh_indicator"] = indicator
+    status = Status[failed] if failed else Status.SUCCESS
     return Result(model=scene.model, method=scene.method, effects=scene.effects,
-                  params=dict(prm), success=True, status=Status.SUCCESS,
-                  message=f"contact NLP ({opts['variant']}, {opts['distance']}, h = "
-                          f"{levels[-1].layout.hA:.4g} D, {len(levels)} levels)",
+                  params=dict(prm), success=failed is None, status=status,
+                  message=(f"contact NLP ({opts['variant']}, {opts['distance']}, h = "
+                           f"{levels[-1].layout.hA:.4g} D, {len(levels)} levels)"
+                           + (f": {why}" if failed else "")
+                           + ("" if vc is not None else "; corner values not mesh-checked "
+                              "(one level: lower mesh_size below coarse_mesh_size)")),
                   values=values, arrays=arrays, stats=stats)
