@@ -1,6 +1,7 @@
 """The ``claspopt`` command line.
 
-``claspopt solve SCENE [--method M] [--set K=V ...] [--json]``
+``claspopt solve SCENE [--method M] [--set K=V ...] [--json]``  (SCENE: a path or a bundled name)
+``claspopt list``  (the bundled scenes with their descriptions)
 ``claspopt describe SCENE [--method M] [--set K=V ...]``
 ``claspopt reproduce [--out DIR] [--quick] [--problems DIR]``
 ``claspopt sweep SCENE --grid KEY=START:STOP:N [...] --out FILE [--workers N] [--resume]``
@@ -26,7 +27,8 @@ __all__ = ["main"]
 
 
 def _scene_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("scene", help="path to a TOML scene")
+    p.add_argument("scene", help="path to a TOML scene, or the name of a bundled scene "
+                   "(e.g. clasp_friction_example; see claspopt list)")
     p.add_argument("--method", help="override the scene's method")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a param (KEY) or a method option (METHOD.OPTION)")
@@ -44,12 +46,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--arrays", action="store_true", help="with --json: include the arrays")
     p = sub.add_parser("describe", help="print model, method, effects and every parameter")
     _scene_args(p)
+    sub.add_parser("list", help="print the bundled scenes with their descriptions")
     p = sub.add_parser("reproduce", help="the main job: solve and summarise the bundled scenes")
     p.add_argument("--out", default="claspopt-report", help="output directory")
     p.add_argument("--quick", action="store_true", help="a faster, coarser run")
     p.add_argument("--problems", default=None, help="directory of scenes (default: bundled)")
     p = sub.add_parser("sweep", help="evaluate a scene over a parameter grid (resumable)")
-    p.add_argument("scene", help="path to a TOML scene")
+    p.add_argument("scene", help="path to a TOML scene or a bundled name")
     p.add_argument("--grid", action="append", required=True, metavar="KEY=START:STOP:N",
                    help="a param grid; several give their Cartesian product")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
@@ -137,9 +140,21 @@ def _solve(args: argparse.Namespace) -> int:
     return 0 if res.success else 1
 
 
+def _list() -> int:
+    from .scene import bundled_scenes, read_scene_file
+
+    scenes = bundled_scenes()
+    width = max(map(len, scenes))
+    for name, path in scenes.items():
+        print(f"{name:<{width}}  {read_scene_file(path).get('description', '')}")
+    return 0
+
+
 def _run(args: argparse.Namespace) -> int:
     if args.command in ("solve", "describe"):
         return _solve(args)
+    if args.command == "list":
+        return _list()
     if args.command == "reproduce":
         from .reporting.reproduce import reproduce
 

@@ -20,6 +20,8 @@ lists every value and whether it was defaulted.
 
 from __future__ import annotations
 
+import difflib
+import importlib.resources
 import stat
 import tomllib
 from collections.abc import Iterable, Mapping
@@ -31,7 +33,7 @@ from .models import get_model
 from .spec import REQUIRED, ModelSpec, Param, SceneError, close_match, show
 
 __all__ = ["Param", "ModelSpec", "Scene", "SceneError", "load_scene", "parse_value",
-           "bundled_problems"]
+           "bundled_problems", "bundled_scenes"]
 
 TOP_LEVEL_KEYS = ("model", "method", "effects", "params", "options", "description")
 
@@ -202,8 +204,47 @@ def _validated(
 
 
 def bundled_problems() -> Path:
-    """The directory of the bundled scenes (``problems/`` of the source checkout)."""
-    return Path(__file__).resolve().parent.parent / "problems"
+    """The directory of the bundled scenes: the resource package ``claspopt.problems``.
+
+    In a checkout (editable install) it is the top-level ``problems/`` folder, in a wheel
+    install ``site-packages/claspopt/problems``; pyproject.toml maps the one to the other.
+
+    Raises
+    ------
+    SceneError
+        If the package is installed so that its data are not plain files (a zip import).
+    """
+    folder = importlib.resources.files("claspopt.problems")
+    if not isinstance(folder, Path):
+        raise SceneError(f"the bundled scenes are in {str(folder)!r}, not a directory; "
+                         "install claspopt unzipped (pip install claspopt)")
+    return folder
+
+
+def bundled_scenes() -> dict[str, Path]:
+    """The bundled scenes by name (the file stem, e.g. ``clasp_friction_example``), sorted."""
+    return {p.stem: p for p in sorted(bundled_problems().glob("*.toml"))}
+
+
+def _scene_path(source: str | Path) -> Path:
+    """The file of ``source``: the path if it exists, else the bundled scene of that name
+    (``NAME`` or ``NAME.toml``, no folder part); :class:`SceneError` with close matches for a
+    bare name that is neither."""
+    path = Path(source)
+    try:
+        exists = path.exists()
+    except (OSError, ValueError):  # a name too long or holding a NUL: read_scene_file says so
+        return path
+    if exists or len(path.parts) != 1 or path.suffix not in ("", ".toml"):
+        return path  # an existing path wins; a path with a folder part is never a name
+    scenes = bundled_scenes()
+    name = path.stem if path.suffix == ".toml" else path.name
+    if name in scenes:
+        return scenes[name]
+    near = difflib.get_close_matches(name, list(scenes), n=3, cutoff=0.5)
+    hint = f"; close matches: {', '.join(near)}" if near else ""
+    raise SceneError(f"scene {str(source)!r}: no such file and no bundled scene of that name"
+                     f"{hint} (claspopt list shows the {len(scenes)} bundled scenes)")
 
 
 #: the largest scene file read (a scene is a few hundred bytes; this refuses /dev/zero & co.)
@@ -297,7 +338,8 @@ def load_scene(
     Parameters
     ----------
     source:
-        Path to a TOML file, or a mapping with the same structure.
+        Path to a TOML file, the name of a bundled scene (``clasp_friction_example``; an
+        existing path of that name wins), or a mapping with the same structure.
     overrides:
         ``KEY=VALUE`` strings (the CLI's ``--set``).
     method:
@@ -314,8 +356,9 @@ def load_scene(
     if isinstance(source, Mapping):
         data = dict(source)
     elif isinstance(source, str | Path):
-        origin = str(source)
-        data = read_scene_file(Path(source))
+        path = _scene_path(source)
+        origin = str(source) if path == Path(source) else str(path)
+        data = read_scene_file(path)
     else:
         raise SceneError(f"scene: got {show(source)} ({type(source).__name__}), expected a "
                          "path to a TOML file, a mapping or a Scene")
