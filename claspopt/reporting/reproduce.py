@@ -108,6 +108,12 @@ def _bench(out: Path, quick: bool, problems: Path) -> str:
     return "bench.md, fig_accuracy_vs_time.png"
 
 
+def _html(out: Path, quick: bool, problems: Path) -> str:
+    from .html import write_html
+
+    return write_html(out).name
+
+
 #: (name, step) in order; each step writes into the output directory and returns a summary
 STEPS: list[tuple[str, Callable[[Path, bool, Path], str]]] = [
     ("bundled scenes", _summary),
@@ -117,6 +123,7 @@ STEPS: list[tuple[str, Callable[[Path, bool, Path], str]]] = [
     ("rod figures", _figures_rod),
     ("claims", _claims),
     ("bench", _bench),
+    ("html report", _html),  # last: it shows what the steps above wrote
 ]
 
 
