@@ -5,29 +5,31 @@ saturated IVP and by the maximal-tension OCP (which is not told about saturation
 Dirac deltas go), prints the headline numbers and draws kappa, beta, T, S and P along the
 contact, with the lift-off delta as a vertical line.
 
-Usage::
+Usage (from any directory; the scenes are the bundled ``capstan_example`` and
+``capstan_example_ocp``)::
 
-    PYTHONPATH=. python examples/capstan_example.py [OUT.png]
+    python examples/capstan_example.py [OUT.png] [--quick]
+
+``--quick`` solves the OCP on 8 instead of 32 collocation intervals (a smoke run: coarser, so
+the two methods agree less closely).
 """
 
 from __future__ import annotations
 
-import sys
+import argparse
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 
-from claspopt import solve
+from claspopt import load_scene, solve
 from claspopt.reporting import figures  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
 
-
-def main(out: Path) -> None:
-    shoot = solve(ROOT / "problems" / "capstan_example.toml")
-    ocp = solve(ROOT / "problems" / "capstan_example_ocp.toml")
+def main(out: Path, quick: bool = False) -> None:
+    shoot = solve("capstan_example")
+    ocp = solve(load_scene("capstan_example_ocp", overrides=["ocp.intervals=8"] if quick else ()))
     keys = ("tension_liftoff", "shear_liftoff", "liftoff_delta_weight", "pressure_touchdown",
             "touchdown_delta_weight", "max_interior_impulse", "contact_length",
             "tension_ratio_alpha0", "tension_ratio_classic")
@@ -42,4 +44,8 @@ def main(out: Path) -> None:
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("capstan_example.png"))
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("out", nargs="?", default="capstan_example.png", help="output PNG")
+    ap.add_argument("--quick", action="store_true", help="a coarser OCP (smoke run)")
+    args = ap.parse_args()
+    main(Path(args.out), args.quick)
