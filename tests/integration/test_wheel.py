@@ -1,6 +1,6 @@
-"""The wheel check (issue 15): build the wheel, install it into a fresh virtual environment
-(dependencies from the configured package index) and run the main job in a directory that
-holds no checkout."""
+"""Distribution checks (issue 15): the wheel (build it, install it into a fresh virtual
+environment with dependencies from the configured package index, run the main job in a
+directory that holds no checkout) and the API reference (pdoc, the ``docs`` extra)."""
 
 from __future__ import annotations
 
@@ -12,6 +12,8 @@ import venv
 from pathlib import Path
 
 import pytest
+
+from claspopt import docs
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -52,3 +54,19 @@ def test_wheel_installs_and_reproduces(tmp_path):
         assert (rep / name).is_file(), name
     rows = json.loads((rep / "summary.json").read_text())
     assert {r["scene"] for r in rows} == listed  # every bundled scene was solved
+
+
+def test_docs_without_pdoc_is_one_line_exit_2(monkeypatch, tmp_path, capsys):
+    monkeypatch.setitem(sys.modules, "pdoc", None)  # import pdoc raises ModuleNotFoundError
+    assert docs.main([str(tmp_path / "api")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "claspopt[docs]" in err
+
+
+@pytest.mark.slow
+def test_api_docs_build_without_warnings(tmp_path):
+    pytest.importorskip("pdoc", reason="the docs extra: pip install 'claspopt[docs]'")
+    warned = docs.build_docs(tmp_path)
+    assert warned == []
+    for module in docs.api_modules():  # every module has its page
+        assert (tmp_path / (module.replace(".", "/") + ".html")).is_file(), module
