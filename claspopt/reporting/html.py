@@ -16,7 +16,7 @@ import re
 from pathlib import Path
 from typing import Any
 
-__all__ = ["write_html", "render_markdown", "CAPTIONS"]
+__all__ = ["write_html", "render_markdown", "markdown_captions", "claims_table", "CAPTIONS"]
 
 #: the captions of the figures ``claspopt reproduce`` draws; another PNG gets its file name
 CAPTIONS = {
@@ -52,6 +52,8 @@ h1 { margin-bottom: 0.2em; } h2 { border-bottom: 1px solid #ccc; margin-top: 2em
 table { border-collapse: collapse; margin: 0.8em 0; font-size: 13px; }
 th, td { border: 1px solid #ccc; padding: 3px 6px; vertical-align: top; text-align: left; }
 th { background: #f0f0f0; } tr:nth-child(even) td { background: #fafafa; }
+div.wide { overflow-x: auto; } table.claims td.statement { min-width: 14em; }
+table.claims td.detail { min-width: 18em; }
 td.holds { background: #d9f2d9 !important; } td.fails { background: #f7d4d4 !important; }
 td.assumption { background: #fbeccb !important; } td.unchecked { background: #e4e4e4 !important; }
 figure { margin: 1.5em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
@@ -68,6 +70,9 @@ def _inline(text: str) -> str:
     out = html.escape(text, quote=False)
     out = re.sub(r"`([^`]+)`", r"<code>\1</code>", out)
     out = re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", out)
+    # emphasis: _x_ / *x* not inside a word (snake_case names keep their underscores)
+    out = re.sub(r"(?<![\w*])\*([^*\s][^*]*?)\*(?![\w*])", r"<em>\1</em>", out)
+    out = re.sub(r"(?<![\w/])_([^_\s].*?)_(?![\w/])", r"<em>\1</em>", out)
     out = re.sub(r"!\[([^\]]*)\]\(([^)\s]+)\)",
                  lambda m: f'<a href="#{_anchor(m.group(2))}">{m.group(1)} (figure below)</a>',
                  out)
@@ -129,16 +134,17 @@ def claims_table(claims: list[dict[str, Any]]) -> str:
             "detail", "checked", "by_construction")
     heads = ("id", "section", "claim", "paper", "computed", "tolerance", "verdict", "detail",
              "checked independently", "by construction")
-    lines = ["<table>", "<tr>" + "".join(f"<th>{h}</th>" for h in heads) + "</tr>"]
+    lines = ['<table class="claims">',
+             "<tr>" + "".join(f"<th>{h}</th>" for h in heads) + "</tr>"]
     for c in claims:
         cells = []
         for col in cols:
             text = html.escape(_cell(c.get(col)), quote=False)
-            cls = VERDICT_CLASS.get(c.get("verdict", ""), "") if col == "verdict" else ""
-            cells.append(f'<td class="{cls}">{text}</td>' if cls else f"<td>{text}</td>")
+            cls = VERDICT_CLASS.get(c.get("verdict", ""), "") if col == "verdict" else col
+            cells.append(f'<td class="{cls}">{text}</td>')
         lines.append(f'<tr id="claim-{html.escape(str(c.get("id")))}">' + "".join(cells)
                      + "</tr>")
-    return "\n".join(lines + ["</table>"])
+    return "\n".join(['<div class="wide">', *lines, "</table>", "</div>"])
 
 
 def _verdict_counts(claims: list[dict[str, Any]]) -> str:
@@ -170,10 +176,28 @@ def _section_claims(out: Path) -> str:
             f"</p>\n" + claims_table(claims))
 
 
+def markdown_captions(text: str) -> dict[str, str]:
+    """Captions of the images a Markdown report shows (``![alt](file.png)``): the section
+    (the latest heading of level 1 or 2; a deeper one names a sub-table) and the alt text,
+    e.g. ``Clasp NLP: profiles against shooting: profiles``."""
+    captions, heading = {}, ""
+    for line in text.splitlines():
+        if m := re.match(r"#{1,2}\s+(.*)", line):
+            heading = m.group(1).replace("`", "")
+        for alt, name in re.findall(r"!\[([^\]]*)\]\(([^)\s]+)\)", line):
+            captions[Path(name).name] = f"{heading}: {alt}" if heading else alt
+    return captions
+
+
 def _section_figures(out: Path) -> str:
+    bench = out / "bench.md"
+    captions = {**(markdown_captions(bench.read_text(encoding="utf-8"))
+                   if bench.is_file() else {}), **CAPTIONS}
+    order = list(CAPTIONS)  # the paper's figures first, in the order of the steps
     figs = []
-    for png in sorted(out.glob("*.png")):
-        caption = CAPTIONS.get(png.name, png.stem.replace("_", " "))
+    for png in sorted(out.glob("*.png"), key=lambda p: (
+            order.index(p.name) if p.name in order else len(order), p.name)):
+        caption = captions.get(png.name, png.stem.replace("_", " "))
         figs.append(f'<figure id="{_anchor(png.name)}"><img src="{png.name}" '
                     f'alt="{html.escape(caption)}">\n<figcaption><a href="{png.name}">'
                     f"{png.name}</a>: {html.escape(caption)}</figcaption></figure>")

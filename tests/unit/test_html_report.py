@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from claspopt.reporting.html import CAPTIONS, render_markdown, write_html
+from claspopt.reporting.html import CAPTIONS, markdown_captions, render_markdown, write_html
 from claspopt.reporting.reproduce import STEPS
 
 CLAIMS = [
@@ -56,7 +56,8 @@ def report(tmp_path: Path) -> Path:
     (out / "summary.json").write_text("[]")
     (out / "claims.json").write_text(json.dumps(CLAIMS))
     (out / "claims.md").write_text("# claims\n")
-    (out / "bench.md").write_text("# Bench\n\n## clasp\n\n| method | error | time |\n|---|---|---|"
+    (out / "bench.md").write_text("# Bench\n\n## clasp\n\n![a curve](extra_plot.png)\n\n"
+                                  "| method | error | time |\n|---|---|---|"
                                   "\n| `shooting` | 1e-12 | 3 ms |\n\n"
                                   "![accuracy versus time](fig_accuracy_vs_time.png)\n")
     for name in ("fig_clasp_3d.png", "fig_accuracy_vs_time.png", "extra_plot.png"):
@@ -95,7 +96,7 @@ def test_every_claim_and_figure_is_on_the_page(report):
     assert "<x>" not in page  # claim text is escaped, not markup
     pngs = sorted(p.name for p in report.glob("*.png"))
     assert sorted(parsed.imgs) == pngs  # each figure once (bench.md's image links to it)
-    assert CAPTIONS["fig_clasp_3d.png"] in text and "extra plot" in text
+    assert CAPTIONS["fig_clasp_3d.png"] in text and "clasp: a curve" in text
     assert "1 holds, 1 fails, 1 assumption violated" in text
     for name in ("summary.md", "bench.md", "rod_contact_ranges.txt", "summary.json"):
         assert f'href="{name}"' in page
@@ -118,3 +119,10 @@ def test_markdown_tables_and_inline():
 
 def test_reproduce_writes_the_page_last():
     assert STEPS[-1][0] == "html report"
+
+
+def test_emphasis_spares_snake_case_and_captions_name_the_section():
+    got = render_markdown("_took 3 s_ for tension_A_apex and *extrap.* here")
+    assert "<em>took 3 s</em>" in got and "tension_A_apex" in got and "<em>extrap.</em>" in got
+    caps = markdown_captions("## `ocp`: error\n#### sub\n![error vs time](d/x.png)\n![y](y.png)")
+    assert caps == {"x.png": "ocp: error: error vs time", "y.png": "ocp: error: y"}
