@@ -19,7 +19,8 @@ OUTPUTS = {
     "rod_opening_angle_curves.py": ["rod_opening_angle_curves.png",
                                     "rod_opening_angle_curves.csv", "rod_boundary_layers.png"],
 }
-#: rod_curves solves every Fig. 2 rod by two methods whatever the loads (~1 min of CPU)
+#: rod_curves solves every Fig. 2 rod by two methods whatever the loads (25 s on a quiet
+#: machine, as much as the other three together twice over)
 SLOW = {"rod_opening_angle_curves.py"}
 
 
