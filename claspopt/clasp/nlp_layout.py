@@ -59,9 +59,9 @@ class Row(NamedTuple):
     """A block of constraint rows ``lo <= expr <= hi`` under its name."""
 
     name: str
-    expr: Any
-    lo: Any
-    hi: Any
+    expr: object
+    lo: object
+    hi: object
 
 
 def max_turning(h: float) -> float:
