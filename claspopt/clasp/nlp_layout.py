@@ -10,7 +10,7 @@ own expressions in its own view, so the builder never branches on the variant.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import casadi as ca
 import numpy as np
