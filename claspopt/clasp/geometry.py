@@ -45,13 +45,14 @@ from __future__ import annotations
 
 import functools
 import threading
+from collections.abc import Callable
 
 import casadi as ca
 import numpy as np
 
 from ..numerics.chebyshev import first_kind_points
 
-__all__ = ["half_functions", "OUTPUTS"]
+__all__ = ["half_functions", "OUTPUTS", "supplement"]
 
 #: names of the outputs of the functions returned by :func:`half_functions`
 OUTPUTS = (
@@ -110,19 +111,25 @@ SERIES_ROWS = ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt", "lam_A", "lam_B", "kappa_
 def sample_function(n: int) -> ca.Function:
     """Everything the quadrature needs in one CasADi call, as one flat vector.
 
-    ``F(theta_A, theta_B) -> v`` with, in order: the SERIES_ROWS at the n+1 Chebyshev points
+    ``F(e_A, e_B) -> v`` of the supplements ``e = pi - theta`` (radians, see
+    :func:`supplement`) with, in order: the SERIES_ROWS at the n+1 Chebyshev points
     of the first kind of half A (column-major (8, n+1): point by point), the same for half B,
     the profiles (Lambda_A, Lambda_B, kappa_A, kappa_B) evaluated directly at the two ends
     (small u, large u) of half A, then of half B (column-major (4, 2) each), and the half-widths
     |t1 - t0|/2 of both halves. One flat output keeps the per-call overhead (conversion to
     NumPy) to a single copy; the Chebyshev algebra is done in NumPy on the result.
+
+    In the supplements ``p = cos(theta_A/2) = sin(e_A/2)`` and the touch-down end
+    ``pi/2 - theta_A/2 = e_A/2`` keep their relative accuracy as theta -> 180 deg, where
+    ``cos(theta/2)`` of a rounded theta does not (issue 10: 4.7 % error in L_B at
+    180 - 1e-13 deg, the end of half A no longer at u = 1).
     """
     x = first_kind_points(n)
-    thA, thB = ca.SX.sym("theta_A"), ca.SX.sym("theta_B")
-    p, q = ca.cos(thA / 2), ca.cos(thB / 2)
+    eA, eB = ca.SX.sym("e_A"), ca.SX.sym("e_B")
+    p, q = ca.sin(eA / 2), ca.sin(eB / 2)
     t, ps, qs = ca.SX.sym("t"), ca.SX.sym("p"), ca.SX.sym("q")
     idx = [OUTPUTS.index(r) for r in SERIES_ROWS]
-    ends = {"A": (ca.asin(p / 2), np.pi / 2 - thA / 2), "B": (np.pi / 2 - thB / 2, ca.asin(q / 2))}
+    ends = {"A": (ca.asin(p / 2), eA / 2), "B": (eB / 2, ca.asin(q / 2))}
     samples, end_values, jacs = [], [], []
     for half in ("A", "B"):
         o = half_functions()[half](t, ps, qs)
@@ -132,34 +139,50 @@ def sample_function(n: int) -> ca.Function:
         f_end = ca.Function(f"ends_{half}", [t, ps, qs], [o[idx[4:]]]).map(2)
         end_values.append(ca.vec(f_end(ca.horzcat(t0, t1), p, q)))
         jacs.append(ca.fabs(t1 - t0) / 2)
-    return ca.Function(f"eqt_samples_{n}", [thA, thB],
-                       [ca.vertcat(*samples, *end_values, *jacs)], ["theta_A", "theta_B"],
+    return ca.Function(f"eqt_samples_{n}", [eA, eB],
+                       [ca.vertcat(*samples, *end_values, *jacs)], ["e_A", "e_B"],
                        ["samples"])
 
 
 _LOCAL = threading.local()
 
 
-def samples(n: int, theta_A: float, theta_B: float) -> np.ndarray:
-    """Evaluate :func:`sample_function` (n) at the angles (radians): a new flat array.
-
-    Uses a CasADi ``FunctionBuffer`` (zero-copy evaluation into NumPy memory, three times
-    cheaper than a call plus conversion), one per thread so that thread pools are safe.
-    """
+def _buffer(key: tuple, make: Callable[[], ca.Function]) -> tuple[Callable, list, np.ndarray]:
+    """A CasADi ``FunctionBuffer`` of ``make()`` (zero-copy evaluation into NumPy memory, three
+    times cheaper than a call plus conversion), cached per ``key`` and per thread (so that
+    thread pools are safe): ``(evaluate, input arrays to fill, output array)``."""
     cache = _LOCAL.__dict__.setdefault("buffers", {})
-    if n not in cache:
-        f = sample_function(n)
+    if key not in cache:
+        f = make()
         buf, ev = f.buffer()
-        arg = np.zeros(2)
+        args = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
         res = np.zeros(f.nnz_out(0))
-        buf.set_arg(0, memoryview(arg[0:1]))
-        buf.set_arg(1, memoryview(arg[1:2]))
+        for i, a in enumerate(args):
+            buf.set_arg(i, memoryview(a))
         buf.set_res(0, memoryview(res))
-        cache[n] = (buf, ev, arg, res)
-    _, ev, arg, res = cache[n]
-    arg[0], arg[1] = theta_A, theta_B
+        cache[key] = (buf, ev, args, res)
+    _, ev, args, res = cache[key]
+    return ev, args, res
+
+
+def samples(n: int, e_A: float, e_B: float) -> np.ndarray:
+    """Evaluate :func:`sample_function` (n) at the supplements (radians): a new flat array."""
+    ev, args, res = _buffer(("samples", n), lambda: sample_function(n))
+    args[0][0], args[1][0] = e_A, e_B
     ev()
     return res.copy()
+
+
+def supplement(theta_deg: float | np.ndarray) -> float | np.ndarray:
+    """``pi - theta`` in radians from theta in degrees, to full relative accuracy.
+
+    For theta >= 90 deg, ``180 - theta`` is exact in floating point (Sterbenz's lemma), so
+    the supplement keeps every digit as theta -> 180 deg, where ``pi - radians(theta)`` keeps
+    none; below 90 deg the supplement exceeds pi/2 and both forms are equally accurate.
+    """
+    th = np.asarray(theta_deg, dtype=float)
+    out = np.where(th >= 90.0, np.radians(180.0 - th), np.pi - np.radians(th))
+    return float(out) if out.ndim == 0 else out
 
 
 def half_interval(half: str, theta_A: float, theta_B: float) -> tuple[float, float]:
@@ -175,6 +198,10 @@ def half_interval(half: str, theta_A: float, theta_B: float) -> tuple[float, flo
 
 def evaluate(half: str, t: np.ndarray, p: float, q: float) -> dict[str, np.ndarray]:
     """Evaluate all OUTPUTS of one half at the points ``t`` (D = 1)."""
-    t = np.asarray(t, dtype=float)
-    res = half_functions()[half](t.reshape(1, -1), p, q).full()
-    return dict(zip(OUTPUTS, res, strict=True))
+    t = np.asarray(t, dtype=float).ravel()
+    n = t.size
+    ev, args, res = _buffer(("grid", half, n), lambda: half_functions()[half].map(n))
+    args[0][:], args[1][:], args[2][:] = t, p, q  # map(n) repeats every input n times
+    ev()
+    # the mapped output is (len(OUTPUTS), n), column-major
+    return dict(zip(OUTPUTS, res.reshape(n, len(OUTPUTS)).T.copy(), strict=True))

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import chebyshev as C
 
-from ..numerics.chebyshev import first_kind_operators, tail_and_scale
+from ..numerics.chebyshev import cumulative_matrix, first_kind_operators, tail_and_scale
 from ..result import SolverError, Status
 from . import geometry as G
 
@@ -52,12 +52,19 @@ class _HalfSeries:
         """Integrals from the small-u end to t, shape (4, len(t))."""
         return C.chebval(self.x_of_t(t), self._antiderivative)
 
+    def cumulative_uniform(self, m: int) -> np.ndarray:
+        """:meth:`cumulative` at the m uniform points ``linspace(t0, t1, m)``, shape (4, m):
+        one product with a cached matrix (chebint + chebval cost 20 times more)."""
+        return (cumulative_matrix(self.degree, m) @ self.coef).T
+
     def total(self) -> np.ndarray:
         return self.totals
 
 
-def _series_pair(thA: float, thB: float, rtol: float) -> tuple[_HalfSeries, _HalfSeries]:
-    """Chebyshev series of both halves from one call of :func:`geometry.sample_function`,
+def _series_pair(thA: float, thB: float, eA: float, eB: float, rtol: float
+                 ) -> tuple[_HalfSeries, _HalfSeries]:
+    """Chebyshev series of both halves from one call of :func:`geometry.sample_function`
+    (of the supplements ``eA = pi - thA``, ``eB = pi - thB``),
     the degree doubled until the estimated relative error of every integral is below ``rtol``.
 
     The error estimate of an integral is the largest of the last three Chebyshev coefficients
@@ -70,7 +77,7 @@ def _series_pair(thA: float, thB: float, rtol: float) -> tuple[_HalfSeries, _Hal
     """
     n = 16
     while True:
-        v = G.samples(n, thA, thB)
+        v = G.samples(n, eA, eB)
         if not np.all(np.isfinite(v)):
             raise SolverError(
                 f"EQT integrand is not finite (theta_A={np.degrees(thA)} deg, "
@@ -89,9 +96,12 @@ def _series_pair(thA: float, thB: float, rtol: float) -> tuple[_HalfSeries, _Hal
         n *= 2
     ends = v[2 * m:2 * m + 16].reshape(2, 2, 4).transpose(0, 2, 1)  # (half, row, end)
     totals = (f[:, :, :4].transpose(0, 2, 1) @ weights) * v[-2:, None]
+    p, q = np.sin(eA / 2), np.sin(eB / 2)
+    # the ends as in geometry.sample_function: the touch-down ends e/2 exactly
+    intervals = ((float(np.arcsin(p / 2)), eA / 2), (eB / 2, float(np.arcsin(q / 2))))
     out = []
     for i, h in enumerate("AB"):
-        t0, t1 = G.half_interval(h, thA, thB)
+        t0, t1 = intervals[i]
         out.append(_HalfSeries(h, t0, t1, coefs[i, :, :4] * v[-2 + i], n, coefs[i, :, 4:],
                                totals[i], ends[i]))
     return out[0], out[1]
@@ -120,7 +130,8 @@ class ClaspHalves:
         return max(self.A.degree, self.B.degree)
 
 
-def quadrature(theta_A: float, theta_B: float, rtol: float = 1e-13) -> ClaspHalves:
+def quadrature(theta_A: float, theta_B: float, rtol: float = 1e-13,
+               supplements: tuple[float, float] | None = None) -> ClaspHalves:
     """Chebyshev quadratures of the EQT arc lengths and x-coordinates (SI Sec. 4.D).
 
     Parameters
@@ -129,6 +140,10 @@ def quadrature(theta_A: float, theta_B: float, rtol: float = 1e-13) -> ClaspHalv
         Opening angles, radians.
     rtol:
         Relative accuracy of the four integrals.
+    supplements:
+        ``(pi - theta_A, pi - theta_B)`` to full relative accuracy
+        (:func:`claspopt.clasp.geometry.supplement` of the angles in degrees); default
+        computed from the radians, which loses the digits of an angle close to 180 deg.
 
     Raises
     ------
@@ -136,5 +151,6 @@ def quadrature(theta_A: float, theta_B: float, rtol: float = 1e-13) -> ClaspHalv
         ``non_finite_integrand`` near a degenerate limit, ``quadrature_not_converged`` if
         degree 2048 does not reach ``rtol``.
     """
-    p, q = float(np.cos(theta_A / 2)), float(np.cos(theta_B / 2))
-    return ClaspHalves(p, q, *_series_pair(theta_A, theta_B, rtol))
+    eA, eB = supplements if supplements is not None else (np.pi - theta_A, np.pi - theta_B)
+    p, q = float(np.sin(eA / 2)), float(np.sin(eB / 2))
+    return ClaspHalves(p, q, *_series_pair(theta_A, theta_B, float(eA), float(eB), rtol))

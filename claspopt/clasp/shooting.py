@@ -45,7 +45,7 @@ def _grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
     for series, n, base in ((h.B, nb, np.zeros(4)), (h.A, na, h.B.total())):
         t = np.linspace(series.t0, series.t1, n)
         vals = G.evaluate(series.half, t, h.p, h.q)
-        cum = series.cumulative(t) + base[:, None]
+        cum = series.cumulative_uniform(n) + base[:, None]
         vals.update({f"cum_{k}": cum[i] for i, k in enumerate(INTEGRANDS)})
         vals["half"] = np.full(n, series.half)
         vals["t"] = t
@@ -125,62 +125,102 @@ def _grid_values(g: dict, thA: float, D: float, TA: float, TB: float) -> dict:
                           (g["lam_A"].max(), g["lam_B"].max(), kA.max(), kB.max()))
 
 
+#: the closure of the chord at A's apex from the integrated x-extents is checked to this
+#: multiple of rtol (in D): the integrals are converged to rtol relative to their O(1) size,
+#: the closure sums three of them; measured margin >= 30x on the 1-degree grid
+CLOSURE_FACTOR = 1e3
+#: the same for ``arclength``, whose accuracy is DOP853's *global* error: measured up to 2e-10
+#: relative in the apex chord at rtol 1e-13 on correct solutions (2, 2) deg, 3e-2 on the
+#: wrong ones (178, 0.01) deg (the state at the stopping event, where ds_B/ds_A ~ 1/theta_B)
+ARCLENGTH_FACTOR = 1e5
+
+
+def _closure(thA: float, thB: float, X_A: float, X_B: float) -> float:
+    """Chord closure error at A's apex (u = 0), from the *integrated* x-extents alone (D = 1).
+
+    There the chord is ``(x_A - x_B, 0, cos(theta_B/2))`` with ``x_A - x_B =
+    sin(theta_A/2) + X_A - X_B``, which must equal ``sin(theta_B/2)``. A cheap invariant for
+    both modes (no grid): it fails when the quadrature covers the wrong u-range (a rounded
+    theta near 180 deg) or when the ODE's apex state is wrong (``arclength`` with a
+    near-singular apex curvature), which the chord length on a grid cannot see there.
+    """
+    return abs(np.sin(thA / 2) + X_A - X_B - np.sin(thB / 2))
+
+
 def solve(scene: Scene) -> Result:
     """Solve an ``ideal_clasp`` scene by shooting. See the module docstring.
 
     With ``options.shooting.arrays = false`` only the scalar outputs are computed (for sweeps):
     no arrays and no grid diagnostics (``chord_length_error``, ``x_force_error``,
-    ``theta_*_end_deg``).
+    ``theta_*_end_deg``). Both modes report ``closure_error`` (:func:`_closure`) and fail with
+    ``invariant_violated`` when it exceeds ``CLOSURE_FACTOR * rtol`` (``arclength``: also
+    when the apex chord ``sin(theta_B/2)`` is off by more than ``ARCLENGTH_FACTOR * rtol``
+    relative to itself).
     """
     prm = scene.params
     opts = scene.method_options("shooting")
     t_start = time.perf_counter()
     thA, thB = np.radians(prm["theta_A_deg"]), np.radians(prm["theta_B_deg"])
+    eA, eB = G.supplement(prm["theta_A_deg"]), G.supplement(prm["theta_B_deg"])
     D, TA, rho = prm["diameter"], prm["tension_A"], prm["radius_ratio_A"]
-    TB = TA * np.cos(thA / 2) / np.cos(thB / 2)
+    TB = TA * np.sin(eA / 2) / np.sin(eB / 2)  # T_A cos(theta_A/2) / cos(theta_B/2)
     if opts["parametrisation"] == "arclength":
         g, stats = _arclength_grid(thA, thB, opts["rtol"], opts["n_points"])
         values = _grid_values(g, thA, D, TA, TB)
+        X_A, X_B = g["cum_dxA_dt"][-1], g["cum_dxB_dt"][-1]
+        apex = abs(g["d"][0] / np.sin(thB / 2) - 1)
     else:
-        halves = quadrature(thA, thB, opts["rtol"])
+        halves = quadrature(thA, thB, opts["rtol"], supplements=(eA, eB))
         values = _series_values(halves, thA, D, TA, TB)
         stats = {"chebyshev_degree": halves.degree}
         g = _grid(halves, opts["n_points"]) if opts["arrays"] else None
-    t_solve = time.perf_counter() - t_start
-    stats.update({"solve_time_s": t_solve, "parametrisation": opts["parametrisation"]})
+        X_A, X_B = halves.totals[2:]
+        apex = 0.0
+    values["closure_error"] = float(_closure(thA, thB, X_A, X_B)) * D
+    stats.update({"solve_time_s": time.perf_counter() - t_start,
+                  "parametrisation": opts["parametrisation"]})
+    arc = opts["parametrisation"] == "arclength"
+    tol = (ARCLENGTH_FACTOR if arc else CLOSURE_FACTOR) * opts["rtol"]
+    ok = values["closure_error"] / D <= tol and apex <= tol
+    status = Status.SUCCESS if ok else Status.INVARIANT_VIOLATED
     msg = f"EQT shooting ({opts['parametrisation']} parametrisation)"
-    if g is None:
-        return Result(model=scene.model, method=scene.method, effects=scene.effects,
-                      params=dict(prm), success=True, status=Status.SUCCESS, message=msg,
-                      values=values, stats=stats)
+    if not ok:
+        msg += (f": chord closure at A's apex {values['closure_error'] / D:.1e} D, apex chord "
+                f"relative error {apex:.1e} > {tol:.0e}; the angles are too close to a "
+                "degenerate limit for this parametrisation")
+    res = Result(model=scene.model, method=scene.method, effects=scene.effects,
+                 params=dict(prm), success=ok, status=status, message=msg,
+                 values=values, stats=stats)
+    if g is not None:
+        _add_arrays(res, g, D, TA, TB, rho, prm["strand_length"], thA, thB, eA)
+    return res
 
+
+def _add_arrays(res: Result, g: dict, D: float, TA: float, TB: float, rho: float,
+                strand: float, thA: float, thB: float, eA: float) -> None:
+    """Grid diagnostics, arrays and interpolants from the grid ``g`` (D = 1) into ``res``."""
     tot = g["cum_dsA_dt"][-1], g["cum_dsB_dt"][-1], g["cum_dxA_dt"][-1], g["cum_dxB_dt"][-1]
     s_A = g["cum_dsA_dt"]  # from A's apex (u = 0)
     s_B = tot[1] - g["cum_dsB_dt"]  # from B's apex (u = 1)
     x_B = tot[3] - g["cum_dxB_dt"]  # x_B = 0 at B's apex
     x_A = np.sin(thA / 2) + tot[2] - g["cum_dxA_dt"]
     y, z = g["y"], g["z"]
-    kappa_A, kappa_B, lam_A, lam_B = g["kappa_A"], g["kappa_B"], g["lam_A"], g["lam_B"]
-    beta_A, beta_B = g["beta_A"], g["beta_B"]
-
     # invariants along the solution, from the *integrated* x-coordinates
     dx = x_A - x_B
+    p = np.sin(eA / 2)
     fx = np.sin(np.arctan2(y, dx)) + (TB / TA) * np.sin(np.arctan2(z, dx))
-    values.update({
+    res.values.update({
         "theta_A_end_deg": float(np.degrees(np.pi - 2 * np.arctan2(y[-1], dx[-1]))),
         "theta_B_end_deg": float(np.degrees(np.pi - 2 * np.arctan2(z[0], dx[0]))),
         "chord_length_error": float(np.max(np.abs(np.sqrt(dx**2 + y**2 + z**2) - 1.0))),
-        "x_force_error": float(np.max(np.abs(fx - np.cos(thA / 2))) / np.cos(thA / 2)),
+        "x_force_error": float(np.max(np.abs(fx - p)) / p),
     })
-    arrays = _arrays(D, TA, TB, rho, prm["strand_length"], thA, thB, u=g["u"], s_A=s_A * D,
-                     s_B=s_B * D, x_A=x_A * D, y=y * D, x_B=x_B * D, z=z * D,
-                     kappa_A=kappa_A / D, kappa_B=kappa_B / D, beta_A=beta_A, beta_B=beta_B,
-                     lam_A=TA * lam_A / D, lam_B=TB * lam_B / D)
-    return Result(
-        model=scene.model, method=scene.method, effects=scene.effects, params=dict(prm),
-        success=True, status=Status.SUCCESS, message=msg, values=values, arrays=arrays,
-        interpolants=_interpolants(arrays), stats=stats,
-    )
+    res.arrays = _arrays(D, TA, TB, rho, strand, thA, thB, u=g["u"], s_A=s_A * D,
+                         s_B=s_B * D, x_A=x_A * D, y=y * D, x_B=x_B * D, z=z * D,
+                         kappa_A=g["kappa_A"] / D, kappa_B=g["kappa_B"] / D,
+                         beta_A=g["beta_A"], beta_B=g["beta_B"],
+                         lam_A=TA * g["lam_A"] / D, lam_B=TB * g["lam_B"] / D)
+    res.interpolants = _interpolants(res.arrays)
 
 
 def _arclength_grid(thA: float, thB: float, rtol: float, n_points: int):

@@ -29,7 +29,7 @@ import numpy as np
 from numpy.polynomial import chebyshev as C
 
 __all__ = ["first_kind_points", "first_kind_operators", "uniform_vandermonde",
-           "lobatto_operators", "lobatto_unit_interval", "tail_and_scale"]
+           "cumulative_matrix", "lobatto_operators", "lobatto_unit_interval", "tail_and_scale"]
 
 
 def first_kind_points(n: int) -> np.ndarray:
@@ -67,6 +67,17 @@ def uniform_vandermonde(n: int, refine: int = 8) -> np.ndarray:
     [-1, 1] (ends included): ``V @ c`` samples a series ``refine`` times finer than its degree,
     fine enough to bracket every local extremum of a resolved series."""
     return C.chebvander(np.linspace(-1.0, 1.0, refine * (n + 1) + 1), n)
+
+
+@functools.lru_cache(maxsize=64)
+def cumulative_matrix(n: int, m: int) -> np.ndarray:
+    """Matrix K, shape (m, n+1): ``K @ c`` are the integrals from -1 of the series ``c`` of
+    degree n at the m uniform points ``linspace(-1, 1, m)`` (``chebval(x, chebint(c,
+    lbnd=-1))`` as one product; ``K[0] = 0`` exactly)."""
+    anti = C.chebint(np.eye(n + 1), lbnd=-1)  # (n+2, n+1): coefficients -> antiderivative
+    K = C.chebvander(np.linspace(-1.0, 1.0, m), n + 1) @ anti
+    K[0] = 0.0
+    return K
 
 
 @functools.lru_cache(maxsize=32)

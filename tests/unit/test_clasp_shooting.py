@@ -162,3 +162,46 @@ def test_tip_gap_is_the_apex_distance_minus_D():
     apex_B = r.chord_B[-1]
     assert np.allclose(apex_B, 0.0)
     assert r.tip_gap == pytest.approx(np.linalg.norm(apex_A - apex_B) - 1.0, rel=1e-14)
+
+
+def test_theta_close_to_180_keeps_its_digits():
+    """Issue 10: at theta_A = 180 - 1e-13 deg the rounded radians lost the digits of
+    cos(theta_A/2) (L_B 4.7 % off, as success). Oracle: the paper's ODE at 180 - 1e-6 deg,
+    where the rounding costs < 1e-9, and L_B varies by far less than that up to 180 deg."""
+    ref = solve(clasp(180 - 1e-6, 27.0, options=ARCLENGTH))
+    for e in (1e-6, 1e-10, 1e-13):
+        for arrays in (True, False):
+            r = solve(clasp(180 - e, 27.0, options={"shooting": {"arrays": arrays}}))
+            assert r.contact_halflength_B == pytest.approx(ref.contact_halflength_B, rel=1e-9)
+            assert r.closure_error < 1e-14
+            if arrays:
+                assert r.chord_length_error < 1e-13 and r.x_force_error < 1e-13
+
+
+@pytest.mark.parametrize("arrays", [True, False])
+def test_closure_invariant_fails_a_wrong_quadrature(monkeypatch, arrays):
+    """The cheap closure invariant works without arrays: a quadrature that covers the wrong
+    u-range (as the rounded cos(theta_A/2) did near 180 deg: closure 2e-3 at 180 - 1e-13 on
+    the start commit) is a failure, not a wrong success. Simulated by the quadrature of a
+    slightly different theta_A."""
+    from claspopt.clasp import shooting
+
+    real = shooting.quadrature
+    monkeypatch.setattr(shooting, "quadrature",
+                        lambda a, b, rtol, supplements: real(a + 1e-6, b, rtol))
+    r = solve(clasp(150.0, 27.0, options={"shooting": {"arrays": arrays}}), throw=False)
+    assert not r.success and r.status == "invariant_violated"
+    assert r.closure_error > 1e-8
+
+
+@pytest.mark.parametrize("arrays", [True, False])
+def test_arclength_wrong_apex_state_is_a_failure(arrays):
+    """Issue 10: the paper's ODE at (178, 0.01) deg stops with an apex chord 3 % off
+    (curvature_A_apex +3 %, max pressure +6 %) while chord length and x-force read 1e-14;
+    the apex chord against its closed form sin(theta_B/2) flags it."""
+    opts = {"shooting": {"parametrisation": "arclength", "arrays": arrays}}
+    r = solve(clasp(178.0, 0.01, options=opts), throw=False)
+    assert not r.success and r.status == "invariant_violated"
+    assert "apex chord" in r.message
+    good = solve(clasp(178.0, 0.01))  # the angle parametrisation: exact corner values
+    assert good.curvature_A_apex == pytest.approx(1 / np.sin(np.radians(0.005)), rel=1e-12)
