@@ -8,8 +8,9 @@ The small public API::
 """
 
 from .api import solve
+from .batch import solve_batch
 from .result import Result, SolverError
 from .scene import Scene, SceneError, load_scene
 
-__all__ = ["solve", "load_scene", "Scene", "SceneError", "Result", "SolverError"]
+__all__ = ["solve", "solve_batch", "load_scene", "Scene", "SceneError", "Result", "SolverError"]
 __version__ = "0.1.0"

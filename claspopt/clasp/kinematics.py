@@ -18,15 +18,23 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import chebyshev as C
 
-from ..numerics.chebyshev import cumulative_matrix, first_kind_operators, tail_and_scale
+from ..numerics.chebyshev import (
+    cumulative_matrix,
+    first_kind_operators,
+    tail_and_scale,
+    uniform_vandermonde,
+)
 from ..result import SolverError, Status
 from . import geometry as G
 
-__all__ = ["ClaspHalves", "quadrature", "INTEGRANDS"]
+__all__ = ["ClaspHalves", "quadrature", "quadrature_batch", "profile_maxima",
+           "INTEGRANDS", "PROFILE_ROWS"]
 
 #: the four integrands of the quadrature, in the column order of the series
 INTEGRANDS = ("dsA_dt", "dsB_dt", "dxA_dt", "dxB_dt")
 _MAX_DEGREE = 2048
+#: the profiles of the ``profile_coef`` columns and of the ``ends`` rows
+PROFILE_ROWS = ("lam_A", "lam_B", "kappa_A", "kappa_B")
 
 
 @dataclass
@@ -154,3 +162,96 @@ def quadrature(theta_A: float, theta_B: float, rtol: float = 1e-13,
     eA, eB = supplements if supplements is not None else (np.pi - theta_A, np.pi - theta_B)
     p, q = float(np.sin(eA / 2)), float(np.sin(eB / 2))
     return ClaspHalves(p, q, *_series_pair(theta_A, theta_B, float(eA), float(eB), rtol))
+
+
+#: points per CasADi call of the batch (a fixed size: one mapped function per degree)
+BATCH_BLOCK = 256
+
+
+def _samples_block(n: int, eA: np.ndarray, eB: np.ndarray) -> np.ndarray:
+    """:func:`geometry.samples` at many points, (k, len) : one mapped CasADi evaluation per
+    block of :data:`BATCH_BLOCK` points, on two threads (the last block padded)."""
+    k = eA.size
+    out = np.empty((k, G.sample_function(n).nnz_out(0)))
+    for i in range(0, k, BATCH_BLOCK):
+        a, b = eA[i:i + BATCH_BLOCK], eB[i:i + BATCH_BLOCK]
+        ev, args, res = G._buffer(("batch", n), lambda: G.sample_function(n).map(
+            BATCH_BLOCK, "thread", 2))
+        args[0][:] = a[-1]
+        args[1][:] = b[-1]
+        args[0][:a.size], args[1][:b.size] = a, b
+        ev()
+        out[i:i + a.size] = res.reshape(BATCH_BLOCK, -1)[:a.size]
+    return out
+
+
+def profile_maxima(coef: np.ndarray, ends: np.ndarray, n: int, p: np.ndarray, q: np.ndarray,
+           intervals: np.ndarray) -> np.ndarray:
+    """Maxima of the profiles (:data:`PROFILE_ROWS`) of many points: ``coef`` (k, 2, n+1, 4)
+    profile series, ``ends`` (k, 2, 4, 2), ``intervals`` (k, 2, 2) the t-ends of the halves.
+    The sampled maxima are vectorised; the few interior maxima above the end values are
+    refined point by point (at the real roots of the derivative of the series)."""
+    best = ends.max(axis=(1, 3))  # (k, 4)
+    U = uniform_vandermonde(n)
+    for half in (0, 1):  # the single solve visits A, then B
+        # one GEMM for all points and rows (a stack of small products is 5x slower)
+        c = coef[:, half].transpose(0, 2, 1).reshape(-1, n + 1)  # (k*4, n+1)
+        v = c @ U.T  # (k*4, m): each series sampled along a contiguous row
+        i = np.argmax(v, axis=1)
+        vmax = v[np.arange(v.shape[0]), i].reshape(-1, 4)
+        i = i.reshape(-1, 4)
+        cand = (i > 0) & (i < v.shape[1] - 1) & (vmax > best)
+        for j, row in zip(*np.nonzero(cand), strict=True):
+            c = coef[j, half, :, row]
+            roots = C.chebroots(C.chebder(c))
+            roots = roots.real[(np.abs(roots.imag) < 1e-12) & (np.abs(roots.real) < 1)]
+            if roots.size:
+                t0, t1 = intervals[j, half]
+                vals = G.evaluate("AB"[half], t0 + (t1 - t0) * (roots + 1) / 2, p[j], q[j])
+                best[j, row] = max(best[j, row], float(np.max(vals[PROFILE_ROWS[row]])))
+    return best
+
+
+def quadrature_batch(eA: np.ndarray, eB: np.ndarray, rtol: float) -> dict[str, np.ndarray]:
+    """:func:`quadrature` (and the profile maxima) at many points, vectorised over the points.
+
+    ``eA``, ``eB``: supplements ``pi - theta`` (radians, 1-D). Returns ``degree`` (k,),
+    ``totals`` (k, 4) as :attr:`ClaspHalves.totals`, ``ends`` (k, 2, 4, 2) as the halves'
+    ``ends``, ``peaks`` (k, 4) and ``status`` (k,) of :class:`Status` values; the rows of a
+    failed point are NaN. Each point runs the degree doubling of :func:`quadrature` on its
+    own, so it gets the same degree and the same numbers as a single solve.
+    """
+    k = eA.size
+    out = {"degree": np.zeros(k, int), "totals": np.full((k, 4), np.nan),
+           "ends": np.full((k, 2, 4, 2), np.nan), "peaks": np.full((k, 4), np.nan),
+           "status": np.full(k, Status.SUCCESS.value, dtype=object)}
+    todo, n = np.arange(k), 16
+    while todo.size:
+        v = _samples_block(n, eA[todo], eB[todo])
+        finite = np.isfinite(v).all(axis=1)
+        out["status"][todo[~finite]] = Status.NON_FINITE_INTEGRAND.value
+        m = 8 * (n + 1)
+        f = v[:, :2 * m].reshape(-1, 2, n + 1, 8)
+        M, weights = first_kind_operators(n)
+        # one GEMM: (n+1, n+1) @ (n+1, k*2*8)
+        coefs = (M @ f.transpose(2, 0, 1, 3).reshape(n + 1, -1)).reshape(
+            n + 1, -1, 2, 8).transpose(1, 2, 0, 3)
+        tail, scale = tail_and_scale(coefs[..., :4], axis=2)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            conv = finite & (tail / scale * (2 / (n**2 - 1)) <= rtol).all(axis=(1, 2))
+        done, vd = todo[conv], v[conv]
+        ends = vd[:, 2 * m:2 * m + 16].reshape(-1, 2, 2, 4).transpose(0, 1, 3, 2)
+        totals = (f[conv][..., :4].transpose(0, 1, 3, 2) @ weights) * vd[:, -2:, None]
+        p, q = np.sin(eA[done] / 2), np.sin(eB[done] / 2)
+        intervals = np.stack([np.stack([np.arcsin(p / 2), eA[done] / 2], 1),
+                              np.stack([eB[done] / 2, np.arcsin(q / 2)], 1)], 1)
+        out["degree"][done] = n
+        out["totals"][done] = totals[:, 0] + totals[:, 1]
+        out["ends"][done] = ends
+        out["peaks"][done] = profile_maxima(coefs[conv][..., 4:], ends, n, p, q, intervals)
+        todo = todo[finite & ~conv]
+        if n >= _MAX_DEGREE:
+            out["status"][todo] = Status.QUADRATURE_NOT_CONVERGED.value
+            break
+        n *= 2
+    return out

@@ -20,21 +20,18 @@ import time
 from collections.abc import Callable, Iterator, Mapping
 
 import numpy as np
-from numpy.polynomial import chebyshev as C
 from scipy.interpolate import CubicSpline
 
-from ..numerics.chebyshev import uniform_vandermonde
 from ..result import Result, SolverError, Status
 from ..scene import Scene
 from . import geometry as G
-from .kinematics import INTEGRANDS, ClaspHalves, quadrature
+from .kinematics import INTEGRANDS, ClaspHalves, profile_maxima, quadrature
 from .ode import rhs, solve_arclength
 
 # ClaspHalves and quadrature live in .kinematics (shared with the capstan); they are
 # re-exported because the shooting is their first user (claspopt.clasp.bench imports them here)
-__all__ = ["solve", "ClaspHalves", "quadrature"]
+__all__ = ["solve", "ClaspHalves", "quadrature", "scalar_values", "closure"]
 
-_PROFILE_ROWS = ("lam_A", "lam_B", "kappa_A", "kappa_B")
 
 
 def _grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
@@ -54,56 +51,53 @@ def _grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
     return {k: np.concatenate([parts[0][k], parts[1][k][1:]]) for k in parts[0]}
 
 
-def _max_profiles(h: ClaspHalves, ends: dict[str, np.ndarray]) -> np.ndarray:
+def _max_profiles(h: ClaspHalves) -> np.ndarray:
     """Maxima over the contact of the profiles Lambda_A, Lambda_B (per unit tension),
     kappa_A, kappa_B (D = 1).
 
     The end values are exact; interior local maxima are located on the Chebyshev series
     (sampled eight times finer than its degree, then at the real roots of its derivative)
-    and evaluated directly.
+    and evaluated directly (:func:`claspopt.clasp.kinematics.profile_maxima`, here for one
+    point: the batch runs the same code).
     """
-    best = np.maximum(ends["A"].max(axis=1), ends["B"].max(axis=1))
-    for series in (h.A, h.B):
-        v = uniform_vandermonde(series.degree) @ series.profile_coef  # (m, 4)
-        i = np.argmax(v, axis=0)
-        for row in np.nonzero((i > 0) & (i < len(v) - 1) & (v.max(axis=0) > best))[0]:
-            c = series.profile_coef[:, row]
-            roots = C.chebroots(C.chebder(c))
-            roots = roots.real[(np.abs(roots.imag) < 1e-12) & (np.abs(roots.real) < 1)]
-            if roots.size:
-                t = series.t0 + (series.t1 - series.t0) * (roots + 1) / 2
-                vals = G.evaluate(series.half, t, h.p, h.q)
-                best[row] = max(best[row], float(np.max(vals[_PROFILE_ROWS[row]])))
-    return best
+    coef = np.stack([h.A.profile_coef, h.B.profile_coef])[None]
+    ends = np.stack([h.A.ends, h.B.ends])[None]
+    intervals = np.array([[[h.A.t0, h.A.t1], [h.B.t0, h.B.t1]]])
+    return profile_maxima(coef, ends, h.degree, np.array([h.p]), np.array([h.q]), intervals)[0]
 
 
-def _scalar_values(thA: float, D: float, TA: float, TB: float, totals, kappa_A: tuple,
-                   kappa_B: tuple, peaks: tuple) -> dict:
-    """The scalar outputs in physical units from dimensionless (D = 1) pieces.
+def scalar_values(thA, D, TA, TB, totals, kappa_A, kappa_B, peaks) -> dict:
+    """The scalar outputs in physical units from dimensionless (D = 1) pieces, for one point
+    (floats) or many (NumPy arrays, :func:`claspopt.solve_batch`).
 
     ``totals`` = (L_A, L_B, X_A): half-lengths and the x-extent of A's contact;
     ``kappa_A`` = (apex, touch-down) and the same for B; ``peaks`` = maxima of
     (Lambda_A/T_A, Lambda_B/T_B, kappa_A, kappa_B).
     """
-    L_A, L_B, X_A = (float(v) for v in totals)
+    L_A, L_B, X_A = totals
     return {
-        "tension_A": float(TA),
-        "tension_B": float(TB),
-        "tension_ratio": float(TB / TA),
+        "tension_A": TA * np.ones_like(L_A),
+        "tension_B": TB,
+        "tension_ratio": TB / TA,
         "contact_halflength_A": L_A * D,
         "contact_halflength_B": L_B * D,
         "contact_length_A": 2 * L_A * D,
         "contact_length_B": 2 * L_B * D,
-        "tip_gap": float(np.sin(thA / 2) + X_A - 1.0) * D,
-        "curvature_A_apex": float(kappa_A[0]) / D,
-        "curvature_B_apex": float(kappa_B[0]) / D,
-        "curvature_A_touchdown": float(kappa_A[1]) / D,
-        "curvature_B_touchdown": float(kappa_B[1]) / D,
-        "max_curvature_A": float(peaks[2]) / D,
-        "max_curvature_B": float(peaks[3]) / D,
-        "max_line_pressure_A": TA * float(peaks[0]) / D,
-        "max_line_pressure_B": TB * float(peaks[1]) / D,
+        "tip_gap": (np.sin(thA / 2) + X_A - 1.0) * D,
+        "curvature_A_apex": kappa_A[0] / D,
+        "curvature_B_apex": kappa_B[0] / D,
+        "curvature_A_touchdown": kappa_A[1] / D,
+        "curvature_B_touchdown": kappa_B[1] / D,
+        "max_curvature_A": peaks[2] / D,
+        "max_curvature_B": peaks[3] / D,
+        "max_line_pressure_A": TA * peaks[0] / D,
+        "max_line_pressure_B": TB * peaks[1] / D,
     }
+
+
+def _scalar_values(*args) -> dict:
+    """:func:`scalar_values` of one point, as Python floats."""
+    return {k: float(v) for k, v in scalar_values(*args).items()}
 
 
 def _series_values(h: ClaspHalves, thA: float, D: float, TA: float, TB: float) -> dict:
@@ -113,7 +107,7 @@ def _series_values(h: ClaspHalves, thA: float, D: float, TA: float, TB: float) -
     ends = {"A": h.A.ends, "B": h.B.ends}
     return _scalar_values(thA, D, TA, TB, h.totals[:3],
                           (ends["B"][2, 0], ends["A"][2, 1]), (ends["A"][3, 1], ends["B"][3, 0]),
-                          tuple(_max_profiles(h, ends)))
+                          tuple(_max_profiles(h)))
 
 
 def _grid_values(g: dict, thA: float, D: float, TA: float, TB: float) -> dict:
@@ -135,7 +129,7 @@ CLOSURE_FACTOR = 1e3
 ARCLENGTH_FACTOR = 1e5
 
 
-def _closure(thA: float, thB: float, X_A: float, X_B: float) -> float:
+def closure(thA: float, thB: float, X_A: float, X_B: float) -> float:
     """Chord closure error at A's apex (u = 0), from the *integrated* x-extents alone (D = 1).
 
     There the chord is ``(x_A - x_B, 0, cos(theta_B/2))`` with ``x_A - x_B =
@@ -152,7 +146,7 @@ def solve(scene: Scene) -> Result:
 
     With ``options.shooting.arrays = false`` only the scalar outputs are computed (for sweeps):
     no arrays and no grid diagnostics (``chord_length_error``, ``x_force_error``,
-    ``theta_*_end_deg``). Both modes report ``closure_error`` (:func:`_closure`) and fail with
+    ``theta_*_end_deg``). Both modes report ``closure_error`` (:func:`closure`) and fail with
     ``invariant_violated`` when it exceeds ``CLOSURE_FACTOR * rtol`` (``arclength``: also
     when the apex chord ``sin(theta_B/2)`` is off by more than ``ARCLENGTH_FACTOR * rtol``
     relative to itself).
@@ -176,7 +170,7 @@ def solve(scene: Scene) -> Result:
         g = _grid(halves, opts["n_points"]) if opts["arrays"] else None
         X_A, X_B = halves.totals[2:]
         apex = 0.0
-    values["closure_error"] = float(_closure(thA, thB, X_A, X_B)) * D
+    values["closure_error"] = float(closure(thA, thB, X_A, X_B)) * D
     stats.update({"solve_time_s": time.perf_counter() - t_start,
                   "parametrisation": opts["parametrisation"]})
     arc = opts["parametrisation"] == "arclength"
