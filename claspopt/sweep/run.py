@@ -17,6 +17,7 @@ from tqdm import tqdm
 
 from ..scene import Scene, SceneError, load_scene
 from ..spec import show
+from .batched import batch_supported, dispatch_batch
 from .grid import Grid, check_grids, iter_points, n_points
 from .store import (
     STATUS_COLUMNS,
@@ -98,6 +99,7 @@ def run_sweep(
     progress: bool = True,
     extra_columns: Iterable[str] = (),
     force: bool = False,
+    batch: bool | None = None,
 ) -> Path:
     """Evaluate ``scene`` over the grid and append one CSV row per finished point.
 
@@ -126,6 +128,10 @@ def run_sweep(
         is added to the header then; none is dropped).
     force:
         Run a grid of more than ``MAX_POINTS`` points.
+    batch:
+        Evaluate blocks of points vectorised in this process (:mod:`claspopt.sweep.batched`)
+        instead of one solve per point. Default: when no ``executor`` is given and the scene
+        supports it (ideal clasp shooting with ``arrays = false``); ``False``: never.
 
     Returns
     -------
@@ -151,7 +157,10 @@ def run_sweep(
     rows_path = out.with_name(out.name + ".csv") if out.suffix == ".parquet" else out
     if out.suffix == ".parquet":
         require_pyarrow()  # a missing extra fails before anything runs
-    own = executor is None
+    use_batch = batch_supported(sc, grids) and executor is None and batch is not False
+    own = executor is None and not use_batch
+    if use_batch and workers is not None:
+        worker_executor(workers).shutdown()  # the same check of --workers (no process starts)
     pool = worker_executor(workers) if own else executor
     try:
         with OutputLock(rows_path):
@@ -160,8 +169,11 @@ def run_sweep(
                 print(f"claspopt: sweep: {note}", file=sys.stderr)
             todo = ((i, p) for i, p in enumerate(iter_points(grids)) if i not in done)
             leading = [*STATUS_COLUMNS, *(g.key for g in grids), *extra_columns]
-            _dispatch(pool, data, todo, RowWriter(rows_path, header, leading),
-                      total, len(done), progress)
+            writer = RowWriter(rows_path, header, leading)
+            if use_batch:
+                dispatch_batch(sc, grids, todo, writer, total, len(done), progress)
+            else:
+                _dispatch(pool, data, todo, writer, total, len(done), progress)
     finally:
         if own:
             pool.shutdown(wait=True, cancel_futures=True)

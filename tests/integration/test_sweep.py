@@ -158,3 +158,34 @@ def test_row_writer_extends_the_header_without_losing_rows(tmp_path):
     assert [r["point"] for r in rows] == [0, 1, 2]
     assert rows[1]["a"] == 1.5 and rows[2]["a"] == 2.5 and rows[2]["b"] == "x"
     assert math.isnan(rows[0]["a"]) and math.isnan(rows[1]["b"])
+
+
+def test_batch_path_writes_the_rows_of_the_point_path(tmp_path):
+    """The batch path (ideal clasp, arrays = false, no executor) writes the same columns and
+    the same numbers as one solve per point; resume fills the missing points."""
+    from claspopt.sweep.batched import batch_supported
+
+    grids = [parse_grid("theta_A_deg=1:179:5"), parse_grid("theta_B_deg=1:179:4")]
+    with ThreadPoolExecutor(2) as ex:
+        run_sweep(SCENE, grids, tmp_path / "loop.csv", executor=ex, progress=False)
+    run_sweep(SCENE, grids, tmp_path / "batch.csv", progress=False)
+    run_sweep(SCENE, grids, tmp_path / "never.csv", progress=False, batch=False, workers=1)
+    from claspopt.scene import load_scene
+
+    assert batch_supported(load_scene(SCENE), grids)
+    assert not batch_supported(load_scene(clasp(46.5, 27.0)), grids)  # arrays wanted
+    loop, batch = (sorted(read_sweep(tmp_path / f), key=lambda r: r["point"])
+                   for f in ("loop.csv", "batch.csv"))
+    assert len(batch) == 20 and set(batch[0]) == set(loop[0])
+    for a, b in zip(loop, batch, strict=True):
+        assert a["status"] == b["status"] and a["success"] == b["success"]
+        for k in ("contact_halflength_A", "contact_halflength_B", "max_line_pressure_A",
+                  "tip_gap", "closure_error"):
+            assert b[k] == pytest.approx(a[k], rel=1e-14, abs=1e-300), k
+    # a resumed batch sweep evaluates only the missing points
+    lines = (tmp_path / "batch.csv").read_text().splitlines()
+    (tmp_path / "batch.csv").write_text("\n".join(lines[:-5]) + "\n")
+    run_sweep(SCENE, grids, tmp_path / "batch.csv", resume=True, progress=False)
+    again = sorted(read_sweep(tmp_path / "batch.csv"), key=lambda r: r["point"])
+    assert [r["point"] for r in again] == list(range(20))
+    assert again[-1]["contact_halflength_A"] == batch[-1]["contact_halflength_A"]
