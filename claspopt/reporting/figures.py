@@ -172,45 +172,54 @@ def capstan_example(out: Path, shoot: Result | None = None, ocp: Result | None =
     return out
 
 
-def atlas(out: Path, n: int = 35, workers: int | None = None, progress: bool = True) -> Path:
-    """Atlas over (theta_A, theta_B) in [5, 175]^2 on an n x n grid: contact half-lengths and
-    tip gap of the ideal clasp and the maximal capstan tension ratio (mu = 0.32, alpha = 1/2),
-    computed by resumable sweeps (CSV files in ``out``) and drawn as heat maps."""
+def atlas(out: Path, n: int = 35, workers: int | None = None, progress: bool = True,
+          clasp_n: int = 171) -> Path:
+    """Atlas over (theta_A, theta_B) in [5, 175]^2: contact half-lengths and tip gap of the
+    ideal clasp on a ``clasp_n`` x ``clasp_n`` grid (171: 1 deg, one vectorised batch,
+    :func:`claspopt.solve_batch`) and the maximal capstan tension ratio (mu = 0.32,
+    alpha = 1/2) on an n x n grid (one solve per point), computed by resumable sweeps (CSV
+    files in ``out``) and drawn as heat maps."""
     from ..models import MODELS, get_model
     from ..sweep import Grid, read_sweep, run_sweep
 
     out.mkdir(parents=True, exist_ok=True)
-    grids = [Grid("theta_A_deg", 5.0, 175.0, n), Grid("theta_B_deg", 5.0, 175.0, n)]
     panels = []
     clasp = {"model": "ideal_clasp", "params": {"theta_A_deg": 90.0, "theta_B_deg": 90.0},
              "options": {"shooting": {"arrays": False}}}
-    path = out / f"atlas_clasp_{n}.csv"
-    run_sweep(clasp, grids, path, workers=workers, resume=path.exists(), progress=progress)
+    path = out / f"atlas_clasp_{clasp_n}.csv"
+    run_sweep(clasp, [Grid("theta_A_deg", 5.0, 175.0, clasp_n),
+                      Grid("theta_B_deg", 5.0, 175.0, clasp_n)],
+              path, workers=workers, resume=path.exists(), progress=progress)
     rows = read_sweep(path)
-    panels += [(rows, "contact_halflength_A", "contact half-length of A / D"),
-               (rows, "contact_halflength_B", "contact half-length of B / D"),
-               (rows, "tip_gap", "tip gap / D (log10)")]
+    panels += [(rows, clasp_n, "contact_halflength_A", "contact half-length of A / D"),
+               (rows, clasp_n, "contact_halflength_B", "contact half-length of B / D"),
+               (rows, clasp_n, "tip_gap", "tip gap / D (log10)")]
     get_model("ideal_clasp")
     if "capstan" in MODELS:
         cap = {"model": "capstan", "method": "shooting",
                "effects": ["friction", "groove", "finite_radius"],
                "params": {"theta_A_deg": 46.5, "theta_B_deg": 27.0, "mu": 0.32, "alpha": 0.5}}
         path = out / f"atlas_capstan_{n}.csv"
+        grids = [Grid("theta_A_deg", 5.0, 175.0, n), Grid("theta_B_deg", 5.0, 175.0, n)]
         run_sweep(cap, grids, path, workers=workers, resume=path.exists(), progress=progress)
-        panels.append((read_sweep(path), "tension_liftoff",
+        panels.append((read_sweep(path), n, "tension_liftoff",
                        "maximal tension ratio T(L)/T(0), mu = 0.32, alpha = 1/2"))
     fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 4.2))
-    for ax, (rows, key, title) in zip(np.atleast_1d(axes), panels, strict=True):
-        Z = np.full((n, n), np.nan)
+    for ax, (rows, m, key, title) in zip(np.atleast_1d(axes), panels, strict=True):
+        Z = np.full((m, m), np.nan)
         for r in rows:
-            i, j = divmod(r["point"], n)
+            i, j = divmod(r["point"], m)
             if r["success"]:
                 Z[j, i] = r[key]
         if key == "tip_gap":
             Z = np.log10(Z)
-        im = ax.imshow(Z, origin="lower", extent=(5, 175, 5, 175), aspect="equal")
+        h = 85.0 / (m - 1)  # pixel centres on the grid points
+        im = ax.imshow(Z, origin="lower", extent=(5 - h, 175 + h, 5 - h, 175 + h),
+                       aspect="equal")
         fig.colorbar(im, ax=ax, shrink=0.8)
-        ax.set(title=title, xlabel="theta_A (deg)", ylabel="theta_B (deg)")
+        step = 170.0 / (m - 1)
+        ax.set(title=f"{title}\n({m} x {m} grid, {step:.3g} deg)", xlabel="theta_A (deg)",
+               ylabel="theta_B (deg)")
         ax.title.set_fontsize(9)
     fig.tight_layout()
     png = out / "fig_atlas.png"
