@@ -113,3 +113,138 @@ BENCHES = {"clasp_shooting": BenchSection(
                           "of 0 drawn at 1e-17)", size=(4.2, 3.6), sharey=True),),
     accuracy=_accuracy,
 )}
+
+
+# ------------------------------------------------- speed of the default solve and the batch
+#: issue 12: solve() with arrays >= 20x DOP853 with dense output, scalars >= 40x DOP853 with
+#: the event; the batch over the 1 deg grid of [1, 179]^2 in <= 1 s
+GOALS = {"arrays": 20.0, "scalars": 40.0, "grid_s": 1.0}
+
+
+def _baseline_rtol(thA: float, thB: float, ref: float) -> float:
+    """The loosest DOP853 rtol whose L_A is within 1e-10 of the reference (measured here)."""
+    from .ode import solve_arclength
+
+    for tol in (1e-8, 1e-10, 1e-11, 1e-12, 1e-13):
+        if abs(float(solve_arclength(thA, thB, tol, dense=False).t_events[0][0]) - ref) <= FAST:
+            return tol
+    return 1e-13
+
+
+def _speed_rows(a: float, b: float, repeat: int, min_time: float) -> list[Row]:
+    """solve() with arrays and with scalars against DOP853 (dense output on the 201-point
+    output grid; the event only), interleaved in one process."""
+    from ..api import solve
+    from ..scene import load_scene
+    from .ode import solve_arclength
+    from .shooting import quadrature
+
+    thA, thB = np.radians(a), np.radians(b)
+    tol = _baseline_rtol(thA, thB, float(quadrature(thA, thB, 1e-15).totals[0]))
+
+    def dense() -> None:
+        sol = solve_arclength(thA, thB, tol, dense=True)
+        sol.sol(np.linspace(float(sol.t_events[0][0]), 0.0, 201))
+
+    rows = []
+    for work, arrays, base, label in (
+            ("solve(), arrays", True, dense, "DOP853 + event + dense output on 201 points"),
+            ("solve(), scalars", False, lambda: solve_arclength(thA, thB, tol, dense=False),
+             "DOP853 + event")):
+        scene = load_scene({"model": "ideal_clasp", "params": {"theta_A_deg": a,
+                                                               "theta_B_deg": b},
+                            "options": {"shooting": {"arrays": arrays}}})
+        ours = median_time(lambda scene=scene: solve(scene), repeat, min_time=min_time)
+        ref = median_time(base, repeat, min_time=min_time)
+        rows.append({"work": work, "case": f"({a}, {b}) deg", "time_s": ours.seconds,
+                     "base_s": ref.seconds, "ratio": ref.seconds / ours.seconds,
+                     "baseline": f"{label}, rtol {tol:.0e}",
+                     "goal": f">= {GOALS['arrays' if arrays else 'scalars']:.0f}x"})
+    return rows
+
+
+def _batch_rows(quick: bool) -> tuple[list[Row], dict]:
+    """solve_batch against a loop of single solves on the same points, the full 1 deg grid,
+    and the batch's cost against the number of points (fitted exponent)."""
+    from ..api import solve
+    from ..batch import solve_batch
+    from ..scene import load_scene
+
+    scene = load_scene({"model": "ideal_clasp", "params": {"theta_A_deg": 90.0,
+                                                           "theta_B_deg": 90.0},
+                        "options": {"shooting": {"arrays": False}}})
+    pts = np.random.default_rng(1).uniform(1.0, 179.0, size=(100 if quick else 400, 2))
+    batch = median_time(lambda: solve_batch(scene, theta_A_deg=pts[:, 0],
+                                            theta_B_deg=pts[:, 1]), 3)
+    loop = median_time(lambda: [solve(scene, theta_A_deg=float(x), theta_B_deg=float(y))
+                                for x, y in pts], 3)
+    rows = [{"work": "solve_batch vs loop of solve(), scalars", "case": f"{len(pts)} points",
+             "time_s": batch.seconds, "base_s": loop.seconds,
+             "ratio": loop.seconds / batch.seconds, "baseline": "loop of single solves",
+             "goal": "-"}]
+    sizes = (250, 1000, 4000) if quick else (1000, 4000, 16000)
+    times = []
+    for k in sizes:
+        g = np.random.default_rng(k).uniform(1.0, 179.0, size=(k, 2))
+        times.append(median_time(lambda g=g: solve_batch(scene, theta_A_deg=g[:, 0],
+                                                         theta_B_deg=g[:, 1]), 1).seconds)
+    info = {"points_exponent": float(np.polyfit(np.log(sizes), np.log(times), 1)[0]),
+            "sizes": sizes, "size_times": times}
+    if not quick:
+        a, b = np.meshgrid(np.arange(1.0, 180.0), np.arange(1.0, 180.0))
+        t = median_time(lambda: solve_batch(scene, theta_A_deg=a, theta_B_deg=b), 1).seconds
+        per_loop = loop.seconds / len(pts)
+        rows.append({"work": "solve_batch, 1 deg grid of [1, 179]^2", "case": f"{a.size} points",
+                     "time_s": t, "base_s": per_loop * a.size, "ratio": per_loop * a.size / t,
+                     "baseline": "loop of single solves (extrapolated from the row above)",
+                     "goal": f"<= {GOALS['grid_s']:.0f} s"})
+    return rows, info
+
+
+def _degree_exponent(quick: bool) -> dict:
+    """Cost of one quadrature step (sampling + Chebyshev algebra) against its degree n."""
+    from ..numerics.chebyshev import first_kind_operators
+    from . import geometry as G
+
+    degrees = (16, 32, 64, 128) if quick else (16, 32, 64, 128, 256)
+    eA, eB = G.supplement(46.5), G.supplement(27.0)
+
+    def step(n: int) -> None:
+        v = G.samples(n, eA, eB)
+        first_kind_operators(n)[0] @ v[:16 * (n + 1)].reshape(2, n + 1, 8)
+
+    times = [median_time(lambda n=n: step(n), 5, min_time=0.01).seconds for n in degrees]
+    return {"degree_exponent": float(np.polyfit(np.log(degrees), np.log(times), 1)[0]),
+            "degrees": degrees, "degree_times": times}
+
+
+def measure_speed(quick: bool) -> Measured:
+    """The rows of :data:`BENCHES` ``clasp_shooting_speed``."""
+    repeat, min_time = (3, 0.01) if quick else (7, 0.05)
+    rows = [r for a, b in CASES for r in _speed_rows(a, b, repeat, min_time)]
+    batch, info = _batch_rows(quick)
+    return Measured(rows + batch, {**info, **_degree_exponent(quick)})
+
+
+def _speed_notes(rows: list[Row], info: dict) -> list[str]:
+    sizes = ", ".join(f"{k}: {t:.3g} s" for k, t in zip(info["sizes"], info["size_times"],
+                                                          strict=True))
+    degs = ", ".join(f"{n}: {1e3 * t:.3g} ms" for n, t in zip(info["degrees"],
+                                                               info["degree_times"],
+                                                               strict=True))
+    return [f"Cost growth (fitted exponents, cost ∝ size^p): batch against the number of "
+            f"points p = {info['points_exponent']:.2f} ({sizes}); one quadrature step against "
+            f"the Chebyshev degree p = {info['degree_exponent']:.2f} ({degs})."]
+
+
+BENCHES["clasp_shooting_speed"] = BenchSection(
+    title="## Ideal clasp: the default solve and the batch against their baselines",
+    measure=measure_speed,
+    intro="Issue 12: each row's baseline is timed in the same process (medians of one call); "
+          "the DOP853 baselines at the loosest rtol whose L_A error is <= 1e-10.",
+    columns=(Column("work", "work"), Column("case", "case"),
+             Column("time (ms)", "time_s", ".3f", scale=1e3),
+             Column("baseline (ms)", "base_s", ".3f", scale=1e3), Column("baseline", "baseline"),
+             Column("ratio", "ratio", ".1f"), Column("goal", "goal")),
+    notes=_speed_notes,
+)

@@ -201,12 +201,17 @@ def half_interval(half: str, theta_A: float, theta_B: float) -> tuple[float, flo
     return float(np.pi / 2 - theta_B / 2), float(np.arcsin(np.cos(theta_B / 2) / 2))
 
 
-def evaluate(half: str, t: np.ndarray, p: float, q: float) -> dict[str, np.ndarray]:
-    """Evaluate all OUTPUTS of one half at the points ``t`` (D = 1)."""
+def evaluate_matrix(half: str, t: np.ndarray, p: float, q: float) -> np.ndarray:
+    """All OUTPUTS of one half at the points ``t`` (D = 1), as rows: (len(OUTPUTS), len(t))."""
     t = np.asarray(t, dtype=float).ravel()
     n = t.size
     ev, args, res = _buffer(("grid", half, n), lambda: half_functions()[half].map(n))
     args[0][:], args[1][:], args[2][:] = t, p, q  # map(n) repeats every input n times
     ev()
     # the mapped output is (len(OUTPUTS), n), column-major
-    return dict(zip(OUTPUTS, res.reshape(n, len(OUTPUTS)).T.copy(), strict=True))
+    return res.reshape(n, len(OUTPUTS)).T.copy()
+
+
+def evaluate(half: str, t: np.ndarray, p: float, q: float) -> dict[str, np.ndarray]:
+    """Evaluate all OUTPUTS of one half at the points ``t`` (D = 1)."""
+    return dict(zip(OUTPUTS, evaluate_matrix(half, t, p, q), strict=True))

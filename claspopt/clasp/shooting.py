@@ -35,20 +35,20 @@ __all__ = ["solve", "ClaspHalves", "quadrature", "scalar_values", "closure"]
 
 
 def _grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
-    """Geometry and cumulative integrals on a grid ordered by increasing u (D = 1)."""
+    """Geometry and cumulative integrals on a grid ordered by increasing u (D = 1): the
+    :data:`geometry.OUTPUTS` and ``cum_<integrand>`` as rows of one matrix (two
+    concatenations instead of one per key)."""
     nb = n_points // 2 + 1
     na = n_points - nb + 1
     parts = []
     for series, n, base in ((h.B, nb, np.zeros(4)), (h.A, na, h.B.total())):
         t = np.linspace(series.t0, series.t1, n)
-        vals = G.evaluate(series.half, t, h.p, h.q)
         cum = series.cumulative_uniform(n) + base[:, None]
-        vals.update({f"cum_{k}": cum[i] for i, k in enumerate(INTEGRANDS)})
-        vals["half"] = np.full(n, series.half)
-        vals["t"] = t
-        parts.append(vals)
+        parts.append(np.vstack([G.evaluate_matrix(series.half, t, h.p, h.q), cum]))
     # drop the duplicated point u = 1/2
-    return {k: np.concatenate([parts[0][k], parts[1][k][1:]]) for k in parts[0]}
+    rows = np.hstack([parts[0], parts[1][:, 1:]])
+    names = (*G.OUTPUTS, *(f"cum_{k}" for k in INTEGRANDS))
+    return dict(zip(names, rows, strict=True))
 
 
 def _max_profiles(h: ClaspHalves) -> np.ndarray:
