@@ -238,3 +238,55 @@ BENCHES: dict[str, BenchSection] = {
                         panels=_ocp_panels, size=(6.0, 4.0)),),
         accuracy=_ocp_accuracy),
 }
+
+
+# ------------------------------------------------------------ shooting: batch (issue 12)
+#: the capstan's T(L) over the 1 deg grid of (theta_A, theta_B) in [1, 179]^2 in <= 10 s
+BATCH_GRID_GOAL_S, BATCH_GRID_POINTS = 10.0, 179 * 179
+
+
+def measure_shooting_batch(quick: bool) -> Measured:
+    """solve_batch of the capstan shooting (a loop of single solves: not vectorised) against
+    the loop of ``solve()`` on the same points, and the 1 deg grid extrapolated from it; the
+    cost against the number of points (fitted exponent)."""
+    from ..api import solve
+    from ..batch import solve_batch
+    from ..scene import load_scene
+
+    scene = load_scene({"model": "capstan", "effects": list(FULL),
+                        "params": {"theta_A_deg": THETA_A, "theta_B_deg": THETA_B, "mu": MU,
+                                   "alpha": ALPHA}})
+    sizes = (5, 10, 20) if quick else (10, 20, 40)
+    rows = []
+    sample = np.random.default_rng(4).uniform(1.0, 179.0, size=(sizes[-1], 2))
+    for k in sizes:
+        pts = sample[:k]  # nested samples: the exponent compares like with like
+        batch = median_time(lambda pts=pts: solve_batch(scene, theta_A_deg=pts[:, 0],
+                                                        theta_B_deg=pts[:, 1]), 1)
+        loop = median_time(lambda pts=pts: [solve(scene, throw=False, theta_A_deg=float(a),
+                                                  theta_B_deg=float(b)) for a, b in pts], 1)
+        rows.append({"points": k, "time_s": batch.seconds, "base_s": loop.seconds,
+                     "ratio": loop.seconds / batch.seconds,
+                     "grid_s": batch.seconds / k * BATCH_GRID_POINTS})
+    exponent = float(np.polyfit(np.log(sizes), np.log([r["time_s"] for r in rows]), 1)[0])
+    return Measured(rows, {"exponent": exponent})
+
+
+def _batch_notes(rows: list[Row], info: dict) -> list[str]:
+    grid = rows[-1]["grid_s"]
+    return [f"1 deg grid ({BATCH_GRID_POINTS} points) extrapolated: {grid:.0f} s (goal <= "
+            f"{BATCH_GRID_GOAL_S:.0f} s: {'met' if grid <= BATCH_GRID_GOAL_S else 'NOT met'}: "
+            f"the capstan batch is a loop of single solves); cost ∝ points^p with "
+            f"p = {info['exponent']:.2f}."]
+
+
+BENCHES["capstan_shooting_batch"] = BenchSection(
+    title="## Capstan shooting: solve_batch against a loop of single solves",
+    measure=measure_shooting_batch,
+    intro="Random (theta_A, theta_B) in [1, 179]^2 at the paper's (mu, alpha); both timed "
+          "in the same process, once each.",
+    columns=(Column("points", "points"), Column("solve_batch (s)", "time_s", ".3f"),
+             Column("loop of solve() (s)", "base_s", ".3f"), Column("ratio", "ratio", ".2f"),
+             Column("1 deg grid, extrapolated (s)", "grid_s", ".0f")),
+    notes=_batch_notes,
+)

@@ -182,7 +182,7 @@ def _batch_rows(quick: bool) -> tuple[list[Row], dict]:
              "time_s": batch.seconds, "base_s": loop.seconds,
              "ratio": loop.seconds / batch.seconds, "baseline": "loop of single solves",
              "goal": "-"}]
-    sizes = (250, 1000, 4000) if quick else (1000, 4000, 16000)
+    sizes = (250, 1000, 4000) if quick else (500, 2000, 8000)
     times = []
     for k in sizes:
         g = np.random.default_rng(k).uniform(1.0, 179.0, size=(k, 2))
