@@ -44,6 +44,7 @@ psi_A on [1/2, 1] and psi_B on [0, 1/2].
 from __future__ import annotations
 
 import functools
+import math
 import threading
 from collections.abc import Callable
 
@@ -185,9 +186,11 @@ def supplement(theta_deg: float | np.ndarray) -> float | np.ndarray:
     the supplement keeps every digit as theta -> 180 deg, where ``pi - radians(theta)`` keeps
     none; below 90 deg the supplement exceeds pi/2 and both forms are equally accurate.
     """
+    if np.ndim(theta_deg) == 0:  # the single solve: plain floats, 20x cheaper than where
+        th = float(theta_deg)
+        return math.radians(180.0 - th) if th >= 90.0 else math.pi - math.radians(th)
     th = np.asarray(theta_deg, dtype=float)
-    out = np.where(th >= 90.0, np.radians(180.0 - th), np.pi - np.radians(th))
-    return float(out) if out.ndim == 0 else out
+    return np.where(th >= 90.0, np.radians(180.0 - th), np.pi - np.radians(th))
 
 
 def half_interval(half: str, theta_A: float, theta_B: float) -> tuple[float, float]:

@@ -76,7 +76,7 @@ def scalar_values(thA, D, TA, TB, totals, kappa_A, kappa_B, peaks) -> dict:
     """
     L_A, L_B, X_A = totals
     return {
-        "tension_A": TA * np.ones_like(L_A),
+        "tension_A": TA,
         "tension_B": TB,
         "tension_ratio": TB / TA,
         "contact_halflength_A": L_A * D,
