@@ -251,6 +251,10 @@ def _arclength_grid(thA: float, thB: float, rtol: float, n_points: int):
     return g, {"ode_steps": int(sol.t.size), "ode_rhs_evals": int(sol.nfev)}
 
 
+#: 19 points of a straight strand from its outer end (1) to the touch-down (0, excluded)
+_STRAND = np.linspace(1.0, 0.0, 20)[:-1]
+
+
 def _arrays(D, TA, TB, rho, strand, thA, thB, **a) -> dict[str, np.ndarray]:
     """Half-segment arrays plus the rebuilt four segments, contact line and contact set."""
     out = {
@@ -270,18 +274,17 @@ def _arrays(D, TA, TB, rho, strand, thA, thB, **a) -> dict[str, np.ndarray]:
     dirB = np.array([np.cos(thB / 2), 0.0, np.sin(thB / 2)])
     segA = rA[::-1]  # from A's touch-down (u=1) down to apex (u=0)
     tdA = rA[-1]
-    stA = tdA + np.outer(np.linspace(strand, 0, 20)[:-1], dirA)
+    strand_s = strand * _STRAND  # arc length along a straight strand, outer end first
+    stA = tdA + np.outer(strand_s, dirA)
     fullA = np.vstack([stA, segA, (segA * mirror_y)[::-1][1:], (stA * mirror_y)[::-1]])
     sA = a["s_A"]
-    sfullA = np.concatenate([np.linspace(sA[-1] + strand, sA[-1], 20)[:-1], sA[::-1],
-                             -sA[1:], -np.linspace(sA[-1] + strand, sA[-1], 20)[:-1][::-1]])
+    sfullA = np.concatenate([sA[-1] + strand_s, sA[::-1], -sA[1:], -(sA[-1] + strand_s)[::-1]])
     segB = rB  # from B's touch-down (u=0) to apex (u=1)
     tdB = rB[0]
-    stB = tdB + np.outer(np.linspace(strand, 0, 20)[:-1], dirB)
+    stB = tdB + np.outer(strand_s, dirB)
     fullB = np.vstack([stB, segB, (segB * mirror_z)[::-1][1:], (stB * mirror_z)[::-1]])
     sB = a["s_B"]
-    sfullB = np.concatenate([np.linspace(sB[0] + strand, sB[0], 20)[:-1], sB,
-                             -sB[::-1][1:], -np.linspace(sB[0] + strand, sB[0], 20)[:-1][::-1]])
+    sfullB = np.concatenate([sB[0] + strand_s, sB, -sB[::-1][1:], -(sB[0] + strand_s)[::-1]])
     out["centreline_A"], out["arc_A"] = fullA, sfullA
     out["centreline_B"], out["arc_B"] = fullB, sfullB
     # the contact line: chord points dividing each chord in the ratio R_A : R_B
