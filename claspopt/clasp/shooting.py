@@ -121,7 +121,8 @@ def _grid_values(g: dict, thA: float, D: float, TA: float, TB: float) -> dict:
 
 #: the closure of the chord at A's apex from the integrated x-extents is checked to this
 #: multiple of rtol (in D): the integrals are converged to rtol relative to their O(1) size,
-#: the closure sums three of them; measured margin >= 30x on the 1-degree grid
+#: the closure sums three of them; measured: at most 6e-16 over the 1-degree grid of
+#: [1, 179]^2 at rtol 1e-13, 2e-3 for the old rounding at 180 - 1e-13 deg
 CLOSURE_FACTOR = 1e3
 #: the same for ``arclength``, whose accuracy is DOP853's *global* error: measured up to 2e-10
 #: relative in the apex chord at rtol 1e-13 on correct solutions (2, 2) deg, 3e-2 on the
