@@ -71,7 +71,9 @@ def solve_batch(scene: Scene | str | Path | Mapping[str, Any],
     -------
     dict of numpy.ndarray
         One 1-D column per parameter given, per scalar output of the method, ``success``
-        and ``status``. The outputs of a failed point are NaN; its ``status`` says why.
+        and ``status`` (vectorised ideal clasp: also ``closure_error`` and
+        ``chebyshev_degree``, which the single solve has in ``stats``). The outputs of a
+        failed point are NaN; its ``status`` says why.
     """
     if not isinstance(scene, Scene):
         scene = load_scene(scene)

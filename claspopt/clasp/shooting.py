@@ -147,8 +147,8 @@ def solve(scene: Scene) -> Result:
 
     With ``options.shooting.arrays = false`` only the scalar outputs are computed (for sweeps):
     no arrays and no grid diagnostics (``chord_length_error``, ``x_force_error``,
-    ``theta_*_end_deg``). Both modes report ``closure_error`` (:func:`closure`) and fail with
-    ``invariant_violated`` when it exceeds ``CLOSURE_FACTOR * rtol`` (``arclength``: also
+    ``theta_*_end_deg``). Both modes report ``stats["closure_error"]`` (:func:`closure`) and
+    fail with ``invariant_violated`` when it exceeds ``CLOSURE_FACTOR * rtol`` (``arclength``: also
     when the apex chord ``sin(theta_B/2)`` is off by more than ``ARCLENGTH_FACTOR * rtol``
     relative to itself).
     """
@@ -171,16 +171,17 @@ def solve(scene: Scene) -> Result:
         g = _grid(halves, opts["n_points"]) if opts["arrays"] else None
         X_A, X_B = halves.totals[2:]
         apex = 0.0
-    values["closure_error"] = float(closure(thA, thB, X_A, X_B)) * D
+    # a diagnostic in stats (values are the outputs every method of the model reports)
     stats.update({"solve_time_s": time.perf_counter() - t_start,
-                  "parametrisation": opts["parametrisation"]})
+                  "parametrisation": opts["parametrisation"],
+                  "closure_error": float(closure(thA, thB, X_A, X_B)) * D})
     arc = opts["parametrisation"] == "arclength"
     tol = (ARCLENGTH_FACTOR if arc else CLOSURE_FACTOR) * opts["rtol"]
-    ok = values["closure_error"] / D <= tol and apex <= tol
+    ok = stats["closure_error"] / D <= tol and apex <= tol
     status = Status.SUCCESS if ok else Status.INVARIANT_VIOLATED
     msg = f"EQT shooting ({opts['parametrisation']} parametrisation)"
     if not ok:
-        msg += (f": chord closure at A's apex {values['closure_error'] / D:.1e} D, apex chord "
+        msg += (f": chord closure at A's apex {stats['closure_error'] / D:.1e} D, apex chord "
                 f"relative error {apex:.1e} > {tol:.0e}; the angles are too close to a "
                 "degenerate limit for this parametrisation")
     res = Result(model=scene.model, method=scene.method, effects=scene.effects,

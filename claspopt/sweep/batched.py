@@ -42,7 +42,9 @@ def _rows(scene: Scene, block: list[tuple[int, dict]], keys: list[str]) -> list[
     t0 = time.perf_counter()
     table = solve_batch(scene, **{k: [p[k] for _, p in block] for k in keys})
     per_point = (time.perf_counter() - t0) / len(block)
-    values = [k for k in table if k not in (*keys, "success", "status", "chebyshev_degree")]
+    # the columns of the point path: values only (closure_error, chebyshev_degree are stats)
+    values = [k for k in table
+              if k not in (*keys, "success", "status", "chebyshev_degree", "closure_error")]
     ok_msg = f"EQT shooting ({scene.method_options()['parametrisation']} parametrisation)"
     rows = []
     for j, (i, point) in enumerate(block):

@@ -180,7 +180,7 @@ def test_batch_path_writes_the_rows_of_the_point_path(tmp_path):
     for a, b in zip(loop, batch, strict=True):
         assert a["status"] == b["status"] and a["success"] == b["success"]
         for k in ("contact_halflength_A", "contact_halflength_B", "max_line_pressure_A",
-                  "tip_gap", "closure_error"):
+                  "tip_gap"):
             assert b[k] == pytest.approx(a[k], rel=1e-14, abs=1e-300), k
     # a resumed batch sweep evaluates only the missing points
     lines = (tmp_path / "batch.csv").read_text().splitlines()

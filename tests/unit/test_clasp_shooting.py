@@ -173,7 +173,7 @@ def test_theta_close_to_180_keeps_its_digits():
         for arrays in (True, False):
             r = solve(clasp(180 - e, 27.0, options={"shooting": {"arrays": arrays}}))
             assert r.contact_halflength_B == pytest.approx(ref.contact_halflength_B, rel=1e-9)
-            assert r.closure_error < 1e-14
+            assert r.stats["closure_error"] < 1e-14
             if arrays:
                 assert r.chord_length_error < 1e-13 and r.x_force_error < 1e-13
 
@@ -191,7 +191,7 @@ def test_closure_invariant_fails_a_wrong_quadrature(monkeypatch, arrays):
                         lambda a, b, rtol, supplements: real(a + 1e-6, b, rtol))
     r = solve(clasp(150.0, 27.0, options={"shooting": {"arrays": arrays}}), throw=False)
     assert not r.success and r.status == "invariant_violated"
-    assert r.closure_error > 1e-8
+    assert r.stats["closure_error"] > 1e-8
 
 
 @pytest.mark.parametrize("arrays", [True, False])
