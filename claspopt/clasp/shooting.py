@@ -20,90 +20,84 @@ import time
 from collections.abc import Callable, Iterator, Mapping
 
 import numpy as np
-from numpy.polynomial import chebyshev as C
 from scipy.interpolate import CubicSpline
 
-from ..numerics.chebyshev import uniform_vandermonde
 from ..result import Result, SolverError, Status
 from ..scene import Scene
 from . import geometry as G
-from .kinematics import INTEGRANDS, ClaspHalves, quadrature
+from .kinematics import INTEGRANDS, ClaspHalves, profile_maxima, quadrature
 from .ode import rhs, solve_arclength
 
 # ClaspHalves and quadrature live in .kinematics (shared with the capstan); they are
 # re-exported because the shooting is their first user (claspopt.clasp.bench imports them here)
-__all__ = ["solve", "ClaspHalves", "quadrature"]
+__all__ = ["solve", "ClaspHalves", "quadrature", "scalar_values", "closure"]
 
-_PROFILE_ROWS = ("lam_A", "lam_B", "kappa_A", "kappa_B")
 
 
 def _grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
-    """Geometry and cumulative integrals on a grid ordered by increasing u (D = 1)."""
+    """Geometry and cumulative integrals on a grid ordered by increasing u (D = 1): the
+    :data:`geometry.OUTPUTS` and ``cum_<integrand>`` as rows of one matrix (two
+    concatenations instead of one per key)."""
     nb = n_points // 2 + 1
     na = n_points - nb + 1
     parts = []
     for series, n, base in ((h.B, nb, np.zeros(4)), (h.A, na, h.B.total())):
         t = np.linspace(series.t0, series.t1, n)
-        vals = G.evaluate(series.half, t, h.p, h.q)
-        cum = series.cumulative(t) + base[:, None]
-        vals.update({f"cum_{k}": cum[i] for i, k in enumerate(INTEGRANDS)})
-        vals["half"] = np.full(n, series.half)
-        vals["t"] = t
-        parts.append(vals)
+        cum = series.cumulative_uniform(n) + base[:, None]
+        parts.append(np.vstack([G.evaluate_matrix(series.half, t, h.p, h.q), cum]))
     # drop the duplicated point u = 1/2
-    return {k: np.concatenate([parts[0][k], parts[1][k][1:]]) for k in parts[0]}
+    rows = np.hstack([parts[0], parts[1][:, 1:]])
+    names = (*G.OUTPUTS, *(f"cum_{k}" for k in INTEGRANDS))
+    return dict(zip(names, rows, strict=True))
 
 
-def _max_profiles(h: ClaspHalves, ends: dict[str, np.ndarray]) -> np.ndarray:
+def _max_profiles(h: ClaspHalves) -> np.ndarray:
     """Maxima over the contact of the profiles Lambda_A, Lambda_B (per unit tension),
     kappa_A, kappa_B (D = 1).
 
     The end values are exact; interior local maxima are located on the Chebyshev series
     (sampled eight times finer than its degree, then at the real roots of its derivative)
-    and evaluated directly.
+    and evaluated directly (:func:`claspopt.clasp.kinematics.profile_maxima`, here for one
+    point: the batch runs the same code).
     """
-    best = np.maximum(ends["A"].max(axis=1), ends["B"].max(axis=1))
-    for series in (h.A, h.B):
-        v = uniform_vandermonde(series.degree) @ series.profile_coef  # (m, 4)
-        i = np.argmax(v, axis=0)
-        for row in np.nonzero((i > 0) & (i < len(v) - 1) & (v.max(axis=0) > best))[0]:
-            c = series.profile_coef[:, row]
-            roots = C.chebroots(C.chebder(c))
-            roots = roots.real[(np.abs(roots.imag) < 1e-12) & (np.abs(roots.real) < 1)]
-            if roots.size:
-                t = series.t0 + (series.t1 - series.t0) * (roots + 1) / 2
-                vals = G.evaluate(series.half, t, h.p, h.q)
-                best[row] = max(best[row], float(np.max(vals[_PROFILE_ROWS[row]])))
-    return best
+    coef = np.stack([h.A.profile_coef, h.B.profile_coef])[None]
+    ends = np.stack([h.A.ends, h.B.ends])[None]
+    intervals = np.array([[[h.A.t0, h.A.t1], [h.B.t0, h.B.t1]]])
+    return profile_maxima(coef, ends, h.degree, np.array([h.p]), np.array([h.q]), intervals)[0]
 
 
-def _scalar_values(thA: float, D: float, TA: float, TB: float, totals, kappa_A: tuple,
-                   kappa_B: tuple, peaks: tuple) -> dict:
-    """The scalar outputs in physical units from dimensionless (D = 1) pieces.
+def scalar_values(thA, D, TA, TB, totals, kappa_A, kappa_B, peaks) -> dict:
+    """The scalar outputs in physical units from dimensionless (D = 1) pieces, for one point
+    (floats) or many (NumPy arrays, :func:`claspopt.solve_batch`).
 
     ``totals`` = (L_A, L_B, X_A): half-lengths and the x-extent of A's contact;
     ``kappa_A`` = (apex, touch-down) and the same for B; ``peaks`` = maxima of
     (Lambda_A/T_A, Lambda_B/T_B, kappa_A, kappa_B).
     """
-    L_A, L_B, X_A = (float(v) for v in totals)
+    L_A, L_B, X_A = totals
     return {
-        "tension_A": float(TA),
-        "tension_B": float(TB),
-        "tension_ratio": float(TB / TA),
+        "tension_A": TA,
+        "tension_B": TB,
+        "tension_ratio": TB / TA,
         "contact_halflength_A": L_A * D,
         "contact_halflength_B": L_B * D,
         "contact_length_A": 2 * L_A * D,
         "contact_length_B": 2 * L_B * D,
-        "tip_gap": float(np.sin(thA / 2) + X_A - 1.0) * D,
-        "curvature_A_apex": float(kappa_A[0]) / D,
-        "curvature_B_apex": float(kappa_B[0]) / D,
-        "curvature_A_touchdown": float(kappa_A[1]) / D,
-        "curvature_B_touchdown": float(kappa_B[1]) / D,
-        "max_curvature_A": float(peaks[2]) / D,
-        "max_curvature_B": float(peaks[3]) / D,
-        "max_line_pressure_A": TA * float(peaks[0]) / D,
-        "max_line_pressure_B": TB * float(peaks[1]) / D,
+        "tip_gap": (np.sin(thA / 2) + X_A - 1.0) * D,
+        "curvature_A_apex": kappa_A[0] / D,
+        "curvature_B_apex": kappa_B[0] / D,
+        "curvature_A_touchdown": kappa_A[1] / D,
+        "curvature_B_touchdown": kappa_B[1] / D,
+        "max_curvature_A": peaks[2] / D,
+        "max_curvature_B": peaks[3] / D,
+        "max_line_pressure_A": TA * peaks[0] / D,
+        "max_line_pressure_B": TB * peaks[1] / D,
     }
+
+
+def _scalar_values(*args) -> dict:
+    """:func:`scalar_values` of one point, as Python floats."""
+    return {k: float(v) for k, v in scalar_values(*args).items()}
 
 
 def _series_values(h: ClaspHalves, thA: float, D: float, TA: float, TB: float) -> dict:
@@ -113,7 +107,7 @@ def _series_values(h: ClaspHalves, thA: float, D: float, TA: float, TB: float) -
     ends = {"A": h.A.ends, "B": h.B.ends}
     return _scalar_values(thA, D, TA, TB, h.totals[:3],
                           (ends["B"][2, 0], ends["A"][2, 1]), (ends["A"][3, 1], ends["B"][3, 0]),
-                          tuple(_max_profiles(h, ends)))
+                          tuple(_max_profiles(h)))
 
 
 def _grid_values(g: dict, thA: float, D: float, TA: float, TB: float) -> dict:
@@ -125,62 +119,104 @@ def _grid_values(g: dict, thA: float, D: float, TA: float, TB: float) -> dict:
                           (g["lam_A"].max(), g["lam_B"].max(), kA.max(), kB.max()))
 
 
+#: the closure of the chord at A's apex from the integrated x-extents is checked to this
+#: multiple of rtol (in D): the integrals are converged to rtol relative to their O(1) size,
+#: the closure sums three of them; measured: at most 6e-16 over the 1-degree grid of
+#: [1, 179]^2 at rtol 1e-13, 2e-3 for the old rounding at 180 - 1e-13 deg
+CLOSURE_FACTOR = 1e3
+#: the same for ``arclength``, whose accuracy is DOP853's *global* error: measured up to 2e-10
+#: relative in the apex chord at rtol 1e-13 on correct solutions (2, 2) deg, 3e-2 on the
+#: wrong ones (178, 0.01) deg (the state at the stopping event, where ds_B/ds_A ~ 1/theta_B)
+ARCLENGTH_FACTOR = 1e5
+
+
+def closure(thA: float, thB: float, X_A: float, X_B: float) -> float:
+    """Chord closure error at A's apex (u = 0), from the *integrated* x-extents alone (D = 1).
+
+    There the chord is ``(x_A - x_B, 0, cos(theta_B/2))`` with ``x_A - x_B =
+    sin(theta_A/2) + X_A - X_B``, which must equal ``sin(theta_B/2)``. A cheap invariant for
+    both modes (no grid): it fails when the quadrature covers the wrong u-range (a rounded
+    theta near 180 deg) or when the ODE's apex state is wrong (``arclength`` with a
+    near-singular apex curvature), which the chord length on a grid cannot see there.
+    """
+    return abs(np.sin(thA / 2) + X_A - X_B - np.sin(thB / 2))
+
+
 def solve(scene: Scene) -> Result:
     """Solve an ``ideal_clasp`` scene by shooting. See the module docstring.
 
     With ``options.shooting.arrays = false`` only the scalar outputs are computed (for sweeps):
     no arrays and no grid diagnostics (``chord_length_error``, ``x_force_error``,
-    ``theta_*_end_deg``).
+    ``theta_*_end_deg``). Both modes report ``stats["closure_error"]`` (:func:`closure`) and
+    fail with ``invariant_violated`` when it exceeds ``CLOSURE_FACTOR * rtol`` (``arclength``: also
+    when the apex chord ``sin(theta_B/2)`` is off by more than ``ARCLENGTH_FACTOR * rtol``
+    relative to itself).
     """
     prm = scene.params
     opts = scene.method_options("shooting")
     t_start = time.perf_counter()
     thA, thB = np.radians(prm["theta_A_deg"]), np.radians(prm["theta_B_deg"])
+    eA, eB = G.supplement(prm["theta_A_deg"]), G.supplement(prm["theta_B_deg"])
     D, TA, rho = prm["diameter"], prm["tension_A"], prm["radius_ratio_A"]
-    TB = TA * np.cos(thA / 2) / np.cos(thB / 2)
+    TB = TA * np.sin(eA / 2) / np.sin(eB / 2)  # T_A cos(theta_A/2) / cos(theta_B/2)
     if opts["parametrisation"] == "arclength":
         g, stats = _arclength_grid(thA, thB, opts["rtol"], opts["n_points"])
         values = _grid_values(g, thA, D, TA, TB)
+        X_A, X_B = g["cum_dxA_dt"][-1], g["cum_dxB_dt"][-1]
+        apex = abs(g["d"][0] / np.sin(thB / 2) - 1)
     else:
-        halves = quadrature(thA, thB, opts["rtol"])
+        halves = quadrature(thA, thB, opts["rtol"], supplements=(eA, eB))
         values = _series_values(halves, thA, D, TA, TB)
         stats = {"chebyshev_degree": halves.degree}
         g = _grid(halves, opts["n_points"]) if opts["arrays"] else None
-    t_solve = time.perf_counter() - t_start
-    stats.update({"solve_time_s": t_solve, "parametrisation": opts["parametrisation"]})
+        X_A, X_B = halves.totals[2:]
+        apex = 0.0
+    # a diagnostic in stats (values are the outputs every method of the model reports)
+    stats.update({"solve_time_s": time.perf_counter() - t_start,
+                  "parametrisation": opts["parametrisation"],
+                  "closure_error": float(closure(thA, thB, X_A, X_B)) * D})
+    arc = opts["parametrisation"] == "arclength"
+    tol = (ARCLENGTH_FACTOR if arc else CLOSURE_FACTOR) * opts["rtol"]
+    ok = stats["closure_error"] / D <= tol and apex <= tol
+    status = Status.SUCCESS if ok else Status.INVARIANT_VIOLATED
     msg = f"EQT shooting ({opts['parametrisation']} parametrisation)"
-    if g is None:
-        return Result(model=scene.model, method=scene.method, effects=scene.effects,
-                      params=dict(prm), success=True, status=Status.SUCCESS, message=msg,
-                      values=values, stats=stats)
+    if not ok:
+        msg += (f": chord closure at A's apex {stats['closure_error'] / D:.1e} D, apex chord "
+                f"relative error {apex:.1e} > {tol:.0e}; the angles are too close to a "
+                "degenerate limit for this parametrisation")
+    res = Result(model=scene.model, method=scene.method, effects=scene.effects,
+                 params=dict(prm), success=ok, status=status, message=msg,
+                 values=values, stats=stats)
+    if g is not None:
+        _add_arrays(res, g, D, TA, TB, rho, prm["strand_length"], thA, thB, eA)
+    return res
 
+
+def _add_arrays(res: Result, g: dict, D: float, TA: float, TB: float, rho: float,
+                strand: float, thA: float, thB: float, eA: float) -> None:
+    """Grid diagnostics, arrays and interpolants from the grid ``g`` (D = 1) into ``res``."""
     tot = g["cum_dsA_dt"][-1], g["cum_dsB_dt"][-1], g["cum_dxA_dt"][-1], g["cum_dxB_dt"][-1]
     s_A = g["cum_dsA_dt"]  # from A's apex (u = 0)
     s_B = tot[1] - g["cum_dsB_dt"]  # from B's apex (u = 1)
     x_B = tot[3] - g["cum_dxB_dt"]  # x_B = 0 at B's apex
     x_A = np.sin(thA / 2) + tot[2] - g["cum_dxA_dt"]
     y, z = g["y"], g["z"]
-    kappa_A, kappa_B, lam_A, lam_B = g["kappa_A"], g["kappa_B"], g["lam_A"], g["lam_B"]
-    beta_A, beta_B = g["beta_A"], g["beta_B"]
-
     # invariants along the solution, from the *integrated* x-coordinates
     dx = x_A - x_B
+    p = np.sin(eA / 2)
     fx = np.sin(np.arctan2(y, dx)) + (TB / TA) * np.sin(np.arctan2(z, dx))
-    values.update({
+    res.values.update({
         "theta_A_end_deg": float(np.degrees(np.pi - 2 * np.arctan2(y[-1], dx[-1]))),
         "theta_B_end_deg": float(np.degrees(np.pi - 2 * np.arctan2(z[0], dx[0]))),
         "chord_length_error": float(np.max(np.abs(np.sqrt(dx**2 + y**2 + z**2) - 1.0))),
-        "x_force_error": float(np.max(np.abs(fx - np.cos(thA / 2))) / np.cos(thA / 2)),
+        "x_force_error": float(np.max(np.abs(fx - p)) / p),
     })
-    arrays = _arrays(D, TA, TB, rho, prm["strand_length"], thA, thB, u=g["u"], s_A=s_A * D,
-                     s_B=s_B * D, x_A=x_A * D, y=y * D, x_B=x_B * D, z=z * D,
-                     kappa_A=kappa_A / D, kappa_B=kappa_B / D, beta_A=beta_A, beta_B=beta_B,
-                     lam_A=TA * lam_A / D, lam_B=TB * lam_B / D)
-    return Result(
-        model=scene.model, method=scene.method, effects=scene.effects, params=dict(prm),
-        success=True, status=Status.SUCCESS, message=msg, values=values, arrays=arrays,
-        interpolants=_interpolants(arrays), stats=stats,
-    )
+    res.arrays = _arrays(D, TA, TB, rho, strand, thA, thB, u=g["u"], s_A=s_A * D,
+                         s_B=s_B * D, x_A=x_A * D, y=y * D, x_B=x_B * D, z=z * D,
+                         kappa_A=g["kappa_A"] / D, kappa_B=g["kappa_B"] / D,
+                         beta_A=g["beta_A"], beta_B=g["beta_B"],
+                         lam_A=TA * g["lam_A"] / D, lam_B=TB * g["lam_B"] / D)
+    res.interpolants = _interpolants(res.arrays)
 
 
 def _arclength_grid(thA: float, thB: float, rtol: float, n_points: int):
@@ -217,6 +253,10 @@ def _arclength_grid(thA: float, thB: float, rtol: float, n_points: int):
     return g, {"ode_steps": int(sol.t.size), "ode_rhs_evals": int(sol.nfev)}
 
 
+#: 19 points of a straight strand from its outer end (1) to the touch-down (0, excluded)
+_STRAND = np.linspace(1.0, 0.0, 20)[:-1]
+
+
 def _arrays(D, TA, TB, rho, strand, thA, thB, **a) -> dict[str, np.ndarray]:
     """Half-segment arrays plus the rebuilt four segments, contact line and contact set."""
     out = {
@@ -236,18 +276,17 @@ def _arrays(D, TA, TB, rho, strand, thA, thB, **a) -> dict[str, np.ndarray]:
     dirB = np.array([np.cos(thB / 2), 0.0, np.sin(thB / 2)])
     segA = rA[::-1]  # from A's touch-down (u=1) down to apex (u=0)
     tdA = rA[-1]
-    stA = tdA + np.outer(np.linspace(strand, 0, 20)[:-1], dirA)
+    strand_s = strand * _STRAND  # arc length along a straight strand, outer end first
+    stA = tdA + np.outer(strand_s, dirA)
     fullA = np.vstack([stA, segA, (segA * mirror_y)[::-1][1:], (stA * mirror_y)[::-1]])
     sA = a["s_A"]
-    sfullA = np.concatenate([np.linspace(sA[-1] + strand, sA[-1], 20)[:-1], sA[::-1],
-                             -sA[1:], -np.linspace(sA[-1] + strand, sA[-1], 20)[:-1][::-1]])
+    sfullA = np.concatenate([sA[-1] + strand_s, sA[::-1], -sA[1:], -(sA[-1] + strand_s)[::-1]])
     segB = rB  # from B's touch-down (u=0) to apex (u=1)
     tdB = rB[0]
-    stB = tdB + np.outer(np.linspace(strand, 0, 20)[:-1], dirB)
+    stB = tdB + np.outer(strand_s, dirB)
     fullB = np.vstack([stB, segB, (segB * mirror_z)[::-1][1:], (stB * mirror_z)[::-1]])
     sB = a["s_B"]
-    sfullB = np.concatenate([np.linspace(sB[0] + strand, sB[0], 20)[:-1], sB,
-                             -sB[::-1][1:], -np.linspace(sB[0] + strand, sB[0], 20)[:-1][::-1]])
+    sfullB = np.concatenate([sB[0] + strand_s, sB, -sB[::-1][1:], -(sB[0] + strand_s)[::-1]])
     out["centreline_A"], out["arc_A"] = fullA, sfullA
     out["centreline_B"], out["arc_B"] = fullB, sfullB
     # the contact line: chord points dividing each chord in the ratio R_A : R_B
