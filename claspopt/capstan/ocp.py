@@ -46,44 +46,32 @@ import numpy as np
 
 from ..numerics.collocation import lagrange_extrapolate, table
 from ..numerics.ipopt import ipopt_options, solve_checked, warm_start_options
-from ..result import Result
+from ..result import Result, Status
 from ..scene import Scene
 from .closed_forms import closed_forms
 from .geometry import CapstanGeometry, capstan_geometry
 from .ocp_transcription import PARAMS as _PARAMS
-from .ocp_transcription import transcribe
+from .ocp_transcription import mesh, transcribe
 from .terms import CapstanTerms, build_terms
 
-__all__ = ["CapstanOCP", "build", "solve", "mesh", "mpcc_steps"]
+__all__ = ["CapstanOCP", "build", "solve", "mesh", "layer_first", "mpcc_steps"]
 
 RELAXED = 1e20  # the value of eps that switches the Scholtes constraint off
 
 
-def mesh(intervals: int, grading: float = 1.0, apex_grading: float = 1.0) -> np.ndarray:
-    """Mesh nodes in tau in [0, 4], mirror-symmetric about the apex tau = 2.
+def layer_first(geom: CapstanGeometry, mu: float, alpha: float, intervals: int,
+                fraction: float) -> float:
+    """First interval at touch-down, in tau: ``fraction`` of the layer width mu alpha D at 40
+    intervals, shrinking like 1/intervals (so that P(0+) converges under refinement).
 
-    Parameters
-    ----------
-    intervals:
-        Total number of intervals (a multiple of 4): ``intervals / 4`` per segment, so that
-        the apex (tau = 2) and the quarter points are nodes.
-    grading:
-        Power-law clustering ``xi**grading`` at touch-down and lift-off (the layer of width
-        ~mu alpha D of eq:normal_force_balance at touch-down).
-    apex_grading:
-        Clustering ``1 - (1 - xi)**apex_grading`` at the apex (sharp kappa peak, small theta_B).
-
-    Returns
-    -------
-    numpy.ndarray
-        ``intervals + 1`` increasing nodes.
+    mu alpha is rounded down to a power of 2, so that nearby (mu, alpha) share one built
+    problem (warm-started re-solves); the mesh is then at most 2x finer than asked for.
     """
-    m = intervals // 4
-    x = np.linspace(0.0, 1.0, m + 1)
-    seg0 = x**grading
-    seg1 = 1.0 + (1.0 - (1.0 - x) ** apex_grading)
-    half = np.concatenate([seg0, seg1[1:]])
-    return np.concatenate([half, 4.0 - half[::-1][1:]])
+    if fraction <= 0.0:
+        return 0.0
+    width = 2.0 ** np.floor(np.log2(mu * alpha))  # units of D, like s
+    s_tau0 = float(geom.at_segment(0, np.array([0.0]))["s_tau"][0])
+    return fraction * width / s_tau0 * (40.0 / intervals)
 
 
 @dataclass
@@ -132,15 +120,27 @@ class CapstanOCP:
         problem, every solve is warm-started (primal and dual); otherwise the first one starts
         from T = T0, S = 0, P = kappa T0, sigma = 1/2, w = 0 (nothing from the shooting).
         """
-        stats: dict[str, Any] = {"iterations": 0, "solve_time_s": 0.0, "solves": 0}
+        if warm and self.last is not None:
+            # a converged point of this problem is as good a start as the relaxed LP: only
+            # the last (eps, rho) step is solved; a failure falls back to the cold sequence
+            start = (self.last["x"], self.last["lam_x"], self.last["lam_g"])
+            sol, stats = self._steps(steps[-1:], start, mu, alpha, D, T0, slip_reward, False)
+            if stats["success"]:
+                return sol, stats
+            self.last = None
         x0 = self._x0.copy()
         if "T" in self._groups:
             x0[self._groups["T"]] = T0
         if "P" in self._groups:
             x0[self._groups["P"]] *= T0 / D
-        lam_x = lam_g = None
-        if warm and self.last is not None:
-            x0, lam_x, lam_g = self.last["x"], self.last["lam_x"], self.last["lam_g"]
+        return self._steps(steps, (x0, None, None), mu, alpha, D, T0, slip_reward, throw)
+
+    def _steps(self, steps: tuple[tuple[float, float], ...], start: tuple[Any, Any, Any],
+               mu: float, alpha: float, D: float, T0: float, slip_reward: float,
+               throw: bool) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """The MPCC steps from the primal-dual ``start`` (lam_x None: a cold start)."""
+        stats: dict[str, Any] = {"iterations": 0, "solve_time_s": 0.0, "solves": 0}
+        x0, lam_x, lam_g = start
         sol: dict[str, np.ndarray] = {}
         for eps, rho in steps:
             p = {"mu": mu, "alpha": alpha, "D": D, "T0": T0, "eps": eps, "delta": slip_reward,
@@ -224,6 +224,9 @@ class CapstanOCP:
             "complementarity_residual": float(np.max((sig * reserve)[det])) if fric else 0.0,
             "max_friction_reserve": float(np.max(reserve[det]) / pscale) if fric else 0.0,
         }
+        self._check_data = {"pscale": pscale, "sliding_reserve": float(np.max(
+            reserve[det & (sig >= 0.5)], initial=0.0) / pscale) if fric else 0.0,
+            "min_pressure": float(np.min(Pc)) / pscale, "min_impulse": float(np.min(wts))}
         arrays = {
             "tau": self._pts_tau, "s": s_pts, "tension": Tc, "shear": Sc, "pressure": Pc,
             "slip_rate": sig,
@@ -235,13 +238,31 @@ class CapstanOCP:
         return values, arrays
 
 
+    def multiplier_sign_error(self, sol: dict[str, np.ndarray]) -> float:
+        """Largest multiplier of the wrong sign, relative to the largest one (0 if none).
+
+        CasADi's convention: lam < 0 at an active lower bound, > 0 at an active upper one;
+        a one-sided constraint or bound (lower only, or upper only) has a one-signed
+        multiplier at a KKT point.
+        """
+        lg, lx = np.asarray(sol["lam_g"]).ravel(), np.asarray(sol["lam_x"]).ravel()
+        scale = max(float(np.max(np.abs(lg), initial=0.0)),
+                    float(np.max(np.abs(lx), initial=0.0)), 1e-300)
+        wrong = np.concatenate([
+            lg[np.isinf(self._ubg) & np.isfinite(self._lbg)].clip(min=0.0),
+            -lg[np.isinf(self._lbg) & np.isfinite(self._ubg)].clip(max=0.0),
+            lx[np.isinf(self._ubx) & np.isfinite(self._lbx)].clip(min=0.0),
+            -lx[np.isinf(self._lbx) & np.isfinite(self._ubx)].clip(max=0.0)])
+        return float(np.max(wrong, initial=0.0)) / scale
+
+
 @functools.lru_cache(maxsize=16)
 def _build(theta_A: float, theta_B: float, effects: tuple[str, ...], intervals: int,
            degree: int, scheme: str, grading: float, apex_grading: float, direction: int,
-           tol: float, warm_mu_init: float = 1e-9) -> CapstanOCP:
+           tol: float, warm_mu_init: float = 1e-9, layer: float = 0.0) -> CapstanOCP:
     return CapstanOCP(capstan_geometry(theta_A, theta_B), build_terms(effects),
-                      mesh(intervals, grading, apex_grading), degree, scheme, direction, tol,
-                      warm_mu_init)
+                      mesh(intervals, grading, apex_grading, layer, direction), degree, scheme,
+                      direction, tol, warm_mu_init)
 
 
 def build(scene: Scene) -> CapstanOCP:
@@ -253,11 +274,20 @@ def build(scene: Scene) -> CapstanOCP:
         Shared by every scene with the same geometry, effects and ``[options.ocp]`` mesh and
         solver settings; its :meth:`CapstanOCP.solve` warm-starts from its last solution.
     """
+    return build_mesh(scene, scene.method_options("ocp")["intervals"])
+
+
+def build_mesh(scene: Scene, intervals: int) -> CapstanOCP:
+    """:func:`build` with ``intervals`` base intervals (the two-mesh check's coarse mesh)."""
     prm, o = scene.params, scene.method_options("ocp")
-    return _build(float(np.radians(prm["theta_A_deg"])), float(np.radians(prm["theta_B_deg"])),
-                  tuple(sorted(scene.effects)), o["intervals"], o["degree"], o["scheme"],
+    thA, thB = float(np.radians(prm["theta_A_deg"])), float(np.radians(prm["theta_B_deg"]))
+    layer = 0.0
+    if "finite_radius" in scene.effects:  # the layer exists only with a finite radius
+        layer = layer_first(capstan_geometry(thA, thB), prm["mu"], prm["alpha"], intervals,
+                            o["layer"])
+    return _build(thA, thB, tuple(sorted(scene.effects)), intervals, o["degree"], o["scheme"],
                   o["grading"], o["apex_grading"], -1 if o["reverse"] else 1, o["tol"],
-                  o["warm_mu_init"])
+                  o["warm_mu_init"], layer)
 
 
 def mpcc_steps(opts: dict[str, Any]) -> tuple[tuple[float, float], ...]:
@@ -279,6 +309,62 @@ def mpcc_steps(opts: dict[str, Any]) -> tuple[tuple[float, float], ...]:
     return tuple(out)
 
 
+#: tolerances of the a-posteriori checks (see :func:`solve`)
+CHECK_TOL = {"complementarity": 1e-6, "friction_reserve": 1e-6, "multiplier_sign": 1e-6,
+             "mesh_tension": 1e-5, "mesh_weight": 1e-3, "mesh_pressure": 1e-2}
+
+
+def _solve_on(scene: Scene, ocp: CapstanOCP) -> tuple[dict, dict, dict[str, Any]]:
+    prm, o = scene.params, scene.method_options("ocp")
+    mu, alpha, D, T0 = prm["mu"], prm["alpha"], prm["diameter"], prm["tension_touchdown"]
+    sol, st = ocp.solve(mu, alpha, D, T0, mpcc_steps(o), o["slip_reward"], warm=True,
+                        throw=False)
+    values, arrays = ocp.unpack(sol, mu, alpha, D, T0)
+    st["multiplier_sign_error"] = ocp.multiplier_sign_error(sol)
+    st.update(ocp._check_data)
+    return values, arrays, st
+
+
+def _mesh_check(scene: Scene, values: dict[str, float]) -> dict[str, float]:
+    """Two-mesh differences of the reported outputs against half the base intervals."""
+    o, prm = scene.method_options("ocp"), scene.params
+    coarse = build_mesh(scene, max(4, 4 * round(o["intervals"] / 8)))
+    vc, _, stc = _solve_on(scene, coarse)
+    if not stc["success"]:
+        return {"mesh_tension": np.inf, "mesh_weight": np.inf, "mesh_pressure": np.inf}
+    w = max(abs(values["liftoff_delta_weight"]), 1e-300)
+    return {"mesh_tension": abs(vc["tension_liftoff"] / values["tension_liftoff"] - 1),
+            "mesh_weight": abs(vc["liftoff_delta_weight"] - values["liftoff_delta_weight"]) / w
+            if "finite_radius" in scene.effects else 0.0,
+            "mesh_pressure": abs(vc["pressure_touchdown"] - values["pressure_touchdown"])
+            * prm["diameter"] / prm["tension_touchdown"]}
+
+
+def _verdict(checks: dict[str, float]) -> tuple[Status, str]:
+    """The first failed check (a Status and what to change) or SUCCESS."""
+    t = CHECK_TOL
+    rules = [
+        ("complementarity", Status.COMPLEMENTARITY_VIOLATED,
+         "max sigma (mu P - S) / max(mu P)", "refine the mesh or raise mpcc_rho"),
+        ("friction_reserve", Status.FRICTION_RESERVE_VIOLATED,
+         "max (mu P - S) / max(mu P) where sigma >= 1/2",
+         "refine the mesh or lower grading (intervals far below the mean)"),
+        ("multiplier_sign", Status.MULTIPLIER_SIGN,
+         "largest wrong-signed multiplier / largest multiplier", "tighten tol"),
+        ("mesh_tension", Status.MESH_NOT_CONVERGED,
+         "|T(L) on intervals/2 - T(L)| / T(L)", "raise intervals"),
+        ("mesh_weight", Status.MESH_NOT_CONVERGED,
+         "relative two-mesh difference of the lift-off weight", "raise intervals or layer"),
+        ("mesh_pressure", Status.MESH_NOT_CONVERGED,
+         "two-mesh difference of P(0+) in units T0/D", "raise intervals or lower layer"),
+    ]
+    for key, status, what, change in rules:
+        if not checks.get(key, 0.0) <= t[key]:
+            return status, (f"check failed: {what} = {checks[key]:.1e} > {t[key]:g}; "
+                            f"{change}")
+    return Status.SUCCESS, "checks passed"
+
+
 def solve(scene: Scene) -> Result:
     """Solve a ``capstan`` scene by the maximal-tension OCP (see the module docstring).
 
@@ -296,18 +382,23 @@ def solve(scene: Scene) -> Result:
     t0 = time.perf_counter()
     ocp = build(scene)
     t_build = time.perf_counter() - t0
-    mu, alpha, D, T0 = prm["mu"], prm["alpha"], prm["diameter"], prm["tension_touchdown"]
-    sched = mpcc_steps(o)
-    sol, st = ocp.solve(mu, alpha, D, T0, sched, o["slip_reward"], warm=True, throw=False)
-    values, arrays = ocp.unpack(sol, mu, alpha, D, T0)
+    values, arrays, st = _solve_on(scene, ocp)
     st.update({"build_time_s": t_build, "n_variables": ocp.n_variables,
                "n_constraints": ocp.n_constraints, "intervals": len(ocp.nodes) - 1,
                "degree": ocp.degree, "mpcc": o["mpcc"],
-               "mpcc_steps": [list(x) for x in sched]})
-    ok = bool(st["success"])
+               "mpcc_steps": [list(x) for x in mpcc_steps(o)]})
+    status, note = st["status"], "IPOPT failed"
+    if st["success"]:
+        checks = {"complementarity": values["complementarity_residual"] / st["pscale"],
+                  "friction_reserve": st["sliding_reserve"],
+                  "multiplier_sign": max(st["multiplier_sign_error"],
+                                         -min(st["min_pressure"], st["min_impulse"], 0.0))}
+        if o["mesh_check"]:
+            checks.update(_mesh_check(scene, values))
+        st["checks"] = checks
+        status, note = _verdict(checks)
     return Result(model=scene.model, method=scene.method, effects=scene.effects,
-                  params=dict(prm), success=ok,
-                  status=st["status"],
+                  params=dict(prm), success=status.converged, status=status,
                   message=f"maximal-tension OCP, {len(ocp.nodes) - 1} intervals, "
-                          f"{ocp.scheme} degree {ocp.degree}, MPCC {o['mpcc']}",
+                          f"{ocp.scheme} degree {ocp.degree}, MPCC {o['mpcc']}: {note}",
                   values=values, arrays=arrays, stats=st)

@@ -34,10 +34,73 @@ from ..numerics.collocation import (
 from .geometry import CapstanGeometry
 from .terms import CapstanTerms
 
-__all__ = ["PARAMS", "Transcription", "transcribe"]
+__all__ = ["PARAMS", "Transcription", "transcribe", "mesh", "layer_nodes"]
+
+#: the first lift-off interval over the first touch-down one (see :func:`mesh`)
+LIFTOFF_LAYER = 4.0
 
 #: the NLP's parameter vector, in order
 PARAMS = ("mu", "alpha", "D", "T0", "eps", "delta", "rho")
+
+
+def mesh(intervals: int, grading: float = 1.0, apex_grading: float = 1.0,
+         layer: float = 0.0, direction: int = 1) -> np.ndarray:
+    """Mesh nodes in tau in [0, 4] with the touch-down at tau = 0 (``direction`` = -1: at 4).
+
+    Parameters
+    ----------
+    intervals:
+        Intervals of the base mesh (a multiple of 4): ``intervals / 4`` per segment, so that
+        the apex (tau = 2) and the quarter points are nodes.
+    grading:
+        Power-law clustering ``xi**grading`` of the touch-down segment only. The lift-off end
+        is never graded: there is no layer there (S(L-) is finite, the delta sits on the end
+        node), and intervals of ~1e-7 D at lift-off let the optimum smear the delta over
+        them at a cost below the IPOPT tolerance (issue 10: ``pressure_liftoff`` 15,847
+        instead of 1.5645 at ``grading = 4``, 160 intervals).
+    apex_grading:
+        Clustering ``1 - (1 - xi)**apex_grading`` at the apex on both sides (sharp kappa
+        peak, small theta_B).
+    layer:
+        Target length in tau of the first interval at touch-down (0: none): nodes
+        ``layer * 2**k`` are inserted below the first base node (see :func:`layer_nodes`);
+        at lift-off the same with ``LIFTOFF_LAYER * layer``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Increasing nodes; the mirror image for ``direction = -1``.
+    """
+    m = intervals // 4
+    x = np.linspace(0.0, 1.0, m + 1)
+    seg0 = x**grading
+    seg1 = 1.0 + (1.0 - (1.0 - x) ** apex_grading)
+    seg2 = 4.0 - seg1[::-1]
+    seg3 = 3.0 + x  # uniform: the lift-off end is not graded
+    nodes = np.concatenate([seg0, seg1[1:], seg2[1:], seg3[1:]])
+    if layer > 0.0:
+        # Gauss collocation is not L-stable: on intervals >> mu alpha D the node errors of
+        # the stiff shear equation do not decay, and S(L-) (the delta weight) is only the
+        # end value of a polynomial; geometric nodes down to 4x the touch-down interval (not
+        # tiny: the delta stays on the end node) make it converge (alpha = 1e-3, 40
+        # intervals: weight error 3e-3 -> 1e-7)
+        tail = 4.0 - layer_nodes(LIFTOFF_LAYER * layer, 4.0 - nodes[-2])[::-1]
+        nodes = np.concatenate([layer_nodes(layer, nodes[1]), nodes[1:-1], tail])
+    return nodes if direction > 0 else (4.0 - nodes)[::-1]
+
+
+def layer_nodes(first: float, end: float, ratio: float = 2.0) -> np.ndarray:
+    """Geometric nodes 0, first, first*ratio, ... below ``end`` (the first base node).
+
+    The touch-down layer of alpha D S' = kappa T - P is exp(-s / (mu alpha D)): intervals
+    growing by ``ratio`` = 2 keep each interval within a fixed fraction of the local scale of
+    the solution, so a degree-d polynomial resolves it with O(log(end / first)) intervals.
+    The last geometric node is at most end / 1.5 (no sliver interval before ``end``).
+    """
+    if first >= end / 1.5:
+        return np.array([0.0])
+    k = int(np.floor(np.log(end / (1.5 * first)) / np.log(ratio)))
+    return np.concatenate([[0.0], first * ratio ** np.arange(k + 1)])
 
 
 @dataclass
@@ -140,7 +203,7 @@ def _point_values(kinds: dict[str, str], j: int, T: list[Any], S: list[Any] | No
 
 def _interval(b: _Builder, model: CapstanTerms, tab: Table, prm: dict[str, Any], i: int,
               h: float, c: dict[str, np.ndarray], impulses: list[Any] | None, carry: _Carry,
-              direction: int) -> None:
+              direction: int, h_mean: float) -> None:
     """Variables and constraints of interval i of length h (geometry ``c`` at its points)."""
     d, fr = tab.degree, model.has("finite_radius")
     T, S, P, sig = _interval_variables(b, model, d, c["kappa"])
@@ -176,7 +239,11 @@ def _interval(b: _Builder, model: CapstanTerms, tab: Table, prm: dict[str, Any],
                 b.con(name, expr, 0.0, np.inf)
             else:
                 b.con(name, expr, -np.inf, prm["eps"])
-                carry.comp_pen = carry.comp_pen + prm["rho"] * h * float(tab.B[j]) * expr
+                # weight max(h, mean h): the l1 penalty stays exact at any positive weight,
+                # and intervals far below the mean (strong grading) are not left unsaturated
+                # at a cost below the IPOPT tolerance
+                carry.comp_pen = carry.comp_pen + prm["rho"] * max(h, h_mean) * float(
+                    tab.B[j]) * expr
     carry.T_end = end_value(ZT, tab)
     if fr:
         carry.S_end = end_value(ca.horzcat(*S), tab)
@@ -217,7 +284,8 @@ def transcribe(geom: CapstanGeometry, model: CapstanTerms, nodes: np.ndarray, ta
         k = int(k_seg[i])
         c = {key: np.asarray(val) for key, val in geom.at_segment(k, pts_tau[i] - k).items()}
         pts_coef.append(c)
-        _interval(b, model, tab, prm, i, nodes[i + 1] - nodes[i], c, impulses, carry, direction)
+        _interval(b, model, tab, prm, i, nodes[i + 1] - nodes[i], c, impulses, carry, direction,
+                  4.0 / N)
     if model.has("finite_radius"):
         b.con("jump_S", prm["alpha"] * prm["D"] * (0.0 - carry.S_end) + impulses[N], 0.0, 0.0)
     if direction > 0:

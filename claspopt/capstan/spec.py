@@ -79,8 +79,13 @@ CAPSTAN = ModelSpec(
                       "lift-off, symmetric) or right-'radau' (order 2d-1)",
                   choices=("legendre", "radau")),
             Param("grading", float, 1.0,
-                  doc="power-law node clustering at touch-down and lift-off (1 = none)",
+                  doc="power-law node clustering at touch-down (1 = none); the lift-off end "
+                      "is never graded (no layer there; tiny intervals would smear the delta)",
                   low=1.0, high=8.0),
+            Param("layer", float, 0.5,
+                  doc="first interval at touch-down as a fraction of the layer width "
+                      "mu alpha D at 40 intervals (~1/intervals), geometric nodes (ratio 2) "
+                      "up to the base mesh; 0 = no layer mesh", low=0.0, high=100.0),
             Param("apex_grading", float, 1.0,
                   doc="power-law node clustering at the apex (1 = none)",
                   low=1.0, high=8.0),
@@ -98,6 +103,10 @@ CAPSTAN = ModelSpec(
                   low=0.0, high=1.0, low_open=True, high_open=True),
             Param("mpcc_eps_min", float, 1e-10, doc="last relaxation of the homotopy",
                   low=0.0),
+            Param("mesh_check", bool, True,
+                  doc="two-mesh check: re-solve on intervals/2 (about half the cost) and "
+                      "fail with MESH_NOT_CONVERGED if T(L), the lift-off weight or P(0+) "
+                      "differ by more than the tolerances of ocp.CHECK_TOL"),
             Param("tol", float, 1e-10, doc="IPOPT tolerance", low=1e-14, high=1e-2),
             Param("warm_mu_init", float, 1e-9,
                   doc="IPOPT mu_init of warm-started re-solves of a built problem",

@@ -20,9 +20,12 @@ FULL = ("friction", "groove", "finite_radius")
 
 
 def scene(method: str = "ocp", effects=FULL, options=None, **params) -> dict:
+    """A scene; the OCP's two-mesh self-check is off (these tests compare every mesh with the
+    shooting instead; test_capstan_ocp_checks.py tests the check itself)."""
     prm = {"theta_A_deg": 46.5, "theta_B_deg": 27.0, "mu": 0.32, "alpha": 0.5, **params}
+    opts = {"mesh_check": False, **(options or {})} if method == "ocp" else (options or {})
     return {"model": "capstan", "method": method, "effects": list(effects), "params": prm,
-            "options": {method: options or {}}}
+            "options": {method: opts}}
 
 
 def order(e_coarse: float, e_fine: float) -> float:
@@ -151,7 +154,16 @@ def test_scholtes_homotopy_agrees_with_penalty(paper: dict) -> None:
     r = solve(scene(options={"intervals": 16, "mpcc": "scholtes"}))
     assert r.tension_liftoff == pytest.approx(paper[16].tension_liftoff, rel=1e-9)
     assert r.complementarity_residual <= 1e-10 * (1 + 1e-6)
-    assert r.stats["solves"] == 4  # relaxed LP, then eps = 1e-4, 1e-7, 1e-10
+    # a warm re-solve of a built problem solves only the last step; a cold one all of them
+    again = solve(scene(options={"intervals": 16, "mpcc": "scholtes"}))
+    assert again.stats["solves"] == 1
+    ocp = _build(float(np.radians(46.5)), float(np.radians(27.0)), tuple(sorted(FULL)), 16, 3,
+                 "legendre", 1.0, 1.0, 1, 1e-10, 1e-9, 0.0)
+    steps = ((1e20, 0.0), (1e-4, 0.0), (1e-7, 0.0), (1e-10, 0.0))
+    sol, st = ocp.solve(0.32, 0.5, steps=steps, warm=False)
+    assert st["solves"] == 4  # relaxed LP, then eps = 1e-4, 1e-7, 1e-10
+    assert ocp.unpack(sol, 0.32, 0.5, 1.0, 1.0)[0]["tension_liftoff"] == pytest.approx(
+        r.tension_liftoff, rel=1e-9)
 
 
 @pytest.mark.parametrize("params,options,rtol", [

@@ -70,15 +70,29 @@ def test_groove_only_changes_the_friction_coefficient() -> None:
     assert build_terms(["friction", "groove"]).variables == build_terms(["friction"]).variables
 
 
-def test_mesh_is_mirror_symmetric_with_nodes_at_apex_and_quarters() -> None:
+def test_mesh_has_nodes_at_apex_and_quarters_and_no_grading_at_liftoff() -> None:
     from claspopt.capstan.ocp import mesh
 
     for g, ga in ((1.0, 1.0), (3.0, 2.0)):
         m = mesh(16, g, ga)
         assert len(m) == 17
-        np.testing.assert_allclose(m + m[::-1], 4.0, atol=1e-15)
+        np.testing.assert_allclose(m[4:13] + m[4:13][::-1], 4.0, atol=1e-15)  # apex: mirror
+        np.testing.assert_allclose(np.diff(m[12:]), 0.25, atol=1e-15)  # lift-off: uniform
         for node in (0.0, 1.0, 2.0, 3.0, 4.0):
             assert np.min(np.abs(m - node)) == 0.0
         assert np.all(np.diff(m) > 0)
+        np.testing.assert_allclose(mesh(16, g, ga, 0.0, -1), (4.0 - m)[::-1], atol=1e-15)
     graded = mesh(16, 3.0)
     assert graded[1] == pytest.approx(0.25**3)  # clustered at touch-down
+
+
+def test_layer_mesh_is_geometric_at_both_ends() -> None:
+    from claspopt.capstan.ocp import mesh
+
+    m = mesh(16, 1.0, 1.0, 1e-3)
+    head = m[m < 0.25]
+    np.testing.assert_allclose(head[2:] / head[1:-1], 2.0, rtol=1e-12)  # ratio 2 from 1e-3
+    assert head[1] == pytest.approx(1e-3)
+    tail = 4.0 - m[m > 3.75][::-1]
+    assert tail[1] == pytest.approx(4e-3)  # lift-off: 4x, never below (no smeared delta)
+    assert np.all(np.diff(m) > 0) and np.min(np.diff(m)) == pytest.approx(1e-3)
