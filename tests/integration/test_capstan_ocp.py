@@ -21,7 +21,7 @@ FULL = ("friction", "groove", "finite_radius")
 
 def scene(method: str = "ocp", effects=FULL, options=None, **params) -> dict:
     """A scene; the OCP's two-mesh self-check is off (these tests compare every mesh with the
-    shooting instead; test_capstan_ocp_checks.py tests the check itself)."""
+    shooting instead; the test_self_check_* tests below test the check itself)."""
     prm = {"theta_A_deg": 46.5, "theta_B_deg": 27.0, "mu": 0.32, "alpha": 0.5, **params}
     opts = {"mesh_check": False, **(options or {})} if method == "ocp" else (options or {})
     return {"model": "capstan", "method": method, "effects": list(effects), "params": prm,
@@ -63,13 +63,16 @@ def test_touchdown_pressure_vanishes_without_being_imposed(paper: dict) -> None:
 
 def test_no_interior_or_touchdown_delta_but_a_liftoff_delta(paper: dict) -> None:
     ref = paper["ref"]
+    errs = []
     for N in (16, 32):
         r = paper[N]
         assert r.max_interior_impulse < 1e-8
         assert r.touchdown_delta_weight < 1e-8
-        # the lift-off weight is the OCP's w_N = alpha D S(L-), and it is the shooting's one
-        assert r.liftoff_delta_weight == pytest.approx(0.5 * r.shear_liftoff, rel=1e-9)
-    assert paper[32].liftoff_delta_weight == pytest.approx(ref.liftoff_delta_weight, rel=1e-5)
+        # the OCP's weight w_N against the independent shooting's alpha D S(L-) (not against
+        # the OCP's own S(L-), which the jump constraint makes equal by construction)
+        errs.append(abs(r.liftoff_delta_weight / ref.liftoff_delta_weight - 1))
+    assert errs[1] <= 1e-5
+    assert errs[1] < errs[0]
     assert paper[32].liftoff_delta_weight > 0.2
 
 
@@ -190,3 +193,57 @@ def test_graded_mesh_resolves_the_touchdown_layer(params: dict, options: dict) -
     r = solve(scene(options=options, **params))
     assert abs(r.pressure_touchdown) < 1e-3
     assert r.touchdown_delta_weight < 1e-8
+
+
+# ------------------------------------------------------------------ issue 10 regressions
+@pytest.mark.parametrize("alpha", [1e-3, 1e-2, 0.9])
+def test_default_mesh_resolves_the_touchdown_layer(alpha: float) -> None:
+    """Default options: P(0+) -> 0 (was 0.95 T0/D at alpha = 1e-3, 0.59 at 1e-2), T(L) and
+    the lift-off weight against the shooting, and the self-checks pass."""
+    r = solve(scene(alpha=alpha, options={"mesh_check": True}))
+    ref = solve(scene("shooting", alpha=alpha))
+    assert r.success, r.message
+    assert abs(r.pressure_touchdown) < 1e-3  # against kappa(0) T0 = 1 of the unresolved layer
+    assert r.tension_liftoff == pytest.approx(ref.tension_liftoff, rel=1e-6)
+    assert r.liftoff_delta_weight == pytest.approx(ref.liftoff_delta_weight, rel=1e-5)
+    fine = solve(scene(alpha=alpha, options={"intervals": 80}))
+    assert abs(fine.pressure_touchdown) < 0.5 * abs(r.pressure_touchdown)  # converges to 0
+
+
+@pytest.mark.parametrize("intervals", [64, 160])
+def test_liftoff_delta_stays_on_the_end_node_under_strong_grading(intervals: int) -> None:
+    """grading = 4 once smeared the delta over tiny lift-off intervals (pressure_liftoff
+    6.19 / 15,847 instead of 1.5645, weight off by 26 %) and reported success."""
+    r = solve(scene(options={"intervals": intervals, "grading": 4.0, "mesh_check": True}))
+    ref = solve(scene("shooting"))
+    assert r.success, r.message
+    assert r.pressure_liftoff == pytest.approx(ref.pressure_liftoff, rel=1e-5)
+    assert r.liftoff_delta_weight == pytest.approx(ref.liftoff_delta_weight, rel=1e-5)
+    assert r.max_interior_impulse < 1e-8
+    assert r.complementarity_residual < 1e-8
+
+
+def test_self_check_fails_an_unresolved_mesh() -> None:
+    """theta_B = 5 deg on 8 intervals: T(L) is wrong by more than 1e-5, and the two-mesh
+    check says so instead of reporting success."""
+    opts = {"intervals": 8, "mesh_check": True}
+    r = solve(scene(theta_B_deg=5.0, options=opts), throw=False)
+    ref = solve(scene("shooting", theta_B_deg=5.0))
+    assert abs(r.tension_liftoff / ref.tension_liftoff - 1) > 1e-5  # the answer is wrong ...
+    assert not r.success  # ... and says so
+    assert r.status == "mesh_not_converged"
+    assert "raise intervals" in r.message
+
+
+def test_self_check_verdicts_name_the_failed_check() -> None:
+    from claspopt.capstan.ocp import CHECK_TOL, _verdict
+
+    ok = {k: 0.1 * v for k, v in CHECK_TOL.items()}
+    assert _verdict(ok)[0] == "success"
+    for key, status in (("complementarity", "complementarity_violated"),
+                        ("friction_reserve", "friction_reserve_violated"),
+                        ("multiplier_sign", "multiplier_sign"),
+                        ("mesh_weight", "mesh_not_converged")):
+        st, msg = _verdict({**ok, key: 10 * CHECK_TOL[key]})
+        assert st == status and "check failed" in msg
+    assert _verdict({**ok, "mesh_tension": float("nan")})[0] == "mesh_not_converged"
