@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from capstan_oracle import capstan_oracle
 
 from claspopt import SolverError, solve
-from claspopt.capstan.geometry import capstan_geometry
 from claspopt.capstan.shooting import _shooter
 
 FULL = ("friction", "groove", "finite_radius")
@@ -20,43 +19,36 @@ def scene(effects=FULL, options=None, **params) -> dict:
             "options": {"shooting": options or {}}}
 
 
-def dop853(mu: float, alpha: float, thB: float = 27.0) -> tuple[float, float]:
-    """eq:tangential_force_balance_sat / eq:normal_force_balance_sat with eq:IC by SciPy's
-    DOP853 in tau, segment by segment (independent of the spectral solver)."""
-    g = capstan_geometry(np.radians(46.5), np.radians(thB))
-
-    y = np.array([1.0, 0.0])
-    for k in range(4):
-        def fk(tau, y, k=k):
-            c = g.at_segment(k, np.array([tau - k]))
-            a = c["sec_half_beta"][0] * c["s_tau"][0] - alpha * c["psi_tau"][0]
-            return [a * y[1], (c["psi_tau"][0] * y[0] - c["s_tau"][0] * y[1] / mu) / alpha]
-        sol = solve_ivp(fk, (k, k + 1), y, method="DOP853", rtol=1e-13, atol=1e-14)
-        y = sol.y[:, -1]
-    return float(y[0]), float(y[1])
-
-
-@pytest.mark.parametrize("mu,alpha", [(0.32, 0.5), (1.0, 0.9)])
-def test_spectral_shooting_matches_dop853(mu: float, alpha: float) -> None:
+@pytest.mark.parametrize("mu,alpha", [(0.32, 0.5), (1.0, 0.9), (0.1, 0.05)])
+def test_spectral_shooting_matches_the_independent_oracle(mu: float, alpha: float) -> None:
+    """Against tests' own EQT geometry + DOP853 in arc length (capstan_oracle.py), which
+    shares no code with claspopt."""
     r = solve(scene(mu=mu, alpha=alpha))
-    T, S = dop853(mu, alpha)
-    assert r.tension_liftoff == pytest.approx(T, rel=1e-11)
-    assert r.shear_liftoff == pytest.approx(S, rel=1e-10)
-    assert r.liftoff_delta_weight == pytest.approx(alpha * S, rel=1e-10)
+    o = capstan_oracle(46.5, 27.0, mu, alpha)
+    assert r.contact_length == pytest.approx(o["contact_length"], rel=1e-12)
+    assert r.tension_liftoff == pytest.approx(o["tension_liftoff"], rel=1e-11)
+    assert r.shear_liftoff == pytest.approx(o["shear_liftoff"], rel=1e-10)
+    assert r.liftoff_delta_weight == pytest.approx(o["liftoff_delta_weight"], rel=1e-10)
 
 
-def test_paper_example_values() -> None:
+def test_paper_example_profiles_against_the_oracle() -> None:
+    """The arrays (not the values the method imposes, P(0+) = S(0)/mu = 0 and S = mu P) are
+    checked: T, S, kappa and P = kappa T - alpha D S' [eq:normal_force_balance] along the
+    contact against the independent solution, S' from the oracle's own ODE."""
     r = solve(scene())
-    assert r.contact_length == pytest.approx(2.36194, abs=1e-5)
-    assert r.pressure_touchdown == pytest.approx(0.0, abs=1e-12)  # S(0) = 0 and P = S/mu
-    assert r.max_interior_impulse == 0.0
+    o = capstan_oracle(46.5, 27.0, 0.32, 0.5, s_eval=r.s)
+    assert r.contact_length == pytest.approx(2.36194, abs=1e-5)  # the paper's L = 2.362
+    np.testing.assert_allclose(r.tension, o["tension"], rtol=1e-10)
+    np.testing.assert_allclose(r.shear, o["shear"], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(r.curvature, o["curvature"], rtol=1e-10)
+    dS = (o["curvature"] * o["tension"] - o["shear"] / 0.32) / 0.5
+    np.testing.assert_allclose(r.pressure, o["curvature"] * o["tension"] - 0.5 * dS,
+                               rtol=1e-9, atol=1e-12)
     # the friction-law ordering: finite radius < grooved alpha->0, and groove > classic
     assert 1.0 < r.tension_liftoff < r.tension_ratio_alpha0
     assert r.tension_ratio_classic < r.tension_ratio_alpha0
     assert r.tension_ratio_classic == pytest.approx(np.exp(0.32 * (np.pi - np.radians(46.5))),
                                                     rel=1e-14)
-    # saturation is built in: S = mu P along the contact
-    np.testing.assert_allclose(r.shear, 0.32 * r.pressure, rtol=1e-12, atol=1e-15)
 
 
 def test_reduced_models_integrate_to_their_closed_forms() -> None:
