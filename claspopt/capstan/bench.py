@@ -1,6 +1,7 @@
 """Benchmarks of the capstan methods for ``claspopt bench``: accuracy versus wall time.
 
-Exposes :data:`BENCHES` (``capstan_shooting``, ``capstan_ocp``). Goals (issue 4):
+Exposes :data:`BENCHES` (``capstan_shooting``, ``capstan_ocp``; the latter with the table of
+warm-started re-solves against their baseline, :func:`measure_ocp_warm`). Goals (issue 4):
 ``tension_liftoff`` to 1e-6 relative in <= 0.2 s per OCP solve, <= 1 ms per shooting solve,
 warm-started re-solves of a built problem with new (mu, alpha).
 """
@@ -15,7 +16,7 @@ import numpy as np
 from ..benchcase import BenchSection, Column, Figure, Measured, Panel, Row, Series, fastest
 from ..numerics.timing import median_time
 
-__all__ = ["BENCHES", "measure_ocp", "measure_shooting"]
+__all__ = ["BENCHES", "measure_ocp", "measure_ocp_warm", "measure_shooting"]
 
 THETA_A, THETA_B, MU, ALPHA = 46.5, 27.0, 0.32, 0.5
 FULL = ("finite_radius", "friction", "groove")
@@ -160,8 +161,10 @@ def measure_ocp(quick: bool) -> Measured:
             row["order"] = float(np.log2(prev / err)) if prev and err > 0 else None
             prev = err
             rows.append(row)
+    warm = measure_ocp_warm(quick)
     return Measured(rows, {"ref": refs[0], "reps": reps,
-                           **_ocp_sweep(geom, model, quick, reps)})
+                           **_ocp_sweep(geom, model, quick, reps),
+                           "warm_rows": warm.rows, "warm_info": warm.info})
 
 
 def _ocp_notes(rows: list[Row], info: dict) -> list[str]:
@@ -179,7 +182,8 @@ def _ocp_notes(rows: list[Row], info: dict) -> list[str]:
              f"median {info['sweep_median_s']:.4f} s, max {info['sweep_max_s']:.4f} s per "
              f"solve, max relative error {info['sweep_error']:.1e}, "
              f"{info['sweep_iterations']:.1f} IPOPT iterations on average.")
-    return [head, "", sweep]
+    warm = _warm_notes(info["warm_rows"], info["warm_info"]) if "warm_rows" in info else []
+    return [head, "", sweep, "", *warm]
 
 
 def _ocp_curves(rows: list[Row]) -> dict[str, list[Row]]:
@@ -200,6 +204,81 @@ def _ocp_accuracy(m: Measured) -> list[Row]:
     return [{"case": "paper example", "method": f"ocp {name}", "setting": f"point {i}",
              "error": r["error"], "time_s": r["cold_s"]}
             for name, rr in _ocp_curves(m.rows).items() for i, r in enumerate(rr)]
+
+
+# ---------------------------------------------------------------------------- OCP, warm
+WARM_GOAL_TIME = 5e-3  # issue 12 item 3: <= 5 ms per warm-started solve at 1e-6 relative
+WARM_MESHES = (8, 12, 16, 24, 32, 48, 64)
+
+
+def _warm_row(geom: Any, model: Any, N: int, reps: int, ref: float) -> Row:
+    """One mesh: the warm re-solve as ``solve(scene)`` does it (last MPCC step only, tol 1e-8)
+    against the baseline of the start commit (every MPCC step warm-started, tol 1e-10), both
+    from the same converged point, interleaved in this process."""
+    from .ocp import RELAXED, CapstanOCP, mesh
+
+    new = CapstanOCP(geom, model, mesh(N), 3, "legendre", 1, 1e-8)
+    base = CapstanOCP(geom, model, mesh(N), 3, "legendre", 1, 1e-10)
+    new.solve(MU, ALPHA, warm=False)
+    base.solve(MU, ALPHA, warm=False)
+    start_new, start_base = new.last, base.last
+    steps = ((RELAXED, 0.0), (RELAXED, 1.0))
+
+    def put_back() -> None:
+        new.last, base.last = start_new, start_base
+
+    b = median_time(lambda: base._steps(steps, (start_base["x"], start_base["lam_x"],
+                                                start_base["lam_g"]), *WARM, 1.0, 1.0,
+                                        1e-6, False), reps, setup=put_back)
+    w = median_time(lambda: new.solve(*WARM, warm=True), reps, setup=put_back)
+    vals, _ = new.unpack(w.value[0], *WARM, 1.0, 1.0)
+    return {"intervals": N, "variables": new.n_variables, "warm_s": w.seconds,
+            "iterations": w.value[1]["iterations"], "baseline_s": b.seconds,
+            "baseline_iterations": b.value[1]["iterations"], "ratio": b.seconds / w.seconds,
+            "error": abs(vals["tension_liftoff"] / ref - 1)}
+
+
+def measure_ocp_warm(quick: bool) -> Measured:
+    """Warm-started OCP re-solves over the mesh size, with the baseline in the same run and
+    the fitted cost-growth exponent d log(time) / d log(intervals) (issue 12 items 3, 5)."""
+    from .geometry import capstan_geometry
+    from .terms import build_terms
+
+    geom = capstan_geometry(np.radians(THETA_A), np.radians(THETA_B))
+    model = build_terms(FULL)
+    ref = _reference(*WARM)
+    reps = 5 if quick else 21
+    rows = [_warm_row(geom, model, N, reps, ref) for N in (WARM_MESHES[:5] if quick
+                                                            else WARM_MESHES)]
+    n, t = np.log([r["intervals"] for r in rows]), np.log([r["warm_s"] for r in rows])
+    tb = np.log([r["baseline_s"] for r in rows])
+    return Measured(rows, {"reps": reps, "exponent": float(np.polyfit(n, t, 1)[0]),
+                           "baseline_exponent": float(np.polyfit(n, tb, 1)[0])})
+
+
+def _warm_notes(rows: list[Row], info: dict) -> list[str]:
+    """The warm-solve table (markdown) and its headline."""
+    table = ["Warm-started re-solves: new (mu, alpha) = (0.35, 0.45) from the converged point "
+             "at (0.32, 0.5). Warm: the last MPCC step only, IPOPT tol 1e-8; baseline (start "
+             "commit): every MPCC step warm-started, tol 1e-10; median of "
+             f"{info['reps']}, interleaved in one process.", "",
+             "| intervals | variables | warm (ms) | iterations | baseline (ms) | baseline "
+             "iterations | speed-up | rel. error T(L) |", "|---|---|---|---|---|---|---|---|"]
+    table += [f"| {r['intervals']} | {r['variables']} | {1e3 * r['warm_s']:.2f} | "
+              f"{r['iterations']} | {1e3 * r['baseline_s']:.2f} | {r['baseline_iterations']} | "
+              f"{r['ratio']:.1f} | {r['error']:.1e} |" for r in rows]
+    table.append("")
+    best = fastest(rows, OCP_GOAL_ERROR, time="warm_s")
+    if best is None:
+        return [*table, "**Warm headline:** 1e-6 relative was not reached on these meshes."]
+    met = "met" if best["warm_s"] <= WARM_GOAL_TIME else "NOT met"
+    return [*table,
+            f"**Warm headline:** 1e-6 relative on `tension_liftoff` in "
+            f"{1e3 * best['warm_s']:.2f} ms "
+            f"per warm-started solve ({best['intervals']} intervals, error "
+            f"{best['error']:.1e}; goal <= 5 ms: {met}), {best['ratio']:.1f}x faster than the "
+            f"baseline ({1e3 * best['baseline_s']:.2f} ms) in the same run. Cost growth: time "
+            f"~ intervals^{info['exponent']:.2f} (baseline ^{info['baseline_exponent']:.2f})."]
 
 
 BENCHES: dict[str, BenchSection] = {

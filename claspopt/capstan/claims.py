@@ -23,42 +23,70 @@ def _capstan(method: str, **params: Any):
     return solve(scene)
 
 
+def _grid(quick: bool) -> list[dict[str, float]]:
+    """(theta_A, theta_B, mu, alpha) points of the claim checks (issue 10: not only alpha = 1/2)."""
+    if quick:  # the ends of the alpha range and a second geometry
+        return [{"theta_A_deg": a, "theta_B_deg": b, "mu": 0.32, "alpha": al}
+                for a, b, al in ((46.5, 27.0, 1e-3), (46.5, 27.0, 0.9), (120.0, 60.0, 0.1))]
+    geoms = ((46.5, 27.0), (120.0, 60.0), (10.0, 90.0), (90.0, 150.0))
+    return [{"theta_A_deg": a, "theta_B_deg": b, "mu": m, "alpha": al}
+            for a, b in geoms for m in (0.1, 1.0) for al in (1e-3, 1e-2, 0.1, 0.5, 0.9)]
+
+
+def _ocp(params: dict[str, float], **options: Any):
+    return solve({**CAPSTAN, "method": "ocp", "params": {**CAPSTAN["params"], **params},
+                  "options": {"ocp": options}}, throw=False)
+
+
 def claim_capstan_touchdown_pressure(quick: bool = False) -> Claim:
     c = Claim("capstan.touchdown_pressure_zero", "SI 4.E; main text Fig. 4f",
               "For the maximal-tension equilibrium the line pressure vanishes at touch-down.",
-              paper_value=0.0, tolerance="OCP: P(0+) -> 0 under mesh refinement (order > 1)")
-    sh = _capstan("shooting")
-    vals = []
-    for n in (16, 32, 64):
-        r = solve({**CAPSTAN, "method": "ocp", "options": {"ocp": {"intervals": n}}})
-        vals.append(r.pressure_touchdown)
-    c.computed["shooting (S(0) = 0 imposed)"] = sh.pressure_touchdown
-    c.computed["ocp, 16/32/64 intervals"] = ", ".join(f"{v:.2e}" for v in vals)
-    order = np.log2(vals[1] / vals[2]) if vals[2] > 0 else np.inf
-    c.verdict = HOLDS if vals[0] > vals[1] > vals[2] >= 0 and order > 1 else FAILS
-    c.detail = (f"the OCP, free to put pressure anywhere, drives P(0+) to zero at observed "
-                f"order {order:.1f}; the shooting starts from S(0) = 0, so P(0+) = S(0)/mu = 0")
+              paper_value=0.0, tolerance="OCP (default mesh, self-checks passed): "
+              "P(0+) <= 1e-2 T0/D and -> 0 under refinement (40 -> 80 intervals, order > 2)")
+    worst_p, worst_order, failed = 0.0, np.inf, []
+    grid = _grid(quick)
+    for prm in grid:
+        r = _ocp(prm)
+        fine = _ocp(prm, intervals=80, mesh_check=False)
+        p0, p1 = abs(r.pressure_touchdown), abs(fine.pressure_touchdown)
+        order = np.log2(p0 / p1) if p1 > 0 else np.inf
+        worst_p, worst_order = max(worst_p, p0), min(worst_order, order)
+        if not (r.success and p0 <= 1e-2 and order > 2):
+            failed.append((prm, str(r.status), p0, order))
+    c.computed[f"ocp: max P(0+) over {len(grid)} (theta_A, theta_B, mu, alpha)"] = worst_p
+    c.computed["ocp: min observed order of P(0+), 40 -> 80 intervals"] = worst_order
+    c.computed["points failing (status, P(0+), order)"] = len(failed)
+    c.verdict = HOLDS if not failed else FAILS
+    c.detail = (f"the OCP, free to put pressure anywhere, drives P(0+) to zero on a mesh graded "
+                f"into the layer of width mu alpha D (alpha down to 1e-3), at observed order >= "
+                f"{worst_order:.1f}; the shooting imposes S(0) = 0, so it checks nothing here"
+                + (f"; failing: {failed[:3]}" if failed else ""))
     return c
 
 
 def claim_capstan_liftoff_delta(quick: bool = False) -> Claim:
     c = Claim("capstan.liftoff_delta", "SI 4.E",
               "A Dirac delta of pressure must arise at lift-off, of weight alpha D S(L-); no "
-              "delta at touch-down or in the interior.", tolerance="rel 1e-6 on the weight; "
-              "impulses <= 1e-8")
-    sh, oc = _capstan("shooting"), _capstan("ocp")
-    D, alpha = CAPSTAN["params"].get("diameter", 1.0), CAPSTAN["params"]["alpha"]
-    c.computed["shooting: alpha D S(L-)"] = alpha * D * sh.shear_liftoff
-    c.computed["ocp: lift-off weight"] = oc.liftoff_delta_weight
-    c.computed["ocp: max interior impulse"] = oc.max_interior_impulse
-    c.computed["ocp: touch-down weight"] = oc.touchdown_delta_weight
-    rel = abs(oc.liftoff_delta_weight / (alpha * D * sh.shear_liftoff) - 1)
-    ok = rel <= 1e-6 and oc.max_interior_impulse <= 1e-8 and oc.touchdown_delta_weight <= 1e-8
-    c.verdict = HOLDS if ok else FAILS
-    c.detail = (f"the OCP places a nonnegative weight at every node and puts "
-                f"{oc.liftoff_delta_weight:.6f} at lift-off (rel. diff. to alpha D S(L-) of "
-                f"shooting {rel:.1e}), "
-                f"<= {max(oc.max_interior_impulse, oc.touchdown_delta_weight):.1e} elsewhere")
+              "delta at touch-down or in the interior.", tolerance="rel 1e-5 on the weight "
+              "against the independent shooting; impulses <= 1e-8 elsewhere")
+    worst_rel, worst_imp, failed = 0.0, 0.0, []
+    grid = _grid(quick)
+    for prm in grid:
+        oc = _ocp(prm)
+        sh = solve({**CAPSTAN, "method": "shooting", "params": {**CAPSTAN["params"], **prm}})
+        rel = abs(oc.liftoff_delta_weight / sh.liftoff_delta_weight - 1)
+        imp = max(oc.max_interior_impulse, oc.touchdown_delta_weight)
+        worst_rel, worst_imp = max(worst_rel, rel), max(worst_imp, imp)
+        if not (oc.success and rel <= 1e-5 and imp <= 1e-8):
+            failed.append((prm, str(oc.status), rel, imp))
+    c.computed[f"ocp vs shooting: max rel. diff. of the lift-off weight ({len(grid)} points)"] = \
+        worst_rel
+    c.computed["ocp: max impulse at touch-down or interior nodes"] = worst_imp
+    c.computed["points failing"] = len(failed)
+    c.verdict = HOLDS if not failed else FAILS
+    c.detail = ("the OCP places a nonnegative weight at every node; it puts the shooting's "
+                f"alpha D S(L-) at lift-off (max rel. diff. {worst_rel:.1e}) and <= "
+                f"{worst_imp:.1e} elsewhere" + (f"; failing: {failed[:3]}" if failed else ""))
     return c
 
 

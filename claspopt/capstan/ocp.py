@@ -14,6 +14,11 @@ The OCP is *not told* that friction saturates, that P(0+) = 0 or where Dirac del
   S(L-) is free and the lift-off weight is w_N = alpha D S(L-);
 * objective: max T(L) with T(0) = T0 (``reverse``: max T(0) with T(L) = T0).
 
+Mesh (issue 10): the touch-down layer of width ~mu alpha D is resolved by geometric nodes
+(ratio 2) from a first interval of ``layer`` x mu alpha D (at 40 intervals, ~1/intervals);
+the lift-off end gets the same with a 4x larger first interval and is never power-graded, so
+the delta stays on the end node. P(0+) -> 0 at the stage order ~3 for alpha in [1e-3, 0.9].
+
 MPCC strategy. Every solve starts from the fully relaxed problem (eps = infinity, no penalty),
 a linear program in (T, S, P, w, sigma). Then, warm-started (primal and dual):
 
@@ -51,7 +56,7 @@ from ..scene import Scene
 from .closed_forms import closed_forms
 from .geometry import CapstanGeometry, capstan_geometry
 from .ocp_transcription import PARAMS as _PARAMS
-from .ocp_transcription import mesh, transcribe
+from .ocp_transcription import mesh, transcribe, wrong_sign
 from .terms import CapstanTerms, build_terms
 
 __all__ = ["CapstanOCP", "build", "solve", "mesh", "layer_first", "mpcc_steps"]
@@ -239,21 +244,8 @@ class CapstanOCP:
 
 
     def multiplier_sign_error(self, sol: dict[str, np.ndarray]) -> float:
-        """Largest multiplier of the wrong sign, relative to the largest one (0 if none).
-
-        CasADi's convention: lam < 0 at an active lower bound, > 0 at an active upper one;
-        a one-sided constraint or bound (lower only, or upper only) has a one-signed
-        multiplier at a KKT point.
-        """
-        lg, lx = np.asarray(sol["lam_g"]).ravel(), np.asarray(sol["lam_x"]).ravel()
-        scale = max(float(np.max(np.abs(lg), initial=0.0)),
-                    float(np.max(np.abs(lx), initial=0.0)), 1e-300)
-        wrong = np.concatenate([
-            lg[np.isinf(self._ubg) & np.isfinite(self._lbg)].clip(min=0.0),
-            -lg[np.isinf(self._lbg) & np.isfinite(self._ubg)].clip(max=0.0),
-            lx[np.isinf(self._ubx) & np.isfinite(self._lbx)].clip(min=0.0),
-            -lx[np.isinf(self._lbx) & np.isfinite(self._ubx)].clip(max=0.0)])
-        return float(np.max(wrong, initial=0.0)) / scale
+        """Largest wrong-signed multiplier over the largest one (:func:`wrong_sign`)."""
+        return wrong_sign(sol, self._lbg, self._ubg, self._lbx, self._ubx)
 
 
 @functools.lru_cache(maxsize=16)
@@ -377,6 +369,21 @@ def solve(scene: Scene) -> Result:
         max (mu P - S) / max(mu P); arrays at the collocation points (``s``, ``tension``,
         ``shear``, ``pressure``, ``slip_rate``, ``curvature``, ``beta``) and at the mesh
         nodes (``s_nodes``, ``impulse``: the Dirac weights).
+
+    Self-checks (``CHECK_TOL``; a failed one gives ``success = False``, its Status and a
+    message naming the check and what to change; the measures are in ``stats["checks"]``):
+
+    * ``COMPLEMENTARITY_VIOLATED``: max sigma (mu P - S) / max(mu P) <= 1e-6. At IPOPT tol
+      1e-10 and rho = 1 the converged residual is 1e-10..1e-8; a smeared delta gave 8e-5.
+    * ``FRICTION_RESERVE_VIOLATED``: max (mu P - S) / max(mu P) where sigma >= 1/2 (sliding:
+      friction must be saturated) <= 1e-6, the same margin.
+    * ``MULTIPLIER_SIGN``: wrong-signed multipliers of one-sided constraints, or P, w < 0,
+      relative to the largest multiplier <= 1e-6 (converged: ~1e-16).
+    * ``MESH_NOT_CONVERGED`` (``mesh_check``, on by default; one more warm solve on
+      intervals/2, about half the cost): |Delta T(L)| / T(L) <= 1e-5 (order 2d = 6: the
+      fine-mesh error is ~Delta/63 <= 2e-7, inside the 1e-6 target), relative Delta of the
+      lift-off weight <= 1e-3 and Delta P(0+) <= 1e-2 T0/D (stage order 3: the fine-mesh error
+      is ~Delta/7, small against P ~ kappa T0 ~ T0/D away from touch-down).
     """
     prm, o = scene.params, scene.method_options("ocp")
     t0 = time.perf_counter()

@@ -34,7 +34,7 @@ from ..numerics.collocation import (
 from .geometry import CapstanGeometry
 from .terms import CapstanTerms
 
-__all__ = ["PARAMS", "Transcription", "transcribe", "mesh", "layer_nodes"]
+__all__ = ["PARAMS", "Transcription", "transcribe", "mesh", "layer_nodes", "wrong_sign"]
 
 #: the first lift-off interval over the first touch-down one (see :func:`mesh`)
 LIFTOFF_LAYER = 4.0
@@ -303,3 +303,22 @@ def transcribe(geom: CapstanGeometry, model: CapstanTerms, nodes: np.ndarray, ta
         constraint_counts={n: b.gname.count(n) for n in dict.fromkeys(b.gname)},
         pts_tau=pts_tau.ravel(),
         pts={key: np.concatenate([c[key] for c in pts_coef]) for key in pts_coef[0]})
+
+
+def wrong_sign(sol: dict[str, np.ndarray], lbg: np.ndarray, ubg: np.ndarray, lbx: np.ndarray,
+               ubx: np.ndarray) -> float:
+    """Largest multiplier of the wrong sign, relative to the largest one (0 if none).
+
+    CasADi's convention: lam < 0 at an active lower bound, > 0 at an active upper one; a
+    one-sided constraint or bound (lower only, or upper only) has a one-signed multiplier at
+    a KKT point.
+    """
+    lg, lx = np.asarray(sol["lam_g"]).ravel(), np.asarray(sol["lam_x"]).ravel()
+    scale = max(float(np.max(np.abs(lg), initial=0.0)), float(np.max(np.abs(lx), initial=0.0)),
+                1e-300)
+    wrong = np.concatenate([
+        lg[np.isinf(ubg) & np.isfinite(lbg)].clip(min=0.0),
+        -lg[np.isinf(lbg) & np.isfinite(ubg)].clip(max=0.0),
+        lx[np.isinf(ubx) & np.isfinite(lbx)].clip(min=0.0),
+        -lx[np.isinf(lbx) & np.isfinite(ubx)].clip(max=0.0)])
+    return float(np.max(wrong, initial=0.0)) / scale
