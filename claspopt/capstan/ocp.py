@@ -56,27 +56,12 @@ from ..scene import Scene
 from .closed_forms import closed_forms
 from .geometry import CapstanGeometry, capstan_geometry
 from .ocp_transcription import PARAMS as _PARAMS
-from .ocp_transcription import mesh, transcribe, wrong_sign
+from .ocp_transcription import layer_first, mesh, transcribe, wrong_sign
 from .terms import CapstanTerms, build_terms
 
 __all__ = ["CapstanOCP", "build", "solve", "mesh", "layer_first", "mpcc_steps"]
 
 RELAXED = 1e20  # the value of eps that switches the Scholtes constraint off
-
-
-def layer_first(geom: CapstanGeometry, mu: float, alpha: float, intervals: int,
-                fraction: float) -> float:
-    """First interval at touch-down, in tau: ``fraction`` of the layer width mu alpha D at 40
-    intervals, shrinking like 1/intervals (so that P(0+) converges under refinement).
-
-    mu alpha is rounded down to a power of 2, so that nearby (mu, alpha) share one built
-    problem (warm-started re-solves); the mesh is then at most 2x finer than asked for.
-    """
-    if fraction <= 0.0:
-        return 0.0
-    width = 2.0 ** np.floor(np.log2(mu * alpha))  # units of D, like s
-    s_tau0 = float(geom.at_segment(0, np.array([0.0]))["s_tau"][0])
-    return fraction * width / s_tau0 * (40.0 / intervals)
 
 
 @dataclass

@@ -34,7 +34,8 @@ from ..numerics.collocation import (
 from .geometry import CapstanGeometry
 from .terms import CapstanTerms
 
-__all__ = ["PARAMS", "Transcription", "transcribe", "mesh", "layer_nodes", "wrong_sign"]
+__all__ = ["PARAMS", "Transcription", "transcribe", "mesh", "layer_nodes", "layer_first",
+           "wrong_sign"]
 
 #: the first lift-off interval over the first touch-down one (see :func:`mesh`)
 LIFTOFF_LAYER = 4.0
@@ -87,6 +88,21 @@ def mesh(intervals: int, grading: float = 1.0, apex_grading: float = 1.0,
         tail = 4.0 - layer_nodes(LIFTOFF_LAYER * layer, 4.0 - nodes[-2])[::-1]
         nodes = np.concatenate([layer_nodes(layer, nodes[1]), nodes[1:-1], tail])
     return nodes if direction > 0 else (4.0 - nodes)[::-1]
+
+
+def layer_first(geom: CapstanGeometry, mu: float, alpha: float, intervals: int,
+                fraction: float) -> float:
+    """First interval at touch-down, in tau: ``fraction`` of the layer width mu alpha D at 40
+    intervals, shrinking like 1/intervals (so that P(0+) converges under refinement).
+
+    mu alpha is rounded down to a power of 2, so that nearby (mu, alpha) share one built
+    problem (warm-started re-solves); the mesh is then at most 2x finer than asked for.
+    """
+    if fraction <= 0.0:
+        return 0.0
+    width = 2.0 ** np.floor(np.log2(mu * alpha))  # units of D, like s
+    s_tau0 = float(geom.at_segment(0, np.array([0.0]))["s_tau"][0])
+    return fraction * width / s_tau0 * (40.0 / intervals)
 
 
 def layer_nodes(first: float, end: float, ratio: float = 2.0) -> np.ndarray:
