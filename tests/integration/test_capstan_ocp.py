@@ -210,7 +210,7 @@ def test_default_mesh_resolves_the_touchdown_layer(alpha: float) -> None:
     assert abs(fine.pressure_touchdown) < 0.5 * abs(r.pressure_touchdown)  # converges to 0
 
 
-@pytest.mark.parametrize("intervals", [64, 160])
+@pytest.mark.parametrize("intervals", [64, pytest.param(160, marks=pytest.mark.slow)])
 def test_liftoff_delta_stays_on_the_end_node_under_strong_grading(intervals: int) -> None:
     """grading = 4 once smeared the delta over tiny lift-off intervals (pressure_liftoff
     6.19 / 15,847 instead of 1.5645, weight off by 26 %) and reported success."""
