@@ -24,7 +24,7 @@ from .model import Geometry, Terms, n1_n3
 if TYPE_CHECKING:
     from .complementarity import ContactNLP
 
-__all__ = ["classify_contact", "contact_result", "ADM_TOL"]
+__all__ = ["classify_contact", "contact_result", "free_hamiltonian", "ADM_TOL"]
 
 #: tolerance of the arc-consistency checks (forces in EA)
 ADM_TOL = 1e-9
@@ -66,17 +66,25 @@ def _point_location(cluster: np.ndarray, F: np.ndarray, psi: np.ndarray,
     return float(np.sum(wgt * psi[win])), float(np.sum(wgt * s[win]))
 
 
-def _arc_tension_from_hamiltonian(n_y: float, f_z: float, kappa0: float, theta_c: float,
-                                  terms: Terms) -> float | None:
+def free_hamiltonian(sol: dict[str, Any], s_colloc: np.ndarray, s_end: float,
+                     terms: Terms) -> np.ndarray:
+    """SI eq:hamiltonian at the collocation points ``s_colloc < s_end`` of the first free
+    part (before the first contact node), where the internal force is the clamp force
+    ``(n_y, f_z)``."""
+    free = s_colloc < s_end
+    _, n3 = n1_n3(sol["Xc"][0][free], sol["n_y"], sol["f_z"])
+    return np.asarray(terms.hamiltonian(sol["kappa"][free], n3), dtype=float)
+
+
+def _arc_tension_from_hamiltonian(H: float, terms: Terms) -> float | None:
     """Tension ``T`` of a (would-be) contact arc from the conserved Hamiltonian
-    (SI eq:hamiltonian), ``H(0) = Bbar e^2/2 + T (+ T^2/2)`` with ``e = 1 (+ T)`` on the arc;
+    (SI eq:hamiltonian), ``H = Bbar e^2/2 + T (+ T^2/2)`` with ``e = 1 (+ T)`` on the arc;
     ``None`` if no real ``T`` solves it (extensible rod)."""
-    _, n30 = n1_n3(theta_c, n_y, f_z)
-    H0, B = terms.hamiltonian(kappa0, n30), terms.bending.modulus
+    B = terms.bending.modulus
     if terms.extensible:
-        q = 1 + 2 * (H0 - B / 2) / (B + 1)
+        q = 1 + 2 * (H - B / 2) / (B + 1)
         return math.sqrt(q) - 1 if q >= 0 else None
-    return H0 - B / 2
+    return H - B / 2
 
 
 def _alpha_from_tension(n_y: float, f_z: float, T: float | None) -> float | None:
@@ -183,8 +191,13 @@ def contact_result(scene: Scene, nlp: ContactNLP, sol: dict[str, Any],
     nd = _Nodes.of(nlp.s_nodes_unit * half, sol)
     # clamp curvature: the control polynomial of the first interval at s = 0
     kappa0 = lagrange_extrapolate(sol["kappa"][:nlp.degree], nlp.tau_c, 0.0)
-    T_h = _arc_tension_from_hamiltonian(sol["n_y"], sol["f_z"], kappa0, geom.clamp_angle,
-                                        terms)
+    sc = points_on_mesh(nd.s, nlp.tau_c)
+    on = np.nonzero((nd.gap <= opts["gap_tol"]) & (nd.force > 0))[0]
+    H = free_hamiltonian(sol, sc, nd.s[on[0]] if on.size else half, terms)
+    # H is conserved on the free part; the median over it is the value of the resolved bulk,
+    # not that of an unresolved clamp or touch-down layer (issue 10: the clamp value made
+    # (l, w, f_z) = (20, 19.5, 5) read phi = 174.7 deg instead of 161.9 deg)
+    T_h = _arc_tension_from_hamiltonian(float(np.median(H)), terms) if H.size else None
     a_h = _alpha_from_tension(sol["n_y"], sol["f_z"], T_h)
     T_est = -1.0 if T_h is None else T_h
     kind, clusters = classify_contact(nd.s, nd.force, nd.gap, opts["gap_tol"], T_est, a_h)
@@ -201,7 +214,7 @@ def contact_result(scene: Scene, nlp: ContactNLP, sol: dict[str, Any],
     alpha, s_td = _locate(kind, clusters, nd, half, a_h, sol, terms)
     values.update(_contact_values(kind, clusters, nd, alpha, s_td, kappa0, sol,
                                   terms.bending.modulus))
-    arrays = _contact_arrays(clusters, nd, points_on_mesh(nd.s, nlp.tau_c), sol, terms)
+    arrays = _contact_arrays(clusters, nd, sc, sol, terms)
     res = Result(model=scene.model, method=scene.method, effects=scene.effects,
                  params=dict(scene.params), success=True, status=Status.SUCCESS,
                  values=values, arrays=arrays,

@@ -54,10 +54,15 @@ class ArcSolution:
     free: Callable[[np.ndarray], np.ndarray]
     nodes_tau: np.ndarray | None = None
     quad: Callable | None = None
+    #: the states at touch-down (``tau = 1``) when the method has them as unknowns; then
+    #: ``alpha``, ``phi`` and the forces need no evaluation of ``free``
+    end: np.ndarray | None = None
 
     @property
     def theta1(self) -> float:
         """Tangent angle at touch-down."""
+        if self.end is not None:
+            return float(self.end[0])
         return float(self.free(np.array([1.0]))[0, 0])
 
     @property
