@@ -28,7 +28,7 @@ from . import complementarity as comp
 from . import shooting as shoot
 from .model import Geometry, Terms
 
-__all__ = ["BENCHES", "measure"]
+__all__ = ["BENCHES", "measure", "cost_exponent"]
 
 GEOM = Geometry(20.0, 2.0, math.pi / 2)
 TERMS = Terms(False)
@@ -36,6 +36,8 @@ SINGLE_LOAD = 0.05
 CURVE = np.geomspace(0.2, 0.035, 50)
 TARGET = 1e-8  # degrees
 BLOCK = 10  # loads per IPOPT call in the block continuation
+#: the baseline row of the ratio column: solve_bvp with the same secant predictor
+BASELINE = "tol=1e-08"
 #: method families with their marker in the figure
 FAMILIES = {"collocation": "o", "solve_bvp": "s", "complementarity": "^"}
 
@@ -96,7 +98,7 @@ def _colloc_curve(n: int, d: int, repeats: int, block: int = 1, newton: bool = T
         if block > 1:
             sols, _ = colloc.block_curve(col, GEOM, CURVE, block)
         else:
-            sols, _ = colloc.continue_to(col, GEOM, CURVE)
+            sols, _ = colloc.curve(col, GEOM, CURVE)
         return np.array([_phi_colloc(col, s) for s in sols])
 
     c = median_time(curve, repeats)
@@ -148,7 +150,7 @@ def _colloc_rows(quick: bool, reps: int, ref: dict) -> list[Row]:
                               (False, "collocation (IPOPT)")):
             phis, tc, tb = _colloc_curve(n, d, reps, newton=newton)
             rows.append(_row(label, f"N={n}, d={d}", ref, phis, tc,
-                             single if newton else None, tb))
+                             single if newton else None, tb) | {"n": n, "d": d})
     for n, d in [(10, 6)] if quick else [(10, 6), (12, 6), (30, 4)]:
         phis, tc, tb = _colloc_curve(n, d, reps, BLOCK, newton=False)
         rows.append(_row("collocation (IPOPT)", f"N={n}, d={d}, blocks of {BLOCK}", ref,
@@ -174,12 +176,27 @@ def _baseline_rows(quick: bool, reps: int, ref: dict) -> list[Row]:
     return rows
 
 
+def cost_exponent(rows: list[Row], degree: int = 4) -> float | None:
+    """Fitted exponent ``p`` of ``curve time ~ N^p`` over the Newton-continuation rows of one
+    degree (issue 12 item 5; ``None`` with fewer than two mesh sizes)."""
+    pts = [(r["n"], r["tc"]) for r in rows if r["method"].startswith("collocation (Newton")
+           and r.get("d") == degree]
+    if len({n for n, _ in pts}) < 2:
+        return None
+    n, t = np.log(np.array(pts, dtype=float)).T
+    return float(np.polyfit(n, t, 1)[0])
+
+
 def measure(quick: bool = False) -> Measured:
     """Errors and median times of every method and setting, single solve and curve."""
     reps = 1 if quick else 3
     ref = _references()
     rows = _colloc_rows(quick, reps, ref) + _baseline_rows(quick, reps, ref)
-    return Measured(rows, {"reps": reps, "ref_check": ref["ref_check"]})
+    base = next(r["tc"] for r in rows if r["setting"] == BASELINE)
+    for r in rows:  # the baseline was timed in this run, interleaved with the others
+        r["ratio"] = base / r["tc"]
+    return Measured(rows, {"reps": reps, "ref_check": ref["ref_check"],
+                           "cost_exponent": cost_exponent(rows)})
 
 
 def _best(rows: list[Row], prefix: str, err: str, t: str, flag: str = "blocks",
@@ -214,6 +231,10 @@ def _notes(rows: list[Row], info: dict) -> list[str]:
         else:
             lines.append(f"* {what}: a method did not reach {TARGET:g} deg "
                          f"(collocation: {a is not None}, solve_bvp: {b is not None})")
+    p = info.get("cost_exponent")
+    if p is not None:
+        lines.append(f"* cost growth: curve time ~ N^{p:.2f} over the Newton-continuation rows "
+                     "of degree 4 (fitted in log-log)")
     a = _best(rows, "collocation", "errc", "tc", has_flag=True)
     b = _best(rows, "solve_bvp", "errc", "tc")
     if a and b:  # include the one-off build in the comparison too
@@ -256,7 +277,9 @@ BENCHES: dict[str, BenchSection] = {"rod_on_cylinder": BenchSection(
              Column("single: error (deg)", "err1", ".1e"),
              Column("single: time (s)", "t1", ".3f"),
              Column("curve: max error (deg)", "errc", ".1e"),
-             Column("curve: time (s)", "tc", ".3f"), Column("build (s)", "build", ".2f")),
+             Column("curve: time (s)", "tc", ".3f"),
+             Column("curve: solve_bvp tol=1e-8 time / this", "ratio", ".1f"),
+             Column("build (s)", "build", ".2f")),
     notes=_notes,
     figures=(Figure("rod_bench.png", "rod bench", panels=_panels),),
     accuracy=_accuracy,

@@ -214,15 +214,35 @@ def contact_result(scene: Scene, nlp: ContactNLP, sol: dict[str, Any],
     alpha, s_td = _locate(kind, clusters, nd, half, a_h, sol, terms)
     values.update(_contact_values(kind, clusters, nd, alpha, s_td, kappa0, sol,
                                   terms.bending.modulus))
+    values["hamiltonian_spread_free"] = float(np.ptp(H)) if H.size else 0.0
     arrays = _contact_arrays(clusters, nd, sc, sol, terms)
+    bad = _arc_extent_check(kind, values, nd.s[1] - nd.s[0])
     res = Result(model=scene.model, method=scene.method, effects=scene.effects,
-                 params=dict(scene.params), success=True, status=Status.SUCCESS,
+                 params=dict(scene.params), success=bad is None,
+                 status=Status.SUCCESS if bad is None else Status.MESH_NOT_CONVERGED,
                  values=values, arrays=arrays,
-                 message=f"energy minimum with non-penetration: {kind} contact")
+                 message=bad or f"energy minimum with non-penetration: {kind} contact")
     res.stats.update(stats)
     res.stats.update({"n_variables": nlp.n_x, "n_constraints": nlp.n_g,
                       "n_strain_variables": nlp.n_strain})
     return res
+
+
+def _arc_extent_check(kind: str, values: dict[str, Any], h: float) -> str | None:
+    """A-posteriori check of an arc: the half-angle from the Hamiltonian (accurate to ``h^2``)
+    and the angular position of the first contact node (accurate to about one interval, i.e.
+    ``h`` radians on the unit circle) are two estimates of the same touch-down; if they differ
+    by more than ``2 h`` the mesh does not resolve the solution (the message says so)."""
+    if kind != "arc":
+        return None
+    a, a_nodes = values["contact_half_angle"], values["contact_half_angle_nodes"]
+    if abs(a - a_nodes) <= 2 * h:
+        return None
+    return (f"complementarity: the contact half-angle from the Hamiltonian ({math.degrees(a):.4g}"
+            f" deg) and from the contact nodes ({math.degrees(a_nodes):.4g} deg) differ by more "
+            f"than two intervals (2h = {math.degrees(2 * h):.3g} deg): the mesh does not resolve "
+            "the boundary layers. Refine n_intervals, or use method = \"collocation\" (the arc "
+            "BVP), whose admissibility check decides whether the contact is one arc")
 
 
 def _touchdown_force(n_y: float, f_z: float, alpha: float) -> float:

@@ -1,7 +1,10 @@
-"""Cross-checks of the three rod_on_cylinder methods (issue 5, item 5).
+"""Cross-checks of the three rod_on_cylinder methods (issue 5, item 5; issue 10, item 5).
 
-Oracle: SciPy ``solve_bvp`` (method ``shooting``, tol 1e-10) on the same arc BVP; its error in
-phi is ~1e-12 deg here (checked against tol 1e-11), far below the collocation errors compared.
+Oracle: :mod:`rod_oracle` (tests/integration), the arc BVP written from the paper in SciPy
+``solve_bvp`` (tol 1e-10) with no code shared with ``claspopt.rod`` (the package's
+``shooting`` method shares ``free_rhs``/``arc_bc`` with ``collocation``, so it only checks the
+discretisation, not the equations). Its error in phi is below 1e-9 deg here, far below the
+collocation errors compared.
 Expected orders in phi (a function of the mesh-point values): Gauss-Legendre of degree d is
 superconvergent, O(h^(2d)); Radau IIA, O(h^(2d-1)). Complementarity: O(h^2).
 """
@@ -9,6 +12,7 @@ superconvergent, O(h^(2d)); Radau IIA, O(h^(2d-1)). Complementarity: O(h^2).
 import math
 
 import pytest
+from rod_oracle import arc_oracle
 
 from claspopt import load_scene, solve
 
@@ -23,7 +27,20 @@ def scene(method, params=ROD, effects=("bending",), **options):
 
 @pytest.fixture(scope="module")
 def reference():
+    return arc_oracle(ROD["length"], ROD["width"], ROD["f_z"], tol=1e-10)
+
+
+@pytest.fixture(scope="module")
+def shooting():
     return solve(scene("shooting"))
+
+
+def test_oracle_agrees_with_the_package_shooting(reference, shooting):
+    # two codes, two formulations of the same equations (tol 1e-10 each)
+    assert abs(reference.phi_deg - shooting.phi_deg) < 1e-7
+    assert reference.c_z == pytest.approx(shooting.c_z, rel=1e-8)
+    assert -reference.n_y == pytest.approx(shooting.clamp_force_y, rel=1e-7)
+    assert reference.energy == pytest.approx(shooting.energy, rel=1e-7)
 
 
 @pytest.mark.parametrize("degree, scheme, order", [(2, "legendre", 4), (3, "legendre", 6),
@@ -41,14 +58,15 @@ def test_collocation_order_on_two_meshes(reference, degree, scheme, order):
     assert abs(observed - order) < 0.5, (errs, observed)
 
 
-def test_default_collocation_matches_shooting(reference):
+def test_default_collocation_matches_shooting(reference, shooting):
     r = solve(scene("collocation"))
     assert r.contact == "arc" and r.admissible
     # default mesh (40 intervals, degree 4): O(h^8) error well below 1e-8 deg
-    assert abs(r.phi_deg - reference.phi_deg) < 1e-8
+    assert abs(r.phi_deg - reference.phi_deg) < 1e-7
+    assert abs(r.phi_deg - shooting.phi_deg) < 1e-8
     for key in ("c_z", "s_touchdown", "clamp_force_y", "tension_arc",
                 "point_force_touchdown", "energy"):
-        assert r.values[key] == pytest.approx(reference.values[key], rel=1e-8, abs=1e-11)
+        assert r.values[key] == pytest.approx(shooting.values[key], rel=1e-8, abs=1e-11)
 
 
 def test_complementarity_converges_to_arc_solution(reference):

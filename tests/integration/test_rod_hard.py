@@ -97,3 +97,20 @@ def test_bundled_rod_scenes():
         if sc.method == "collocation":  # the fast ones; all are solved by `reproduce`
             r = solve(sc)
             assert r.contact == "arc" and r.admissible
+
+
+@pytest.mark.parametrize("length, width, f_z", [
+    (50.0, 49.5, 1.0), (50.0, 49.5, 5.0),
+    pytest.param(20.0, 19.5, 5.0, marks=pytest.mark.slow)])
+def test_complementarity_width_close_to_length_at_high_load(length, width, f_z):
+    # issue 10 item 4: on the start commit these read phi = 180 deg ("point") and 174.66 deg
+    # with status success. Reference: the arc BVP, admissible and converged in the mesh
+    # (collocation, cross-checked against the independent oracle in test_rod_crosscheck.py)
+    p = {"length": length, "width": width, "f_z": f_z}
+    ref = solve(scene("collocation", options={"n_intervals": 80}, **p))
+    assert ref.contact == "arc" and ref.admissible
+    assert abs(ref.phi_deg - solve(scene("collocation", **p)).phi_deg) < 1e-4
+    c = solve(scene("complementarity", **p), throw=False)
+    h = length / 2 / 400  # default mesh; the method's phi is O(h^2) (unit constant, radians)
+    assert c.success and c.contact == "arc"
+    assert abs(math.radians(c.phi_deg - ref.phi_deg)) < h**2
