@@ -98,7 +98,7 @@ def _colloc_curve(n: int, d: int, repeats: int, block: int = 1, newton: bool = T
         if block > 1:
             sols, _ = colloc.block_curve(col, GEOM, CURVE, block)
         else:
-            sols, _ = colloc.curve(col, GEOM, CURVE)
+            sols, _ = colloc.continue_to(col, GEOM, CURVE)
         return np.array([_phi_colloc(col, s) for s in sols])
 
     c = median_time(curve, repeats)

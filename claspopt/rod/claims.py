@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..api import solve
-from ..claim import FAILS, HOLDS, NOT_CHECKABLE, Claim
+from ..claim import ASSUMPTION_VIOLATED, FAILS, HOLDS, NOT_CHECKABLE, Claim
 from ..result import SolverError
 
 
@@ -19,7 +19,13 @@ def claim_rod_circular_arc(quick: bool = False) -> Claim:
               "Each rod of Fig. 2 is assumed to touch the rigid cylinder along one circular "
               "arc over the loads 0.002 <= f_z <= 0.2.",
               tolerance="the arc BVP solution admissible (contact angle, arc pressure, point "
-                        "forces >= 0) and the complementarity method finding an arc")
+                        "forces >= 0) and the complementarity method finding an arc",
+              checked="the contact set, found by the complementarity method (energy minimum "
+                      "with non-penetration, no assumption on the contact set), and the "
+                      "admissibility of the arc BVP's solution (alpha, arc pressure, point "
+                      "force >= 0, no penetration), computed from its solution",
+              by_construction="the arc BVP (collocation) imposes one arc: that it returns an "
+                              "arc is no test; its admissibility is")
     loads = (0.005, 0.15) if quick else (0.005, 0.05, 0.15)
     fails = []
     for case in FIG2_RODS:
@@ -36,7 +42,9 @@ def claim_rod_circular_arc(quick: bool = False) -> Claim:
                              f"{comp.contact!r}; arc BVP: {arc_status}")
         c.computed[case.name] = ", ".join(f"{fz}: {k}" for fz, k in zip(loads, kinds,
                                                                         strict=True))
-    c.verdict = FAILS if fails else HOLDS
+    # the one-arc contact is the paper's modelling assumption (SI 4.C: "we make the following
+    # strong simplifying assumption"), not a result: where it fails, it is violated
+    c.verdict = ASSUMPTION_VIOLATED if fails else HOLDS
     c.detail = ("; ".join(fails) + ". The contact-type load ranges and exact transition loads "
                 "are in rod_contact_ranges.txt and the README")
     return c
@@ -51,7 +59,12 @@ def claim_rod_boundary_layer(quick: bool = False) -> Claim:
               "lambda1 = 1/(2.63 sqrt n).",
               paper_value="1/(2.63 sqrt n)",
               tolerance="local exponent -> -1/2 (within 0.01 at the largest load); "
-                        "1/(lambda1 sqrt n) within 5 % of 2.63 for 0.05 <= f_z <= 0.2")
+                        "1/(lambda1 sqrt n) within 5 % of 2.63 for 0.05 <= f_z <= 0.2",
+              checked="lambda1 by the paper's 5 % criterion measured on the computed n3(s) of "
+                      "the arc BVP (collocation, order-checked against an independent "
+                      "solve_bvp oracle in the tests), and its fitted exponent and prefactor",
+              by_construction="nothing: the scaling is not imposed; |n| is the computed "
+                              "clamp force")
     case = FIG2_RODS[0]
     loads = (0.05, 0.1, 0.2, 0.4, 0.8)
     pts = []
@@ -80,6 +93,10 @@ def claim_rod_b_straight(quick: bool = False) -> Claim:
         "Rod B of configurations 1 and 4 (l = w = 7.5) is computed by the same clamped "
         "rod-on-cylinder model.",
         verdict=NOT_CHECKABLE,
+        checked="that an inextensible rod with l = w and vertical clamps is refused (a "
+                "SceneError: geometric lock)",
+        by_construction="the substitute (clamps along the chord, extensible) is claspopt's "
+                        "modelling choice, not the paper's",
         detail="with the paper's vertical clamps no inextensible rod with l = w can reach the "
                "cylinder (geometric lock, a SceneError), and the paper does not say how its "
                "dashed line for this rod was computed; claspopt computes it with clamps along "

@@ -54,8 +54,7 @@ from .loading import reach_scene_load
 from .model import Geometry, Terms, arc_bc, free_rhs, string_guess
 from .results import ArcSolution, arc_result
 
-__all__ = ["ArcCollocation", "solve", "graded_mesh", "built", "continue_to", "curve",
-           "quadratic_primal", "block_curve",
+__all__ = ["ArcCollocation", "solve", "graded_mesh", "built", "continue_to", "block_curve",
            "load_path", "secant_ratio"]
 
 NX = 4  # theta, kappa, y, z
@@ -304,36 +303,6 @@ def continue_to(col: ArcCollocation, geom: Geometry, loads: np.ndarray, mode: st
     log-load), the duals are the previous ones."""
     trace = follow(col.solve_at(geom, mode), loads, state, predict=secant_primal)
     return trace.states, trace.stats
-
-
-def quadratic_primal(states: list[dict], loads: np.ndarray) -> dict:
-    """The quadratic predictor in log-load: the primal ``x`` extrapolated to ``loads[-1]``
-    through the three latest states (at ``loads[:-1]``); multipliers of the latest."""
-    t = np.log(np.abs(np.asarray(loads, dtype=float)))
-    w = [np.prod([(t[3] - t[j]) / (t[i] - t[j]) for j in range(3) if j != i]) for i in range(3)]
-    return {**states[-1], "x": sum(wi * st["x"] for wi, st in zip(w, states[-3:], strict=True))}
-
-
-def curve(col: ArcCollocation, geom: Geometry, loads: np.ndarray, state: dict | None = None
-          ) -> tuple[list[dict], list[dict]]:
-    """Continuation in ``f_z`` along ``loads`` for a whole curve: as :func:`continue_to`, but
-    from the third step on each solve starts from the quadratic predictor through the three
-    latest solutions (:func:`quadratic_primal`), whose error ``O(dq^3)`` lets Newton's method
-    converge in about one step fewer than from the secant predictor. Raises
-    :class:`SolverError` where the branch is lost."""
-    loads = np.asarray(loads, dtype=float)
-    at, sols, stats = col.solve_at(geom), [], []
-    for k, q in enumerate(loads):
-        if k >= 3:
-            start = quadratic_primal(sols, loads[k - 3:k + 1])
-        elif k == 2:
-            start = secant_primal(sols[0], sols[1], secant_ratio(loads, 1))
-        else:
-            start = sols[-1] if sols else state
-        sol, st = at(float(q), start)
-        sols.append(sol)
-        stats.append(st)
-    return sols, stats
 
 
 def block_curve(col: ArcCollocation, geom: Geometry, loads: np.ndarray, block: int = 10,
