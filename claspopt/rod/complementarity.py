@@ -18,8 +18,11 @@ set (arc, point, two points) is read off the active set (:mod:`claspopt.rod.cont
 
 Accuracy: energy and clamp forces converge like ``h^2``; the contact extent read from the
 active nodes only to ``~h``. For an arc the half-angle is therefore computed from the clamp
-force and clamp curvature through the conserved Hamiltonian (SI eq:hamiltonian, as the
-paper remarks at the end of SI Sec. 4.C), which inherits the ``h^2`` accuracy.
+force through the conserved Hamiltonian (SI eq:hamiltonian, as the paper remarks at the end
+of SI Sec. 4.C), taken as its median over the free part (the clamp value itself is spoiled by
+an unresolved clamp layer at high load), which inherits the ``h^2`` accuracy; a result whose
+Hamiltonian and active-set half-angles differ by more than two intervals fails with status
+``mesh_not_converged``.
 """
 
 from __future__ import annotations

@@ -3,9 +3,12 @@
 The energy minimum with non-penetration gives nodal contact forces (the multipliers of the
 gap constraints); this module reads the contact type off them (:func:`classify_contact`),
 locates the contact and turns the solution into a :class:`~claspopt.result.Result`
-(:func:`contact_result`). For an arc the half-angle comes from the clamp force and clamp
-curvature through the conserved Hamiltonian (SI eq:hamiltonian), which is accurate to the
-``h^2`` of the energy, instead of from the active nodes (accurate to ``~h``).
+(:func:`contact_result`). For an arc the half-angle comes from the clamp force through the
+conserved Hamiltonian (SI eq:hamiltonian), its median over the free part (not its value at
+the clamp, where an unresolved clamp layer at high load made it wrong by up to 22 deg in
+phi), which is accurate to the ``h^2`` of the energy, instead of from the active nodes
+(accurate to ``~h``); the two estimates must agree to two intervals
+(:func:`_arc_extent_check`).
 """
 
 from __future__ import annotations
