@@ -20,6 +20,7 @@ square system (CasADi ``rootfinder``) usually replaces IPOPT.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
@@ -152,7 +153,13 @@ class ArcCollocation:
 
     # -- packing ---------------------------------------------------------------------------
     def tau_all(self) -> np.ndarray:
-        """Mesh and collocation points in increasing order (the order of :meth:`states`)."""
+        """Mesh and collocation points in increasing order (the order of :meth:`states`);
+        computed once per built problem."""
+        if "tau_all" not in self._solvers:
+            self._solvers["tau_all"] = self._tau_all()
+        return self._solvers["tau_all"]
+
+    def _tau_all(self) -> np.ndarray:
         h = np.diff(self.mesh)
         pts = [self.mesh[:1]]
         for k in range(self.n_intervals):
@@ -248,10 +255,20 @@ class ArcCollocation:
         """The solution as an :class:`ArcSolution` with a piecewise-polynomial interpolant."""
         return ArcSolution(geom=geom, terms=self.terms, s1=sol["s1"], n_y=sol["n_y"],
                            f_z=sol["f_z"], c_z=sol["c_z"], free=self._interpolant(sol),
-                           nodes_tau=self.tau_all(), quad=self._free_quadrature(sol))
+                           nodes_tau=self.tau_all(), quad=self._free_quadrature(sol),
+                           end=sol["Xm"][:, -1])
 
-    def _interpolant(self, sol: dict[str, Any]):
-        return piecewise_interpolant(self.mesh, self.tau_c, sol["Xm"], sol["Xc"])
+    def _interpolant(self, sol: dict[str, Any]) -> Callable[[np.ndarray], np.ndarray]:
+        """The collocation polynomials as ``tau -> X``, built on first call: a curve that
+        only reads ``phi`` (issue 12: two thirds of the curve's time) never builds them."""
+        built: list = []
+
+        def free(tau: np.ndarray) -> np.ndarray:
+            if not built:
+                built.append(piecewise_interpolant(self.mesh, self.tau_c, sol["Xm"], sol["Xc"]))
+            return built[0](tau)
+
+        return free
 
     def _free_quadrature(self, sol: dict[str, Any]):
         """``integrand -> integral over the free part in s`` with the collocation weights."""

@@ -3,9 +3,12 @@
 The energy minimum with non-penetration gives nodal contact forces (the multipliers of the
 gap constraints); this module reads the contact type off them (:func:`classify_contact`),
 locates the contact and turns the solution into a :class:`~claspopt.result.Result`
-(:func:`contact_result`). For an arc the half-angle comes from the clamp force and clamp
-curvature through the conserved Hamiltonian (SI eq:hamiltonian), which is accurate to the
-``h^2`` of the energy, instead of from the active nodes (accurate to ``~h``).
+(:func:`contact_result`). For an arc the half-angle comes from the clamp force through the
+conserved Hamiltonian (SI eq:hamiltonian), its median over the free part (not its value at
+the clamp, where an unresolved clamp layer at high load made it wrong by up to 22 deg in
+phi), which is accurate to the ``h^2`` of the energy, instead of from the active nodes
+(accurate to ``~h``); the two estimates must agree to two intervals
+(:func:`_arc_extent_check`).
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from .model import Geometry, Terms, n1_n3
 if TYPE_CHECKING:
     from .complementarity import ContactNLP
 
-__all__ = ["classify_contact", "contact_result", "ADM_TOL"]
+__all__ = ["classify_contact", "contact_result", "free_hamiltonian", "ADM_TOL"]
 
 #: tolerance of the arc-consistency checks (forces in EA)
 ADM_TOL = 1e-9
@@ -66,17 +69,25 @@ def _point_location(cluster: np.ndarray, F: np.ndarray, psi: np.ndarray,
     return float(np.sum(wgt * psi[win])), float(np.sum(wgt * s[win]))
 
 
-def _arc_tension_from_hamiltonian(n_y: float, f_z: float, kappa0: float, theta_c: float,
-                                  terms: Terms) -> float | None:
+def free_hamiltonian(sol: dict[str, Any], s_colloc: np.ndarray, s_end: float,
+                     terms: Terms) -> np.ndarray:
+    """SI eq:hamiltonian at the collocation points ``s_colloc < s_end`` of the first free
+    part (before the first contact node), where the internal force is the clamp force
+    ``(n_y, f_z)``."""
+    free = s_colloc < s_end
+    _, n3 = n1_n3(sol["Xc"][0][free], sol["n_y"], sol["f_z"])
+    return np.asarray(terms.hamiltonian(sol["kappa"][free], n3), dtype=float)
+
+
+def _arc_tension_from_hamiltonian(H: float, terms: Terms) -> float | None:
     """Tension ``T`` of a (would-be) contact arc from the conserved Hamiltonian
-    (SI eq:hamiltonian), ``H(0) = Bbar e^2/2 + T (+ T^2/2)`` with ``e = 1 (+ T)`` on the arc;
+    (SI eq:hamiltonian), ``H = Bbar e^2/2 + T (+ T^2/2)`` with ``e = 1 (+ T)`` on the arc;
     ``None`` if no real ``T`` solves it (extensible rod)."""
-    _, n30 = n1_n3(theta_c, n_y, f_z)
-    H0, B = terms.hamiltonian(kappa0, n30), terms.bending.modulus
+    B = terms.bending.modulus
     if terms.extensible:
-        q = 1 + 2 * (H0 - B / 2) / (B + 1)
+        q = 1 + 2 * (H - B / 2) / (B + 1)
         return math.sqrt(q) - 1 if q >= 0 else None
-    return H0 - B / 2
+    return H - B / 2
 
 
 def _alpha_from_tension(n_y: float, f_z: float, T: float | None) -> float | None:
@@ -183,8 +194,13 @@ def contact_result(scene: Scene, nlp: ContactNLP, sol: dict[str, Any],
     nd = _Nodes.of(nlp.s_nodes_unit * half, sol)
     # clamp curvature: the control polynomial of the first interval at s = 0
     kappa0 = lagrange_extrapolate(sol["kappa"][:nlp.degree], nlp.tau_c, 0.0)
-    T_h = _arc_tension_from_hamiltonian(sol["n_y"], sol["f_z"], kappa0, geom.clamp_angle,
-                                        terms)
+    sc = points_on_mesh(nd.s, nlp.tau_c)
+    on = np.nonzero((nd.gap <= opts["gap_tol"]) & (nd.force > 0))[0]
+    H = free_hamiltonian(sol, sc, nd.s[on[0]] if on.size else half, terms)
+    # H is conserved on the free part; the median over it is the value of the resolved bulk,
+    # not that of an unresolved clamp or touch-down layer (issue 10: the clamp value made
+    # (l, w, f_z) = (20, 19.5, 5) read phi = 174.7 deg instead of 161.9 deg)
+    T_h = _arc_tension_from_hamiltonian(float(np.median(H)), terms) if H.size else None
     a_h = _alpha_from_tension(sol["n_y"], sol["f_z"], T_h)
     T_est = -1.0 if T_h is None else T_h
     kind, clusters = classify_contact(nd.s, nd.force, nd.gap, opts["gap_tol"], T_est, a_h)
@@ -201,15 +217,35 @@ def contact_result(scene: Scene, nlp: ContactNLP, sol: dict[str, Any],
     alpha, s_td = _locate(kind, clusters, nd, half, a_h, sol, terms)
     values.update(_contact_values(kind, clusters, nd, alpha, s_td, kappa0, sol,
                                   terms.bending.modulus))
-    arrays = _contact_arrays(clusters, nd, points_on_mesh(nd.s, nlp.tau_c), sol, terms)
+    values["hamiltonian_spread_free"] = float(np.ptp(H)) if H.size else 0.0
+    arrays = _contact_arrays(clusters, nd, sc, sol, terms)
+    bad = _arc_extent_check(kind, values, nd.s[1] - nd.s[0])
     res = Result(model=scene.model, method=scene.method, effects=scene.effects,
-                 params=dict(scene.params), success=True, status=Status.SUCCESS,
+                 params=dict(scene.params), success=bad is None,
+                 status=Status.SUCCESS if bad is None else Status.MESH_NOT_CONVERGED,
                  values=values, arrays=arrays,
-                 message=f"energy minimum with non-penetration: {kind} contact")
+                 message=bad or f"energy minimum with non-penetration: {kind} contact")
     res.stats.update(stats)
     res.stats.update({"n_variables": nlp.n_x, "n_constraints": nlp.n_g,
                       "n_strain_variables": nlp.n_strain})
     return res
+
+
+def _arc_extent_check(kind: str, values: dict[str, Any], h: float) -> str | None:
+    """A-posteriori check of an arc: the half-angle from the Hamiltonian (accurate to ``h^2``)
+    and the angular position of the first contact node (accurate to about one interval, i.e.
+    ``h`` radians on the unit circle) are two estimates of the same touch-down; if they differ
+    by more than ``2 h`` the mesh does not resolve the solution (the message says so)."""
+    if kind != "arc":
+        return None
+    a, a_nodes = values["contact_half_angle"], values["contact_half_angle_nodes"]
+    if abs(a - a_nodes) <= 2 * h:
+        return None
+    return (f"complementarity: the contact half-angle from the Hamiltonian ({math.degrees(a):.4g}"
+            f" deg) and from the contact nodes ({math.degrees(a_nodes):.4g} deg) differ by more "
+            f"than two intervals (2h = {math.degrees(2 * h):.3g} deg): the mesh does not resolve "
+            "the boundary layers. Refine n_intervals, or use method = \"collocation\" (the arc "
+            "BVP), whose admissibility check decides whether the contact is one arc")
 
 
 def _touchdown_force(n_y: float, f_z: float, alpha: float) -> float:
