@@ -10,8 +10,9 @@ Usage (from any directory; the scenes are the bundled ``capstan_example`` and
 
     python examples/capstan_example.py [OUT.png] [--quick]
 
-``--quick`` solves the OCP on 8 instead of 32 collocation intervals (a smoke run: coarser, so
-the two methods agree less closely).
+``--quick`` is accepted for symmetry with the other examples and changes nothing: the OCP's
+two-mesh self-check refuses coarser meshes than the scene's 32 intervals for this example
+(on 24 intervals P(0+) still moves by more than 0.01 T0/D between meshes).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from claspopt.reporting import figures  # noqa: E402
 
 def main(out: Path, quick: bool = False) -> None:
     shoot = solve("capstan_example")
-    ocp = solve(load_scene("capstan_example_ocp", overrides=["ocp.intervals=8"] if quick else ()))
+    ocp = solve(load_scene("capstan_example_ocp"))
     keys = ("tension_liftoff", "shear_liftoff", "liftoff_delta_weight", "pressure_touchdown",
             "touchdown_delta_weight", "max_interior_impulse", "contact_length",
             "tension_ratio_alpha0", "tension_ratio_classic")

@@ -26,7 +26,7 @@ EXPECTED = {
     # holds for every alpha < 1, though its premise 1 - kappa D/2 >= 0 fails near the apex
     "capstan.coefficient_sign": C.HOLDS,
     # point or two-point contact at low loads for every rod of Fig. 2
-    "rod.circular_arc_contact": C.FAILS,
+    "rod.circular_arc_contact": C.ASSUMPTION_VIOLATED,
     "rod.boundary_layer_scaling": C.HOLDS,
     "rod.straight_rod_B": C.NOT_CHECKABLE,
 }
