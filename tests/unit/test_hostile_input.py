@@ -132,3 +132,22 @@ def test_failed_solve_prints_one_json_object(capsys):
     res = solve({"model": "rod_on_cylinder", "effects": ["bending"],
                  "params": {"length": 5.0, "width": 1.0, "f_z": 0.002}}, throw=False)
     assert not res.success
+
+
+def test_output_paths_and_dask_addresses_are_one_line_errors(tmp_path, capsys):
+    from claspopt.cli import UsageError, _dask_executor
+
+    afile = tmp_path / "F"
+    afile.write_text("")
+    code, _, err = _cli(capsys, "reproduce", "--out", str(afile))
+    assert code == 2 and "is a file; expected a directory" in err
+    code, _, err = _cli(capsys, "bench", "--out", str(afile), "--only", "clasp_shooting")
+    assert code == 2 and "is a file" in err
+    code, _, err = _cli(capsys, "sweep", EXAMPLE, "--grid", "theta_B_deg=10:20:2", "--out",
+                        str(afile / "x.csv"))
+    assert code == 2 and "sweep error" in err and not (afile / "x.csv").exists()
+    code, _, err = _cli(capsys, "sweep", EXAMPLE, "--grid", "theta_B_deg=10:20:2", "--out",
+                        str(tmp_path / "s.csv"), "--dask", "::::bad")
+    assert code == 2 and "is not a scheduler address" in err
+    with pytest.raises(UsageError, match="no scheduler reachable"):
+        _dask_executor("tcp://127.0.0.1:1", timeout=1.0)
