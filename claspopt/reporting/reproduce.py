@@ -3,7 +3,9 @@
 On the bundled scenes it writes into the output directory: ``summary.md``/``summary.json`` (every
 bundled scene solved), the figures of the paper's 1D theory (PNG), ``claims.md`` and
 ``claims.json`` (the paper's claims as executable checks) and ``bench.md`` (accuracy versus
-wall time), and prints a compact table. ``--quick`` runs the benchmarks with fewer repetitions.
+wall time; always the quick study here, the full one is ``claspopt bench``) and ``index.html``,
+and prints a compact table with the time of every step. ``--quick`` draws coarser figures and
+runs the claims' quick checks.
 """
 
 from __future__ import annotations
@@ -104,7 +106,9 @@ def _claims(out: Path, quick: bool, problems: Path) -> str:
 def _bench(out: Path, quick: bool, problems: Path) -> str:
     from .bench import bench_report
 
-    bench_report(out, quick, progress=False)
+    # the quick study: the rows the accuracy figure and the report need; the full study (more
+    # repetitions and meshes) is `claspopt bench`
+    bench_report(out, quick=True, progress=False)
     return "bench.md, fig_accuracy_vs_time.png"
 
 
