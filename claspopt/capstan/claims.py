@@ -5,6 +5,7 @@ Named by the model's spec; :mod:`claspopt.reporting.claims` runs and reports the
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -49,6 +50,20 @@ def _resolved_ocp(params: dict[str, float]):
     return r, 40
 
 
+@functools.lru_cache(maxsize=2)
+def _grid_solves(quick: bool) -> tuple[list, list]:
+    """The resolved OCP solves ``(params, result, intervals)`` of the claims' grid and the
+    unresolved points ``(params, status)``; shared by both pressure claims (solved once)."""
+    resolved, unresolved = [], []
+    for prm in _grid(quick):
+        r, n = _resolved_ocp(prm)
+        if r.success:
+            resolved.append((prm, r, n))
+        else:
+            unresolved.append((prm, str(r.status)))
+    return resolved, unresolved
+
+
 def _verdict(c: Claim, failed: list, unresolved: list, n: int) -> None:
     """HOLDS or FAILS from the points the OCP resolved (self-checks passed); points it could
     not resolve are listed, and make the claim not checkable if they are the majority."""
@@ -72,13 +87,10 @@ def claim_capstan_touchdown_pressure(quick: bool = False) -> Claim:
               "For the maximal-tension equilibrium the line pressure vanishes at touch-down.",
               paper_value=0.0, tolerance="OCP (default mesh, self-checks passed): "
               "P(0+) <= 1e-2 T0/D and -> 0 under refinement (40 -> 80 intervals, order > 2)")
-    worst_p, worst_order, failed, unresolved = 0.0, np.inf, [], []
+    worst_p, worst_order, failed = 0.0, np.inf, []
     grid = _grid(quick)
-    for prm in grid:
-        r, n = _resolved_ocp(prm)
-        if not r.success:
-            unresolved.append((prm, str(r.status)))
-            continue
+    resolved, unresolved = _grid_solves(quick)
+    for prm, r, n in resolved:
         fine = _ocp(prm, intervals=2 * n, mesh_check=False)
         p0, p1 = abs(r.pressure_touchdown), abs(fine.pressure_touchdown)
         order = np.log2(p0 / p1) if p1 > 0 else np.inf
@@ -101,13 +113,10 @@ def claim_capstan_liftoff_delta(quick: bool = False) -> Claim:
               "A Dirac delta of pressure must arise at lift-off, of weight alpha D S(L-); no "
               "delta at touch-down or in the interior.", tolerance="rel 1e-5 on the weight "
               "against the independent shooting; impulses <= 1e-8 elsewhere")
-    worst_rel, worst_imp, failed, unresolved = 0.0, 0.0, [], []
+    worst_rel, worst_imp, failed = 0.0, 0.0, []
     grid = _grid(quick)
-    for prm in grid:
-        oc, _ = _resolved_ocp(prm)
-        if not oc.success:
-            unresolved.append((prm, str(oc.status)))
-            continue
+    resolved, unresolved = _grid_solves(quick)
+    for prm, oc, _ in resolved:
         sh = solve({**CAPSTAN, "method": "shooting", "params": {**CAPSTAN["params"], **prm}})
         rel = abs(oc.liftoff_delta_weight / sh.liftoff_delta_weight - 1)
         imp = max(oc.max_interior_impulse, oc.touchdown_delta_weight)
