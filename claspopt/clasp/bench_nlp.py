@@ -226,8 +226,7 @@ BENCHES: dict[str, BenchSection] = {
         save=lambda m: {"levels": m.rows, "fit": m.info["fit"]}),
 }
 
-#: the corner-accuracy table as a bench section, not yet in BENCHES: registering it needs
-#: its name in tests/unit/test_bench.py (not this branch's file)
+#: the corner-accuracy table (issue 10's goal: kappa and Lambda at both apices and touch-downs)
 CORNERS = BenchSection(
     title="### Clasp NLP: apex and touch-down values against the closed forms",
     measure=measure_corners,
@@ -240,3 +239,5 @@ CORNERS = BenchSection(
              Column("order", "order", ".2f"), Column("indicator", "indicator", ".2e"),
              Column("status", "status"), Column("wall s", "wall_s", ".2f")),
     save=lambda m: m.rows)
+
+BENCHES["clasp_nlp_corners"] = CORNERS

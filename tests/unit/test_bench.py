@@ -125,7 +125,7 @@ def test_figure_writer_draws_panels_and_floors_zero_errors(tmp_path: Path):
 
 def test_registry_lists_every_bench_of_every_model_spec():
     names = {"clasp_shooting", "clasp_shooting_speed", "clasp_nlp_profiles",
-             "clasp_nlp_convergence", "clasp_nlp_scaling", "capstan_shooting",
+             "clasp_nlp_convergence", "clasp_nlp_scaling", "clasp_nlp_corners", "capstan_shooting",
              "capstan_shooting_batch", "capstan_ocp", "rod_on_cylinder"}
     benches = collect_benches()
     assert set(benches) == names
