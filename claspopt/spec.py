@@ -162,9 +162,9 @@ class ModelSpec:
 
     ``methods`` maps a method name to ``"module:function"``, imported only when solving, so
     that validating a scene never imports CasADi. ``check`` validates combinations of values
-    (called with the filled scene) and raises :class:`SceneError`. ``claims`` and ``benches``
-    name (as lazily imported module strings) the model's claim checks and benchmark cases:
-    the spec is the one registry of everything a model contributes.
+    (called with the filled scene) and raises :class:`SceneError`. ``claims``, ``benches`` and
+    ``studies`` name (as lazily imported module strings) the model's claim checks, benchmark
+    cases and report studies: the spec is the one registry of everything a model contributes.
     """
 
     name: str
@@ -180,6 +180,10 @@ class ModelSpec:
     claims: str | None = None
     #: modules holding the model's benchmark cases (each a dict ``BENCHES``)
     benches: tuple[str, ...] = ()
+    #: modules holding the model's studies for ``claspopt reproduce`` (each one step of the
+    #: report: ``units``, ``finish``, optional ``TITLE`` and ``CAPTIONS``; see
+    #: :mod:`claspopt.reporting.studies`)
+    studies: tuple[str, ...] = ()
 
     def param(self, name: str) -> Param:
         for p in self.params:

@@ -6,6 +6,7 @@ Named by the model's spec; :mod:`claspopt.reporting.claims` runs and reports the
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -50,18 +51,46 @@ def _resolved_ocp(params: dict[str, float]):
     return r, 40
 
 
+def grid_point(prm: dict[str, float]) -> dict[str, Any]:
+    """The evidence of one grid point for both pressure claims: the resolved OCP (default mesh,
+    or twice its intervals where its two-mesh check refuses it), P(0+) on twice its intervals
+    (the observed order), and the shooting's lift-off weight. Plain numbers (picklable), so
+    that the report may evaluate the points in parallel processes; an unresolved point keeps
+    only its status."""
+    r, n = _resolved_ocp(prm)
+    if not r.success:
+        return {"params": prm, "resolved": False, "status": str(r.status)}
+    fine = _ocp(prm, intervals=2 * n, mesh_check=False)
+    sh = solve({**CAPSTAN, "method": "shooting", "params": {**CAPSTAN["params"], **prm}})
+    return {"params": prm, "resolved": True, "intervals": n,
+            "p0": abs(r.pressure_touchdown), "p1": abs(fine.pressure_touchdown),
+            "weight_ocp": r.liftoff_delta_weight, "weight_shooting": sh.liftoff_delta_weight,
+            "impulse": max(r.max_interior_impulse, r.touchdown_delta_weight)}
+
+
 @functools.lru_cache(maxsize=2)
-def _grid_solves(quick: bool) -> tuple[list, list]:
-    """The resolved OCP solves ``(params, result, intervals)`` of the claims' grid and the
-    unresolved points ``(params, status)``; shared by both pressure claims (solved once)."""
-    resolved, unresolved = [], []
-    for prm in _grid(quick):
-        r, n = _resolved_ocp(prm)
-        if r.success:
-            resolved.append((prm, r, n))
-        else:
-            unresolved.append((prm, str(r.status)))
-    return resolved, unresolved
+def _grid_evidence(quick: bool) -> tuple[dict[str, Any], ...]:
+    """:func:`grid_point` over the claims' grid, in order; shared by both pressure claims
+    (each point solved once)."""
+    return tuple(grid_point(prm) for prm in _grid(quick))
+
+
+def _split(evidence: Sequence[dict[str, Any]]) -> tuple[list, list]:
+    """The resolved points and the unresolved ``(params, status)``; a point whose evaluation
+    raised (in a worker of the report) raises here, so the claim is reported not checkable."""
+    for e in evidence:
+        if "error" in e:
+            raise RuntimeError(f"grid point {e['params']}: {e['error']}")
+    return ([e for e in evidence if e["resolved"]],
+            [(e["params"], e["status"]) for e in evidence if not e["resolved"]])
+
+
+#: per-point work shared by checks, which the report may spread over processes: name ->
+#: (points(quick), evaluate(point) -> picklable evidence); a check named in GRIDDED takes the
+#: evidence of all points, in order, as ``check(quick, evidence)``
+GRIDS = {"ocp_grid": ("_grid", "grid_point")}
+GRIDDED = {"claim_capstan_touchdown_pressure": "ocp_grid",
+           "claim_capstan_liftoff_delta": "ocp_grid"}
 
 
 def _verdict(c: Claim, failed: list, unresolved: list, n: int) -> None:
@@ -82,17 +111,17 @@ def _verdict(c: Claim, failed: list, unresolved: list, n: int) -> None:
         c.detail += f"; not resolved, left out: {unresolved[:3]}"
 
 
-def claim_capstan_touchdown_pressure(quick: bool = False) -> Claim:
+def claim_capstan_touchdown_pressure(quick: bool = False,
+                                     evidence: Sequence[dict] | None = None) -> Claim:
     c = Claim("capstan.touchdown_pressure_zero", "SI 4.E; main text Fig. 4f",
               "For the maximal-tension equilibrium the line pressure vanishes at touch-down.",
               paper_value=0.0, tolerance="OCP (default mesh, self-checks passed): "
               "P(0+) <= 1e-2 T0/D and -> 0 under refinement (40 -> 80 intervals, order > 2)")
     worst_p, worst_order, failed = 0.0, np.inf, []
     grid = _grid(quick)
-    resolved, unresolved = _grid_solves(quick)
-    for prm, r, n in resolved:
-        fine = _ocp(prm, intervals=2 * n, mesh_check=False)
-        p0, p1 = abs(r.pressure_touchdown), abs(fine.pressure_touchdown)
+    resolved, unresolved = _split(_grid_evidence(quick) if evidence is None else evidence)
+    for e in resolved:
+        prm, p0, p1 = e["params"], e["p0"], e["p1"]
         order = np.log2(p0 / p1) if p1 > 0 else np.inf
         worst_p, worst_order = max(worst_p, p0), min(worst_order, order)
         if not (p0 <= 1e-2 and order > 2):
@@ -108,18 +137,18 @@ def claim_capstan_touchdown_pressure(quick: bool = False) -> Claim:
     return c
 
 
-def claim_capstan_liftoff_delta(quick: bool = False) -> Claim:
+def claim_capstan_liftoff_delta(quick: bool = False,
+                                evidence: Sequence[dict] | None = None) -> Claim:
     c = Claim("capstan.liftoff_delta", "SI 4.E",
               "A Dirac delta of pressure must arise at lift-off, of weight alpha D S(L-); no "
               "delta at touch-down or in the interior.", tolerance="rel 1e-5 on the weight "
               "against the independent shooting; impulses <= 1e-8 elsewhere")
     worst_rel, worst_imp, failed = 0.0, 0.0, []
     grid = _grid(quick)
-    resolved, unresolved = _grid_solves(quick)
-    for prm, oc, _ in resolved:
-        sh = solve({**CAPSTAN, "method": "shooting", "params": {**CAPSTAN["params"], **prm}})
-        rel = abs(oc.liftoff_delta_weight / sh.liftoff_delta_weight - 1)
-        imp = max(oc.max_interior_impulse, oc.touchdown_delta_weight)
+    resolved, unresolved = _split(_grid_evidence(quick) if evidence is None else evidence)
+    for e in resolved:
+        prm, imp = e["params"], e["impulse"]
+        rel = abs(e["weight_ocp"] / e["weight_shooting"] - 1)
         worst_rel, worst_imp = max(worst_rel, rel), max(worst_imp, imp)
         if not (rel <= 1e-5 and imp <= 1e-8):
             failed.append((prm, rel, imp))

@@ -28,12 +28,12 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from ..benchcase import BenchSection
+from ..benchcase import BenchSection, Measured
 from .bench_figures import accuracy_figure, section_figure
 from .bench_tables import section_markdown
 
 __all__ = ["collect_benches", "run_section", "bench_report", "run_bench", "record_rows",
-           "accuracy_figure"]
+           "accuracy_figure", "measure_section", "write_section", "write_report", "select"]
 
 
 def record_rows(out: Path, name: str, model: str, rows: Iterable[dict]) -> None:
@@ -66,10 +66,18 @@ def collect_benches() -> dict[str, tuple[str, BenchSection]]:
     return out
 
 
-def _run(name: str, model: str, section: BenchSection, out: Path, quick: bool) -> str:
-    """Measure one section, write its files into ``out`` and return its Markdown."""
+def measure_section(name: str, quick: bool) -> Measured:
+    """Run the measurements of the benchmark ``name`` (no files): one unit of work that
+    ``claspopt reproduce`` may run in a worker process; every ratio against a baseline in a
+    section compares timings taken in that one process."""
+    return collect_benches()[name][1].measure(quick)
+
+
+def write_section(name: str, measured: Measured, out: Path) -> str:
+    """Write the files of the benchmark ``name`` from its measured data into ``out`` and
+    return its Markdown."""
+    model, section = collect_benches()[name]
     out.mkdir(parents=True, exist_ok=True)
-    measured = section.measure(quick)
     if section.save is not None:
         (out / f"{name}.json").write_text(json.dumps(section.save(measured), indent=1))
     if section.accuracy is not None:
@@ -79,16 +87,19 @@ def _run(name: str, model: str, section: BenchSection, out: Path, quick: bool) -
     return section_markdown(section, measured)
 
 
+def _run(name: str, model: str, section: BenchSection, out: Path, quick: bool) -> str:
+    """Measure one section, write its files into ``out`` and return its Markdown."""
+    return write_section(name, section.measure(quick), out)
+
+
 def run_section(name: str, out: Path, quick: bool = False) -> str:
     """Run the benchmark ``name`` alone, write its files into ``out``, return its Markdown."""
     model, section = collect_benches()[name]
     return _run(name, model, section, out, quick)
 
 
-def bench_report(out: Path, quick: bool = False, only: Iterable[str] = (),
-                 progress: bool = True) -> str:
-    """Run the benchmarks (all, or those in ``only``), write ``out/bench.md`` and the figures,
-    and return the Markdown."""
+def select(only: Iterable[str] = ()) -> list[str]:
+    """The benchmark names to run: all, or those in ``only`` (checked)."""
     from ..spec import SceneError
 
     benches = collect_benches()
@@ -96,21 +107,37 @@ def bench_report(out: Path, quick: bool = False, only: Iterable[str] = (),
     for name in only:
         if name not in benches:
             raise SceneError(f"--only: got {name!r}, expected one of {', '.join(benches)}")
-    selected = {k: v for k, v in benches.items() if not only or k in only}
-    out.mkdir(parents=True, exist_ok=True)
-    sections = [f"# claspopt bench{' (quick)' if quick else ''}", ""]
-    for name, (model, section) in tqdm(selected.items(), desc="bench", unit="bench",
-                                       disable=not progress):
+    return [k for k in benches if not only or k in only]
+
+
+def write_report(out: Path, sections: list[tuple[str, str, float]], quick: bool,
+                 title: str = "") -> str:
+    """``out/bench.md`` from ``(name, markdown, seconds)`` of sections already written, and
+    the accuracy-versus-time figure; returns the Markdown."""
+    lines = [f"# claspopt bench{' (quick)' if quick else ''}{title}", ""]
+    for name, markdown, seconds in sections:
         # how long the section ran, for the reader; not a measurement (those use the timer)
-        t0 = time.perf_counter()
-        sections.append(_run(name, model, section, out, quick))
-        sections.append(f"_{name}: {time.perf_counter() - t0:.1f} s_\n")
+        lines += [markdown, f"_{name}: {seconds:.1f} s_\n"]
     # rows of benches run earlier into the same directory stay in the figure
-    if accuracy_figure(out, benches) is not None:
-        sections.append("![accuracy versus time](fig_accuracy_vs_time.png)")
-    text = "\n".join(sections)
+    if accuracy_figure(out, collect_benches()) is not None:
+        lines.append("![accuracy versus time](fig_accuracy_vs_time.png)")
+    text = "\n".join(lines)
     (out / "bench.md").write_text(text + "\n")
     return text
+
+
+def bench_report(out: Path, quick: bool = False, only: Iterable[str] = (),
+                 progress: bool = True) -> str:
+    """Run the benchmarks (all, or those in ``only``), write ``out/bench.md`` and the figures,
+    and return the Markdown."""
+    names = select(only)
+    out.mkdir(parents=True, exist_ok=True)
+    sections = []
+    for name in tqdm(names, desc="bench", unit="bench", disable=not progress):
+        t0 = time.perf_counter()
+        markdown = run_section(name, out, quick)
+        sections.append((name, markdown, time.perf_counter() - t0))
+    return write_report(out, sections, quick)
 
 
 def run_bench(out: Path, quick: bool = False, only: Iterable[str] = ()) -> int:

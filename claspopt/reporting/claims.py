@@ -22,8 +22,9 @@ from typing import Any
 from ..claim import ASSUMPTION_VIOLATED, FAILS, HOLDS, NOT_CHECKABLE, VERDICTS, Claim
 from ..models import MODELS
 
-__all__ = ["Claim", "checks", "run_claims", "claims_markdown", "write_claims", "HOLDS",
-           "FAILS", "ASSUMPTION_VIOLATED", "NOT_CHECKABLE", "VERDICTS"]
+__all__ = ["Claim", "checks", "run_claims", "run_check", "claims_markdown", "write_claims",
+           "HOLDS", "FAILS", "ASSUMPTION_VIOLATED", "NOT_CHECKABLE", "VERDICTS",
+           "claim_modules", "grid_point"]
 
 
 def checks() -> dict[str, list[Callable[[bool], Claim]]]:
@@ -33,9 +34,45 @@ def checks() -> dict[str, list[Callable[[bool], Claim]]]:
             for name, spec in MODELS.items() if spec.claims}
 
 
+def claim_modules() -> dict[str, str]:
+    """The claims module of each model that has one (model name -> module string)."""
+    return {name: spec.claims for name, spec in MODELS.items() if spec.claims}
+
+
+def _not_checkable(model: str, check: Callable, exc: Exception) -> Claim:
+    return Claim(f"{model}.{check.__name__}", "?", check.__doc__ or "", verdict=NOT_CHECKABLE,
+                 detail=f"check raised {type(exc).__name__}: {exc}")
+
+
+def run_check(model: str, name: str, quick: bool, evidence: Any = None) -> Claim:
+    """Run the check ``name`` of ``model``'s claims module; a check that raises becomes
+    ``not checkable``. ``evidence``: the per-point results of the check's grid (a module's
+    ``GRIDDED`` checks, see :func:`grid_point`), computed by the caller; ``None``: the check
+    computes them itself."""
+    module = importlib.import_module(claim_modules()[model])
+    check = getattr(module, name)
+    try:
+        if evidence is not None:
+            return check(quick, evidence)
+        return check(quick)
+    except Exception as exc:  # report, do not hide
+        return _not_checkable(model, check, exc)
+
+
+def grid_point(module: str, evaluate: str, point: Any) -> Any:
+    """One point of a claims module's grid (``GRIDS``: the per-point work that several of its
+    checks share). An exception is returned as ``{"params": point, "error": ...}``, so that the
+    checks that use it report it (``not checkable``) as when they run in one process."""
+    try:
+        return getattr(importlib.import_module(module), evaluate)(point)
+    except Exception as exc:
+        return {"params": point, "error": f"{type(exc).__name__}: {exc}"}
+
+
 def run_claims(quick: bool = False, progress: Callable[[str], None] | None = None
                ) -> list[Claim]:
-    """Run every registered check; a check that raises becomes ``not checkable``."""
+    """Run every registered check in this process; a check that raises becomes
+    ``not checkable``."""
     out = []
     for model, model_checks in checks().items():
         for check in model_checks:
@@ -44,9 +81,7 @@ def run_claims(quick: bool = False, progress: Callable[[str], None] | None = Non
             try:
                 out.append(check(quick))
             except Exception as exc:  # report, do not hide
-                out.append(Claim(f"{model}.{check.__name__}", "?", check.__doc__ or "",
-                                 verdict=NOT_CHECKABLE,
-                                 detail=f"check raised {type(exc).__name__}: {exc}"))
+                out.append(_not_checkable(model, check, exc))
     return out
 
 

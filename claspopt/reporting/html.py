@@ -2,7 +2,8 @@
 
 The page is built from what the other steps wrote into the output directory: the summary table
 (``summary.md``), the claims with their verdicts (``claims.json``), the bench summary
-(``bench.md``) and every figure (``*.png``) with a caption, plus links to the data files. It
+(``bench.md``), every figure (``*.png``) with a caption and the timing table of the run
+(``timings.md``), plus links to the data files. It
 needs no JavaScript and no network (inline CSS; images and files by relative links), so the
 output directory can be copied or archived as it is. A part another step did not write is
 named as missing on the page rather than left out silently.
@@ -189,10 +190,10 @@ def markdown_captions(text: str) -> dict[str, str]:
     return captions
 
 
-def _section_figures(out: Path) -> str:
+def _section_figures(out: Path, extra: dict[str, str] | None = None) -> str:
     bench = out / "bench.md"
     captions = {**(markdown_captions(bench.read_text(encoding="utf-8"))
-                   if bench.is_file() else {}), **CAPTIONS}
+                   if bench.is_file() else {}), **(extra or {}), **CAPTIONS}
     order = list(CAPTIONS)  # the paper's figures first, in the order of the steps
     figs = []
     for png in sorted(out.glob("*.png"), key=lambda p: (
@@ -212,14 +213,17 @@ def _section_files(out: Path) -> str:
     return "<ul>\n" + "\n".join(items) + "\n</ul>"
 
 
-def write_html(out: Path, title: str = "claspopt reproduce") -> Path:
-    """Write ``out/index.html`` from the report files in ``out``; returns its path."""
+def write_html(out: Path, title: str = "claspopt reproduce",
+               captions: dict[str, str] | None = None) -> Path:
+    """Write ``out/index.html`` from the report files in ``out``; returns its path.
+    ``captions``: more figure captions (e.g. the models' studies'), by PNG file name."""
     from .. import __version__
 
     sections = [("summary", "Bundled scenes", _section_markdown(out, "summary.md")),
                 ("claims", "The paper's claims", _section_claims(out)),
                 ("bench", "Benchmarks", _section_markdown(out, "bench.md")),
-                ("figures", "Figures", _section_figures(out)),
+                ("figures", "Figures", _section_figures(out, captions)),
+                ("timings", "Timings", _section_markdown(out, "timings.md")),
                 ("files", "Files", _section_files(out))]
     nav = " ".join(f'<a href="#{key}">{head}</a>' for key, head, _ in sections)
     body = "\n".join(f'<h2 id="{key}">{head}</h2>\n{text}' for key, head, text in sections)

@@ -2,145 +2,143 @@
 
 On the bundled scenes it writes into the output directory: ``summary.md``/``summary.json`` (every
 bundled scene solved), the figures of the paper's 1D theory (PNG), ``claims.md`` and
-``claims.json`` (the paper's claims as executable checks) and ``bench.md`` (accuracy versus
-wall time; always the quick study here, the full one is ``claspopt bench``) and ``index.html``,
-and prints a compact table with the time of every step. ``--quick`` draws coarser figures and
-runs the claims' quick checks.
+``claims.json`` (the paper's claims as executable checks), ``bench.md`` (accuracy versus wall
+time: the quick study of the sections whose rows the figures draw; the full study is
+``claspopt bench``), the files of every model's registered studies, ``timings.md`` and
+``index.html``, and prints the timing table. ``--quick`` draws coarser figures and runs the
+claims' quick checks.
+
+Each step (:mod:`claspopt.reporting.steps`, then one per study a model's spec names in
+``studies``, see :mod:`claspopt.reporting.studies`) is split into units of work that run in
+``jobs`` worker processes (:mod:`claspopt.reporting.runner`; default: one per core); a step's
+files are written in this process as soon as its units are done, from their results in the
+planned order, so the report is the same for any ``jobs`` (``jobs = 1``: everything in this
+process, in order). The timing table gives, per step, the wall and CPU seconds of its units
+(summed over the processes that ran them) and, in its last row, the run's own wall time and
+the CPU time of all its processes.
 """
 
 from __future__ import annotations
 
-import json
+import resource
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 from tqdm import tqdm
 
-from ..api import solve
-from ..scene import SceneError, bundled_problems, load_scene
+from ..scene import bundled_problems
+from .runner import Done, default_jobs, run_tasks
+from .steps import BUILTIN_STEPS, SUMMARY_KEYS, Run, Step
 
-__all__ = ["reproduce", "STEPS", "SUMMARY_KEYS"]
+__all__ = ["reproduce", "STEPS", "SUMMARY_KEYS", "steps"]
 
-#: the columns of the printed table, per model
-SUMMARY_KEYS = {
-    "ideal_clasp": ("contact_halflength_A", "contact_halflength_B", "tension_B", "tip_gap",
-                    "curvature_A_apex", "max_line_pressure_A"),
-    "capstan": ("tension_liftoff", "liftoff_delta_weight", "pressure_touchdown",
-                "tension_ratio_alpha0", "tension_ratio_classic"),
-    "rod_on_cylinder": ("phi_deg", "c_z", "f_z", "s_touchdown", "contact"),
-}
-
-
-def _summary(out: Path, quick: bool, problems: Path) -> str:
-    files = sorted(problems.glob("*.toml"))
-    if not files:
-        raise SceneError(f"no scenes (*.toml) found in {str(problems)!r}")
-    rows = []
-    for f in files:
-        res = solve(load_scene(f), throw=False)
-        rows.append({"scene": f.stem, **res.to_dict()})
-    (out / "summary.json").write_text(json.dumps(rows, indent=1))
-    lines = ["| scene | model | method | status | time (ms) | outputs |",
-             "|---|---|---|---|---|---|"]
-    for r in rows:
-        keys = SUMMARY_KEYS.get(r["model"], ())
-        vals = ", ".join(f"{k}={r[k]:.6g}" if isinstance(r.get(k), float) else f"{k}={r[k]}"
-                         for k in keys if k in r)
-        lines.append(f"| {r['scene']} | {r['model']} | {r['method']} | {r['status']} | "
-                     f"{r['wall_time_s'] * 1e3:.2f} | {vals} |")
-    table = "\n".join(lines)
-    (out / "summary.md").write_text(table + "\n")
-    failed = [r["scene"] for r in rows if not r["success"]]
-    return (f"{len(rows)} bundled scenes solved, {len(failed)} failed"
-            + (f": {', '.join(failed)}" if failed else ""))
-
-
-def _figures_clasp(out: Path, quick: bool, problems: Path) -> str:
-    from . import figures
-
-    figures.clasp_3d(out / "fig_clasp_3d.png")
-    figures.contact_diamonds(out / "fig_contact_diamonds.png")
-    return "fig_clasp_3d.png, fig_contact_diamonds.png"
-
-
-def _figures_capstan(out: Path, quick: bool, problems: Path) -> str:
-    from . import figures
-
-    figures.capstan_example(out / "fig_capstan_example.png")
-    return "fig_capstan_example.png"
-
-
-def _atlas(out: Path, quick: bool, problems: Path) -> str:
-    from . import figures
-
-    n = 12 if quick else 35
-    figures.atlas(out / "atlas", n=n, progress=False)
-    (out / "fig_atlas.png").write_bytes((out / "atlas" / "fig_atlas.png").read_bytes())
-    return f"fig_atlas.png ({n} x {n} sweeps in atlas/)"
-
-
-def _figures_rod(out: Path, quick: bool, problems: Path) -> str:
-    import numpy as np
-
-    from . import figures
-
-    loads = np.geomspace(0.2, 0.002, 16) if quick else None  # continuation from high load
-    text = figures.rod_curves(out, loads=loads, verbose=False)
-    (out / "rod_contact_ranges.txt").write_text(text + "\n")
-    return ("rod_opening_angle_curves.png/.csv, rod_boundary_layers.png, "
-            "rod_contact_ranges.txt")
-
-
-def _claims(out: Path, quick: bool, problems: Path) -> str:
-    from .claims import run_claims, write_claims
-
-    claims = run_claims(quick=quick)
-    write_claims(claims, out)
-    from ..claim import VERDICTS
-
-    counts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
-    return ", ".join(f"{n} {v}" for v, n in counts.items())
-
-
-def _bench(out: Path, quick: bool, problems: Path) -> str:
-    from .bench import bench_report
-
-    # the quick study: the rows the accuracy figure and the report need; the full study (more
-    # repetitions and meshes) is `claspopt bench`
-    bench_report(out, quick=True, progress=False)
-    return "bench.md, fig_accuracy_vs_time.png"
-
-
-def _html(out: Path, quick: bool, problems: Path) -> str:
+def _html(run: Run, _done: list[Done]) -> str:
     from .html import write_html
+    from .studies import study_captions
 
-    return write_html(out).name
-
-
-#: (name, step) in order; each step writes into the output directory and returns a summary
-STEPS: list[tuple[str, Callable[[Path, bool, Path], str]]] = [
-    ("bundled scenes", _summary),
-    ("clasp figures", _figures_clasp),
-    ("capstan figure", _figures_capstan),
-    ("atlas", _atlas),
-    ("rod figures", _figures_rod),
-    ("claims", _claims),
-    ("bench", _bench),
-    ("html report", _html),  # last: it shows what the steps above wrote
-]
+    return write_html(run.out, captions=study_captions()).name
 
 
-def reproduce(out: Path, quick: bool = False, problems: Path | None = None) -> int:
-    """Run every step into ``out``; print a compact table. Returns the exit status."""
-    problems = problems or bundled_problems()
+HTML_STEP = Step("html report", lambda run: [], _html)
+
+#: the built-in steps in order, the page last; :func:`steps` inserts the models' studies
+#: before the page
+STEPS: list[Step] = [*BUILTIN_STEPS, HTML_STEP]
+
+
+def steps() -> list[Step]:
+    """The steps of a run: the built-in ones, one per registered study, the page."""
+    from .studies import study_steps
+
+    return [*BUILTIN_STEPS, *study_steps(), HTML_STEP]
+
+
+def _cpu_all() -> float:
+    """CPU seconds of this process and of its finished child processes."""
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+class _Table:
+    """Per step: its summary, units, wall and CPU seconds (units plus its finish here)."""
+
+    def __init__(self, names: list[str]) -> None:
+        self.rows = {n: {"text": "", "units": 0, "wall": 0.0, "cpu": 0.0} for n in names}
+
+    def add(self, name: str, wall: float, cpu: float, units: int = 0) -> None:
+        row = self.rows[name]
+        row["wall"] += wall
+        row["cpu"] += cpu
+        row["units"] += units
+
+    def markdown(self, wall: float, cpu: float, jobs: int, run: Run) -> str:
+        lines = ["| step | result | units | wall of its units (s) | CPU of its units (s) |",
+                 "|---|---|---|---|---|"]
+        lines += [f"| {n} | {r['text']} | {r['units']} | {r['wall']:.1f} | {r['cpu']:.1f} |"
+                  for n, r in self.rows.items()]
+        mode = "--quick" if run.quick else "--full" if run.full else "default"
+        lines.append(f"| **total** | {mode} run, {jobs} worker process"
+                     f"{'es' if jobs > 1 else ''} | {sum(r['units'] for r in self.rows.values())}"
+                     f" | **{wall:.1f}** (the run) | **{cpu:.1f}** (all processes) |")
+        return "\n".join(lines)
+
+
+def _finisher(run: Run, plan: list[tuple[Step, list]], table: _Table):
+    """``(on_done, finish)``: ``on_done`` for :func:`run_tasks` records each unit and finishes
+    a step (in this process) once all its units are done; ``finish(k)`` finishes step k."""
+    owner = [(k, j) for k, (_, tasks) in enumerate(plan) for j in range(len(tasks))]
+    left = [len(tasks) for _, tasks in plan]
+    done: list[list] = [[None] * len(tasks) for _, tasks in plan]
+
+    def finish(k: int) -> None:
+        step = plan[k][0]
+        t0, c0 = time.perf_counter(), time.process_time()
+        table.rows[step.name]["text"] = step.finish(run, done[k])
+        table.add(step.name, time.perf_counter() - t0, time.process_time() - c0)
+
+    def on_done(items: list[tuple[int, Done]]) -> None:
+        for i, d in items:
+            k, j = owner[i]
+            done[k][j] = d
+            table.add(plan[k][0].name, d.wall_s, d.cpu_s, 1)
+            left[k] -= 1
+            if left[k] == 0:
+                finish(k)
+
+    return on_done, finish
+
+
+def reproduce(out: Path, quick: bool = False, problems: Path | None = None,
+              full: bool = False, jobs: int | None = None) -> int:
+    """Run every step into ``out`` in ``jobs`` worker processes (default: one per core;
+    1: all in this process); print the timing table. Returns the exit status.
+
+    ``full`` runs the claims on their full grids (the default run already does; the flag
+    overrides ``quick`` for the claims, see the README)."""
+    t0, c0 = time.perf_counter(), _cpu_all()
+    jobs = default_jobs() if jobs is None else jobs
     out.mkdir(parents=True, exist_ok=True)
-    report = []
-    for name, step in tqdm(STEPS, desc="reproduce", unit="step"):
-        t0 = time.perf_counter()
-        report.append((name, step(out, quick, problems), time.perf_counter() - t0))
-    print("| step | result | time (s) |\n|---|---|---|")
-    for name, text, dt in report:
-        print(f"| {name} | {text} | {dt:.1f} |")
-    print(f"\nreport written to {out}/ (summary.md, claims.md, bench.md, *.png)")
+    run = Run(out, quick, full, problems or bundled_problems())
+    all_steps = steps()
+    table = _Table([s.name for s in all_steps])
+    plan = [(s, s.plan(run)) for s in all_steps[:-1]]  # every plan first: errors before work
+    tasks = [t for _, ts in plan for t in ts]
+    on_done, finish = _finisher(run, plan, table)
+    with tqdm(total=len(tasks), desc="reproduce", unit="unit") as bar:
+        def progress(items: list[tuple[int, Done]]) -> None:
+            bar.update(len(items))
+            on_done(items)
+
+        run_tasks(tasks, jobs, on_done=progress)
+    for k, (_, ts) in enumerate(plan):
+        if not ts:
+            finish(k)
+    table.rows[HTML_STEP.name]["text"] = "index.html"
+    text = table.markdown(time.perf_counter() - t0, _cpu_all() - c0, jobs, run)
+    (out / "timings.md").write_text("# Timings of this run\n\n" + text + "\n")
+    HTML_STEP.finish(run, [])
+    print(text)
+    print(f"\nreport written to {out}/ (index.html, summary.md, claims.md, bench.md, "
+          "timings.md, *.png)")
     return 0
