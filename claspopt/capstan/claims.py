@@ -85,10 +85,19 @@ def _split(evidence: Sequence[dict[str, Any]]) -> tuple[list, list]:
             [(e["params"], e["status"]) for e in evidence if not e["resolved"]])
 
 
+def grid_group(prm: dict[str, float]) -> tuple:
+    """Points with the same key share their built OCPs (geometry and touch-down layer mesh:
+    mu alpha rounded down to a power of 2, see ``layer_first``), so the report evaluates them
+    in one process, one after the other (a cached build, warm-started)."""
+    return (prm["theta_A_deg"], prm["theta_B_deg"],
+            float(np.floor(np.log2(prm["mu"] * prm["alpha"]))))
+
+
 #: per-point work shared by checks, which the report may spread over processes: name ->
-#: (points(quick), evaluate(point) -> picklable evidence); a check named in GRIDDED takes the
-#: evidence of all points, in order, as ``check(quick, evidence)``
-GRIDS = {"ocp_grid": ("_grid", "grid_point")}
+#: (points(quick), evaluate(point) -> picklable evidence, group(point) -> key of the points
+#: that share a process); a check named in GRIDDED takes the evidence of all points, in
+#: order, as ``check(quick, evidence)``
+GRIDS = {"ocp_grid": ("_grid", "grid_point", "grid_group")}
 GRIDDED = {"claim_capstan_touchdown_pressure": "ocp_grid",
            "claim_capstan_liftoff_delta": "ocp_grid"}
 

@@ -33,7 +33,7 @@ from .bench_figures import accuracy_figure, section_figure
 from .bench_tables import section_markdown
 
 __all__ = ["collect_benches", "run_section", "bench_report", "run_bench", "record_rows",
-           "accuracy_figure", "measure_section", "write_section", "write_report", "select"]
+           "accuracy_figure", "write_section", "write_report", "select"]
 
 
 def record_rows(out: Path, name: str, model: str, rows: Iterable[dict]) -> None:
@@ -64,13 +64,6 @@ def collect_benches() -> dict[str, tuple[str, BenchSection]]:
                 continue
             out.update({name: (spec.name, section) for name, section in mod.BENCHES.items()})
     return out
-
-
-def measure_section(name: str, quick: bool) -> Measured:
-    """Run the measurements of the benchmark ``name`` (no files): one unit of work that
-    ``claspopt reproduce`` may run in a worker process; every ratio against a baseline in a
-    section compares timings taken in that one process."""
-    return collect_benches()[name][1].measure(quick)
 
 
 def write_section(name: str, measured: Measured, out: Path) -> str:

@@ -174,9 +174,10 @@ def _finish_rods(run: Run, done: list[Done]) -> str:
 
 
 # ----------------------------------------------------------------------- claims
-#: rough seconds per claim check, per grid point of a shared grid otherwise 1
-_CHECK_COST = {"claim_pressure_peaks_at_corners": 20.0, "claim_two_fold_symmetry": 10.0,
-               "claim_rod_circular_arc": 20.0, "claim_rod_boundary_layer": 10.0}
+#: rough seconds per claim check (otherwise 1) and per point of a check's grid
+_CHECK_COST = {"claim_pressure_peaks_at_corners": 20.0, "claim_two_fold_symmetry": 8.0,
+               "claim_rod_boundary_layer": 10.0}
+_GRID_COST = {"ocp_grid": 6.0, "arc_grid": 10.0}
 
 
 def _claims_plan(run: Run) -> list[Task]:
@@ -187,11 +188,12 @@ def _claims_plan(run: Run) -> list[Task]:
     for model, model_checks in checks().items():
         mod = __import__(modules[model], fromlist=["_"])
         gridded = getattr(mod, "GRIDDED", {})
-        for grid, (points, evaluate) in getattr(mod, "GRIDS", {}).items():
+        for grid, (points, evaluate, *group) in getattr(mod, "GRIDS", {}).items():
             for j, point in enumerate(getattr(mod, points)(run.quick)):
+                key = getattr(mod, group[0])(point) if group else j
                 tasks.append(Task("claspopt.reporting.claims:grid_point",
-                                  (modules[model], evaluate, point), 6.0,
-                                  key=(model, grid, j)))
+                                  (modules[model], evaluate, point), _GRID_COST.get(grid, 5.0),
+                                  group=f"{model}:{grid}:{key}", key=(model, grid, j)))
         for check in model_checks:
             if check.__name__ not in gridded:
                 tasks.append(Task("claspopt.reporting.claims:run_check",
@@ -241,15 +243,16 @@ def reproduce_benches() -> list[str]:
 
 
 def _plan_bench(run: Run) -> list[Task]:
-    return [Task("claspopt.reporting.bench:measure_section", (name, True), 10.0, key=name)
+    # each unit measures a section and writes its files (figures, rows) where it ran: a
+    # section's measured data may hold solver results that do not pickle
+    return [Task("claspopt.reporting.bench:run_section", (name, run.out, True), 10.0, key=name)
             for name in reproduce_benches()]
 
 
 def _finish_bench(run: Run, done: list[Done]) -> str:
-    from .bench import write_report, write_section
+    from .bench import write_report
 
-    sections = [(d.task.key, write_section(d.task.key, d.value, run.out), d.wall_s)
-                for d in done]
+    sections = [(d.task.key, d.value, d.wall_s) for d in done]
     write_report(run.out, sections, True, title=" (the sections the report's figures draw; "
                  "all of them: claspopt bench)")
     return f"bench.md, fig_accuracy_vs_time.png ({len(sections)} sections)"

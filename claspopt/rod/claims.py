@@ -5,6 +5,10 @@ Named by the model's spec; :mod:`claspopt.reporting.claims` runs and reports the
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 
 from ..api import solve
@@ -12,7 +16,41 @@ from ..claim import ASSUMPTION_VIOLATED, FAILS, HOLDS, NOT_CHECKABLE, Claim
 from ..result import SolverError
 
 
-def claim_rod_circular_arc(quick: bool = False) -> Claim:
+def _arc_points(quick: bool) -> list[tuple[int, float]]:
+    """(rod index in FIG2_RODS, f_z) of the circular-arc check."""
+    from .curves import FIG2_RODS
+
+    loads = (0.005, 0.15) if quick else (0.005, 0.05, 0.15)
+    return [(i, fz) for i in range(len(FIG2_RODS)) for fz in loads]
+
+
+def arc_point(point: tuple[int, float]) -> dict[str, Any]:
+    """One rod at one load: the arc BVP's status and the contact type the complementarity
+    method finds (each solve on its own, from the scene: independent of the other points)."""
+    from .curves import FIG2_RODS
+
+    case, fz = FIG2_RODS[point[0]], point[1]
+    try:
+        arc_status = str(solve(case.scene(fz, "collocation"), throw=False).status)
+    except SolverError as exc:  # the arc branch does not reach this load at all
+        arc_status = f"no arc solution ({exc.status})"
+    comp = solve(case.scene(fz, "complementarity"))
+    return {"params": point, "arc_status": arc_status, "contact": comp.contact}
+
+
+@functools.lru_cache(maxsize=2)
+def _arc_evidence(quick: bool) -> tuple[dict[str, Any], ...]:
+    return tuple(arc_point(p) for p in _arc_points(quick))
+
+
+#: per-point work of a check, which the report may spread over processes (see
+#: claspopt.capstan.claims.GRIDS)
+GRIDS = {"arc_grid": ("_arc_points", "arc_point")}
+GRIDDED = {"claim_rod_circular_arc": "arc_grid"}
+
+
+def claim_rod_circular_arc(quick: bool = False, evidence: Sequence[dict] | None = None
+                           ) -> Claim:
     from .curves import FIG2_RODS
 
     c = Claim("rod.circular_arc_contact", "SI 4.C; main text Fig. 2 (dashed lines)",
@@ -26,22 +64,18 @@ def claim_rod_circular_arc(quick: bool = False) -> Claim:
                       "force >= 0, no penetration), computed from its solution",
               by_construction="the arc BVP (collocation) imposes one arc: that it returns an "
                               "arc is no test; its admissibility is")
-    loads = (0.005, 0.15) if quick else (0.005, 0.05, 0.15)
     fails = []
-    for case in FIG2_RODS:
-        kinds = []
-        for fz in loads:
-            try:
-                arc_status = solve(case.scene(fz, "collocation"), throw=False).status
-            except SolverError as exc:  # the arc branch does not reach this load at all
-                arc_status = f"no arc solution ({exc.status})"
-            comp = solve(case.scene(fz, "complementarity"))
-            kinds.append(comp.contact)
-            if arc_status != "success" or comp.contact != "arc":
-                fails.append(f"{case.name} at f_z = {fz}: complementarity finds "
-                             f"{comp.contact!r}; arc BVP: {arc_status}")
-        c.computed[case.name] = ", ".join(f"{fz}: {k}" for fz, k in zip(loads, kinds,
-                                                                        strict=True))
+    evidence = _arc_evidence(quick) if evidence is None else evidence
+    for e in evidence:
+        if "error" in e:
+            raise RuntimeError(f"point {e['params']}: {e['error']}")
+    for index, case in enumerate(FIG2_RODS):
+        mine = [e for e in evidence if e["params"][0] == index]
+        for e in mine:
+            if e["arc_status"] != "success" or e["contact"] != "arc":
+                fails.append(f"{case.name} at f_z = {e['params'][1]}: complementarity finds "
+                             f"{e['contact']!r}; arc BVP: {e['arc_status']}")
+        c.computed[case.name] = ", ".join(f"{e['params'][1]}: {e['contact']}" for e in mine)
     # the one-arc contact is the paper's modelling assumption (SI 4.C: "we make the following
     # strong simplifying assumption"), not a result: where it fails, it is violated
     c.verdict = ASSUMPTION_VIOLATED if fails else HOLDS

@@ -141,13 +141,20 @@ def test_capstan_claims_from_handed_evidence():
     assert c.verdict == NOT_CHECKABLE and "boom" in c.detail
 
 
-def test_claims_plan_spreads_the_capstan_grid():
+def test_claims_plan_spreads_the_shared_grids():
     from claspopt.capstan import claims as cc
     from claspopt.reporting.steps import _claims_plan
+    from claspopt.rod import claims as rc
 
     tasks = _claims_plan(Run(None, True, False, None))
     grid = [t for t in tasks if t.fn.endswith(":grid_point")]
-    assert [t.args[2] for t in grid] == cc._grid(True)
+    ocp = [t for t in grid if t.args[0] == "claspopt.capstan.claims"]
+    assert [t.args[2] for t in ocp] == cc._grid(True)
+    # points sharing a built OCP (geometry, layer) run in one process
+    assert len({t.group for t in ocp}) == len({cc.grid_group(p) for p in cc._grid(True)})
+    arc = [t for t in grid if t.args[0] == "claspopt.rod.claims"]
+    assert [t.args[2] for t in arc] == rc._arc_points(True)
     checks = [t.args[1] for t in tasks if t.fn.endswith(":run_check")]
     assert "claim_capstan_touchdown_pressure" not in checks
+    assert "claim_rod_circular_arc" not in checks
     assert "claim_capstan_limits" in checks and "claim_contact_length" in checks
