@@ -3,7 +3,7 @@
 ``claspopt solve SCENE [--method M] [--set K=V ...] [--json]``  (SCENE: a path or a bundled name)
 ``claspopt list``  (the bundled scenes with their descriptions)
 ``claspopt describe SCENE [--method M] [--set K=V ...]``
-``claspopt reproduce [--out DIR] [--quick] [--full] [--jobs N] [--problems DIR]``
+``claspopt reproduce [--out DIR] [--quick] [--jobs N] [--problems DIR]``
 ``claspopt sweep SCENE --grid KEY=START:STOP:N [...] --out FILE [--workers N] [--resume]``
 ``claspopt bench [--quick] [--out DIR] [--only NAME ...]``
 
@@ -50,8 +50,6 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("reproduce", help="the main job: solve and summarise the bundled scenes")
     p.add_argument("--out", default="claspopt-report", help="output directory")
     p.add_argument("--quick", action="store_true", help="a faster, coarser run")
-    p.add_argument("--full", action="store_true",
-                   help="the claims on their full grids (overrides --quick for the claims)")
     p.add_argument("--jobs", type=int, default=None,
                    help="worker processes (default: one per core; 1: all in this process)")
     p.add_argument("--problems", default=None, help="directory of scenes (default: bundled)")
@@ -164,8 +162,7 @@ def _run(args: argparse.Namespace) -> int:
 
         if args.jobs is not None and args.jobs < 1:
             raise UsageError(f"--jobs: got {args.jobs}, expected a positive integer")
-        return reproduce(_output_dir(args.out), quick=args.quick, full=args.full,
-                         jobs=args.jobs,
+        return reproduce(_output_dir(args.out), quick=args.quick, jobs=args.jobs,
                          problems=Path(args.problems) if args.problems else None)
     if args.command == "sweep":
         return _sweep(args)

@@ -33,12 +33,11 @@ SUMMARY_KEYS = {
 
 
 class Run(NamedTuple):
-    """What a step needs to know about the run: output directory, ``--quick``, ``--full``
-    and the directory of scenes."""
+    """What a step needs to know about the run: output directory, ``--quick`` and the
+    directory of scenes."""
 
     out: Path
     quick: bool
-    full: bool
     problems: Path
 
 

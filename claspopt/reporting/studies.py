@@ -9,7 +9,7 @@ the page), without any change to the reporting code. A study module exposes
 
 ``TITLE``
     optional: the step's name in the timing table (default: the module's name);
-``units(quick: bool, full: bool) -> list[tuple[str, tuple, float]]``
+``units(quick: bool) -> list[tuple[str, tuple, float]]``
     the units of work: ``(function, args, cost)`` with ``function`` the name of a function of
     the module, ``args`` picklable, ``cost`` an estimate in seconds (only to start the longest
     work first). Each ``function(*args)`` runs in a worker process and returns picklable data
@@ -53,7 +53,7 @@ def _step(model: str, module: str) -> Step:
 
     def plan(run: Run) -> list[Task]:
         return [Task(f"{module}:{fn}", tuple(args), float(cost))
-                for fn, args, cost in mod.units(run.quick, run.full)]
+                for fn, args, cost in mod.units(run.quick)]
 
     def finish(run: Run, done: list[Done]) -> str:
         return mod.finish(Path(run.out), run.quick, [d.value for d in done])

@@ -56,7 +56,7 @@ def square(k):
     return k * k
 
 
-def units(quick, full):
+def units(quick):
     return [("square", (k,), 0.1) for k in range(3 if quick else 5)]
 
 
@@ -146,7 +146,7 @@ def test_claims_plan_spreads_the_shared_grids():
     from claspopt.reporting.steps import _claims_plan
     from claspopt.rod import claims as rc
 
-    tasks = _claims_plan(Run(None, True, False, None))
+    tasks = _claims_plan(Run(None, True, None))
     grid = [t for t in tasks if t.fn.endswith(":grid_point")]
     ocp = [t for t in grid if t.args[0] == "claspopt.capstan.claims"]
     assert [t.args[2] for t in ocp] == cc._grid(True)
@@ -158,3 +158,10 @@ def test_claims_plan_spreads_the_shared_grids():
     assert "claim_capstan_touchdown_pressure" not in checks
     assert "claim_rod_circular_arc" not in checks
     assert "claim_capstan_limits" in checks and "claim_contact_length" in checks
+
+
+def test_jobs_must_be_positive(tmp_path, capsys):
+    from claspopt.cli import main
+
+    assert main(["reproduce", "--out", str(tmp_path / "o"), "--jobs", "0"]) == 2
+    assert "--jobs: got 0" in capsys.readouterr().err
