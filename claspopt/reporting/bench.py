@@ -8,8 +8,9 @@ The protocol between this harness and the model packages:
 * a section's ``measure(quick)`` solves and times, and returns a
   :class:`~claspopt.benchcase.Measured` (rows and section-wide info). Every time is taken by
   the one timer, :func:`claspopt.numerics.timing.median_time`: the median of ``repeat`` runs
-  after a warm-up run. All sections run in this one process, so every ratio against a
-  baseline compares timings taken in the same process;
+  after a warm-up run. A section runs in one process (``claspopt bench``: all in this one;
+  ``claspopt reproduce``: each section in one of its worker processes), so every ratio
+  against a baseline compares timings taken in the same process;
 * from the measured data this harness writes the tables (:mod:`.bench_tables`, the one
   Markdown writer), the figures (:mod:`.bench_figures`, the one figure writer), the section's
   ``<name>.json`` if it has ``save``, and ``bench_rows_<name>.json`` (case, method, setting,

@@ -65,6 +65,7 @@ class _Table:
 
     def __init__(self, names: list[str]) -> None:
         self.rows = {n: {"text": "", "units": 0, "wall": 0.0, "cpu": 0.0} for n in names}
+        self.units: list[tuple[str, str, float, float]] = []  # (step, unit, wall, cpu)
 
     def add(self, name: str, wall: float, cpu: float, units: int = 0) -> None:
         row = self.rows[name]
@@ -82,6 +83,18 @@ class _Table:
                      f"{'es' if jobs > 1 else ''} | {sum(r['units'] for r in self.rows.values())}"
                      f" | **{wall:.1f}** (the run) | **{cpu:.1f}** (all processes) |")
         return "\n".join(lines)
+
+    def longest(self, n: int = 12) -> str:
+        """The ``n`` units of most CPU time (where the run's time goes)."""
+        lines = ["| step | unit | wall (s) | CPU (s) |", "|---|---|---|---|"]
+        lines += [f"| {s} | `{u}` | {w:.1f} | {c:.1f} |"
+                  for s, u, w, c in sorted(self.units, key=lambda x: -x[3])[:n]]
+        return "\n".join(lines)
+
+
+def _short(arg: object, width: int = 40) -> str:
+    text = Path(arg).name if isinstance(arg, Path) else repr(arg)
+    return text if len(text) <= width else text[:width - 3] + "..."
 
 
 def _finisher(run: Run, plan: list[tuple[Step, list]], table: _Table):
@@ -102,6 +115,9 @@ def _finisher(run: Run, plan: list[tuple[Step, list]], table: _Table):
             k, j = owner[i]
             done[k][j] = d
             table.add(plan[k][0].name, d.wall_s, d.cpu_s, 1)
+            args = ", ".join(_short(a) for a in d.task.args)
+            table.units.append((plan[k][0].name, f"{d.task.fn.rpartition(':')[2]}({args})",
+                                d.wall_s, d.cpu_s))
             left[k] -= 1
             if left[k] == 0:
                 finish(k)
@@ -133,7 +149,9 @@ def reproduce(out: Path, quick: bool = False, problems: Path | None = None,
             finish(k)
     table.rows[HTML_STEP.name]["text"] = "index.html"
     text = table.markdown(time.perf_counter() - t0, _cpu_all() - c0, jobs, run)
-    (out / "timings.md").write_text("# Timings of this run\n\n" + text + "\n")
+    (out / "timings.md").write_text("# Timings of this run\n\n" + text + "\n\n"
+                                    "## The units of most CPU time\n\n" + table.longest()
+                                    + "\n")
     HTML_STEP.finish(run, [])
     print(text)
     print(f"\nreport written to {out}/ (index.html, summary.md, claims.md, bench.md, "

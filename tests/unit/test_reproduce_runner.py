@@ -99,6 +99,7 @@ def test_a_study_plugs_in_through_the_spec(toy_study, tmp_path, monkeypatch):
     timings = (out / "timings.md").read_text()
     assert "| toy study | 3 squares | 3 |" in timings and "| tiny | tiny | 1 |" in timings
     assert "**total**" in timings
+    assert "## The units of most CPU time" in timings and "`square(2)`" in timings
     page = (out / "index.html").read_text()
     assert "the toy study&#x27;s figure" in page or "the toy study's figure" in page
     assert 'id="timings"' in page
