@@ -128,7 +128,10 @@ def boundary_layer_length(arc: ArcSolution, eps: float = LAYER_EPS) -> float:
         return (nn - n1_n3(th, arc.n_y, arc.f_z)[1]) / d1 - eps
 
     xs = np.linspace(0.0, arc.s1, 2001)
-    r = np.array([ratio(x) for x in xs])
+    # the scan in one vectorised evaluation of the interpolant (issue 12: the loop of 2001
+    # scalar evaluations was half of the rod figures' time); the root is refined by brentq
+    th = arc.free(1.0 - xs / arc.s1)[0]
+    r = (nn - n1_n3(th, arc.n_y, arc.f_z)[1]) / d1 - eps
     below = np.nonzero(r <= 0)[0]
     if d1 <= 0 or below.size == 0:
         raise ValueError("the 5 % boundary-layer criterion is not met on the free part")
