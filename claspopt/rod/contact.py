@@ -220,9 +220,15 @@ def contact_result(scene: Scene, nlp: ContactNLP, sol: dict[str, Any],
     values["hamiltonian_spread_free"] = float(np.ptp(H)) if H.size else 0.0
     arrays = _contact_arrays(clusters, nd, sc, sol, terms)
     bad = _arc_extent_check(kind, values, nd.s[1] - nd.s[0])
+    status = Status.SUCCESS if bad is None else Status.MESH_NOT_CONVERGED
+    if not 0.0 <= values.get("phi_deg", 0.0) <= 180.0:  # a rod draped over the cylinder
+        bad = (f"complementarity: opening angle phi = {values['phi_deg']:.4g} deg outside "
+               "[0, 180]: not a rod draped over the cylinder (a wrong local minimum; found "
+               "with 'extensible', issue 13); use method = \"collocation\" or "
+               "\"shooting\"")
+        status = Status.INVARIANT_VIOLATED
     res = Result(model=scene.model, method=scene.method, effects=scene.effects,
-                 params=dict(scene.params), success=bad is None,
-                 status=Status.SUCCESS if bad is None else Status.MESH_NOT_CONVERGED,
+                 params=dict(scene.params), success=bad is None, status=status,
                  values=values, arrays=arrays,
                  message=bad or f"energy minimum with non-penetration: {kind} contact")
     res.stats.update(stats)

@@ -93,12 +93,13 @@ def opening_angle_curve(case: RodCase, loads: np.ndarray = DEFAULT_LOADS,
         for row, cstate, st in zip(rows, cont.states, cont.stats, strict=True):
             cres = comp.contact_result(case.scene(row["f_z"], "complementarity"), nlp, cstate,
                                        st)
-            row.update(phi_comp_deg=cres.phi_deg, contact=cres.contact, c_z_comp=cres.c_z)
+            row.update(phi_comp_deg=cres.phi_deg, contact=cres.contact, c_z_comp=cres.c_z,
+                       comp_status=str(cres.status))
     t_comp = time.perf_counter() - t1
     for row in rows:
         if row["arc_status"] == "success":
             row["phi_deg"], row["phi_source"] = row["phi_arc_deg"], "collocation"
-        elif "phi_comp_deg" in row:
+        elif row.get("comp_status") == "success":  # a refused minimum is no angle
             row["phi_deg"], row["phi_source"] = row["phi_comp_deg"], "complementarity"
         else:
             row["phi_deg"], row["phi_source"] = float("nan"), "none"
