@@ -1,0 +1,155 @@
+r"""The ideal clasp (SI Sec. 4.D) as a reference for the elastic clasp: its contact diamond in
+the (s_A, s_B) plane, its centrelines in the elastic clasp's coordinates, and the distance of an
+elastic contact set from the diamond (the paper's "skeleton" claim, measured).
+
+Built from the ideal clasp's physics modules only (:mod:`claspopt.clasp.kinematics` for the
+Chebyshev quadratures of the arc lengths and x-coordinates, :mod:`claspopt.clasp.geometry` for
+the closed-form EQT chord), not from its method module (``claspopt.clasp.shooting``). Lengths
+in the tube diameter D = 1.
+
+Coordinates: the SI puts tube A in the x-y plane and B in the x-z plane with the shared axis x;
+the elastic clasp shares the vertical axis z. The map is
+``x_A(elastic) = y(SI)``, ``z_A = -x_A(SI)``, ``y_B(elastic) = z(SI)``, ``z_B = -x_B(SI)``, so that
+B's apex is at the origin and A's apex lies below it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..clasp import geometry as IG
+from ..clasp.kinematics import quadrature
+
+__all__ = ["diamond", "ideal_halves", "diamond_distances"]
+
+#: the ideal clasp is defined for 0 < theta < 180 deg; an elastic angle outside this range by
+#: at most this much (degrees) is clipped to it
+_CLIP = 1e-6
+
+
+def _grid(theta_A_deg: float, theta_B_deg: float, n: int) -> dict[str, np.ndarray]:
+    """The EQT on n points ordered by increasing u (u = 0: A's apex, u = 1: B's apex)."""
+    if not (-_CLIP <= theta_A_deg <= 180.0 + _CLIP and -_CLIP <= theta_B_deg <= 180 + _CLIP):
+        raise ValueError(f"opening angles ({theta_A_deg!r}, {theta_B_deg!r}) deg: the ideal "
+                         "clasp needs 0 < theta < 180 deg")
+    thA = float(np.clip(theta_A_deg, 1e-4, 180.0 - 1e-7))
+    thB = float(np.clip(theta_B_deg, 1e-4, 180.0 - 1e-7))
+    h = quadrature(np.radians(thA), np.radians(thB),
+                   supplements=(IG.supplement(thA), IG.supplement(thB)))
+    nb = n // 2 + 1
+    parts = []
+    for series, m, base in ((h.B, nb, np.zeros(4)), (h.A, n - nb + 1, h.B.total())):
+        t = np.linspace(series.t0, series.t1, m)
+        cum = series.cumulative(t) + base[:, None]
+        rows = IG.evaluate(series.half, t, h.p, h.q)
+        parts.append({"y": rows["y"], "z": rows["z"], "cum": cum})
+    y = np.concatenate([parts[0]["y"], parts[1]["y"][1:]])
+    z = np.concatenate([parts[0]["z"], parts[1]["z"][1:]])
+    cum = np.hstack([parts[0]["cum"], parts[1]["cum"][:, 1:]])
+    L_A, L_B, X_A, X_B = h.totals
+    return {"s_A": cum[0], "s_B": L_B - cum[1], "x_A": np.sin(np.radians(thA) / 2) + X_A
+            - cum[2], "x_B": X_B - cum[3], "y": y, "z": z, "L_A": L_A, "L_B": L_B,
+            "theta_A": np.radians(thA), "theta_B": np.radians(thB)}
+
+
+def diamond(theta_A_deg: float, theta_B_deg: float, n: int = 801
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """The ideal clasp's contact curve in the first quadrant of the (s_A, s_B) plane, from
+    A's apex ``(0, L_B)`` to A's touch-down ``(L_A, 0)`` (n points); mirrored to the four
+    quadrants it is the closed diamond of main text Fig. 3 (the contact set of shooting)."""
+    g = _grid(theta_A_deg, theta_B_deg, n)
+    sA, sB = g["s_A"].copy(), g["s_B"].copy()
+    sA[0], sB[-1] = 0.0, 0.0
+    return sA, sB
+
+
+def ideal_halves(theta_A_deg: float, theta_B_deg: float, n: int = 401, strand: float = 3.0
+                 ) -> dict[str, np.ndarray]:
+    """The ideal clasp's half-rods in the elastic clasp's coordinates (the keyword arguments
+    of :class:`claspopt.elastic.geometry.Halves`): the EQT curves from the apices to the
+    touch-downs (n points of the EQT in all), continued by straight strands of length
+    ``strand`` along the touch-down tangents, sampled as finely as the contact's last
+    interval (the string's curvature jumps from 1/D to 0 there, and a spline's tangent error
+    next to a curvature jump is O(h dkappa)), plus ``L_A``, ``L_B`` (the half-lengths)."""
+    g = _grid(theta_A_deg, theta_B_deg, n)
+    thA, thB = g["theta_A"], g["theta_B"]
+    # A: samples by increasing u = increasing s_A; B: by decreasing u = increasing s_B
+    sA, xA, zA = g["s_A"], g["y"], -g["x_A"]
+    sB, yB, zB = g["s_B"][::-1], g["z"][::-1], -g["x_B"][::-1]
+    xA = np.where(np.arange(xA.size) == 0, 0.0, xA)
+    yB = np.where(np.arange(yB.size) == 0, 0.0, yB)
+    out = {}
+    for rod, s, lat, z, th, sign in (("A", sA, xA, zA, thA, 1.0), ("B", sB, yB, zB, thB, -1.0)):
+        keep = np.concatenate([[True], np.diff(s) > 1e-12])  # drop repeated end points
+        s, lat, z = s[keep], lat[keep], z[keep]
+        t = np.linspace(0.0, strand, int(np.ceil(strand / (s[-1] - s[-2]))) + 1)[1:]
+        d_lat, d_z = np.sin(th / 2), sign * np.cos(th / 2)
+        lname = "x_A" if rod == "A" else "y_B"
+        out[f"s_{rod}"] = np.concatenate([s - s[0], s[-1] - s[0] + t])
+        out[lname] = np.concatenate([lat, lat[-1] + d_lat * t])
+        out[f"z_{rod}"] = np.concatenate([z, z[-1] + d_z * t])
+    out["L_A"], out["L_B"] = float(g["L_A"]), float(g["L_B"])
+    return out
+
+
+def _point_polyline_distance(P: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """Distance of each point P (k, 2) to the closed polyline through V (m, 2): the nearest
+    vertex (k-d tree) and its two segments (exact for a polyline whose segments are short
+    compared with the distances and radii of curvature that matter, as the diamond's are)."""
+    m = V.shape[0]
+    _, i = cKDTree(V).query(P)
+    best = np.linalg.norm(P - V[i], axis=1)
+    for a, b in (((i - 1) % m, i), (i, (i + 1) % m)):
+        seg = V[b] - V[a]
+        L2 = np.maximum(np.einsum("ij,ij->i", seg, seg), 1e-300)
+        t = np.clip(np.einsum("ij,ij->i", P - V[a], seg) / L2, 0.0, 1.0)
+        best = np.minimum(best, np.linalg.norm(V[a] + t[:, None] * seg - P, axis=1))
+    return best
+
+
+def _closed_diamond(sA: np.ndarray, sB: np.ndarray) -> np.ndarray:
+    q1 = np.stack([sA, sB], 1)  # (0, L_B) -> (L_A, 0)
+    q4 = q1[::-1][1:] * [1, -1]  # (L_A, 0) -> (0, -L_B)
+    q3 = q1[1:] * [-1, -1]  # (0, -L_B) -> (-L_A, 0)
+    q2 = q1[::-1][1:-1] * [-1, 1]  # (-L_A, 0) -> (0, L_B), open end
+    return np.vstack([q1, q4, q3, q2])
+
+
+def diamond_distances(theta_A_deg: float, theta_B_deg: float, contact_s_A, contact_s_B,
+                      n: int = 801) -> dict[str, float]:
+    r"""How far an elastic contact set is from the ideal clasp's diamond (units D).
+
+    The elastic contact pairs ``(contact_s_A[i], contact_s_B[i])`` are mirrored to the four
+    quadrants (the clasp's two mirror symmetries); the diamond is the ideal clasp's closed
+    contact curve at the same opening angles, ``n`` points per quadrant (:func:`diamond`).
+
+    * ``pair``: the largest distance of an elastic pair from the diamond *curve* (0 if every
+      elastic contact lies on the ideal contact line; large if the elastic rods touch where
+      the ideal tubes do not, e.g. at the apices inside the diamond's tip gap);
+    * ``corner_A``, ``corner_B``: the distances of the diamond's corners ``(+-L_A, 0)``
+      (A's touch-down, B's apex) and ``(0, +-L_B)`` (B's touch-down, A's apex) from the nearest
+      elastic pair (0 if the elastic contact reaches the ideal corners, where the paper's FEM
+      pressure peaks sit);
+    * ``distance``: the largest of the three, a one-sided Hausdorff-type measure that is 0
+      exactly when every elastic pair is on the diamond and every corner is an elastic pair;
+    * ``L_A``, ``L_B``: the diamond's half-lengths.
+
+    For exact pairs on the curve the result is the polyline error of the diamond, O(n^-2)
+    (sagitta ``kappa h^2 / 8`` of the chord of the contact curve between two samples).
+    """
+    cA = np.abs(np.asarray(contact_s_A, dtype=float).ravel())
+    cB = np.abs(np.asarray(contact_s_B, dtype=float).ravel())
+    if cA.size == 0 or cA.shape != cB.shape or not (np.all(np.isfinite(cA))
+                                                    and np.all(np.isfinite(cB))):
+        raise ValueError(f"contact pairs: expected equal, non-empty, finite arrays "
+                         f"(got {cA.size} and {cB.size} values)")
+    sA, sB = diamond(theta_A_deg, theta_B_deg, n)
+    L_A, L_B = float(sA[-1]), float(sB[0])
+    P = np.stack([cA, cB], 1)
+    pair = float(np.max(_point_polyline_distance(P, _closed_diamond(sA, sB))))
+    # nearest mirrored pair of a corner (L_A, 0): the pair's own quadrant is the nearest
+    corner_A = float(np.min(np.hypot(cA - L_A, cB)))
+    corner_B = float(np.min(np.hypot(cA, cB - L_B)))
+    return {"distance": max(pair, corner_A, corner_B), "pair": pair, "corner_A": corner_A,
+            "corner_B": corner_B, "L_A": L_A, "L_B": L_B}

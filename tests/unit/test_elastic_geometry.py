@@ -1,0 +1,195 @@
+"""Post-processing of the elastic clasp (claspopt/elastic/geometry.py) on curves whose answers
+are known in closed form: a rod wrapped on a straight cylinder, two straight rods crossing, the
+ideal clasp's own centrelines (with the shooting method as the oracle), and the A/B swap."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from claspopt import solve
+from claspopt.elastic import geometry as EG
+from claspopt.elastic.ideal_reference import diamond, diamond_distances, ideal_halves
+from tests.conftest import clasp
+
+ALPHA = np.radians(40.0)  # wrap of the unit arc (half the contact) of the rod on a cylinder
+R2, L2 = 3.0, 1.5  # then an arc of radius 3 and length 1.5 curving the same way, then straight
+
+
+def _rod_on_cylinder(n: int = 1201):
+    """Half-rod A: unit arc about rod B's axis (the y axis), then an arc of radius R2 tangent
+    to it, then its tangent line; rod B straight along y. Returns (halves, closed forms)."""
+    h0 = (ALPHA + L2 + 3.0) / n  # the two curvature jumps are samples, spacing about h0
+    s = np.concatenate([np.linspace(0.0, ALPHA, round(ALPHA / h0) + 1),
+                        np.linspace(ALPHA, ALPHA + L2, round(L2 / h0) + 1)[1:],
+                        np.linspace(ALPHA + L2, ALPHA + L2 + 3.0, round(3.0 / h0) + 1)[1:]])
+    e = lambda a: np.stack([np.sin(a), -np.cos(a)])  # noqa: E731  unit circle point at angle a
+    arc = e(s)
+    c2 = (1 - R2) * e(ALPHA)[:, None]
+    phi2 = ALPHA + np.minimum(s - ALPHA, L2) / R2
+    arc2 = c2 + R2 * e(phi2)
+    tail = arc2 + np.stack([np.cos(phi2), np.sin(phi2)]) * np.maximum(s - ALPHA - L2, 0.0)
+    P = np.where(s <= ALPHA, arc, tail)
+    sB = np.linspace(0.0, 6.0, 301)
+    h = EG.Halves(s, P[0], P[1], sB, sB, np.zeros_like(sB))
+    turning = np.where(s <= ALPHA, s, phi2)
+    return h, s, turning
+
+
+def _eps_edge(eps: float) -> float:
+    """Closed form: arc length where the gap of the radius-R2 arc reaches eps."""
+    c = ((1 + eps) ** 2 - (1 - R2) ** 2 - R2 ** 2) / (2 * R2 * (1 - R2))
+    return ALPHA + R2 * np.arccos(c)
+
+
+def test_rod_on_cylinder_gaps_in_closed_form():
+    h, s, _ = _rod_on_cylinder()
+    gA, gB, pB, _ = EG.surface_gap(h)
+    x, z = h.x_A, h.z_A
+    assert np.max(np.abs(gA - (np.hypot(x, z) - 1.0))) < 1e-12
+    assert np.max(np.abs(gA[s <= ALPHA])) < 1e-12  # on the arc: touching
+    assert np.max(np.abs(pB)) < 1e-9  # B's closest point is on A's plane
+    # B's gap: distance of (0, y, 0) from A's arc is sqrt(1 + y^2)
+    # (against the spline of A: its O(h^4) position error, h = 0.0043)
+    assert np.max(np.abs(gB - (np.sqrt(1 + h.s_B ** 2) - 1.0))) < 1e-8
+    # along the tangent line the gap is sqrt(1 + t^2) - 1 about the R2 arc's end point
+    assert EG.tip_gap(h) == pytest.approx(0.0, abs=1e-14)
+
+
+@pytest.mark.parametrize("eps", [0.01, 0.02, 0.05])
+def test_rod_on_cylinder_theta_eps_closed_form(eps):
+    h, _, _ = _rod_on_cylinder()
+    s_eps = EG.gap_edge(h, "A", eps)
+    assert s_eps == pytest.approx(_eps_edge(eps), abs=1e-8)
+    theta = EG.opening_angles(h, [ALPHA / 2], [0.0], eps=(eps,))
+    exact = 180.0 - 2.0 * np.degrees(ALPHA + (_eps_edge(eps) - ALPHA) / R2)
+    key = f"theta_A_eps{round(eps * 100):02d}_deg"
+    assert theta[key] == pytest.approx(exact, abs=1e-6)
+    assert theta["theta_A_deg"] == pytest.approx(180.0 - np.degrees(ALPHA), abs=1e-8)
+    assert theta["contact_halflength_A"] == pytest.approx(ALPHA / 2)
+
+
+def test_tangent_turning_and_its_continuity():
+    h, s, turning = _rod_on_cylinder()
+    phi = EG.tangent_turning(h.s_A, h.x_A, h.z_A)
+    err, step = np.abs(phi - turning), np.max(np.diff(s))
+    near = np.min(np.abs(s[:, None] - [ALPHA, ALPHA + L2]), axis=1) < 12 * step
+    # O(h^4) tangent error of the C2 spline where the curve is smooth; at a jump of the
+    # curvature (here 1 -> 1/3 -> 0; none on an elastic rod: kappa is continuous) O(h dkappa)
+    assert np.max(err[~near]) < 1e-7
+    assert np.max(err[near]) < 0.5 * step * (1 - 1 / R2)
+    sc = np.linspace(0.0, s[-1], 20001)
+    th = EG.opening_angle(h.s_A, h.x_A, h.z_A, sc)
+    # continuous in s_c: steps no larger than the turning rate (kappa <= 1) times the step
+    assert np.max(np.abs(np.diff(th))) < 2.2 * np.degrees(sc[1] - sc[0])
+
+
+def _crossing(d0: float, n: int = 401):
+    s = np.linspace(0.0, 3.0, n)
+    return EG.Halves(s, s, np.full(n, -d0), s, s, np.zeros(n))
+
+
+@pytest.mark.parametrize("d0", [1.2, 1.0, 0.9])
+def test_straight_rods_crossing(d0):
+    h = _crossing(d0)
+    gA, gB, pB, pA = EG.surface_gap(h)
+    exact = np.sqrt(h.s_A ** 2 + d0 ** 2) - 1.0
+    assert np.max(np.abs(gA - exact)) < 1e-12 and np.max(np.abs(gB - exact)) < 1e-12
+    assert np.max(np.abs(pB)) < 1e-12 and np.max(np.abs(pA)) < 1e-12
+    assert EG.tip_gap(h) == pytest.approx(d0 - 1.0, abs=1e-14)
+    if d0 < 1.0:
+        edge = EG.gap_edge(h, "A", 0.0, strict=True)
+        assert edge == pytest.approx(np.sqrt(1 - d0 ** 2), abs=1e-10)
+        assert EG.overlap_angles(h) == pytest.approx(
+            {"theta_A_overlap_deg": 180.0, "theta_B_overlap_deg": 180.0}, abs=1e-9)
+    if d0 > 1.0:
+        with pytest.raises(EG.GeometryError, match="never falls"):
+            EG.gap_edge(h, "A", 0.01)
+
+
+def test_thinning_diameters_enter_the_contact_distance():
+    s = np.linspace(0.0, 3.0, 201)
+    h = EG.Halves(s, s, np.full(s.size, -0.9), s, s, np.zeros(s.size),
+                  diam_A=np.full(s.size, 0.8), diam_B=np.full(s.size, 1.0))
+    assert EG.tip_gap(h) == pytest.approx(0.0, abs=1e-14)
+    assert EG.surface_gap(h)[0][0] == pytest.approx(0.0, abs=1e-14)
+
+
+@pytest.fixture(scope="module")
+def ideal():
+    d = ideal_halves(46.5, 27.0, n=401)
+    return EG.Halves(**{k: v for k, v in d.items() if k not in ("L_A", "L_B")}), d
+
+
+def test_ideal_clasp_touches_all_along_its_contact(ideal):
+    h, d = ideal
+    gA, gB, pB, pA = EG.surface_gap(h)
+    onA, onB = h.s_A <= d["L_A"] + 1e-9, h.s_B <= d["L_B"] + 1e-9
+    # the string's curvature jumps at its touch-down (1/D -> 0): the spline's O(h^2) there
+    assert np.max(np.abs(gA[onA])) < 2e-6 and np.max(np.abs(gB[onB])) < 2e-6
+    assert np.all(gA[~onA] > 0) and np.all(gB[~onB] > 0)
+    r = solve(clasp(46.5, 27.0))  # the shooting method as the oracle
+    assert EG.tip_gap(h) == pytest.approx(r.tip_gap, abs=1e-10)
+    assert (d["L_A"], d["L_B"]) == pytest.approx(
+        (r.contact_halflength_A, r.contact_halflength_B), abs=1e-10)
+    ang = EG.opening_angles(h, [d["L_A"]], [d["L_B"]], eps=())
+    # read at the string's curvature jump 1/D -> 0 (an elastic rod has none): a C2 spline's
+    # tangent error there is (1/(4 sqrt 3)) h dkappa (the spline of max(s, 0)^2 / 2), the
+    # opening angle's twice that
+    for rod, theta, L, s in (("A", 46.5, d["L_A"], h.s_A), ("B", 27.0, d["L_B"], h.s_B)):
+        step = s[np.searchsorted(s, L)] - s[np.searchsorted(s, L) - 1]
+        tol = np.degrees(2 * step / (4 * np.sqrt(3))) * 1.05
+        assert ang[f"theta_{rod}_deg"] == pytest.approx(theta, abs=tol)
+
+
+def test_diamond_matches_the_shooting_contact_set():
+    r = solve(clasp(60.0, 120.0))
+    cs = r.contact_set  # closed loop over the four quadrants
+    d = diamond_distances(60.0, 120.0, cs[:, 0], cs[:, 1], n=801)
+    assert d["distance"] < 1e-5
+    sA, sB = diamond(60.0, 120.0, 801)
+    assert (sA[-1], sB[0]) == pytest.approx((r.contact_halflength_A, r.contact_halflength_B),
+                                            abs=1e-12)
+
+
+def test_ideal_clasp_distance_is_zero_to_second_order(ideal):
+    h, d = ideal
+    # pairs from the gaps: a point at the other rod's centre of curvature (B's apex vs A's
+    # arc of curvature 1/D at its touch-down) has its partner fixed only to the cube root of
+    # the distance error, so these pairs sit ~1e-4 D off the diamond (first order in h)
+    sa, sb = EG.contact_pairs(h, tol=1e-6)
+    assert EG.ideal_clasp_distance(46.5, 27.0, sa, sb) < 1e-3
+    fa, fb = diamond(46.5, 27.0, 3201)  # exact pairs between the coarse diamond's vertices
+    errs = [diamond_distances(46.5, 27.0, fa, fb, n=n)["pair"] for n in (101, 201)]
+    assert 3.0 < errs[0] / errs[1] < 5.0  # the polyline error, O(n^-2)
+    # an apex-to-apex contact lies in the diamond's tip gap; contact at the corners only
+    far = diamond_distances(46.5, 27.0, [0.0], [0.0])
+    assert far["pair"] > 0.1 and far["corner_A"] == pytest.approx(d["L_A"], rel=1e-9)
+
+
+def test_swapping_A_and_B_swaps_the_outputs():
+    d = ideal_halves(60.0, 120.0, n=301)
+    h = EG.Halves(**{k: v for k, v in d.items() if k not in ("L_A", "L_B")})
+    w = h.swapped()
+    v1, a1 = EG.assemble(h, [d["L_A"]], [d["L_B"]], [1.0])
+    v2, a2 = EG.assemble(w, [d["L_B"]], [d["L_A"]], [1.0])
+    for key, val in v1.items():
+        other = key.replace("_A", "_X").replace("_B", "_A").replace("_X", "_B")
+        assert v2[other] == pytest.approx(val, abs=1e-9), key
+    assert np.allclose(a1["gap_A"], a2["gap_B"], atol=1e-12)
+
+
+def test_assemble_outputs_and_bad_input(ideal):
+    h, d = ideal
+    values, arrays = EG.assemble(h, [0.0, d["L_A"]], [0.0, d["L_B"]], [0.3, 0.2])
+    for key in ("theta_A_deg", "theta_B_eps05_deg", "tip_gap", "max_curvature_A",
+                "ideal_clasp_distance", "contact_halflength_B"):
+        assert np.isfinite(values[key])
+    assert {"s_A", "z_B", "gap_A", "gap_B", "contact_force"} <= set(arrays)
+    # the ideal apex curvature 1/sin(theta_B/2) (SI 4.D closed form, kinematics docstring)
+    assert values["max_curvature_A"] == pytest.approx(1 / np.sin(np.radians(13.5)), rel=1e-2)
+    with pytest.raises(EG.GeometryError, match="apex"):
+        EG.Halves([0.1, 1, 2, 3], [0, 1, 2, 3], [0, 0, 0, 0], [0, 1, 2, 3], [0, 1, 2, 3],
+                  [0, 0, 0, 0])
+    with pytest.raises(EG.GeometryError, match="contact point"):
+        EG.opening_angles(h, [], [1.0])
