@@ -193,3 +193,38 @@ def test_assemble_outputs_and_bad_input(ideal):
                   [0, 0, 0, 0])
     with pytest.raises(EG.GeometryError, match="contact point"):
         EG.opening_angles(h, [], [1.0])
+
+
+def test_figures_draw_synthetic_data(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from claspopt.elastic import figures as F
+
+    d = ideal_halves(60.0, 120.0, n=201)
+    h = EG.Halves(**{k: v for k, v in d.items() if k not in ("L_A", "L_B")})
+    # a synthetic "elastic" result: A's apex short of B's touch-down, A's touch-down at the
+    # ideal corner, and one pair off the diamond (drawn in four quadrants)
+    cA, cB = [0.0, d["L_A"], 0.3], [d["L_B"] * 0.9, 0.0, 0.8]
+    values, arrays = EG.assemble(h, cA, cB, [0.5, 1.0, 0.2])
+    f = np.geomspace(0.002, 0.2, 12)
+    curves = {"Kirchhoff": {"f_z": f, "theta_A_deg": 150 - 60 * f ** 0.3,
+                            "theta_B_deg": 140 - 50 * f ** 0.3, "h": 8 + 3 * f ** 0.5},
+              "+ extensible": {"f_z": f, "theta_A_deg": 145 - 60 * f ** 0.3,
+                               "theta_B_deg": 135 - 50 * f ** 0.3, "h": 8 + 4 * f ** 0.5}}
+    cyl = {"f_z": f, "theta_deg": 170 - 70 * f ** 0.3}
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
+    F.plot_contact_over_diamond(axes[0], {"values": values, "arrays": arrays})
+    F.plot_angles_vs_load(axes[1], curves, cylinder=cyl, title="configuration 3")
+    F.plot_force_displacement(axes[2], curves)
+    out = tmp_path / "elastic_figures.png"
+    fig.savefig(out, dpi=80)
+    plt.close(fig)
+    assert out.stat().st_size > 10000
+    assert values["theta_A_deg"] == pytest.approx(60.0, abs=0.15)  # at the jump, h ~ 6e-3
+    # diamond loop + 4 mirrored pair sets; 2 curves x 2 rods + the cylinder; 2 h curves
+    assert len(axes[0].lines) >= 1 and len(axes[0].collections) == 2
+    assert len(axes[1].lines) == 5 and len(axes[2].lines) == 2
+    assert axes[0].collections[-1].get_offsets().shape == (12, 2)
