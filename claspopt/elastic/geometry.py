@@ -240,7 +240,8 @@ def ideal_clasp_distance(theta_A_deg: float, theta_B_deg: float, contact_s_A, co
 
 
 def assemble(halves: Halves, contact_s_A, contact_s_B, contact_force, *, compliant=False,
-             curvature_A=None, curvature_B=None, eps=DEFAULT_EPS) -> tuple[dict, dict]:
+             curvature_A=None, curvature_B=None, eps=DEFAULT_EPS,
+             min_force: float | None = None) -> tuple[dict, dict]:
     """The geometric outputs of the output contract: ``(values, arrays)``.
 
     values: the opening angles (extreme contact, theta(eps), and with ``compliant`` the
@@ -249,26 +250,35 @@ def assemble(halves: Halves, contact_s_A, contact_s_B, contact_force, *, complia
     two parts ``ideal_clasp_pair_distance`` and ``ideal_clasp_corner_distance``. arrays: the
     centrelines, ``gap_A``, ``gap_B``, ``partner_s_B``, ``partner_s_A`` and the contact pairs.
     The methods add energy, forces, strains.
+
+    ``contact_s_A[i]``, ``contact_s_B[i]`` is one contact pair with the force
+    ``contact_force[i]``; with ``min_force`` only the pairs of a larger force count for the
+    extreme contact points and the diamond distance (a method's windowed candidate pairs with
+    zero multipliers are not contacts); the arrays keep all pairs.
     """
+    cA, cB, cF = (np.asarray(a, dtype=float).ravel() for a in (contact_s_A, contact_s_B,
+                                                                contact_force))
+    if not (cA.size == cB.size == cF.size):
+        raise GeometryError(f"contact pairs: contact_s_A, contact_s_B, contact_force differ "
+                            f"in length ({cA.size}, {cB.size}, {cF.size})")
+    active = np.ones(cA.size, bool) if min_force is None else cF > min_force
     gA, gB, pB, pA = surface_gap(halves)
-    values = opening_angles(halves, contact_s_A, contact_s_B, eps, gaps=(gA, gB))
+    values = opening_angles(halves, cA[active], cB[active], eps, gaps=(gA, gB))
     if compliant:
         values.update(overlap_angles(halves, gaps=(gA, gB)))
     values["tip_gap"] = tip_gap(halves)
     for rod, given in (("A", curvature_A), ("B", curvature_B)):
         values[f"max_curvature_{rod}"] = (float(np.max(np.abs(given))) if given is not None
                                           else max_curvature(halves, rod))
-    d = diamond_distances(values["theta_A_deg"], values["theta_B_deg"], contact_s_A,
-                          contact_s_B)
+    d = diamond_distances(values["theta_A_deg"], values["theta_B_deg"], cA[active],
+                          cB[active])
     values["ideal_clasp_distance"] = d["distance"]
     values["ideal_clasp_pair_distance"] = d["pair"]
     values["ideal_clasp_corner_distance"] = max(d["corner_A"], d["corner_B"])
     arrays = {"s_A": halves.s_A, "x_A": halves.x_A, "z_A": halves.z_A,
               "s_B": halves.s_B, "y_B": halves.y_B, "z_B": halves.z_B,
               "gap_A": gA, "gap_B": gB, "partner_s_B": pB, "partner_s_A": pA,
-              "contact_s_A": np.asarray(contact_s_A, dtype=float).ravel(),
-              "contact_s_B": np.asarray(contact_s_B, dtype=float).ravel(),
-              "contact_force": np.asarray(contact_force, dtype=float).ravel()}
+              "contact_s_A": cA, "contact_s_B": cB, "contact_force": cF}
     bad = [k for k, v in values.items() if not np.isfinite(v)]
     if bad:
         raise GeometryError(f"non-finite geometric outputs {bad}")

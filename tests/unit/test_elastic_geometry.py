@@ -193,6 +193,13 @@ def test_assemble_outputs_and_bad_input(ideal):
                   [0, 0, 0, 0])
     with pytest.raises(EG.GeometryError, match="contact point"):
         EG.opening_angles(h, [], [1.0])
+    # candidate pairs with no force do not move the extreme contact points
+    v2, a2 = EG.assemble(h, [0.0, d["L_A"], 2.0], [0.0, d["L_B"], 2.5], [0.3, 0.2, 0.0],
+                         min_force=0.0)
+    assert v2["contact_halflength_A"] == values["contact_halflength_A"]
+    assert a2["contact_s_A"].size == 3
+    with pytest.raises(EG.GeometryError, match="differ in length"):
+        EG.assemble(h, [0.0], [0.0, 1.0], [1.0])
 
 
 def test_figures_draw_synthetic_data(tmp_path):
@@ -228,3 +235,43 @@ def test_figures_draw_synthetic_data(tmp_path):
     assert len(axes[0].lines) >= 1 and len(axes[0].collections) == 2
     assert len(axes[1].lines) == 5 and len(axes[2].lines) == 2
     assert axes[0].collections[-1].get_offsets().shape == (12, 2)
+
+
+PHI1 = 0.6  # touch-down angle of the nearly conformal curve below
+
+
+def _nearly_conformal(n: int = 2001):
+    """Half-rod A around a straight rod B (the y axis) at the distance r(phi) from B's axis:
+    touching at the apex and at phi = PHI1 with a gap of at most 0.005 D between (the
+    'nearly conformal' hard-contact solution of issue 13), then r - 1 = (phi - PHI1)^2 / 2."""
+    from scipy.integrate import cumulative_trapezoid
+
+    phi = np.linspace(0.0, PHI1 + 1.0, 200001)
+    dip = 0.005 * np.sin(np.pi * phi / PHI1) ** 2
+    r = np.where(phi < PHI1, 1 + dip, 1 + 0.5 * (phi - PHI1) ** 2)
+    dr = np.where(phi < PHI1, 0.005 * np.pi / PHI1 * np.sin(2 * np.pi * phi / PHI1),
+                  phi - PHI1)
+    s = cumulative_trapezoid(np.hypot(r, dr), phi, initial=0.0)
+    tangent = np.arctan2(-dr * np.cos(phi) + r * np.sin(phi), dr * np.sin(phi) + r * np.cos(phi))
+    pick = np.linspace(0, phi.size - 1, n).round().astype(int)
+    sB = np.linspace(0.0, 4.0, 201)
+    h = EG.Halves(s[pick], (r * np.sin(phi))[pick], (-r * np.cos(phi))[pick],
+                  sB, sB, np.zeros_like(sB))
+    return h, phi, s, r, tangent
+
+
+@pytest.mark.parametrize("eps, inside", [(0.01, False), (0.02, False), (0.004, True)])
+def test_theta_eps_reads_the_first_exceedance_from_the_apex(eps, inside):
+    h, phi, s, r, tangent = _nearly_conformal()
+    if inside:  # eps below the dip's depth: the edge is inside the dip, before PHI1/2
+        phi_e = PHI1 / np.pi * np.arcsin(np.sqrt(eps / 0.005))
+    else:
+        phi_e = PHI1 + np.sqrt(2 * eps)
+    s_e = np.interp(phi_e, phi, s)
+    assert EG.gap_edge(h, "A", eps) == pytest.approx(s_e, abs=1e-6)
+    theta = EG.opening_angles(h, [np.interp(PHI1, phi, s)], [0.0], eps=(eps,))
+    exact = 180.0 - 2.0 * np.degrees(np.interp(phi_e, phi, tangent))
+    assert theta[f"theta_A_{EG._eps_key(eps)}_deg"] == pytest.approx(exact, abs=1e-4)
+    # the extreme contact point is the touch-down at PHI1, where the tangent is normal to r
+    # (a curvature jump of ~0.7/D there: the spline's h dkappa / (4 sqrt 3), h = 8e-4)
+    assert theta["theta_A_deg"] == pytest.approx(180.0 - 2 * np.degrees(PHI1), abs=0.02)
