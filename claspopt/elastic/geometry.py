@@ -24,6 +24,7 @@ tangents are the reflections of each other, so ``theta(s_c) = 180 deg - 2 phi(s_
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,7 +35,8 @@ from .ideal_reference import diamond_distances
 
 __all__ = ["Halves", "GeometryError", "surface_gap", "tangent_turning", "opening_angle",
            "opening_angles", "overlap_angles", "tip_gap", "ideal_clasp_distance",
-           "gap_at", "gap_edge", "max_curvature", "contact_pairs", "assemble", "DEFAULT_EPS"]
+           "gap_at", "gap_edge", "current_arclength", "max_curvature", "contact_pairs",
+           "assemble", "DEFAULT_EPS"]
 
 #: the surface-gap thresholds (units D) of the theta(eps) outputs
 DEFAULT_EPS = (0.01, 0.02, 0.05)
@@ -84,6 +86,28 @@ class Halves:
         """The same clasp with the names A and B exchanged (z -> -z keeps A's apex below)."""
         return Halves(self.s_B, self.y_B, -self.z_B, self.s_A, self.x_A, -self.z_A,
                       self.diam_B, self.diam_A)
+
+
+def current_arclength(halves: Halves) -> tuple[Halves, Callable, Callable]:
+    """The same centrelines parametrised by their current (deformed) arc length from the
+    apex, for extensible rods sampled in the reference arc length: ``(halves', map_A,
+    map_B)`` with ``map_X(s_ref) -> s_current`` (the length of the spline, 3-point Gauss per
+    interval: O(h^4)) to carry contact points over. The ideal clasp's diamond is drawn in
+    the current arc lengths of inextensible tubes, so compare in these."""
+    x, w = np.polynomial.legendre.leggauss(3)
+    maps = []
+    for rod in ("A", "B"):
+        s = halves.s_A if rod == "A" else halves.s_B
+        c = halves.curve(rod)
+        mid, half = 0.5 * (s[1:] + s[:-1]), 0.5 * np.diff(s)
+        at = mid[:, None] + half[:, None] * x[None, :]
+        speed = np.linalg.norm(c.d1(at.ravel()), axis=1).reshape(at.shape)
+        cum = np.concatenate([[0.0], np.cumsum(half * (speed @ w))])
+        maps.append((s, cum))
+    (sA, cA), (sB, cB) = maps
+    new = Halves(cA, halves.x_A, halves.z_A, cB, halves.y_B, halves.z_B, halves.diam_A,
+                 halves.diam_B)
+    return new, (lambda v: np.interp(v, sA, cA)), (lambda v: np.interp(v, sB, cB))
 
 
 def _other(rod: str) -> str:

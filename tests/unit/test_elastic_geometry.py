@@ -275,3 +275,14 @@ def test_theta_eps_reads_the_first_exceedance_from_the_apex(eps, inside):
     # the extreme contact point is the touch-down at PHI1, where the tangent is normal to r
     # (a curvature jump of ~0.7/D there: the spline's h dkappa / (4 sqrt 3), h = 8e-4)
     assert theta["theta_A_deg"] == pytest.approx(180.0 - 2 * np.degrees(PHI1), abs=0.02)
+
+
+def test_current_arclength_of_a_stretched_sampling():
+    """A unit arc sampled in a reference arc length s_ref = s / 1.2 (a uniform 20 % stretch):
+    the current arc length is recovered, O(h^4)."""
+    s = np.linspace(0.0, 2.0, 201)
+    h = EG.Halves(s / 1.2, np.sin(s), -np.cos(s), s, s, np.zeros_like(s))
+    new, map_A, map_B = EG.current_arclength(h)
+    assert np.max(np.abs(new.s_A - s)) < 1e-9
+    assert map_A(1.0 / 1.2) == pytest.approx(1.0, abs=1e-9)
+    assert np.max(np.abs(new.s_B - s)) < 1e-12 and map_B(0.5) == pytest.approx(0.5)
