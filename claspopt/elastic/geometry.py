@@ -256,9 +256,25 @@ def contact_pairs(halves: Halves, tol: float = 1e-6, gaps=None) -> tuple[np.ndar
 def ideal_clasp_distance(theta_A_deg: float, theta_B_deg: float, contact_s_A, contact_s_B,
                          details: bool = False) -> float | dict:
     """Distance (units D) in the (s_A, s_B) plane between the elastic contact set and the
-    ideal clasp's diamond at the same opening angles: see
-    :func:`claspopt.elastic.ideal_reference.diamond_distances` (the largest of the pairs'
-    distance to the diamond curve and the corners' distance to the nearest pair)."""
+    ideal clasp's diamond at the same opening angles (the paper's "skeleton" claim, measured).
+
+    The elastic pairs ``(contact_s_A[i], contact_s_B[i])`` are mirrored to the four quadrants;
+    the diamond is the ideal clasp's closed contact curve for ``(theta_A_deg, theta_B_deg)``
+    (SI Sec. 4.D, from :mod:`claspopt.clasp.kinematics`), corners ``(+-L_A, 0)`` and
+    ``(0, +-L_B)``. The result is ``max(P, C_A, C_B)`` with
+
+    * ``P``: the largest distance of an elastic pair from the diamond curve (the elastic rods
+      touch where the ideal tubes do not, e.g. apex to apex inside the ideal tip gap);
+    * ``C_A``, ``C_B``: the distances of the corners ``(L_A, 0)`` (A's touch-down at B's apex)
+      and ``(0, L_B)`` (B's touch-down at A's apex) from the nearest elastic pair (the elastic
+      contact does not reach where the ideal one ends, where the FEM pressure peaks sit).
+
+    It is 0 exactly when every elastic pair lies on the diamond and both corners are elastic
+    pairs; it does not ask the elastic set to cover the whole curve (a hard elastic contact
+    touches at a few points). ``details=True`` returns ``P`` (``pair``), ``C_A``, ``C_B``,
+    ``L_A``, ``L_B`` and the ``distance``. For exact pairs on the curve the value is the
+    diamond polyline's error, O(n^-2): below 1e-6 D for the n = 801 points per quadrant.
+    """
     d = diamond_distances(theta_A_deg, theta_B_deg, contact_s_A, contact_s_B)
     return d if details else d["distance"]
 
