@@ -20,6 +20,7 @@ from scipy.spatial import cKDTree
 
 from ..clasp import geometry as IG
 from ..clasp.kinematics import quadrature
+from .centreline import GeometryError
 
 __all__ = ["diamond", "ideal_halves", "diamond_distances"]
 
@@ -31,8 +32,9 @@ _CLIP = 1e-6
 def _grid(theta_A_deg: float, theta_B_deg: float, n: int) -> dict[str, np.ndarray]:
     """The EQT on n points ordered by increasing u (u = 0: A's apex, u = 1: B's apex)."""
     if not (-_CLIP <= theta_A_deg <= 180.0 + _CLIP and -_CLIP <= theta_B_deg <= 180 + _CLIP):
-        raise ValueError(f"opening angles ({theta_A_deg!r}, {theta_B_deg!r}) deg: the ideal "
-                         "clasp needs 0 < theta < 180 deg")
+        raise GeometryError(f"opening angles ({theta_A_deg!r}, {theta_B_deg!r}) deg: the "
+                            "ideal clasp needs 0 <= theta <= 180 deg (a tangent turned by "
+                            "more than 90 deg before the contact end has no ideal diamond)")
     thA = float(np.clip(theta_A_deg, 1e-4, 180.0 - 1e-7))
     thB = float(np.clip(theta_B_deg, 1e-4, 180.0 - 1e-7))
     h = quadrature(np.radians(thA), np.radians(thB),
@@ -142,8 +144,8 @@ def diamond_distances(theta_A_deg: float, theta_B_deg: float, contact_s_A, conta
     cB = np.abs(np.asarray(contact_s_B, dtype=float).ravel())
     if cA.size == 0 or cA.shape != cB.shape or not (np.all(np.isfinite(cA))
                                                     and np.all(np.isfinite(cB))):
-        raise ValueError(f"contact pairs: expected equal, non-empty, finite arrays "
-                         f"(got {cA.size} and {cB.size} values)")
+        raise GeometryError(f"contact pairs: expected equal, non-empty, finite arrays "
+                            f"(got {cA.size} and {cB.size} values)")
     sA, sB = diamond(theta_A_deg, theta_B_deg, n)
     L_A, L_B = float(sA[-1]), float(sB[0])
     P = np.stack([cA, cB], 1)

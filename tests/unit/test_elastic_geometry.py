@@ -286,3 +286,13 @@ def test_current_arclength_of_a_stretched_sampling():
     assert np.max(np.abs(new.s_A - s)) < 1e-9
     assert map_A(1.0 / 1.2) == pytest.approx(1.0, abs=1e-9)
     assert np.max(np.abs(new.s_B - s)) < 1e-12 and map_B(0.5) == pytest.approx(0.5)
+
+
+def test_diamond_limits_and_refusals():
+    # theta = 180 deg (a straight rod A, contact at its apex only): L_A -> 0, B wraps 90 deg
+    sA, sB = diamond(180.0, 90.0)
+    assert sA[-1] < 1e-8 and sB[0] == pytest.approx(np.pi / 4, abs=1e-8)
+    with pytest.raises(EG.GeometryError, match="0 <= theta <= 180"):
+        diamond_distances(-5.0, 90.0, [0.0], [0.0])
+    with pytest.raises(EG.GeometryError, match="non-empty"):
+        diamond_distances(90.0, 90.0, [], [])
