@@ -13,7 +13,15 @@ Each half-rod is interpolated by a cubic spline of its samples *mirrored through
 C2 curve (:mod:`claspopt.elastic.centreline`): tangents, curvatures and closest points are
 read from that spline, continuously in the arc length, not from the samples. The spline's
 error is O(h^4) in position, O(h^3) in the tangent and O(h^2) in the curvature for a sample
-spacing h of a smooth curve.
+spacing h of a smooth curve. A method whose non-penetration acts on the polyline of its nodes
+sees its contacts at gap 0 where the spline of the same nodes is up to ``kappa h^2 / 8`` away
+(3e-4 D at h = 0.05 D, kappa = 1/D; seen on an nlp solution of configuration 3): thresholds
+``eps`` must be well above that, as 0.01 D is.
+
+theta(eps) jumps where eps crosses the largest gap *inside* the contact (the dip between an
+apex contact and an off-apex contact of a nearly conformal solution): below it the edge is
+inside the dip, above it beyond the off-apex point. The contract's eps = 0.01, 0.02, 0.05 D
+lie above the dips met so far (about 0.001-0.005 D for configuration 3 at f_z = 0.05).
 
 Opening angle (main text, "Opening angles of the elastic clasp"; Fig. 1b): the angle described
 by the tangents to the centreline at touch-down and lift-off. By the mirror symmetry the two
