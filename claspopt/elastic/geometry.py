@@ -21,7 +21,9 @@ sees its contacts at gap 0 where the spline of the same nodes is up to ``kappa h
 theta(eps) jumps where eps crosses the largest gap *inside* the contact (the dip between an
 apex contact and an off-apex contact of a nearly conformal solution): below it the edge is
 inside the dip, above it beyond the off-apex point. The contract's eps = 0.01, 0.02, 0.05 D
-lie above the dips met so far (about 0.001-0.005 D for configuration 3 at f_z = 0.05).
+lie above the dip met so far (0.0047 D for configuration 3 at f_z = 0.05, extensible
+Kirchhoff rods, nlp at mesh 0.05), but only by a factor 2: :func:`assemble` reports the dip
+as ``inner_gap_max_A/B`` so that a curve theta(eps)(f_z) can be checked for such a jump.
 
 Opening angle (main text, "Opening angles of the elastic clasp"; Fig. 1b): the angle described
 by the tangents to the centreline at touch-down and lift-off. By the mirror symmetry the two
@@ -43,7 +45,8 @@ from .ideal_reference import diamond_distances
 
 __all__ = ["Halves", "GeometryError", "surface_gap", "tangent_turning", "opening_angle",
            "opening_angles", "overlap_angles", "tip_gap", "ideal_clasp_distance",
-           "gap_at", "gap_edge", "current_arclength", "max_curvature", "contact_pairs",
+           "gap_at", "gap_edge", "current_arclength", "inner_gap_max", "max_curvature",
+           "contact_pairs",
            "assemble", "DEFAULT_EPS"]
 
 #: the surface-gap thresholds (units D) of the theta(eps) outputs
@@ -253,6 +256,15 @@ def max_curvature(halves: Halves, rod: str) -> float:
     return float(np.max(halves.curve(rod).curvature(at)))
 
 
+def inner_gap_max(halves: Halves, rod: str, s_c: float, n: int = 257) -> float:
+    """Largest surface gap of ``rod`` between its apex and its extreme contact point ``s_c``
+    (on ``n`` points of the spline curve): the depth of the dip of a nearly conformal
+    contact, 0 for a contact at the apex only."""
+    if s_c <= 0.0:
+        return 0.0
+    return float(max(np.max(gap_at(halves, rod, np.linspace(0.0, s_c, n))[0]), 0.0))
+
+
 def contact_pairs(halves: Halves, tol: float = 1e-6, gaps=None) -> tuple[np.ndarray, np.ndarray]:
     """Pairs ``(s_A, s_B)`` whose surface gap is at most ``tol``: A's samples with their
     closest points on B and B's samples with theirs (for the diamond comparison)."""
@@ -293,7 +305,8 @@ def assemble(halves: Halves, contact_s_A, contact_s_B, contact_force, *, complia
     """The geometric outputs of the output contract: ``(values, arrays)``.
 
     values: the opening angles (extreme contact, theta(eps), and with ``compliant`` the
-    overlap edge), ``contact_halflength_A/B``, ``tip_gap``, ``max_curvature_A/B`` (from the
+    overlap edge), ``contact_halflength_A/B``, ``tip_gap``, ``inner_gap_max_A/B``
+    (:func:`inner_gap_max`; theta(eps) jumps where eps crosses it), ``max_curvature_A/B`` (from the
     ``curvature_*`` arrays if given, else from the spline), ``ideal_clasp_distance`` with its
     two parts ``ideal_clasp_pair_distance`` and ``ideal_clasp_corner_distance``. arrays: the
     centrelines, ``gap_A``, ``gap_B``, ``partner_s_B``, ``partner_s_A`` and the contact pairs.
@@ -315,6 +328,9 @@ def assemble(halves: Halves, contact_s_A, contact_s_B, contact_force, *, complia
     if compliant:
         values.update(overlap_angles(halves, gaps=(gA, gB)))
     values["tip_gap"] = tip_gap(halves)
+    for rod in ("A", "B"):
+        values[f"inner_gap_max_{rod}"] = inner_gap_max(halves, rod,
+                                                       values[f"contact_halflength_{rod}"])
     for rod, given in (("A", curvature_A), ("B", curvature_B)):
         values[f"max_curvature_{rod}"] = (float(np.max(np.abs(given))) if given is not None
                                           else max_curvature(halves, rod))

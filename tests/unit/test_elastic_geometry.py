@@ -272,6 +272,8 @@ def test_theta_eps_reads_the_first_exceedance_from_the_apex(eps, inside):
     theta = EG.opening_angles(h, [np.interp(PHI1, phi, s)], [0.0], eps=(eps,))
     exact = 180.0 - 2.0 * np.degrees(np.interp(phi_e, phi, tangent))
     assert theta[f"theta_A_{EG._eps_key(eps)}_deg"] == pytest.approx(exact, abs=1e-4)
+    s1 = np.interp(PHI1, phi, s)
+    assert EG.inner_gap_max(h, "A", s1) == pytest.approx(0.005, abs=1e-6)  # the dip's depth
     # the extreme contact point is the touch-down at PHI1, where the tangent is normal to r
     # (a curvature jump of ~0.7/D there: the spline's h dkappa / (4 sqrt 3), h = 8e-4)
     assert theta["theta_A_deg"] == pytest.approx(180.0 - 2 * np.degrees(PHI1), abs=0.02)
