@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from .geometry import Halves
 from .ideal_reference import diamond
 
 __all__ = ["plot_contact_over_diamond", "plot_angles_vs_load", "plot_force_displacement"]
@@ -39,22 +40,31 @@ def _get(result: Any, key: str, default: Any = None) -> Any:
     return default
 
 
-def plot_contact_over_diamond(ax, result: Any, near_gap: float | None = 0.01,
+def plot_contact_over_diamond(ax, result: Any, levels: tuple[float, ...] | None = (0.01, 0.05),
                               title: str | None = None):
     """The elastic contact pairs (filled, size by ``contact_force`` if given) mirrored to the
-    four quadrants, the pairs within ``near_gap`` of touching (from ``gap_A``/``partner_s_B``
-    and ``gap_B``/``partner_s_A``, if the result has them; light), and the ideal clasp's
-    diamond at the result's ``theta_A_deg``, ``theta_B_deg`` (black line)."""
+    four quadrants; contours of the *pair* surface gap ``|r_A(s_A) - r_B(s_B)| - D`` over the
+    (s_A, s_B) plane at ``levels`` (and its overlap region < 0 shaded, for compliant contact),
+    from the result's centrelines if it has them: the 1D model's analogue of a contact patch
+    seen at a resolution eps (main text Fig. 3); the ideal clasp's diamond at the result's
+    ``theta_A_deg``, ``theta_B_deg`` (black line)."""
     thA, thB = float(_get(result, "theta_A_deg")), float(_get(result, "theta_B_deg"))
     sA, sB = diamond(thA, thB)
     loop_A = np.concatenate([sA, sA[::-1], -sA, -sA[::-1]])
     loop_B = np.concatenate([sB, -sB[::-1], -sB, sB[::-1]])
     ax.plot(loop_A, loop_B, "k-", lw=1.2, label="ideal clasp diamond")
-    if near_gap is not None and _get(result, "gap_A") is not None:
-        pts = _near_pairs(result, near_gap)
-        if pts[0].size:
-            ax.scatter(*_mirror(*pts), s=3, color="tab:blue", alpha=0.25, lw=0,
-                       label=f"surface gap < {near_gap:g} D")
+    if levels and _get(result, "x_A") is not None:
+        ext = 1.4 * max(float(sA[-1]), float(sB[0]), 0.5)
+        a, b, gap = _pair_gap_field(result, ext)
+        if np.min(gap) < 0.0:
+            ax.contourf(a, b, gap, levels=[np.min(gap), 0.0], colors=["tab:orange"],
+                        alpha=0.35)
+        styles = ["-", "--", ":", "-."] * len(levels)
+        lv = sorted(levels)
+        ax.contour(a, b, gap, levels=lv, colors="tab:blue", linewidths=0.8,
+                   linestyles=styles[:len(lv)])
+        for v, ls in zip(lv, styles, strict=False):
+            ax.plot([], [], color="tab:blue", lw=0.8, ls=ls, label=f"pair surface gap {v:g} D")
     cA = np.asarray(_get(result, "contact_s_A", []), dtype=float).ravel()
     cB = np.asarray(_get(result, "contact_s_B", []), dtype=float).ravel()
     force = _get(result, "contact_force")
@@ -80,21 +90,23 @@ def _mirror(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             np.concatenate([j * b for _, j in _QUADRANTS]))
 
 
-def _near_pairs(result: Any, gap: float) -> tuple[np.ndarray, np.ndarray]:
-    out_a, out_b = [], []
-    for own, g, partner, is_A in (("s_A", "gap_A", "partner_s_B", True),
-                                  ("s_B", "gap_B", "partner_s_A", False)):
-        s, gp, p = (_get(result, k) for k in (own, g, partner))
-        if s is None or gp is None or p is None:
-            continue
-        m = np.asarray(gp) < gap
-        a, b = (np.asarray(s)[m], np.asarray(p)[m]) if is_A else (np.asarray(p)[m],
-                                                                  np.asarray(s)[m])
-        out_a.append(a)
-        out_b.append(b)
-    if not out_a:
-        return np.array([]), np.array([])
-    return np.concatenate(out_a), np.concatenate(out_b)
+def _pair_gap_field(result: Any, extent: float, n: int = 241
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The pair surface gap on an n x n grid of [-extent, extent]^2 in (s_A, s_B), from the
+    centrelines' splines (:class:`claspopt.elastic.geometry.Halves`), by the mirror symmetry
+    of both rods; outside a half-rod's samples the gap is left undefined (NaN)."""
+    h = Halves(*(_get(result, k) for k in ("s_A", "x_A", "z_A", "s_B", "y_B", "z_B")),
+               _get(result, "diam_A"), _get(result, "diam_B"))
+    g = np.linspace(-extent, extent, n)
+    pa, pb = h.curve("A").spline(g), h.curve("B").spline(g)  # the mirrored splines
+    dA = np.interp(np.abs(g), h.s_A, h.diam_A)
+    dB = np.interp(np.abs(g), h.s_B, h.diam_B)
+    diff = pa[None, :, :] - pb[:, None, :]  # rows: s_B, columns: s_A
+    gap = np.linalg.norm(diff, axis=2) - 0.5 * (dA[None, :] + dB[:, None])
+    gap[:, np.abs(g) > h.s_A[-1]] = np.nan
+    gap[np.abs(g) > h.s_B[-1], :] = np.nan
+    A, B = np.meshgrid(g, g)
+    return A, B, gap
 
 
 def plot_angles_vs_load(ax, curves: Mapping[str, Any], rods: tuple[str, ...] = ("A", "B"),

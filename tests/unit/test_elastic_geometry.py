@@ -231,10 +231,17 @@ def test_figures_draw_synthetic_data(tmp_path):
     plt.close(fig)
     assert out.stat().st_size > 10000
     assert values["theta_A_deg"] == pytest.approx(60.0, abs=0.15)  # at the jump, h ~ 6e-3
-    # diamond loop + 4 mirrored pair sets; 2 curves x 2 rods + the cylinder; 2 h curves
-    assert len(axes[0].lines) >= 1 and len(axes[0].collections) == 2
-    assert len(axes[1].lines) == 5 and len(axes[2].lines) == 2
+    # diamond loop, gap contours, the 3 pairs in 4 quadrants; 2 curves x 2 rods + the
+    # cylinder; 2 h curves
+    from matplotlib.contour import ContourSet
+
+    assert len(axes[0].lines) >= 1
+    assert any(isinstance(c, ContourSet) for c in axes[0].collections)
     assert axes[0].collections[-1].get_offsets().shape == (12, 2)
+    assert len(axes[1].lines) == 5 and len(axes[2].lines) == 2
+    # the pair-gap field is 0 on the ideal clasp's own contact curve (mirrored too)
+    A, B, gap = F._pair_gap_field(arrays, 1.0, n=101)
+    assert np.nanmin(gap) > -1e-3 and np.nanmin(np.abs(gap)) < 1e-3
 
 
 PHI1 = 0.6  # touch-down angle of the nearly conformal curve below
