@@ -133,13 +133,22 @@ def _check_forces(st: State, d: Diagnosis, force_tol: float) -> None:
 
 
 def _check_gap(ev: Evaluator, d: Diagnosis, gap_tol: float, apex_zone: float) -> None:
-    d.minima = refined_minima(ev, surface_gaps(ev))
-    d.checked["min_gap"] = d.minima[0][0] if d.minima else np.inf
+    c = ev.st.contacts
+    gaps = surface_gaps(ev)
+    d.minima = refined_minima(ev, gaps)
+    sampled = float(min(gaps["gap_A"].min(), gaps["gap_B"].min()))
+    d.checked["min_gap"] = min(d.minima[0][0], sampled) if d.minima else sampled
     bad = [m for m in d.minima if m[0] < -gap_tol]
     if not bad:
         return
     g, sA, sB = bad[0]
-    if sB <= apex_zone < sA:
+    if (sB <= apex_zone < sA and c.a) or (sA <= apex_zone < sB and c.b):
+        rod, other = ("A", "B") if sB <= apex_zone else ("B", "A")
+        hint = None
+        where = (f"rod {rod} dips into {other}'s apex between its point contacts: it wraps "
+                 f"{other}'s apex along an arc (contact type 'arc', not modelled by method "
+                 "'bvp'; method 'nlp' finds it)")
+    elif sB <= apex_zone < sA:
         hint = ("close", "a", sA)
         where = "B's apex penetrates A off A's apex: a contact at s_A = +-a is missing"
     elif sA <= apex_zone < sB:
@@ -182,8 +191,8 @@ def diagnose(prob: Problem, st: State, tol: float) -> Diagnosis:
     """All checks of the module docstring. Tolerances follow from ``solve_bvp``'s ``tol``."""
     d = Diagnosis()
     ev = Evaluator(prob, st)
-    scale = max(1.0, abs(float(st.p[IF0])), abs(float(st.p[IFA])), abs(float(st.p[IFB])))
-    _check_forces(st, d, 1e3 * tol * scale)
-    _check_gap(ev, d, max(1e-7, 1e2 * tol), apex_zone=0.05)
+    scale = max(abs(float(st.p[IF0])), abs(float(st.p[IFA])), abs(float(st.p[IFB])), 1e-6)
+    _check_forces(st, d, 10 * tol * scale)
+    _check_gap(ev, d, max(1e-9, tol), apex_zone=0.05)
     _check_invariants(prob, st, d, max(1e-7, 1e3 * tol))
     return d

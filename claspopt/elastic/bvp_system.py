@@ -70,6 +70,8 @@ class Problem:
     clamp_B: float
     law_A: RodLaw
     law_B: RodLaw
+    rigid_A: bool = False
+    rigid_B: bool = False
 
     def seg_lengths(self, p: np.ndarray) -> tuple[float, float, float, float]:
         return p[IA], self.half_A - p[IA], p[IB], self.half_B - p[IB]
@@ -93,11 +95,22 @@ class State:
         return replace(self, contacts=contacts, sol=None)
 
 
+def _rhs(Y: np.ndarray, law: RodLaw, rigid: bool) -> np.ndarray:
+    """The rod's ``d/ds``; a rigid straight rod (inextensible, as long as its clamp distance)
+    has ``u' = 1`` and nothing else changes."""
+    if not rigid:
+        return rhs(Y, law)
+    out = np.zeros_like(Y)
+    out[0] = 1.0
+    return out
+
+
 def _fun(prob: Problem):
     def fun(tau, Y, p):
         la1, la2, lb1, lb2 = prob.seg_lengths(p)
-        return np.vstack([la1 * rhs(Y[A1], prob.law_A), la2 * rhs(Y[A2], prob.law_A),
-                          lb1 * rhs(Y[B1], prob.law_B), lb2 * rhs(Y[B2], prob.law_B)])
+        rA, rB = prob.rigid_A, prob.rigid_B
+        return np.vstack([la1 * _rhs(Y[A1], prob.law_A, rA), la2 * _rhs(Y[A2], prob.law_A, rA),
+                          lb1 * _rhs(Y[B1], prob.law_B, rB), lb2 * _rhs(Y[B2], prob.law_B, rB)])
     return fun
 
 
@@ -107,12 +120,14 @@ def _fun_jac(prob: Problem):
         m = Y.shape[1]
         dfdy = np.zeros((24, 24, m))
         dfdp = np.zeros((24, len(P_NAMES), m))
-        for blk, ln, law, ip, sign in ((A1, la1, prob.law_A, IA, 1.0),
-                                       (A2, la2, prob.law_A, IA, -1.0),
-                                       (B1, lb1, prob.law_B, IB, 1.0),
-                                       (B2, lb2, prob.law_B, IB, -1.0)):
-            dfdy[blk, blk] = ln * rhs_jac(Y[blk], law)
-            dfdp[blk, ip] = sign * rhs(Y[blk], law)
+        for blk, ln, law, ip, sign, rigid in (
+                (A1, la1, prob.law_A, IA, 1.0, prob.rigid_A),
+                (A2, la2, prob.law_A, IA, -1.0, prob.rigid_A),
+                (B1, lb1, prob.law_B, IB, 1.0, prob.rigid_B),
+                (B2, lb2, prob.law_B, IB, -1.0, prob.rigid_B)):
+            if not rigid:
+                dfdy[blk, blk] = ln * rhs_jac(Y[blk], law)
+            dfdp[blk, ip] = sign * _rhs(Y[blk], law, rigid)
         return dfdy, dfdp
     return jac
 
@@ -135,6 +150,18 @@ def _pair(c: Contacts, which: str, p: np.ndarray, r: tuple, y: np.ndarray,
     return [p[i] - fixed, p[f]]
 
 
+def _rod_bc(first: np.ndarray, first_end: np.ndarray, second: np.ndarray,
+            second_end: np.ndarray, apex_nz: float, jump: tuple, clamp: tuple,
+            rigid: bool, z_rigid: float) -> list:
+    """Apex symmetry, the point force at the split, the clamp; a rigid rod is pinned along
+    its chord instead (its clamp conditions then hold identically)."""
+    if rigid:
+        res = [first[0], first[1] - z_rigid, first[2], first[3], first[4], first[5] + apex_nz]
+        return res + _continuity(first_end, second, *jump)
+    res = [first[0], first[2], first[5] + apex_nz] + _continuity(first_end, second, *jump)
+    return res + [second_end[0] - clamp[0], second_end[1] - clamp[1], second_end[2] - clamp[2]]
+
+
 def _bc(prob: Problem, c: Contacts, control: tuple[str, float]):
     def bc(ya, yb, p):
         a1, a1e, a2, a2e = ya[A1], yb[A1], ya[A2], yb[A2]
@@ -143,12 +170,10 @@ def _bc(prob: Problem, c: Contacts, control: tuple[str, float]):
         f0, fa, fb = p[IF0], p[IFA], p[IFB]
         rA = (a1e[0], a1e[1] - zB0)  # A(a) from B's apex, in A's plane
         rB = (b1e[0], b1e[1] - zA0)  # B(b) from A's apex, in B's plane
-        res = [a1[0], a1[2], a1[5] + (f0 * (zA0 - zB0) - 2 * fb * rB[1]) / 2]
-        res += _continuity(a1e, a2, fa, *rA)
-        res += [a2e[0] - prob.w_A / 2, a2e[1] - p[IH], a2e[2] - prob.clamp_A]
-        res += [b1[0], b1[2], b1[5] + (f0 * (zB0 - zA0) - 2 * fa * rA[1]) / 2]
-        res += _continuity(b1e, b2, fb, *rB)
-        res += [b2e[0] - prob.w_B / 2, b2e[1], b2e[2] + prob.clamp_B]
+        res = _rod_bc(a1, a1e, a2, a2e, (f0 * (zA0 - zB0) - 2 * fb * rB[1]) / 2, (fa, *rA),
+                      (prob.w_A / 2, p[IH], prob.clamp_A), prob.rigid_A, p[IH])
+        res += _rod_bc(b1, b1e, b2, b2e, (f0 * (zB0 - zA0) - 2 * fa * rA[1]) / 2, (fb, *rB),
+                       (prob.w_B / 2, 0.0, -prob.clamp_B), prob.rigid_B, 0.0)
         res += [a2e[5] - p[IFZ], p[P_NAMES.index(control[0])] - control[1]]
         res += [zB0 - zA0 - 1.0] if c.apex_apex else [f0]
         res += _pair(c, "a", p, rA, a1e, prob.law_A) + _pair(c, "b", p, rB, b1e, prob.law_B)
@@ -156,10 +181,30 @@ def _bc(prob: Problem, c: Contacts, control: tuple[str, float]):
     return bc
 
 
+#: nodes of the uniform mesh every solve starts from (solve_bvp only ever adds nodes: a mesh
+#: inherited from a rough first iterate stays needlessly fine)
+START_NODES = 301
+#: residual tolerance of the preliminary solve from a first iterate that is not a solution
+ROUGH_TOL = 1e-3
+
+
+def _solve(prob: Problem, c: Contacts, control: tuple[str, float], x0: np.ndarray,
+           y0: np.ndarray, p0: np.ndarray, tol: float, max_nodes: int):
+    sol = solve_bvp(_fun(prob), _bc(prob, c, control), x0, y0, p=p0, tol=tol,
+                    max_nodes=max_nodes, bc_tol=tol, fun_jac=_fun_jac(prob))
+    if sol.status != 0:
+        raise SolverError(f"elastic_clasp/bvp: solve_bvp failed ({c.name}, "
+                          f"{control[0]} = {control[1]:g}): {sol.message}",
+                          Status.SOLVE_BVP_FAILED)
+    return sol
+
+
 def solve_state(prob: Problem, start: State, control: tuple[str, float], tol: float,
                 max_nodes: int) -> State:
     """One ``solve_bvp`` solve from ``start`` with its contact set and the control
-    ``(name, value)`` prescribed (``name`` one of ``f_z``, ``h``, ``a``, ``b``)."""
+    ``(name, value)`` prescribed (``name`` one of ``f_z``, ``h``, ``a``, ``b``). A start that
+    is a first iterate (no ``sol``) is solved at :data:`ROUGH_TOL` first; every final solve
+    starts from the previous solution resampled on :data:`START_NODES` uniform nodes."""
     c = start.contacts
     p0 = np.array(start.p, dtype=float)
     if not c.a:
@@ -169,12 +214,16 @@ def solve_state(prob: Problem, start: State, control: tuple[str, float], tol: fl
     if not c.apex_apex:
         p0[IF0] = 0.0
     p0[P_NAMES.index(control[0])] = control[1]
-    y0 = start.y if start.sol is None else start.sol.sol(start.x)
-    sol = solve_bvp(_fun(prob), _bc(prob, c, control), start.x, y0, p=p0, tol=tol,
-                    max_nodes=max_nodes, bc_tol=tol, fun_jac=_fun_jac(prob))
-    if sol.status != 0:
-        raise SolverError(f"elastic_clasp/bvp: solve_bvp failed ({c.name}, "
-                          f"{control[0]} = {control[1]:g}): {sol.message}",
-                          Status.SOLVE_BVP_FAILED)
-    return State(sol.x, sol.y, sol.p, c, sol, {"niter": int(sol.niter),
+    niter = 0
+    if start.sol is None and tol < ROUGH_TOL:
+        rough = _solve(prob, c, control, start.x, start.y, p0, ROUGH_TOL, max_nodes)
+        fine_from, p0, niter = rough.sol, rough.p, int(rough.niter)
+    else:
+        fine_from = start.sol.sol if start.sol is not None else None
+    x0 = np.linspace(0.0, 1.0, START_NODES)
+    y0 = fine_from(x0) if fine_from is not None else start.y
+    if fine_from is None:
+        x0 = start.x
+    sol = _solve(prob, c, control, x0, y0, p0, tol, max_nodes)
+    return State(sol.x, sol.y, sol.p, c, sol, {"niter": niter + int(sol.niter),
                                                 "n_nodes": int(sol.x.size)})

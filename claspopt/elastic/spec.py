@@ -53,7 +53,10 @@ _NLP_OPTIONS = (
 
 #: options of method ``bvp`` (owned by claspopt/elastic/bvp.py)
 _BVP_OPTIONS = (
-    Param("tol", float, 1e-8, doc="solve_bvp residual tolerance", low=1e-13, high=1e-2),
+    Param("tol", float, 1e-6,
+          doc="solve_bvp residual tolerance (relative residual of its C1 interpolant; the "
+              "outputs are far more accurate, and the surface-gap check uses it)",
+          low=1e-13, high=1e-2),
     Param("max_nodes", int, 100000, doc="solve_bvp node limit", low=10, high=10000000),
     _STEPS,
 )
