@@ -31,7 +31,7 @@ import numpy as np
 
 from ..numerics.continuation import bracket, load_path
 from ..result import Result, SolverError
-from ..scene import Scene
+from ..scene import Scene, load_scene
 from ..spec import SceneError
 from .bvp_active import solve_checked
 from .bvp_guess import guess_from_arrays, shape_guess
@@ -152,6 +152,13 @@ def solve_from(scene: Scene, guess: Result, contact_type: str | None = None) -> 
     return _solve(scene, st, steps=0)
 
 
+def _at_load(scene: Scene, f_z: float) -> Scene:
+    """The scene with the load ``f_z`` prescribed (and no ``h``)."""
+    data = scene.to_dict(defaults=False)
+    data["params"] = {**{k: v for k, v in data["params"].items() if k != "h"}, "f_z": f_z}
+    return load_scene(data)
+
+
 def curve(scene: Scene, f_z_values: Sequence[float]) -> list[Result]:
     """Results along the loads ``f_z_values`` (in the order given), each solve started from
     the previous solution; after a failed point the next starts from the last good one."""
@@ -160,7 +167,7 @@ def curve(scene: Scene, f_z_values: Sequence[float]) -> list[Result]:
     step = _Stepper(prob, opts["tol"], opts["max_nodes"])
     out, st = [], None
     for q in np.asarray(f_z_values, dtype=float):
-        sc = scene.with_params(f_z=float(q), h=None)
+        sc = _at_load(scene, float(q))
         t0 = time.perf_counter()
         try:
             new, _ = step(float(q), st)

@@ -27,24 +27,25 @@ def _reopened(st: State, pair: str) -> State:
     return st.with_contacts(replace(c, b=False, b_fixed=float(st.p[IB])))
 
 
-def _closed(prob: Problem, st: State, pair: str, s: float) -> State:
-    """``st`` with pair ``a`` (``b``) closed at arc length ``s``: the solution resampled onto
-    segments split at ``s``, the new force started small and positive."""
+def _closed(prob: Problem, st: State, pairs: tuple[str, ...], s: float) -> State:
+    """``st`` with the pairs ``pairs`` (``a`` and/or ``b``) closed at arc length ``s``: the
+    solution resampled onto segments split at ``s``, the new forces started small."""
     from .bvp_checks import Evaluator
     ev = Evaluator(prob, st)
     tau = st.x
     y = st.sol.sol(tau).copy()
     p = np.array(st.p, dtype=float)
-    if pair == "a":
+    c = st.contacts
+    if "a" in pairs:
         half = prob.half_A
         y[0:6], y[6:12] = ev.A(s * tau), ev.A(s + (half - s) * tau)
         p[IA], p[IFA] = s, 1e-3
-        c = replace(st.contacts, a=True)
-    else:
+        c = replace(c, a=True)
+    if "b" in pairs:
         half = prob.half_B
         y[12:18], y[18:24] = ev.B(s * tau), ev.B(s + (half - s) * tau)
         p[IB], p[IFB] = s, 1e-3
-        c = replace(st.contacts, b=True)
+        c = replace(c, b=True)
     return State(tau, y, p, c)
 
 
@@ -63,7 +64,7 @@ def solve_checked(prob: Problem, start: State, control: tuple[str, float], tol: 
         if kind == "open":
             st = _reopened(st, pair)
         else:
-            st = _closed(prob, st, pair, d.suggest[2])
+            st = _closed(prob, st, ("a", "b") if pair == "ab" else (pair,), d.suggest[2])
         if st.contacts.name in seen[:-1] and seen.count(st.contacts.name) > 1:
             d.fail(Status.ACTIVE_SET_NOT_CONVERGED,
                    f"the contact set cycles ({' -> '.join(seen)})")

@@ -142,18 +142,24 @@ def _check_gap(ev: Evaluator, d: Diagnosis, gap_tol: float, apex_zone: float) ->
     if not bad:
         return
     g, sA, sB = bad[0]
-    if (sB <= apex_zone < sA and c.a) or (sA <= apex_zone < sB and c.b):
-        rod, other = ("A", "B") if sB <= apex_zone else ("B", "A")
+    near_B_apex = sB <= max(apex_zone, sA / 3)  # B's apex region presses into A
+    near_A_apex = sA <= max(apex_zone, sB / 3)
+    if (near_B_apex and c.a) or (near_A_apex and c.b):
+        rod, other = ("A", "B") if near_B_apex else ("B", "A")
         hint = None
         where = (f"rod {rod} dips into {other}'s apex between its point contacts: it wraps "
                  f"{other}'s apex along an arc (contact type 'arc', not modelled by method "
                  "'bvp'; method 'nlp' finds it)")
-    elif sB <= apex_zone < sA:
+    elif near_B_apex:
         hint = ("close", "a", sA)
         where = "B's apex penetrates A off A's apex: a contact at s_A = +-a is missing"
-    elif sA <= apex_zone < sB:
+    elif near_A_apex:
         hint = ("close", "b", sB)
         where = "A's apex penetrates B off B's apex: a contact at s_B = +-b is missing"
+    elif not (c.a or c.b):
+        hint = ("close", "ab", max(sA, sB))
+        where = ("the tubes overlap off both apices next to the apex pair: both off-apex "
+                 "pairs (the diamond) are tried")
     else:
         hint = None
         where = ("the tubes overlap off both apices (a wrapped arc or an off-apex pair, "
