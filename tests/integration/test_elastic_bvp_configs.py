@@ -1,0 +1,47 @@
+"""Configurations 1-3 of main text Fig. 2 (bundled scenes, extensible Kirchhoff rods) by
+method ``bvp`` along f_z = 0.01, 0.05, 0.1 (continuation, each solve from the previous one).
+
+Each point either passes every check of the method (surface gap >= -tol along both rods,
+forces >= 0, conserved internal force and Hamiltonian, clamps) or fails with the status that
+says why. Measured (tol 1e-6): configurations 2 and 3 pass at all three loads (apex-apex at
+0.01 for 2, A's apex on B at +-b for 3; the diamond at 0.05 and 0.1); configuration 1 passes
+at 0.01 (apex-apex) and fails at 0.05 and 0.1 with ``complementarity_violated``: rod A wraps
+B's nearly straight apex along an arc, a contact type outside the method's point-contact
+family (method ``nlp`` handles it).
+"""
+
+import pytest
+
+from claspopt import load_scene
+from claspopt.elastic.bvp import curve
+
+LOADS = (0.01, 0.02, 0.05, 0.07, 0.1)
+EXPECTED = {  # configuration -> contact type at 0.01, 0.05, 0.1 (None: the arc, refused)
+    1: ("apex_apex", None, None),
+    2: ("apex_apex", "diamond", "diamond"),
+    3: ("A_apex_on_B", "diamond", "diamond"),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("conf", [1, 2, 3])
+def test_configurations(conf):
+    sc = load_scene(f"elastic_conf{conf}", method="bvp")
+    res = {r.params["f_z"]: r for r in curve(sc, LOADS)}
+    for f_z, kind in zip((0.01, 0.05, 0.1), EXPECTED[conf], strict=True):
+        r = res[f_z]
+        if kind is None:
+            assert not r.success and r.status == "complementarity_violated"
+            assert "arc" in r.message
+            continue
+        assert r.success, r.message
+        assert r.contact_type == kind
+        assert r.min_gap >= -1e-6
+        assert r.contact_force_a >= 0 and r.contact_force_b >= 0
+        # vertical balance of rod A: its contact forces carry both clamps' load
+        total = (r.contact_force_apex_A if kind == "apex_apex"
+                 else r.contact_force_apex_A + r.contact_force_apex_B)
+        assert total == pytest.approx(2 * f_z, rel=1e-6)
+    good = [res[q] for q in LOADS if res[q].success]
+    thetas = [r.theta_A_deg for r in good]
+    assert all(x >= y - 1e-9 for x, y in zip(thetas[:-1], thetas[1:], strict=True))  # monotone

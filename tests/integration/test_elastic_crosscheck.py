@@ -1,0 +1,35 @@
+"""Cross-check of the two methods of elastic_clasp: ``bvp`` (strong form, point contacts,
+solve_bvp) against ``nlp`` (energy minimisation, node-to-segment pairs, IPOPT), which share
+no discretisation. Needs branch ``el-nlp`` merged (``claspopt.elastic.nlp``); until then it
+fails at the import, on purpose: it is the agreement test the merge must make pass.
+
+Compared: theta_A, theta_B (extreme contact points), the contact half-lengths a, b and the
+wall distance h for configurations 2 and 3 at f_z = 0.01, 0.05, 0.1 (configuration 1 at 0.05
+and 0.1 is an arc contact, outside method bvp's family: bvp must refuse it there). The
+tolerances are the nlp method's mesh error at its default mesh (NUMERICS.md: segment-aware
+distances, theta continuous in the mesh): to be set by the lead from the two-mesh study.
+"""
+
+import pytest
+
+from claspopt import load_scene, solve
+
+TOL = {"theta_A_deg": 0.5, "theta_B_deg": 0.5, "contact_halflength_A": 0.02,
+       "contact_halflength_B": 0.02, "h": 1e-3}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("conf", [1, 2, 3])
+@pytest.mark.parametrize("f_z", [0.01, 0.05, 0.1])
+def test_bvp_agrees_with_nlp(conf, f_z):
+    import claspopt.elastic.nlp  # noqa: F401  (needs el-nlp merged)
+
+    sc = load_scene(f"elastic_conf{conf}", f_z=f_z)
+    nlp = solve(sc.with_method("nlp"))
+    bvp = solve(sc.with_method("bvp"), throw=False)
+    if conf == 1 and f_z > 0.01:
+        assert not bvp.success and "arc" in bvp.message
+        return
+    assert bvp.success, bvp.message
+    for k, tol in TOL.items():
+        assert abs(bvp.values[k] - nlp.values[k]) <= tol, (k, bvp.values[k], nlp.values[k])
