@@ -9,7 +9,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..result import SolverError, Status
+from ..result import Status
 from .bvp_checks import Diagnosis, diagnose
 from .bvp_system import IA, IB, IFA, IFB, Problem, State, solve_state
 
@@ -40,12 +40,12 @@ def _closed(prob: Problem, st: State, pairs: tuple[str, ...], s: float) -> State
         half = prob.half_A
         y[0:6], y[6:12] = ev.A(s * tau), ev.A(s + (half - s) * tau)
         p[IA], p[IFA] = s, 1e-3
-        c = replace(c, a=True)
+        c = replace(c, a=True, arc_B=False)
     if "b" in pairs:
         half = prob.half_B
         y[12:18], y[18:24] = ev.B(s * tau), ev.B(s + (half - s) * tau)
         p[IB], p[IFB] = s, 1e-3
-        c = replace(c, b=True)
+        c = replace(c, b=True, arc_A=False)
     return State(tau, y, p, c)
 
 
@@ -53,25 +53,43 @@ def solve_checked(prob: Problem, start: State, control: tuple[str, float], tol: 
                   max_nodes: int, auto: bool = True) -> tuple[State, Diagnosis]:
     """Solve and check; with ``auto`` change the contact set until the checks pass (at most
     :data:`MAX_ROUNDS` solves). Returns the last state and its diagnosis (which may fail)."""
-    st, seen = start, []
+    st, seen, tried = start, [], []
     for _ in range(MAX_ROUNDS):
         st = solve_state(prob, st, control, tol, max_nodes)
         d = diagnose(prob, st, tol)
         seen.append(st.contacts.name)
+        tried.append((st, d))
         if d.status == Status.SUCCESS or not auto or d.suggest is None:
             break
-        kind, pair = d.suggest[0], d.suggest[1]
-        if kind == "open":
-            st = _reopened(st, pair)
-        else:
-            st = _closed(prob, st, ("a", "b") if pair == "ab" else (pair,), d.suggest[2])
-        if st.contacts.name in seen[:-1] and seen.count(st.contacts.name) > 1:
+        nxt = _changed(prob, st, d.suggest)
+        if nxt.contacts.name in seen:
+            st, d = _least_violating(tried)
             d.fail(Status.ACTIVE_SET_NOT_CONVERGED,
-                   f"the contact set cycles ({' -> '.join(seen)})")
+                   f"the contact set cycles ({' -> '.join(seen + [nxt.contacts.name])})")
             break
+        st = nxt
     else:
-        raise SolverError(f"elastic_clasp/bvp: the contact set did not settle in "
-                          f"{MAX_ROUNDS} solves ({' -> '.join(seen)})",
-                          Status.ACTIVE_SET_NOT_CONVERGED)
+        st, d = _least_violating(tried)
+        d.fail(Status.ACTIVE_SET_NOT_CONVERGED, f"the contact set did not settle in "
+               f"{MAX_ROUNDS} solves ({' -> '.join(seen)})")
     st.info["contact_sets"] = seen
     return st, d
+
+
+def _least_violating(tried: list) -> tuple:
+    """Of the solves of a contact-set loop that failed, the one with the least penetration
+    (its diagnosis names the violated check): what a failed Result reports."""
+    return max(tried, key=lambda sd: sd[1].checked.get("min_gap", -np.inf))
+
+
+def _changed(prob: Problem, st: State, suggest: tuple) -> State:
+    """The next contact set to try, from a diagnosis' suggestion."""
+    kind, pair = suggest[0], suggest[1]
+    if kind == "open":
+        return _reopened(st, pair)
+    if kind == "arc":  # the points next to the partner's apex merge into an arc
+        c = st.contacts
+        c = (replace(c, arc_A=True, apex_apex=False, b=False) if pair == "A"
+             else replace(c, arc_B=True, apex_apex=False, a=False))
+        return State(st.x, st.sol.sol(st.x), st.p, c)
+    return _closed(prob, st, ("a", "b") if pair == "ab" else (pair,), suggest[2])

@@ -19,7 +19,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..result import Status
-from .bvp_rod import hamiltonian
+from .bvp_rod import forces, hamiltonian
 from .bvp_system import A1, A2, B1, B2, IA, IB, IF0, IFA, IFB, IH, Problem, State
 
 __all__ = ["Evaluator", "Diagnosis", "diagnose", "surface_gaps"]
@@ -127,9 +127,24 @@ def _check_forces(st: State, d: Diagnosis, force_tol: float) -> None:
                                 (c.a, IFA, "f_a (B's apex on A at s_A = a)", "a"),
                                 (c.b, IFB, "f_b (A's apex on B at s_B = b)", "b")):
         if on and st.p[idx] < -force_tol:
+            arc = (pair == "a" and c.arc_A) or (pair == "b" and c.arc_B)
             d.fail(Status.MULTIPLIER_SIGN,
                    f"contact force {name} = {st.p[idx]:.3g} < 0: the pair pulls, so the "
-                   "assumed contact set is wrong (this pair should open)", ("open", pair))
+                   "assumed contact set is wrong (" + ("the touch-down of a wrapped arc "
+                   "pulls: not an admissible arc)" if arc else "this pair should open)"),
+                   None if arc else ("open", pair))
+
+
+def _check_arc(ev: Evaluator, d: Diagnosis, force_tol: float) -> None:
+    """A wrapped segment presses with ``N e`` per reference length: ``N >= 0``."""
+    c = ev.st.contacts
+    for on, rod, fn, end in ((c.arc_A, "A", ev.A, ev.a), (c.arc_B, "B", ev.B, ev.b)):
+        if on:
+            N, _ = forces(fn(np.linspace(0.0, end, 51)))
+            d.checked[f"arc_tension_{rod}"] = float(N.min())
+            if N.min() < -force_tol:
+                d.fail(Status.MULTIPLIER_SIGN, f"the arc wrapped by rod {rod} is in "
+                       f"compression (N = {N.min():.3g}): negative pressure, not an arc")
 
 
 def _check_gap(ev: Evaluator, d: Diagnosis, gap_tol: float, apex_zone: float) -> None:
@@ -142,14 +157,16 @@ def _check_gap(ev: Evaluator, d: Diagnosis, gap_tol: float, apex_zone: float) ->
     if not bad:
         return
     g, sA, sB = bad[0]
-    near_B_apex = sB <= max(apex_zone, sA / 3)  # B's apex region presses into A
-    near_A_apex = sA <= max(apex_zone, sB / 3)
+    near_B_apex = sB < sA and sB <= max(apex_zone, sA / 3)  # B's apex region presses into A
+    near_A_apex = sA <= sB and sA <= max(apex_zone, sB / 3)
     if (near_B_apex and c.a) or (near_A_apex and c.b):
         rod, other = ("A", "B") if near_B_apex else ("B", "A")
-        hint = None
+        wrapped = c.arc_A if rod == "A" else c.arc_B
+        hint = None if wrapped or c.arc_A or c.arc_B else ("arc", rod, 0.0)
         where = (f"rod {rod} dips into {other}'s apex between its point contacts: it wraps "
-                 f"{other}'s apex along an arc (contact type 'arc', not modelled by method "
-                 "'bvp'; method 'nlp' finds it)")
+                 f"{other}'s apex along an arc" if not wrapped else
+                 f"rod {rod} overlaps {other}'s apex beyond its wrapped arc (a contact type "
+                 "method 'bvp' does not model; method 'nlp' finds it)")
     elif near_B_apex:
         hint = ("close", "a", sA)
         where = "B's apex penetrates A off A's apex: a contact at s_A = +-a is missing"
@@ -173,9 +190,12 @@ def _check_invariants(prob: Problem, st: State, d: Diagnosis, inv_tol: float) ->
     tau = np.linspace(0.0, 1.0, 401)
     y = st.sol.sol(tau)
     worst_n = worst_h = 0.0
-    for blk, law in ((A1, prob.law_A), (A2, prob.law_A), (B1, prob.law_B), (B2, prob.law_B)):
+    c = st.contacts
+    for blk, law, arc in ((A1, prob.law_A, c.arc_A), (A2, prob.law_A, False),
+                          (B1, prob.law_B, c.arc_B), (B2, prob.law_B, False)):
         Y = y[blk]
-        worst_n = max(worst_n, float(np.ptp(Y[4]) + np.ptp(Y[5])))
+        if not arc:  # a wrapped segment carries a line load: n varies there
+            worst_n = max(worst_n, float(np.ptp(Y[4]) + np.ptp(Y[5])))
         H = hamiltonian(Y, law)
         worst_h = max(worst_h, float(np.ptp(H)))
     ye = st.sol.sol(np.array([1.0]))[:, 0]
@@ -199,6 +219,7 @@ def diagnose(prob: Problem, st: State, tol: float) -> Diagnosis:
     ev = Evaluator(prob, st)
     scale = max(abs(float(st.p[IF0])), abs(float(st.p[IFA])), abs(float(st.p[IFB])), 1e-6)
     _check_forces(st, d, 10 * tol * scale)
+    _check_arc(ev, d, 10 * tol * scale)
     _check_gap(ev, d, max(1e-9, tol), apex_zone=0.05)
     _check_invariants(prob, st, d, max(1e-7, 1e3 * tol))
     return d

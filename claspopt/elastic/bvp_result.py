@@ -39,11 +39,34 @@ def _contacts(st: State, ev: Evaluator) -> tuple[list, list, list]:
     sA, sB, f = [], [], []
     if c.apex_apex:
         sA, sB, f = [0.0], [0.0], [float(p[IF0])]
+    if c.arc_A or c.arc_B:  # the wrapped arc's pairs (its load is in line_pressure_*)
+        arc = np.linspace(0.0, float(p[IA] if c.arc_A else p[IB]), 41)[:-1]
+        zeros = [0.0] * arc.size
+        sA, sB = (list(arc), zeros) if c.arc_A else (zeros, list(arc))
+        f = zeros
     if c.a:
         sA, sB, f = sA + [float(p[IA])], sB + [0.0], f + [float(p[IFA])]
     if c.b:
         sA, sB, f = sA + [0.0], sB + [float(p[IB])], f + [float(p[IFB])]
     return sA, sB, f
+
+
+def _pressures(prob: Problem, ev: Evaluator, st: State, halves: Halves,
+               arrays: dict) -> dict:
+    """Line pressure (per reference length, ``N e`` on a wrapped arc, 0 elsewhere: the point
+    forces are in ``contact_force``) along both rods, and its maxima."""
+    out = {}
+    for rod, on, end, s, fn, law in (("A", st.contacts.arc_A, ev.a, halves.s_A, ev.A,
+                                      prob.law_A),
+                                     ("B", st.contacts.arc_B, ev.b, halves.s_B, ev.B,
+                                      prob.law_B)):
+        p = np.zeros_like(s)
+        if on:
+            N, _ = forces(fn(s))
+            p = np.where(s <= end, N * law.stretch(N), 0.0)
+        arrays[f"line_pressure_{rod}"] = p
+        out[f"max_line_pressure_{rod}"] = float(p.max())
+    return out
 
 
 def _mechanics(prob: Problem, ev: Evaluator, n: int) -> dict:
@@ -88,16 +111,14 @@ def build_result(scene: Scene, prob: Problem, st: State, diag: Diagnosis,
     values["theta_A_deg"] = 180.0 - 2.0 * math.degrees(turning(prob, ev, "A", a_end))
     values["theta_B_deg"] = 180.0 - 2.0 * math.degrees(turning(prob, ev, "B", b_end))
     values["contact_halflength_A"], values["contact_halflength_B"] = a_end, b_end
-    zA0, zB0 = float(ev.A(np.array([0.0]))[1, 0]), float(ev.B(np.array([0.0]))[1, 0])
-    yA, yB = ev.A(np.array([a_end]))[:, 0], ev.B(np.array([b_end]))[:, 0]
     f0, fa, fb = (float(st.p[i]) for i in (IF0, IFA, IFB))
-    values["contact_force_apex_A"] = (f0 if c.apex_apex else 0.0) + (
-        2 * fb * (yB[1] - zA0) if c.b else 0.0)
-    values["contact_force_apex_B"] = (f0 if c.apex_apex else 0.0) + (
-        2 * fa * (zB0 - yA[1]) if c.a else 0.0)
+    # the point force on each apex (whole rod) is twice the half-rod's n_z jump there; an
+    # apex wrapped by the partner gets the partner's whole contact force
+    values["contact_force_apex_A"] = 2.0 * float(ev.A(np.array([0.0]))[5, 0])
+    values["contact_force_apex_B"] = -2.0 * float(ev.B(np.array([0.0]))[5, 0])
     values["contact_force_a"], values["contact_force_b"] = fa, fb
     values.update({"f_z": float(st.p[IFZ]), "h": float(st.p[IH]),
-                   "max_line_pressure_A": 0.0, "max_line_pressure_B": 0.0,
+                   **_pressures(prob, ev, st, halves, arrays),
                    "contact_type": c.name, "min_gap": float(diag.checked.get("min_gap",
                                                                            np.nan))})
     for k, v in diag.checked.items():

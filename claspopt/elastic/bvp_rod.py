@@ -173,3 +173,33 @@ def rhs_jac(y: np.ndarray, law: RodLaw) -> np.ndarray:
     J[2, 3] = one
     J[3] = (-de * n1 - e * dn1 + dg * N + g * dN) / law.EI
     return J
+
+
+def arc_rhs(y: np.ndarray, law: RodLaw) -> np.ndarray:
+    """``d/ds`` on a segment wrapped on the other rod's apex (a circle of radius D about it,
+    frictionless, unshearable): ``n1 = 0``, curvature ``kappa = +-e`` constant, the line load
+    ``p = -N kappa d1`` (pressure ``N e`` per reference length), so ``n' = N kappa d1`` and
+    ``N`` is constant (the arc of SI Sec. 4.C, here on a partner that may move)."""
+    c, s = np.cos(y[2]), np.sin(y[2])
+    N, _ = forces(y)
+    e = law.stretch(N)
+    zero = np.zeros_like(N)
+    return np.array([e * c, e * s, y[3], zero, -N * y[3] * s, N * y[3] * c])
+
+
+def arc_rhs_jac(y: np.ndarray, law: RodLaw) -> np.ndarray:
+    """``d arc_rhs / d y``, shape ``(6, 6, m)``."""
+    c, s = np.cos(y[2]), np.sin(y[2])
+    N, n1 = forces(y)
+    e, eN, k = law.stretch(N), _stretch_rate(N, law), y[3]
+    zero, one = np.zeros_like(N), np.ones_like(N)
+    dN = np.array([zero, zero, n1, zero, c, s])
+    dth = np.array([zero, zero, one, zero, zero, zero])
+    dk = np.array([zero, zero, zero, one, zero, zero])
+    J = np.zeros((6, 6, y.shape[1]))
+    J[0] = c * eN * dN - e * s * dth
+    J[1] = s * eN * dN + e * c * dth
+    J[2] = dk
+    J[4] = -k * s * dN - N * s * dk - N * k * c * dth
+    J[5] = k * c * dN + N * c * dk - N * k * s * dth
+    return J

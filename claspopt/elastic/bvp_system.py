@@ -29,7 +29,7 @@ import numpy as np
 from scipy.integrate import solve_bvp
 
 from ..result import SolverError, Status
-from .bvp_rod import RodLaw, rhs, rhs_jac
+from .bvp_rod import RodLaw, arc_rhs, arc_rhs_jac, rhs, rhs_jac
 
 __all__ = ["Contacts", "Problem", "State", "solve_state", "P_NAMES"]
 
@@ -47,10 +47,15 @@ class Contacts:
     b: bool = False
     a_fixed: float = 1.0
     b_fixed: float = 1.0
+    arc_A: bool = False
+    arc_B: bool = False
 
     @property
     def name(self) -> str:
         """The contact type as reported in ``contact_type``."""
+        if self.arc_A or self.arc_B:
+            return "+".join((["A_wraps_B_apex"] if self.arc_A else [])
+                            + (["B_wraps_A_apex"] if self.arc_B else []))
         parts = (["apex_apex"] if self.apex_apex else []) + (
             ["B_apex_on_A"] if self.a else []) + (["A_apex_on_B"] if self.b else [])
         if self.a and self.b and not self.apex_apex:
@@ -95,9 +100,11 @@ class State:
         return replace(self, contacts=contacts, sol=None)
 
 
-def _rhs(Y: np.ndarray, law: RodLaw, rigid: bool) -> np.ndarray:
+def _rhs(Y: np.ndarray, law: RodLaw, rigid: bool, arc: bool = False) -> np.ndarray:
     """The rod's ``d/ds``; a rigid straight rod (inextensible, as long as its clamp distance)
-    has ``u' = 1`` and nothing else changes."""
+    has ``u' = 1`` and nothing else changes; a wrapped segment follows :func:`arc_rhs`."""
+    if arc:
+        return arc_rhs(Y, law)
     if not rigid:
         return rhs(Y, law)
     out = np.zeros_like(Y)
@@ -105,29 +112,32 @@ def _rhs(Y: np.ndarray, law: RodLaw, rigid: bool) -> np.ndarray:
     return out
 
 
-def _fun(prob: Problem):
+def _segments(prob: Problem, c: Contacts, p: np.ndarray) -> tuple:
+    la1, la2, lb1, lb2 = prob.seg_lengths(p)
+    return ((A1, la1, prob.law_A, IA, 1.0, prob.rigid_A, c.arc_A),
+            (A2, la2, prob.law_A, IA, -1.0, prob.rigid_A, False),
+            (B1, lb1, prob.law_B, IB, 1.0, prob.rigid_B, c.arc_B),
+            (B2, lb2, prob.law_B, IB, -1.0, prob.rigid_B, False))
+
+
+def _fun(prob: Problem, c: Contacts):
     def fun(tau, Y, p):
-        la1, la2, lb1, lb2 = prob.seg_lengths(p)
-        rA, rB = prob.rigid_A, prob.rigid_B
-        return np.vstack([la1 * _rhs(Y[A1], prob.law_A, rA), la2 * _rhs(Y[A2], prob.law_A, rA),
-                          lb1 * _rhs(Y[B1], prob.law_B, rB), lb2 * _rhs(Y[B2], prob.law_B, rB)])
+        return np.vstack([ln * _rhs(Y[blk], law, rigid, arc)
+                          for blk, ln, law, _, _, rigid, arc in _segments(prob, c, p)])
     return fun
 
 
-def _fun_jac(prob: Problem):
+def _fun_jac(prob: Problem, c: Contacts):
     def jac(tau, Y, p):
-        la1, la2, lb1, lb2 = prob.seg_lengths(p)
         m = Y.shape[1]
         dfdy = np.zeros((24, 24, m))
         dfdp = np.zeros((24, len(P_NAMES), m))
-        for blk, ln, law, ip, sign, rigid in (
-                (A1, la1, prob.law_A, IA, 1.0, prob.rigid_A),
-                (A2, la2, prob.law_A, IA, -1.0, prob.rigid_A),
-                (B1, lb1, prob.law_B, IB, 1.0, prob.rigid_B),
-                (B2, lb2, prob.law_B, IB, -1.0, prob.rigid_B)):
-            if not rigid:
+        for blk, ln, law, ip, sign, rigid, arc in _segments(prob, c, p):
+            if arc:
+                dfdy[blk, blk] = ln * arc_rhs_jac(Y[blk], law)
+            elif not rigid:
                 dfdy[blk, blk] = ln * rhs_jac(Y[blk], law)
-            dfdp[blk, ip] = sign * _rhs(Y[blk], law, rigid)
+            dfdp[blk, ip] = sign * _rhs(Y[blk], law, rigid, arc)
         return dfdy, dfdp
     return jac
 
@@ -144,6 +154,8 @@ def _pair(c: Contacts, which: str, p: np.ndarray, r: tuple, y: np.ndarray,
     the other rod's apex to the contact point, ``y`` the state there (its centreline tangent
     ``r'``, which with shear is not ``d3``)."""
     i, f, fixed = (IA, IFA, c.a_fixed) if which == "a" else (IB, IFB, c.b_fixed)
+    if (c.arc_A and which == "a") or (c.arc_B and which == "b"):
+        return []  # the arc's own conditions (see _arc) replace distance and stationarity
     if getattr(c, which):
         t = rhs(y[:, None], law)[:2, 0]
         return [r[0] ** 2 + r[1] ** 2 - 1.0, r[0] * t[0] + r[1] * t[1]]
@@ -162,6 +174,18 @@ def _rod_bc(first: np.ndarray, first_end: np.ndarray, second: np.ndarray,
     return res + [second_end[0] - clamp[0], second_end[1] - clamp[1], second_end[2] - clamp[2]]
 
 
+def _arc(prob: Problem, c: Contacts, a1: np.ndarray, b1: np.ndarray) -> list:
+    """A wrapped apex segment starts one diameter from the partner's apex with the circle's
+    curvature ``+-e`` (then it stays on the circle: :func:`arc_rhs`)."""
+    res = []
+    for on, y, other, law, sign in ((c.arc_A, a1, b1, prob.law_A, 1.0),
+                                    (c.arc_B, b1, a1, prob.law_B, -1.0)):
+        if on:
+            e = law.stretch(np.array([y[4]]))[0]  # N = n_u at the apex (theta = 0)
+            res += [y[1] - (other[1] - sign), y[3] - sign * e]
+    return res
+
+
 def _bc(prob: Problem, c: Contacts, control: tuple[str, float]):
     def bc(ya, yb, p):
         a1, a1e, a2, a2e = ya[A1], yb[A1], ya[A2], yb[A2]
@@ -170,10 +194,15 @@ def _bc(prob: Problem, c: Contacts, control: tuple[str, float]):
         f0, fa, fb = p[IF0], p[IFA], p[IFB]
         rA = (a1e[0], a1e[1] - zB0)  # A(a) from B's apex, in A's plane
         rB = (b1e[0], b1e[1] - zA0)  # B(b) from A's apex, in B's plane
-        res = _rod_bc(a1, a1e, a2, a2e, (f0 * (zA0 - zB0) - 2 * fb * rB[1]) / 2, (fa, *rA),
+        # the apex's n_z: half the apex point forces; a partner wrapped on this apex loads
+        # it with its whole contact force, -n_z of the partner beyond its touch-down
+        nzA = b2[5] if c.arc_B else (f0 * (zA0 - zB0) - 2 * fb * rB[1]) / 2
+        nzB = (a2[5] if c.arc_A else (f0 * (zB0 - zA0) - 2 * fa * rA[1]) / 2)
+        res = _rod_bc(a1, a1e, a2, a2e, nzA, (fa, *rA),
                       (prob.w_A / 2, p[IH], prob.clamp_A), prob.rigid_A, p[IH])
-        res += _rod_bc(b1, b1e, b2, b2e, (f0 * (zB0 - zA0) - 2 * fa * rA[1]) / 2, (fb, *rB),
+        res += _rod_bc(b1, b1e, b2, b2e, nzB, (fb, *rB),
                        (prob.w_B / 2, 0.0, -prob.clamp_B), prob.rigid_B, 0.0)
+        res += _arc(prob, c, a1, b1)
         res += [a2e[5] - p[IFZ], p[P_NAMES.index(control[0])] - control[1]]
         res += [zB0 - zA0 - 1.0] if c.apex_apex else [f0]
         res += _pair(c, "a", p, rA, a1e, prob.law_A) + _pair(c, "b", p, rB, b1e, prob.law_B)
@@ -190,8 +219,8 @@ ROUGH_TOL = 1e-3
 
 def _solve(prob: Problem, c: Contacts, control: tuple[str, float], x0: np.ndarray,
            y0: np.ndarray, p0: np.ndarray, tol: float, max_nodes: int):
-    sol = solve_bvp(_fun(prob), _bc(prob, c, control), x0, y0, p=p0, tol=tol,
-                    max_nodes=max_nodes, bc_tol=tol, fun_jac=_fun_jac(prob))
+    sol = solve_bvp(_fun(prob, c), _bc(prob, c, control), x0, y0, p=p0, tol=tol,
+                    max_nodes=max_nodes, bc_tol=tol, fun_jac=_fun_jac(prob, c))
     if sol.status != 0:
         raise SolverError(f"elastic_clasp/bvp: solve_bvp failed ({c.name}, "
                           f"{control[0]} = {control[1]:g}): {sol.message}",

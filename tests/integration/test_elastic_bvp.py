@@ -4,8 +4,8 @@ Rod B straight and rigid (inextensible with ``l_B = w_B``, chord clamps) makes r
 a rigid cylinder: the point and two-point contact types of ``rod_on_cylinder`` (its
 contact-type BVPs, :mod:`claspopt.rod.contact_bvp`, converged to 1e-10 on their own from the
 complementarity solution) must be reproduced to the accuracy of ``solve_bvp`` (tol 1e-6 on
-the residual; the outputs agree to ~1e-7 deg and ~1e-9 D). The arc type is outside the
-method's family: it must be reported, not mislabelled.
+the residual; the outputs agree to ~1e-7 deg and ~1e-9 D), and so must the arc type (its
+arc BVP by ``shooting``; slow, the oracle takes 5-30 s on a loaded machine).
 """
 
 import math
@@ -57,13 +57,22 @@ def test_rigid_B_reproduces_rod_on_cylinder(length, width, f_z, kind):
     assert r.theta_B_deg == 180.0 and r.min_gap > -1e-6
 
 
-def test_arc_contact_is_detected_not_mislabelled():
-    """Rod A of configurations 1-3 on a rigid B at f_z = 0.05 wraps an arc (rod_on_cylinder):
-    point contacts cannot hold it, the gap check says so."""
-    r = solve(clasp(l_A=20.0, w_A=2.0, l_B=7.5, w_B=7.5, f_z=0.05), throw=False)
-    assert not r.success
-    assert r.status == "complementarity_violated"
-    assert "arc" in r.message and "'nlp'" in r.message
+@pytest.mark.slow
+@pytest.mark.parametrize("length, width, f_z", [(20.0, 2.0, 0.05), (20.0, 2.0, 0.1),
+                                                (7.5, 2.0, 0.05)])
+def test_rigid_B_reproduces_the_wrapped_arc(length, width, f_z):
+    """The arc type: rod A wraps the rigid B's apex (rod_on_cylinder's arc BVP, shooting)."""
+    o = solve(load_scene({"model": "rod_on_cylinder", "method": "shooting",
+                          "effects": ["bending"],
+                          "params": {"length": length, "width": width, "f_z": f_z}}))
+    r = solve(clasp(l_A=length, w_A=width, l_B=7.5, w_B=7.5, f_z=f_z))
+    assert r.success, r.message
+    assert r.contact_type == "A_wraps_B_apex"
+    assert abs(r.theta_A_deg - o.phi_deg) < 1e-5
+    assert abs(r.h - o.c_z) < 1e-7
+    assert r.contact_halflength_A == pytest.approx(length / 2 - o.s_touchdown, abs=1e-7)
+    assert r.contact_force_a == pytest.approx(o.point_force_touchdown, rel=1e-7)
+    assert r.max_line_pressure_A == pytest.approx(o.arc_pressure, rel=1e-7)
 
 
 def test_swapping_A_and_B_swaps_the_outputs():

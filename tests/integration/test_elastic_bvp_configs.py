@@ -5,9 +5,10 @@ Each point either passes every check of the method (surface gap >= -tol along bo
 forces >= 0, conserved internal force and Hamiltonian, clamps) or fails with the status that
 says why. Measured (tol 1e-6): configurations 2 and 3 pass at all three loads (apex-apex at
 0.01 for 2, A's apex on B at +-b for 3; the diamond at 0.05 and 0.1); configuration 1 passes
-at 0.01 (apex-apex) and fails at 0.05 and 0.1 with ``complementarity_violated``: rod A wraps
-B's nearly straight apex along an arc, a contact type outside the method's point-contact
-family (method ``nlp`` handles it).
+at 0.01 (apex-apex) and 0.05 (rod A wraps B's nearly straight apex along an arc) and fails at
+0.1 with ``complementarity_violated``: B's apex curvature exceeds 1/D there, so A's arc
+presses into B off B's apex (a conformal line contact, outside the method's family; method
+``nlp`` handles it).
 """
 
 import pytest
@@ -17,7 +18,7 @@ from claspopt.elastic.bvp import curve
 
 LOADS = (0.01, 0.02, 0.05, 0.07, 0.1)
 EXPECTED = {  # configuration -> contact type at 0.01, 0.05, 0.1 (None: the arc, refused)
-    1: ("apex_apex", None, None),
+    1: ("apex_apex", "A_wraps_B_apex", None),
     2: ("apex_apex", "diamond", "diamond"),
     3: ("A_apex_on_B", "diamond", "diamond"),
 }
@@ -32,7 +33,7 @@ def test_configurations(conf):
         r = res[f_z]
         if kind is None:
             assert not r.success and r.status == "complementarity_violated"
-            assert "arc" in r.message
+            assert "penetrates" in r.message or "arc" in r.message
             continue
         assert r.success, r.message
         assert r.contact_type == kind
@@ -40,6 +41,7 @@ def test_configurations(conf):
         assert r.contact_force_a >= 0 and r.contact_force_b >= 0
         # vertical balance of rod A: its contact forces carry both clamps' load
         total = (r.contact_force_apex_A if kind == "apex_apex"
+                 else r.contact_force_apex_B if kind == "A_wraps_B_apex"
                  else r.contact_force_apex_A + r.contact_force_apex_B)
         assert total == pytest.approx(2 * f_z, rel=1e-6)
     good = [res[q] for q in LOADS if res[q].success]

@@ -4,8 +4,8 @@ no discretisation. Needs branch ``el-nlp`` merged (``claspopt.elastic.nlp``); un
 fails at the import, on purpose: it is the agreement test the merge must make pass.
 
 Compared: theta_A, theta_B (extreme contact points), the contact half-lengths a, b and the
-wall distance h for configurations 2 and 3 at f_z = 0.01, 0.05, 0.1 (configuration 1 at 0.05
-and 0.1 is an arc contact, outside method bvp's family: bvp must refuse it there). The
+wall distance h for configurations 1-3 at f_z = 0.01, 0.05, 0.1 (configuration 1 at 0.1 is a
+conformal contact outside method bvp's family: bvp must refuse it there). The
 tolerances are the nlp method's mesh error at its default mesh (NUMERICS.md: segment-aware
 distances, theta continuous in the mesh): to be set by the lead from the two-mesh study.
 """
@@ -27,8 +27,8 @@ def test_bvp_agrees_with_nlp(conf, f_z):
     sc = load_scene(f"elastic_conf{conf}", f_z=f_z)
     nlp = solve(sc.with_method("nlp"))
     bvp = solve(sc.with_method("bvp"), throw=False)
-    if conf == 1 and f_z > 0.01:
-        assert not bvp.success and "arc" in bvp.message
+    if conf == 1 and f_z > 0.05:
+        assert not bvp.success and bvp.status == "complementarity_violated"
         return
     assert bvp.success, bvp.message
     for k, tol in TOL.items():
