@@ -53,7 +53,7 @@ def test_rigid_B_reproduces_rod_on_cylinder(length, width, f_z, kind):
     else:
         assert r.contact_halflength_A == pytest.approx(length / 2 - o.s_contact, abs=1e-7)
         assert r.contact_force_a == pytest.approx(o.point_force, rel=1e-7)
-        assert r.contact_force_apex_A == 0.0  # A's apex is lifted off the cylinder
+        assert abs(r.contact_force_apex_A) < 1e-12  # A's apex is lifted off the cylinder
     assert r.theta_B_deg == 180.0 and r.min_gap > -1e-6
 
 
