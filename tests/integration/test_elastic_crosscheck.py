@@ -8,6 +8,14 @@ wall distance h for configurations 1-3 at f_z = 0.01, 0.05, 0.1 (configuration 1
 conformal contact outside method bvp's family: bvp must refuse it there). The
 tolerances are the nlp method's mesh error at its default mesh (NUMERICS.md: segment-aware
 distances, theta continuous in the mesh): to be set by the lead from the two-mesh study.
+
+Measured on a scratch merge (el-bvp + el-nlp at cbb0c60, nlp default mesh 0.05, which its own
+two-mesh check calls mesh_not_converged in 6 of 9 cases): |d theta| 0.2-1.5 deg at the
+extreme contact points (ill-conditioned: nearly conformal contact), 0.1-0.4 deg for
+theta(eps = 0.01), |d a|, |d b| <= 0.012, |d h| <= 1e-3 (typically 2e-4 to 5e-4, nlp lower).
+With the tolerances below the cases with |d theta| > 0.5 deg fail until the nlp mesh is refined.
+Note: the methods' ``contact_force_apex_*`` differ in definition (bvp: the resultant on the
+whole rod's apex, 2 f_z for apex-on-apex; nlp: per point force); not compared here.
 """
 
 import pytest
