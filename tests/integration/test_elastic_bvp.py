@@ -87,3 +87,18 @@ def test_swapping_A_and_B_swaps_the_outputs():
         assert a.values[y] == pytest.approx(b.values[x], abs=1e-6)
     for k in ("h", "energy", "tip_gap"):
         assert a.values[k] == pytest.approx(b.values[k], abs=1e-6)
+
+
+@pytest.mark.slow
+def test_prescribed_h_and_seeding_reproduce_the_load_controlled_solution():
+    """h imposed (bracketed along f_z, then held) returns the f_z that gives it; a solve
+    seeded with a Result (as from method nlp) lands on the same solution without
+    continuation."""
+    ref = solve(clasp(l_A=20.0, w_A=2.0, l_B=7.5, w_B=2.0, f_z=0.05))
+    by_h = solve(clasp(l_A=20.0, w_A=2.0, l_B=7.5, w_B=2.0, h=ref.h))
+    assert by_h.success and by_h.f_z == pytest.approx(0.05, rel=1e-6)
+    assert by_h.theta_A_deg == pytest.approx(ref.theta_A_deg, abs=1e-4)
+    from claspopt.elastic.bvp import solve_from
+    seeded = solve_from(clasp(l_A=20.0, w_A=2.0, l_B=7.5, w_B=2.0, f_z=0.05), ref)
+    assert seeded.success and seeded.contact_type == ref.contact_type
+    assert seeded.theta_B_deg == pytest.approx(ref.theta_B_deg, abs=1e-4)
