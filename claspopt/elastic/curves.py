@@ -1,0 +1,93 @@
+"""Opening angles against load for configurations 1-4 (main text Fig. 2e,f), one curve per
+effect set, with the rod-on-cylinder prediction beside them.
+
+Each curve is one warm-started continuation of the ``nlp`` method along increasing loads
+(:func:`claspopt.elastic.nlp.curve`); a load step that fails is a row with ``success = False``
+and its status, never a silent jump.
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..scene import Scene, load_scene
+
+__all__ = ["CONFIGS", "EFFECT_SETS", "DEFAULT_LOADS", "QUICK_LOADS", "scene", "angle_curves",
+           "write_csv", "ROWS_KEYS"]
+
+#: the rods of main text Fig. 2a-d (lengths in D)
+CONFIGS: dict[int, dict[str, float]] = {
+    1: {"l_A": 20.0, "w_A": 2.0, "l_B": 7.5, "w_B": 7.5},
+    2: {"l_A": 20.0, "w_A": 2.0, "l_B": 20.0, "w_B": 2.0},
+    3: {"l_A": 20.0, "w_A": 2.0, "l_B": 7.5, "w_B": 2.0},
+    4: {"l_A": 20.0, "w_A": 14.0, "l_B": 7.5, "w_B": 7.5},
+}
+
+#: cumulative effect sets, so that a reader sees which effect moves the angles how much
+EFFECT_SETS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("Kirchhoff", ("bending",)),
+    ("+ extensible", ("bending", "extensible")),
+    ("+ neo-Hookean + thinning", ("bending", "extensible", "neo_hookean", "thinning")),
+    ("+ shearable", ("bending", "extensible", "neo_hookean", "thinning", "shearable")),
+    ("+ compliant contact", ("bending", "extensible", "neo_hookean", "thinning", "shearable",
+                             "compliant_contact")),
+)
+
+#: loads of the paper's Fig. 2 range, 0.002 <= f_z <= 0.2
+DEFAULT_LOADS = np.geomspace(0.002, 0.2, 16)
+QUICK_LOADS = np.geomspace(0.005, 0.2, 6)
+
+#: the scalar outputs a curve's rows keep
+ROWS_KEYS = ("theta_A_deg", "theta_B_deg", "theta_A_eps02_deg", "theta_B_eps02_deg", "h",
+             "contact_halflength_A", "contact_halflength_B", "tip_gap", "max_strain",
+             "contact_type", "ideal_clasp_distance")
+
+
+def scene(config: int, effects: Sequence[str], f_z: float, method: str = "nlp",
+          **options: Any) -> Scene:
+    """The scene of configuration ``config`` with ``effects`` at load ``f_z``."""
+    return load_scene({"model": "elastic_clasp", "method": method, "effects": list(effects),
+                       "params": {**CONFIGS[config], "f_z": float(f_z)},
+                       "options": {method: options} if options else {}})
+
+
+def angle_curves(loads: Sequence[float] | np.ndarray = DEFAULT_LOADS,
+                 configs: Iterable[int] = CONFIGS,
+                 effect_sets: Sequence[tuple[str, tuple[str, ...]]] = EFFECT_SETS,
+                 **options: Any) -> list[dict[str, Any]]:
+    """One row per (configuration, effect set, load): the outputs of :data:`ROWS_KEYS`,
+    ``success``, ``status`` and the wall time of the whole curve."""
+    from .nlp import curve
+
+    rows: list[dict[str, Any]] = []
+    for config in configs:
+        for label, effects in effect_sets:
+            t0 = time.perf_counter()
+            results = curve(scene(config, effects, float(loads[0]), **options),
+                            [float(q) for q in loads])
+            wall = time.perf_counter() - t0
+            for q, res in zip(loads, results, strict=True):
+                row: dict[str, Any] = {"config": config, "effects": label, "f_z": float(q),
+                                       "success": bool(res.success),
+                                       "status": str(res.status), "curve_wall_s": wall}
+                for key in ROWS_KEYS:
+                    row[key] = res.values.get(key, float("nan"))
+                rows.append(row)
+    return rows
+
+
+def write_csv(rows: Sequence[dict[str, Any]], path: Path) -> Path:
+    """Write ``rows`` (as from :func:`angle_curves`) to ``path``."""
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    return path
+

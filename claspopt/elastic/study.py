@@ -1,0 +1,135 @@
+"""The elastic clasp's study in ``claspopt reproduce`` (the hook of
+:mod:`claspopt.reporting.studies`): theta_A(f_z), theta_B(f_z) for configurations 1-4, one
+curve per effect set, with the rod-on-cylinder curve beside them; h(f_z); the contact set of
+configuration 3 over the ideal clasp's diamond.
+
+One unit of work per (configuration, effect set) curve, plus the rod-on-cylinder curves and
+the contact-set solve; ``finish`` writes ``elastic_curves.csv`` and the figures.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+__all__ = ["TITLE", "CAPTIONS", "units", "finish", "one_curve", "cylinder_curve",
+           "contact_set"]
+
+TITLE = "elastic clasp: angles against load"
+
+CAPTIONS = {
+    "elastic_angles.png": "Elastic clasp (two elastic rods, model elastic_clasp): opening "
+                          "angles theta_A (solid) and theta_B (dashed) against f_z for "
+                          "configurations 1-4 of main text Fig. 2, one colour per effect set "
+                          "(cumulative), the rod-on-cylinder prediction for rod A dotted.",
+    "elastic_force_displacement.png": "Elastic clasp: wall distance h = H/D against the load "
+                                      "f_z per configuration and effect set.",
+    "elastic_contact_conf3.png": "Elastic clasp, configuration 3 at f_z = 0.05 (+ extensible): "
+                                 "contact pairs (red, size by force) and the pairs within "
+                                 "0.01 D of touching (blue) over the ideal clasp's diamond at "
+                                 "the same opening angles.",
+}
+
+
+def units(quick: bool, full: bool) -> list[tuple[str, tuple, float]]:
+    """The claims' grid of curves (the same tasks as the claims step plans, so that
+    ``reproduce`` computes each curve once) and one contact set."""
+    from .claims import _points
+
+    out: list[tuple[str, tuple, float]] = [
+        ("claspopt.reporting.claims:grid_point", ("claspopt.elastic.claims", "curve_point", p),
+         3.0 if p[0] == "cylinder" else 20.0) for p in _points(quick)]
+    out.append(("contact_set", (), 5.0))
+    return out
+
+
+def _loads(quick: bool) -> list[float]:
+    from .curves import DEFAULT_LOADS, QUICK_LOADS
+
+    return [float(q) for q in (QUICK_LOADS if quick else DEFAULT_LOADS)]
+
+
+def one_curve(config: int, effect_set: int, quick: bool) -> list[dict[str, Any]]:
+    """The rows of one curve (see :func:`claspopt.elastic.curves.angle_curves`)."""
+    from .curves import EFFECT_SETS, angle_curves
+
+    return angle_curves(_loads(quick), [config], [EFFECT_SETS[effect_set]])
+
+
+def cylinder_curve(w_A: float, quick: bool) -> dict[str, Any]:
+    """phi(f_z) of rod A (l = 20, width ``w_A``, extensible) on a rigid cylinder."""
+    import numpy as np
+
+    from ..rod.curves import RodCase, opening_angle_curve
+
+    rows, _ = opening_angle_curve(RodCase(f"A, w = {w_A:g}", 20.0, w_A, 90.0, True),
+                                  np.array(sorted(_loads(quick), reverse=True)))
+    rows = sorted(rows, key=lambda r: r["f_z"])
+    return {"w_A": w_A, "f_z": [r["f_z"] for r in rows],
+            "theta_deg": [r.get("phi_deg", float("nan")) for r in rows]}
+
+
+def contact_set() -> dict[str, Any]:
+    """Configuration 3 at f_z = 0.05 with ``extensible``: values and arrays."""
+    from ..api import solve
+    from .curves import scene
+
+    res = solve(scene(3, ("bending", "extensible"), 0.05), throw=False)
+    return {"success": res.success, "status": str(res.status), "values": dict(res.values),
+            "arrays": {k: v for k, v in res.arrays.items()}}
+
+
+def finish(out: Path, quick: bool, values: list) -> str:
+    """Write ``elastic_curves.csv`` and the three figures; return the summary line."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from .curves import CONFIGS, EFFECT_SETS, write_csv
+    from .figures import plot_angles_vs_load, plot_contact_over_diamond, plot_force_displacement
+
+    grid, cs = values[:-1], values[-1]
+    rows = [r for v in grid if isinstance(v, list) for r in v]
+    cylinders = {v["w_A"]: v for v in grid if isinstance(v, dict) and "w_A" in v}
+    errors = [v["error"] for v in grid if isinstance(v, dict) and "error" in v]
+    n = len(grid) - len(cylinders)
+    write_csv(rows, Path(out) / "elastic_curves.csv")
+
+    def curves_of(config: int) -> dict[str, dict[str, np.ndarray]]:
+        out_c = {}
+        for label, _ in EFFECT_SETS:
+            ok = [r for r in rows if r["config"] == config and r["effects"] == label
+                  and r["success"]]
+            if ok:
+                out_c[label] = {k: np.array([r[k] for r in ok], dtype=float)
+                                for k in ("f_z", "theta_A_deg", "theta_B_deg", "h")}
+        return out_c
+
+    fig, axes = plt.subplots(2, 2, figsize=(12, 9), sharey=True)
+    fig2, axes2 = plt.subplots(2, 2, figsize=(12, 9))
+    for ax, ax2, (config, geo) in zip(axes.flat, axes2.flat, CONFIGS.items(), strict=True):
+        cyl = cylinders.get(geo["w_A"])
+        title = (f"configuration {config}: A ({geo['l_A']:g}, {geo['w_A']:g}), "
+                 f"B ({geo['l_B']:g}, {geo['w_B']:g})")
+        plot_angles_vs_load(ax, curves_of(config), cylinder=cyl and {
+            "f_z": cyl["f_z"], "theta_A_deg": cyl["theta_deg"]}, title=title)
+        plot_force_displacement(ax2, curves_of(config), title=title)
+    for f, name in ((fig, "elastic_angles.png"), (fig2, "elastic_force_displacement.png")):
+        f.tight_layout()
+        f.savefig(Path(out) / name, dpi=110)
+        plt.close(f)
+    cs = values[-1]
+    fig3, ax3 = plt.subplots(figsize=(6.5, 6))
+    if cs["success"]:
+        plot_contact_over_diamond(ax3, cs, title="configuration 3, f_z = 0.05, + extensible")
+    else:
+        ax3.text(0.5, 0.5, f"solve failed: {cs['status']}", ha="center")
+    fig3.tight_layout()
+    fig3.savefig(Path(out) / "elastic_contact_conf3.png", dpi=110)
+    plt.close(fig3)
+    ok = sum(r["success"] for r in rows)
+    text = (f"{len(rows)} elastic clasp equilibria on {n} curves, {ok} converged and checked; "
+            "elastic_curves.csv, 3 figures")
+    return text + (f"; {len(errors)} curves raised: {errors[0]}" if errors else "")
