@@ -1,0 +1,210 @@
+"""The built NLP of method ``nlp``: two planar symmetric half-rods and their contact.
+
+Decision vector, per rod (A then B): node coordinates ``u`` (x for A, y for B) and ``z``
+(``n + 1`` each), then the terms' segment variables (``phi``; ``stretch`` with
+``extensible``; ``shear`` with ``shearable``), then the wall distance ``h``. Lifted node
+positions with the increments as equality constraints keep the Jacobian sparse
+(NUMERICS.md). Parameters ``p = (w_A, w_B, clamp_A, clamp_B, f_z, Bbar, EA_B/EA_A)``.
+
+Constraints, in order: the increments of A (``2 n_A``), A's apex and clamp
+(``u_0 = 0, u_n = w_A/2, z_n = h``), the same for B (clamp at ``z = 0``), then the hard
+contact rows: every node of A in its window against every segment of B in its window, then
+B's nodes against A's segments, ``d - dc >= 0``. For points in orthogonal planes
+``d^2 = x_A^2 + dist2((0, z_A), segment of B in the (y, z) plane)`` (and the same with A and B
+exchanged): the closest point of a segment is exact and C^1 (clamped projection). The mirror
+halves need no rows: a point on the other rod's symmetry axis is as far from a segment as
+from its mirror image.
+
+Objective (half of the clasp's potential): ``U_A + U_B (+ 2 C_quarter) - f_z h``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from ..numerics.ipopt import ipopt_options, warm_start_options
+from .nlp_mesh import Mesh
+from .nlp_pairs import Pairs
+from .terms import ElasticTerms, RodView, point_segment
+
+__all__ = ["ElasticNLP", "RodSlices", "N_PARAMS"]
+
+N_PARAMS = 7
+#: orientation of the rods' z increments: A rises from its apex, B falls from it
+SIGN = {"A": 1.0, "B": -1.0}
+
+
+@dataclass
+class RodSlices:
+    """Where one rod's variables sit in the decision vector."""
+
+    u: slice
+    z: slice
+    seg: dict[str, slice]
+
+
+@dataclass
+class ElasticNLP:
+    """The symbolic problem for one pair of meshes and one effect set (built once)."""
+
+    terms: ElasticTerms
+    mesh_A: Mesh
+    mesh_B: Mesh
+    pairs: Pairs
+    tol: float = 1e-9
+    max_iter: int = 3000
+    nlp: dict = field(init=False)
+
+    def __post_init__(self) -> None:
+        p = ca.SX.sym("p", N_PARAMS)
+        self.slices: dict[str, RodSlices] = {}
+        parts, o = [], 0
+        rods: dict[str, tuple[ca.SX, ca.SX, RodView]] = {}
+        for name, mesh in (("A", self.mesh_A), ("B", self.mesh_B)):
+            u, z, view, o = self._rod_symbols(name, mesh, p, o, parts)
+            rods[name] = (u, z, view)
+        wall = ca.SX.sym("h")
+        parts.append(wall)
+        self.i_h = o
+        x = ca.vertcat(*parts)
+        g, self.i_bc = [], {}
+        self.views = rods
+        for name, (u, z, view) in rods.items():
+            g += self._kinematics(u, z, view, SIGN[name])
+            self.i_bc[name] = sum(int(gi.numel()) for gi in g)
+            w = p[0] if name == "A" else p[1]
+            g += [u[0], u[-1] - w / 2, z[-1] - (wall if name == "A" else 0.0)]
+        self.i_contact = sum(int(gi.numel()) for gi in g)
+        energy = self.terms.rod_energy(rods["A"][2]) + self.terms.rod_energy(rods["B"][2])
+        contact = self._contact(rods)
+        g += contact["rows"]
+        self.n_contact = len(contact["rows"])
+        f = energy - p[4] * wall
+        if contact["energy"] is not None:
+            f = f + 2 * contact["energy"]
+        self.nlp = {"x": x, "p": p, "f": f, "g": ca.vertcat(*g)}
+        self.n_x, self.n_g = int(x.numel()), int(self.nlp["g"].numel())
+        self._energy = ca.Function("energy", [x, p], [energy + (
+            0 if contact["energy"] is None else 2 * contact["energy"])])
+        self._solvers: dict[bool, Any] = {}
+
+    def _rod_symbols(self, name: str, mesh: Mesh, p: ca.SX, o: int, parts: list
+                     ) -> tuple[ca.SX, ca.SX, RodView, int]:
+        n = mesh.n
+        u, z = ca.SX.sym(f"u_{name}", n + 1), ca.SX.sym(f"z_{name}", n + 1)
+        parts += [u, z]
+        sl = RodSlices(u=slice(o, o + n + 1), z=slice(o + n + 1, o + 2 * n + 2), seg={})
+        o += 2 * n + 2
+        seg = {}
+        for var in self.terms.segment_variables:
+            seg[var] = ca.SX.sym(f"{var}_{name}", n)
+            parts.append(seg[var])
+            sl.seg[var] = slice(o, o + n)
+            o += n
+        self.slices[name] = sl
+        ratio = 1.0 if name == "A" else p[6]
+        view = RodView(h=np.asarray(mesh.h), phi=seg["phi"], stretch=seg.get("stretch"),
+                       shear=seg.get("shear"), clamp_angle=p[2] if name == "A" else p[3],
+                       stiffness=ratio, bending=p[5])
+        return u, z, view, o
+
+    def _kinematics(self, u: ca.SX, z: ca.SX, view: RodView, sign: float) -> list:
+        n = len(view.h)
+        a, b = ElasticTerms.increment(view, ca)
+        return [u[1:] - u[:n] - a, z[1:] - z[:n] - sign * b]
+
+    def _contact(self, rods: dict) -> dict[str, Any]:
+        """Hard rows (node-to-segment, both directions) or the compliant pair energy."""
+        terms = self.terms
+        (uA, zA, vA), (uB, zB, vB) = rods["A"], rods["B"]
+        lamA, lamB = vA.node_stretch(), vB.node_stretch()
+        if terms.has("compliant_contact"):
+            i, j = (np.asarray(v, dtype=int) for v in zip(*self.pairs.nodes, strict=True))
+            wA = _trapezoid(self.mesh_A) * (1.0 if lamA is None else lamA[: self.mesh_A.n + 1])
+            wB = _trapezoid(self.mesh_B) * (1.0 if lamB is None else lamB[: self.mesh_B.n + 1])
+            d = ca.sqrt(uA[i] ** 2 + uB[j] ** 2 + (zA[i] - zB[j]) ** 2)
+            dc = _mean_diameter(terms, lamA, i, lamB, j)
+            e = terms.get("compliant_contact").contact_energy(d, dc, wA[i] * wB[j], ca)
+            return {"rows": [], "energy": e}
+        rows = []
+        for (pu, pz, plam, qu, qz, qv, pairs) in (
+                (uA, zA, lamA, uB, zB, vB, self.pairs.a_nodes),
+                (uB, zB, lamB, uA, zA, vA, self.pairs.b_nodes)):
+            if not pairs:
+                continue
+            i, j = (np.asarray(v, dtype=int) for v in zip(*pairs, strict=True))
+            d2, _ = point_segment(0.0, pz[i], qu[j], qz[j], qu[j + 1], qz[j + 1], ca)
+            dc = _mean_diameter(terms, plam, i, qv.stretch, j)
+            rows += terms.get("non_penetration").contact_constraints(
+                ca.sqrt(pu[i] ** 2 + d2), dc)
+        return {"rows": rows, "energy": None}
+
+    @property
+    def n_pairs(self) -> tuple[int, int]:
+        """Hard rows of A's nodes against B's segments, and of B's nodes against A's."""
+        if self.terms.has("compliant_contact"):
+            return 0, 0
+        return len(self.pairs.a_nodes), len(self.pairs.b_nodes)
+
+    def solver(self, warm: bool) -> Any:
+        """The IPOPT ``nlpsol`` (cold or warm-start options), built on first use."""
+        if warm not in self._solvers:
+            opts = ipopt_options(tol=self.tol, max_iter=self.max_iter,
+                                 **(warm_start_options() if warm else {}))
+            self._solvers[warm] = ca.nlpsol("elastic_clasp", "ipopt", self.nlp, opts)
+        return self._solvers[warm]
+
+    def bounds(self, fixed_h: float | None) -> tuple[np.ndarray, ...]:
+        """``lbx, ubx, lbg, ubg``: stretches in [0.2, 5], the wall distance fixed or free,
+        equalities for kinematics and ends, contact rows ``>= 0``."""
+        lbx, ubx = np.full(self.n_x, -np.inf), np.full(self.n_x, np.inf)
+        for sl in self.slices.values():
+            if "stretch" in sl.seg:
+                lbx[sl.seg["stretch"]], ubx[sl.seg["stretch"]] = 0.2, 5.0
+        if fixed_h is not None:
+            lbx[self.i_h] = ubx[self.i_h] = fixed_h
+        lbg, ubg = np.zeros(self.n_g), np.zeros(self.n_g)
+        ubg[self.i_contact:] = np.inf
+        return lbx, ubx, lbg, ubg
+
+    def energy(self, x: np.ndarray, p: np.ndarray) -> float:
+        """Stored energy of the two half-rods (and twice the quarter contact energy)."""
+        return float(self._energy(x, p))
+
+    def unpack(self, x: np.ndarray) -> dict[str, dict[str, np.ndarray]]:
+        """Per rod: ``u``, ``z`` and the segment variables; and ``h``."""
+        out: dict[str, Any] = {"h": float(x[self.i_h])}
+        for name, sl in self.slices.items():
+            out[name] = {"u": x[sl.u], "z": x[sl.z],
+                         **{k: x[v] for k, v in sl.seg.items()}}
+        return out
+
+    def pack(self, state: dict[str, Any]) -> np.ndarray:
+        """The inverse of :meth:`unpack` (missing segment variables: 1 for a stretch, else
+        0)."""
+        x = np.zeros(self.n_x)
+        x[self.i_h] = state["h"]
+        for name, sl in self.slices.items():
+            x[sl.u], x[sl.z] = state[name]["u"], state[name]["z"]
+            for k, v in sl.seg.items():
+                x[v] = state[name].get(k, 1.0 if k == "stretch" else 0.0)
+        return x
+
+
+def _trapezoid(mesh: Mesh) -> ca.DM:
+    """Trapezoid weights (reference length) of the nodes, half weight at the apex."""
+    h = np.asarray(mesh.h)
+    return ca.DM(np.concatenate([[h[0] / 2], (h[:-1] + h[1:]) / 2, [h[-1] / 2]]))
+
+
+def _mean_diameter(terms: ElasticTerms, lam_p: Any, i: np.ndarray, lam_q: Any,
+                   j: np.ndarray) -> Any:
+    """Contact distance of pairs: the mean of the two local diameters (1 without
+    ``thinning``)."""
+    if not terms.has("thinning"):
+        return 1.0
+    return (terms.diameter(lam_p[i]) + terms.diameter(lam_q[j])) / 2
