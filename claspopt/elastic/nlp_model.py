@@ -27,6 +27,7 @@ import casadi as ca
 import numpy as np
 
 from ..numerics.ipopt import ipopt_options, warm_start_options
+from .contact_law import HERTZ_K
 from .nlp_mesh import Mesh
 from .nlp_pairs import Pairs
 from .terms import ElasticTerms, RodView, point_segment
@@ -128,7 +129,9 @@ class ElasticNLP:
             wB = _trapezoid(self.mesh_B) * (1.0 if lamB is None else lamB[: self.mesh_B.n + 1])
             d = ca.sqrt(uA[i] ** 2 + uB[j] ** 2 + (zA[i] - zB[j]) ** 2)
             dc = _mean_diameter(terms, lamA, i, lamB, j)
-            e = terms.get("compliant_contact").contact_energy(d, dc, wA[i] * wB[j], ca)
+            r = vB.stiffness  # Hertz's E* of the pair (contact_law.pair_prefactor)
+            e = terms.get("compliant_contact").contact_energy(
+                d, dc, wA[i] * wB[j], ca, HERTZ_K * 2 * r / (1 + r))
             return {"rows": [], "energy": e}
         rows = []
         for (pu, pz, plam, qu, qz, qv, pairs) in (

@@ -49,6 +49,11 @@ _NLP_OPTIONS = (
     _TOL,
     Param("max_iter", int, 3000, doc="IPOPT iterations per solve", low=1, high=100000),
     _STEPS,
+    Param("theta_tol_deg", float, 0.1,
+          doc="largest change of theta_A, theta_B on the halved mesh (else the status is "
+              "mesh_not_converged)", low=0.0, low_open=True, high=180.0),
+    Param("check_mesh", bool, True,
+          doc="re-solve on the halved mesh and report theta_mesh_error_deg", ),
 )
 
 #: options of method ``bvp`` (owned by claspopt/elastic/bvp.py)

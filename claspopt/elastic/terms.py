@@ -200,9 +200,10 @@ class CompliantContact:
     name: str = "compliant_contact"
     variables: tuple[tuple[str, str], ...] = ()
 
-    def contact_energy(self, d: Any, dc: Any, weight: Any, lib: Any) -> Any:
-        """``sum w k (1 - d/dc)_+^(3/2) / (d/dc)`` over node pairs (vectors)."""
-        return _sum(weight * pair_energy(d, dc, lib))
+    def contact_energy(self, d: Any, dc: Any, weight: Any, lib: Any, k: Any) -> Any:
+        """``sum w k dc (1 - d/dc)_+^(3/2) / (d/dc)`` over node pairs (vectors; ``k`` the
+        prefactor of :func:`claspopt.elastic.contact_law.pair_prefactor`)."""
+        return _sum(weight * pair_energy(d, dc, lib, k))
 
 
 class ElasticTerms(TermSet):

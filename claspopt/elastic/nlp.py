@@ -1,0 +1,188 @@
+"""Method ``nlp`` of the ``elastic_clasp``: energy minimisation of two planar symmetric
+half-rods with non-penetration (CasADi + IPOPT), load continuation and self-checks.
+
+Formulation (:mod:`claspopt.elastic.nlp_model`): the half of the clasp's potential,
+``U_A + U_B (+ 2 C_quarter) - f_z h``, over lifted node positions and per-segment section
+angles (and the stretches and shear strains of the effects, :mod:`claspopt.elastic.terms`),
+with node-to-segment non-penetration in both directions (:mod:`claspopt.elastic.nlp_pairs`).
+Assumption (stated, as for the frictionless ideal clasp): each rod stays in its plane and is
+symmetric about the other rod's plane.
+
+A scene's load is reached by warm-started continuation from ``start_f_z`` up
+(:func:`claspopt.numerics.continuation.follow`); a prescribed ``h`` by bracketing the load.
+Every result is re-solved on the halved mesh (``theta_mesh_error_deg``; above
+``theta_tol_deg`` the status is ``mesh_not_converged``) and checked
+(:func:`claspopt.elastic.nlp_post.checks`). :func:`curve` follows a list of loads, checks
+that the opening angles fall monotonically along it, and returns one result per load.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..numerics.continuation import bracket, follow, load_path
+from ..result import Result, SolverError, Status
+from ..scene import Scene
+from .nlp_post import checks, outputs
+from .nlp_solver import Session
+from .spec import clamp_angles
+
+__all__ = ["solve", "curve", "session_of", "refined_start"]
+
+#: load from which the continuation starts (cold, from the guess)
+START_F_Z = 0.002
+_MONOTONE_TOL_DEG = 1e-6
+
+
+def session_of(scene: Scene, mesh: float | None = None) -> Session:
+    """The :class:`Session` of a scene (``mesh``: override the option)."""
+    o = scene.method_options("nlp")
+    return Session(dict(scene.params), tuple(scene.effects), clamp_angles(scene.params),
+                   o["mesh"] if mesh is None else mesh, o["tol"], o["max_iter"])
+
+
+def refined_start(coarse: Session, state: dict[str, Any], fine: Session) -> dict[str, Any]:
+    """A start on ``fine``'s mesh interpolated from a ``coarse`` solution (primal only)."""
+    sol = state["sol"]
+    out: dict[str, Any] = {"h": sol["h"]}
+    for rod, mc, mf in (("A", coarse.mesh_A, fine.mesh_A), ("B", coarse.mesh_B, fine.mesh_B)):
+        sc, sf = mc.nodes, mf.nodes
+        r = {k: np.interp(sf, sc, sol[rod][k]) for k in ("u", "z")}
+        mid_c, mid_f = sc[:-1] + np.diff(sc) / 2, sf[:-1] + np.diff(sf) / 2
+        for k in ("phi", "stretch", "shear"):
+            if k in sol[rod]:
+                r[k] = np.interp(mid_f, mid_c, sol[rod][k])
+        out[rod] = r
+    return {"sol": out, "x": None, "pairs": fine.pairs_for(out, {"cutoff": 0.6, "band": 10})}
+
+
+def _reach(session: Session, scene: Scene, start: Any = None) -> Any:
+    """The continuation trace to the scene's load (``f_z`` or ``h``)."""
+    p, steps = scene.params, scene.method_options("nlp")["continuation_steps"]
+    if p["f_z"] is not None:
+        first = min(START_F_Z, p["f_z"]) if steps else p["f_z"]
+        return follow(session.solve_at, load_path(p["f_z"], first, steps), state=start)
+    try:
+        return bracket(session.solve_at, lambda st: st["sol"]["h"], p["h"], START_F_Z,
+                       hand_over=lambda h, st: session.solve_at(None, st, h=h),
+                       load_range=(1e-5, 50.0), names=("f_z", "h"))
+    except SolverError as exc:
+        if "extensible" in scene.effects:
+            raise
+        raise SolverError(f"h = {p['h']:g} is not reached by the inextensible rods "
+                          f"({exc}); add the effect 'extensible'", exc.status) from exc
+
+
+def _reaction(session: Session, state: dict[str, Any], f_z: float | None) -> float:
+    """The load: given, or the clamp force at a prescribed ``h`` (minus its multiplier)."""
+    if f_z is not None:
+        return float(f_z)
+    return float(-state["lam_x"][session.problem(state["pairs"]).i_h])
+
+
+def _result(scene: Scene, values: dict, arrays: dict, bad: list, stats: dict) -> Result:
+    status, msg = (Status.SUCCESS, "energy minimum with non-penetration: "
+                   f"{values.get('contact_type')} contact") if not bad else bad[0]
+    if bad:
+        msg = "; ".join(m for _, m in bad)
+    res = Result(model=scene.model, method="nlp", effects=tuple(scene.effects),
+                 params=dict(scene.params), success=not bad, status=status, message=msg,
+                 values=values, arrays=arrays)
+    res.stats.update(stats)
+    return res
+
+
+def assess(scene: Scene, coarse: Session, state: dict, fine: Session | None,
+           fine_state: dict | None, f_z: float | None, stats: dict) -> Result:
+    """The checked result of a solution and its halved-mesh partner."""
+    load = _reaction(coarse, state, f_z)
+    values, arrays = outputs(coarse, state, load)
+    bad = checks(coarse, state, values)
+    tol = scene.method_options("nlp")["theta_tol_deg"]
+    if fine_state is not None and fine is not None:
+        fv, _ = outputs(fine, fine_state, _reaction(fine, fine_state, f_z))
+        err = max(abs(fv["theta_A_deg"] - values["theta_A_deg"]),
+                  abs(fv["theta_B_deg"] - values["theta_B_deg"]))
+        values["theta_mesh_error_deg"] = float(err)
+        values["theta_A_fine_deg"], values["theta_B_fine_deg"] = (fv["theta_A_deg"],
+                                                                  fv["theta_B_deg"])
+        if err > tol:
+            bad.append((Status.MESH_NOT_CONVERGED,
+                        f"theta changes by {err:.3g} deg on the halved mesh (mesh = "
+                        f"{fine.mesh:g}), more than theta_tol_deg = {tol:g}; refine 'mesh'"))
+    return _result(scene, values, arrays, bad, stats)
+
+
+def solve(scene: Scene) -> Result:
+    """Solve an ``elastic_clasp`` scene (module docstring); a failed solve raises
+    :class:`SolverError` with the status, a failed check gives ``success=False``."""
+    t0 = time.perf_counter()
+    o = scene.method_options("nlp")
+    coarse = session_of(scene)
+    trace = _reach(coarse, scene)
+    state, st = trace.state, trace.stats[-1]
+    fine = fine_state = None
+    if o["check_mesh"]:
+        fine = session_of(scene, coarse.mesh / 2)
+        f_z = scene.params["f_z"]
+        fine_state, _ = fine.solve_at(f_z, refined_start(coarse, state, fine),
+                                      h=None if f_z is not None else scene.params["h"])
+    stats = {"iterations": trace.sum("iterations"), "solves": trace.n_solves,
+             "return_status": st["return_status"], "wall_time_s": time.perf_counter() - t0,
+             "n_variables": coarse.problem(state["pairs"]).n_x,
+             "n_constraints": coarse.problem(state["pairs"]).n_g}
+    return assess(scene, coarse, state, fine, fine_state, scene.params["f_z"], stats)
+
+
+def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = None
+          ) -> list[Result]:
+    """One result per load of ``f_z_values``, by continuation along the list (from
+    ``START_F_Z`` up to its first load). A failed step is a result with ``success=False``
+    and its status (the curve goes on from the last good state); opening angles that rise
+    with the load mark the result as ``invariant_violated`` (a branch jump)."""
+    o = scene.method_options("nlp")
+    check = o["check_mesh"] if check_mesh is None else check_mesh
+    first = scene.with_params(f_z=float(f_z_values[0]), h=None)
+    coarse = session_of(first)
+    fine = session_of(first, coarse.mesh / 2) if check else None
+    state, fstate, out = None, None, []
+    for q in f_z_values:
+        t0 = time.perf_counter()
+        sc = scene.with_params(f_z=float(q), h=None)
+        try:
+            if state is None:
+                state = _reach(coarse, sc).state
+            else:
+                state, _ = coarse.solve_at(float(q), state)
+            if fine is not None:
+                start = fstate if fstate is not None else refined_start(coarse, state, fine)
+                fstate, _ = fine.solve_at(float(q), start)
+        except SolverError as exc:
+            out.append(Result.failure(sc.model, "nlp", sc.effects, sc.params, exc.status,
+                                      str(exc)))
+            continue
+        out.append(assess(sc, coarse, state, fine, fstate, float(q),
+                          {"wall_time_s": time.perf_counter() - t0}))
+    _monotone(out, f_z_values)
+    return out
+
+
+def _monotone(results: list[Result], loads: Sequence[float]) -> None:
+    """Mark results whose opening angles rise with the load along the curve."""
+    last = None
+    for k, r in enumerate(results):
+        if not r.values:
+            continue
+        if last is not None:
+            dq = np.sign(loads[k] - loads[last])
+            for rod in ("A", "B"):
+                d = r.values[f"theta_{rod}_deg"] - results[last].values[f"theta_{rod}_deg"]
+                if dq * d > _MONOTONE_TOL_DEG + r.values.get("theta_mesh_error_deg", 0.0):
+                    r.success, r.status = False, Status.INVARIANT_VIOLATED
+                    r.message = (f"theta_{rod} rises by {d:.3g} deg from f_z = "
+                                 f"{loads[last]:g} to {loads[k]:g}: a branch jump")
+        last = k

@@ -1,0 +1,152 @@
+"""Outputs and checks of a method-``nlp`` solution (the output contract of
+:mod:`claspopt.elastic.spec`).
+
+Contact forces: the multipliers of the node-to-segment rows. A row of the half problem stands
+for the four mirror images of its pair in the whole clasp, of which two coincide when the
+node is an apex, and the half problem's potential is half of the clasp's: the physical force
+of a pair (per contact point of the clasp) is the multiplier for a row at an apex node and
+half of it otherwise. A pair is *in contact* when its force exceeds ``ACTIVE`` times the
+largest one (IPOPT's inactive multipliers are ~mu/gap, 1e-7 of the active ones here). Its
+location is exact on the segment side (the clamped projection), so the corner contacts of
+the frictionless clasp (an apex node against the other rod's segment) are located sub-grid.
+
+Checks (a failed one makes ``success=False`` with the status naming it): the complementarity
+residual ``max |force * gap|``, the force signs, and the gap of the whole rods resampled 8
+times per segment against ``GAP_TOL_FACTOR * h^2 * kappa_max`` (the polygon's sagitta is
+``h^2 kappa / 8`` between nodes).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .geometry import Halves, assemble
+from .nlp_pairs import worst_gap
+from .terms import point_segment
+
+__all__ = ["contacts", "outputs", "checks", "ACTIVE", "GAP_TOL_FACTOR"]
+
+ACTIVE = 1e-3
+GAP_TOL_FACTOR = 0.25
+_COMPL_TOL = 1e-6
+
+
+def contacts(session: Any, state: dict[str, Any]) -> dict[str, np.ndarray]:
+    """Contact pairs ``(s_A, s_B)`` with their physical forces and gaps (all rows)."""
+    nlp = session.problem(state["pairs"])
+    sol, sA, sB = state["sol"], session.mesh_A.nodes, session.mesh_B.nodes
+    lam = -state["lam_g"][nlp.i_contact:]
+    rows = {"s_A": [], "s_B": [], "force": [], "raw": lam}
+    n_a = len(nlp.pairs.a_nodes)
+    for k, (i, j) in enumerate(nlp.pairs.a_nodes + nlp.pairs.b_nodes):
+        p, q, sp, sq = ((sol["A"], sol["B"], sA, sB) if k < n_a
+                        else (sol["B"], sol["A"], sB, sA))
+        _, t = point_segment(0.0, p["z"][i], q["u"][j], q["z"][j], q["u"][j + 1],
+                             q["z"][j + 1])
+        here, there = sp[i], sq[j] + float(t) * (sq[j + 1] - sq[j])
+        rows["s_A"].append(here if k < n_a else there)
+        rows["s_B"].append(there if k < n_a else here)
+        rows["force"].append(lam[k] * (1.0 if i == 0 else 0.5))
+    out = {k: np.asarray(v, dtype=float) for k, v in rows.items()}
+    out["gap"] = np.asarray(state["g"][nlp.i_contact:], dtype=float)
+    out["a_rows"] = n_a
+    return out
+
+
+def _halves(session: Any, sol: dict[str, Any]) -> Halves:
+    dA, dB = session.diameters(sol)
+    return Halves(session.mesh_A.nodes, sol["A"]["u"], sol["A"]["z"], session.mesh_B.nodes,
+                  sol["B"]["u"], sol["B"]["z"], dA, dB)
+
+
+def outputs(session: Any, state: dict[str, Any], f_z: float) -> tuple[dict, dict]:
+    """``(values, arrays)`` of a solution at the load ``f_z`` (the reaction, with ``h``
+    prescribed)."""
+    sol = state["sol"]
+    c = contacts(session, state)
+    on = c["force"] > ACTIVE * max(float(np.max(c["force"], initial=0.0)), 1e-300)
+    if not np.any(on):
+        on = np.zeros_like(on)
+    values, arrays = assemble(_halves(session, sol), c["s_A"][on], c["s_B"][on],
+                              c["force"][on], compliant=session.compliant)
+    apex_A = on & (np.arange(on.size) < c["a_rows"]) & (c["s_A"] == 0.0)
+    apex_B = on & (np.arange(on.size) >= c["a_rows"]) & (c["s_B"] == 0.0)
+    nlp = session.problem(state["pairs"])
+    p = session.parameters(f_z)
+    values.update({
+        "f_z": float(f_z), "h": float(sol["h"]),
+        "contact_force_apex_A": float(np.sum(c["force"][apex_A])),
+        "contact_force_apex_B": float(np.sum(c["force"][apex_B])),
+        "energy": 2.0 * nlp.energy(state["x"], np.asarray(p)),
+        "contact_type": _contact_type(values),
+        "max_strain": _max_abs(sol, "stretch", 1.0),
+        "max_shear": _max_abs(sol, "shear", 0.0),
+        "n_contacts": int(np.sum(on)),
+    })
+    for rod in ("A", "B"):
+        values[f"max_line_pressure_{rod}"] = _nodal_pressure(session, c, on, rod)
+    arrays.update({f"phi_{r}": np.asarray(sol[r]["phi"]) for r in ("A", "B")})
+    for r in ("A", "B"):
+        if "stretch" in sol[r]:
+            arrays[f"stretch_{r}"] = np.asarray(sol[r]["stretch"])
+    return values, arrays
+
+
+def _contact_type(values: dict[str, Any]) -> str:
+    """``apex`` (only the apices touch), ``corners_A``/``corners_B`` (one rod's apex against
+    two off-apex points of the other), ``four_corners``."""
+    a = values["contact_halflength_A"] > 1e-9
+    b = values["contact_halflength_B"] > 1e-9
+    return {(False, False): "apex", (True, False): "corners_A", (False, True): "corners_B",
+            (True, True): "four_corners"}[(a, b)]
+
+
+def _max_abs(sol: dict[str, Any], key: str, ref: float) -> float:
+    vals = [np.max(np.abs(np.asarray(sol[r][key]) - ref)) for r in ("A", "B") if key in sol[r]]
+    return float(max(vals)) if vals else 0.0
+
+
+def _nodal_pressure(session: Any, c: dict[str, Any], on: np.ndarray, rod: str) -> float:
+    """Largest force per node length on ``rod`` (a lattice quantity: point contacts give
+    ~force/h)."""
+    mesh = session.mesh_A if rod == "A" else session.mesh_B
+    s = c["s_A"] if rod == "A" else c["s_B"]
+    nodes = mesh.nodes
+    if not np.any(on):
+        return 0.0
+    idx = np.clip(np.searchsorted(nodes, s[on]), 0, len(nodes) - 1)
+    per = np.bincount(idx, weights=c["force"][on], minlength=len(nodes))
+    h = np.asarray(mesh.h)
+    length = np.concatenate([[h[0] / 2], (h[:-1] + h[1:]) / 2, [h[-1] / 2]])
+    return float(np.max(per / length))
+
+
+def checks(session: Any, state: dict[str, Any], values: dict[str, Any]) -> list[tuple]:
+    """Failed checks as ``(status, message)`` pairs (empty: all passed)."""
+    from ..result import Status
+
+    bad: list[tuple] = []
+    if session.compliant:
+        return bad
+    c = contacts(session, state)
+    scale = max(float(np.max(np.abs(c["raw"]), initial=0.0)), 1e-12)
+    resid = float(np.max(np.abs(c["raw"] * c["gap"]), initial=0.0))
+    if resid > _COMPL_TOL * scale:
+        bad.append((Status.COMPLEMENTARITY_VIOLATED,
+                    f"complementarity residual max|force*gap| = {resid:.2e} > "
+                    f"{_COMPL_TOL:g} x the largest force"))
+    if float(np.min(c["raw"], initial=0.0)) < -1e-8 * scale:
+        bad.append((Status.MULTIPLIER_SIGN,
+                    f"a contact force is negative ({np.min(c['raw']):.2e})"))
+    kappa = max(values["max_curvature_A"], values["max_curvature_B"], 1.0)
+    tol = GAP_TOL_FACTOR * session.mesh ** 2 * kappa
+    wg = worst_gap(state["sol"], session.diameters(state["sol"]), refine=8)
+    values["min_gap_dense"] = wg["gap"]
+    if wg["gap"] < -tol:
+        bad.append((Status.INADMISSIBLE_CONTACT,
+                    f"the tubes overlap by {-wg['gap']:.2e} D on the dense resampling (node "
+                    f"{wg['node']:g} of rod {wg['rod']}), more than {tol:.2e} = "
+                    f"{GAP_TOL_FACTOR} h^2 kappa_max; refine the mesh"))
+    return bad

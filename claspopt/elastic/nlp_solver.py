@@ -1,0 +1,154 @@
+"""One scene geometry under method ``nlp``: cached problems, the active-set loop over the
+contact pairs, and the solve at one load that :mod:`claspopt.numerics.continuation` follows.
+
+A :class:`Session` holds the meshes and terms of a scene; its problems are cached by their
+pair sets (:class:`~claspopt.elastic.nlp_pairs.Pairs`), built with wide bands so that a
+continuation re-builds rarely. After every solve the pairs the solution needs (narrow
+bands) are read again; if one is missing from the problem, the union is built and the load
+re-solved from the solution (multipliers carried over pair by pair). A state is a dict with
+the primal-dual iterate (``x``, ``lam_x``, ``lam_g``), the ``pairs`` of its problem and the
+unpacked coordinates ``sol``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..numerics.ipopt import solve_checked
+from ..result import SolverError, Status
+from .nlp_guess import initial_state
+from .nlp_mesh import Mesh, graded_mesh
+from .nlp_model import ElasticNLP
+from .nlp_pairs import Pairs, select_pairs
+from .terms import ElasticTerms
+
+__all__ = ["Session", "WINDOW"]
+
+#: reference arc length of the contact window from each apex (D): the contact of the
+#: frictionless clasp ends within a quarter turn of the partner (<= pi/2 D) plus a margin
+WINDOW = 3.0
+#: pairs kept in a problem (wide) and pairs a solution needs (narrow)
+_BUILD = {"cutoff": 0.6, "band": 10}
+_NEED = {"cutoff": 0.3, "band": 4}
+_MAX_ROUNDS = 6
+
+
+@dataclass
+class Session:
+    """Meshes, terms and cached problems of one scene geometry (lengths, effects, mesh)."""
+
+    params: dict[str, Any]
+    effects: tuple[str, ...]
+    clamps_deg: tuple[float, float]
+    mesh: float
+    tol: float = 1e-9
+    max_iter: int = 3000
+    cache: dict[Pairs, ElasticNLP] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        p = self.params
+        self.terms = ElasticTerms(self.effects)
+        self.mesh_A: Mesh = graded_mesh(p["l_A"] / 2, self.mesh, WINDOW)
+        self.mesh_B: Mesh = graded_mesh(p["l_B"] / 2, self.mesh, WINDOW)
+        self.compliant = self.terms.has("compliant_contact")
+
+    @property
+    def windows(self) -> tuple[int, int]:
+        """Segments of A and B in the contact windows."""
+        return self.mesh_A.n_window, self.mesh_B.n_window
+
+    def problem(self, pairs: Pairs) -> ElasticNLP:
+        """The cached problem of a pair set."""
+        if pairs not in self.cache:
+            if len(self.cache) > 6:
+                self.cache.pop(next(iter(self.cache)))
+            self.cache[pairs] = ElasticNLP(self.terms, self.mesh_A, self.mesh_B, pairs,
+                                           self.tol, self.max_iter)
+        return self.cache[pairs]
+
+    def parameters(self, f_z: float) -> list[float]:
+        """The NLP parameters at the load ``f_z``."""
+        p = self.params
+        return [p["w_A"], p["w_B"], math.radians(self.clamps_deg[0]),
+                math.radians(self.clamps_deg[1]), f_z, p["bending_ratio"],
+                p["stiffness_ratio_B"]]
+
+    def diameters(self, sol: dict[str, Any]) -> tuple[Any, Any]:
+        """Local diameters at the nodes (``None`` without thinning)."""
+        if not self.terms.has("thinning"):
+            return None, None
+        out = []
+        for name in ("A", "B"):
+            lam = np.asarray(sol[name]["stretch"])
+            node = np.concatenate([lam[:1], (lam[:-1] + lam[1:]) / 2, lam[-1:]])
+            out.append(np.asarray(self.terms.diameter(node)))
+        return out[0], out[1]
+
+    def pairs_for(self, sol: dict[str, Any], how: dict[str, float]) -> Pairs:
+        """The pairs a solution needs (``how``: cutoff and band)."""
+        return select_pairs(sol, self.windows, self.compliant, self.diameters(sol), **how)
+
+    def cold_state(self) -> dict[str, Any]:
+        """The positioned guess of :mod:`claspopt.elastic.nlp_guess` as a start."""
+        sol = initial_state(self.mesh_A, self.mesh_B, self.params, self.clamps_deg)
+        return {"sol": sol, "x": None, "pairs": self.pairs_for(sol, _BUILD)}
+
+    def solve_at(self, f_z: float | None, start: dict[str, Any] | None,
+                 h: float | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
+        """Minimise at the load ``f_z`` (or with the wall distance ``h`` fixed) from
+        ``start`` (``None``: the cold guess); raises :class:`SolverError` on failure."""
+        state = self.cold_state() if start is None else start
+        pairs = state["pairs"]
+        iters, t = 0, 0.0
+        for _ in range(_MAX_ROUNDS):
+            nlp = self.problem(pairs)
+            args = self._args(nlp, state, f_z, h)
+            what = (f"elastic_clasp/nlp at f_z = {f_z:g}" if h is None
+                    else f"elastic_clasp/nlp at h = {h:g}")
+            sol, stats = solve_checked(nlp.solver("lam_g0" in args), args, what)
+            iters += stats["iterations"]
+            t += stats["solve_time_s"]
+            new = {"x": sol["x"], "lam_x": sol["lam_x"], "lam_g": sol["lam_g"], "g": sol["g"],
+                   "pairs": pairs, "sol": nlp.unpack(sol["x"]), "f": float(sol["f"][0])}
+            need = self.pairs_for(new["sol"], _NEED)
+            if pairs.covers(need):
+                stats.update(iterations=iters, solve_time_s=t)
+                return new, stats
+            pairs = pairs.union(self.pairs_for(new["sol"], _BUILD))
+            state = new
+        raise SolverError(f"{what}: the contact pairs did not settle in {_MAX_ROUNDS} rounds",
+                          Status.ACTIVE_SET_NOT_CONVERGED)
+
+    def _args(self, nlp: ElasticNLP, state: dict[str, Any], f_z: float | None,
+              h: float | None) -> dict[str, Any]:
+        lbx, ubx, lbg, ubg = nlp.bounds(h)
+        x0 = state["x"] if state.get("x") is not None and len(state["x"]) == nlp.n_x \
+            else nlp.pack(state["sol"])
+        args = {"x0": x0, "p": self.parameters(0.0 if f_z is None else f_z),
+                "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
+        if state.get("lam_g") is not None:
+            old = self.problem(state["pairs"])
+            args["lam_x0"] = state["lam_x"]
+            args["lam_g0"] = _carry(old, state["lam_g"], nlp)
+        return args
+
+
+def _carry(old: ElasticNLP, lam: np.ndarray, new: ElasticNLP) -> np.ndarray:
+    """Multipliers of ``old``'s rows mapped onto ``new``'s (a new pair starts at 0)."""
+    if old is new:
+        return lam
+    out = np.zeros(new.n_g)
+    out[:new.i_contact] = lam[:old.i_contact]
+    for rows_old, rows_new, base_old, base_new in (
+            (old.pairs.a_nodes, new.pairs.a_nodes, old.i_contact, new.i_contact),
+            (old.pairs.b_nodes, new.pairs.b_nodes, old.i_contact + len(old.pairs.a_nodes),
+             new.i_contact + len(new.pairs.a_nodes))):
+        index = {pr: k for k, pr in enumerate(rows_old)}
+        for k, pr in enumerate(rows_new):
+            if pr in index:
+                out[base_new + k] = lam[base_old + index[pr]]
+    return out
