@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .geometry import Halves, assemble
+from .geometry import Halves, assemble, gap_at
 from .nlp_pairs import worst_gap
 from .terms import point_segment
 
@@ -55,6 +55,18 @@ def contacts(session: Any, state: dict[str, Any]) -> dict[str, np.ndarray]:
     return out
 
 
+def refine_end(halves: Halves, rod: str, s0: float, h: float, n: int = 129,
+               tol: float = 1e-8) -> float:
+    """Sub-grid location of an extreme contact point: the largest ``s`` within one segment
+    of ``s0`` where the spline surface gap (:func:`claspopt.elastic.geometry.gap_at`) is
+    within ``tol`` of its minimum there (the touching point of a point contact, the end of
+    a wrapped arc). The nodal locations are only O(h): a polyline vertex carries the force
+    of a contact point that lies between two nodes."""
+    s = np.linspace(max(0.0, s0 - h), s0 + h, n)
+    gap, _ = gap_at(halves, rod, s)
+    return float(np.max(s[gap <= np.min(gap) + tol]))
+
+
 def _halves(session: Any, sol: dict[str, Any]) -> Halves:
     dA, dB = session.diameters(sol)
     return Halves(session.mesh_A.nodes, sol["A"]["u"], sol["A"]["z"], session.mesh_B.nodes,
@@ -69,8 +81,14 @@ def outputs(session: Any, state: dict[str, Any], f_z: float) -> tuple[dict, dict
     on = c["force"] > ACTIVE * max(float(np.max(c["force"], initial=0.0)), 1e-300)
     if not np.any(on):
         on = np.zeros_like(on)
-    values, arrays = assemble(_halves(session, sol), c["s_A"][on], c["s_B"][on],
-                              c["force"][on], compliant=session.compliant)
+    halves = _halves(session, sol)
+    cs_A, cs_B = c["s_A"][on].copy(), c["s_B"][on].copy()
+    for rod, cs in (("A", cs_A), ("B", cs_B)):
+        if cs.size and not session.compliant:
+            k = int(np.argmax(cs))
+            cs[k] = refine_end(halves, rod, float(cs[k]), session.mesh)
+    values, arrays = assemble(halves, cs_A, cs_B, c["force"][on],
+                              compliant=session.compliant)
     apex_A = on & (np.arange(on.size) < c["a_rows"]) & (c["s_A"] == 0.0)
     apex_B = on & (np.arange(on.size) >= c["a_rows"]) & (c["s_B"] == 0.0)
     nlp = session.problem(state["pairs"])
