@@ -26,7 +26,7 @@ import numpy as np
 
 from ..numerics.continuation import bracket, follow, load_path
 from ..result import Result, SolverError, Status
-from ..scene import Scene
+from ..scene import Scene, load_scene
 from .nlp_post import checks, outputs
 from .nlp_solver import Session
 from .spec import clamp_angles
@@ -146,13 +146,13 @@ def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = N
     with the load mark the result as ``invariant_violated`` (a branch jump)."""
     o = scene.method_options("nlp")
     check = o["check_mesh"] if check_mesh is None else check_mesh
-    first = scene.with_params(f_z=float(f_z_values[0]), h=None)
+    first = _at_load(scene, f_z_values[0])
     coarse = session_of(first)
     fine = session_of(first, coarse.mesh / 2) if check else None
     state, fstate, out = None, None, []
     for q in f_z_values:
         t0 = time.perf_counter()
-        sc = scene.with_params(f_z=float(q), h=None)
+        sc = _at_load(scene, q)
         try:
             if state is None:
                 state = _reach(coarse, sc).state
@@ -169,6 +169,14 @@ def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = N
                           {"wall_time_s": time.perf_counter() - t0}))
     _monotone(out, f_z_values)
     return out
+
+
+def _at_load(scene: Scene, f_z: float) -> Scene:
+    """The scene under load control at ``f_z`` (a given ``h`` is dropped)."""
+    d = scene.to_dict(defaults=False)
+    d["params"] = {k: v for k, v in d["params"].items() if k != "h"}
+    d["params"]["f_z"] = float(f_z)
+    return load_scene(d)
 
 
 def _monotone(results: list[Result], loads: Sequence[float]) -> None:

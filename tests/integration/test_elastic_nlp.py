@@ -1,0 +1,107 @@
+"""Method ``nlp`` of the elastic clasp: bad input, the rigid-B oracle (rod A on a rigid
+cylinder, ``rod_on_cylinder``), the A/B swap, and the hard cases of issue 13.
+
+Measured at mesh 0.05 (report of branch el-nlp): the wall distance h agrees with the
+rod-on-cylinder's c_z to 1-4e-4 (O(h^2)); the opening angle agrees for the point contact
+(180 deg both) but not to a mesh-order tolerance for the two-point and arc contacts (3.5 and
+0.85 deg): theta read at the extreme contact point of a nearly conformal contact is
+ill-conditioned and oscillates with the mesh (no clean order was observed). Those two are
+recorded as expected failures, not hidden by a wide tolerance.
+"""
+
+import pytest
+
+from claspopt import solve
+from claspopt.scene import load_scene
+from claspopt.spec import SceneError
+
+
+def scene(params, effects=("bending",), mesh=0.1, check_mesh=False, **opts):
+    return load_scene({"model": "elastic_clasp", "effects": list(effects), "params": params,
+                       "options": {"nlp": {"mesh": mesh, "check_mesh": check_mesh, **opts}}})
+
+
+def rod(f_z, effects=("bending",)):
+    return solve(load_scene({"model": "rod_on_cylinder", "method": "complementarity",
+                             "effects": list(effects),
+                             "params": {"length": 20.0, "width": 2.0, "f_z": f_z},
+                             "options": {"complementarity": {"n_intervals": 200}}}))
+
+
+RIGID_B = {"l_A": 20.0, "w_A": 2.0, "l_B": 7.5, "w_B": 7.5}
+
+
+@pytest.mark.parametrize("params, effects, word", [
+    ({"l_A": 20, "w_A": 21, "l_B": 7.5, "w_B": 2, "f_z": 0.05}, ["bending"], "w_A"),
+    ({"l_A": 20, "w_A": 2, "l_B": 7.5, "w_B": 2, "f_z": 0.05, "h": 3.0}, ["bending"], "f_z"),
+    ({"l_A": 20, "w_A": 2, "l_B": 7.5, "w_B": 2}, ["bending"], "neither"),
+    ({"l_A": 20, "w_A": 2, "l_B": 7.5, "w_B": 2, "f_z": 0.05}, ["bending", "neo_hookean"],
+     "extensible"),
+    ({"l_A": 20, "w_A": 2, "l_B": 7.5, "w_B": 2, "h": 30.0}, ["bending"], "extensible"),
+])
+def test_bad_input_names_the_key(params, effects, word):
+    with pytest.raises(SceneError, match=word):
+        scene(params, effects)
+
+
+def test_rigid_B_point_contact_is_the_rod_on_a_cylinder():
+    # f_z = 0.01: rod A touches the (rigid, straight) rod B at its apex only
+    r = solve(scene({**RIGID_B, "f_z": 0.01}))
+    o = rod(0.01)
+    assert o.contact == "point" and r.contact_type == "apex"
+    assert r.theta_A_deg == o.phi_deg == 180.0
+    assert r.theta_B_deg == 180.0  # B stays straight
+    # h (A's clamp above B's axis) = c_z to the O(h^2) of the polyline: 2.5e-3 at mesh 0.1
+    assert abs(r.h - o.c_z) <= 0.25 * 0.1 ** 2
+    assert r.values["min_gap_dense"] > -0.25 * 0.1 ** 2 * max(r.max_curvature_A, 1.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("f_z, kind", [(0.0305, "two_points"), (0.05, "arc")])
+def test_rigid_B_wall_distance_matches_rod_on_cylinder(f_z, kind):
+    r = solve(scene({**RIGID_B, "f_z": f_z}, mesh=0.05))
+    o = rod(f_z)
+    assert o.contact == kind
+    assert abs(r.h - o.c_z) <= 0.25 * 0.05 ** 2
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="measured 3.5 deg (two points) and 0.85 deg (arc) at mesh 0.05: "
+                          "theta at the extreme contact point is ill-conditioned", strict=False)
+@pytest.mark.parametrize("f_z", [0.0305, 0.05])
+def test_rigid_B_opening_angle_matches_rod_on_cylinder(f_z):
+    r = solve(scene({**RIGID_B, "f_z": f_z}, mesh=0.05))
+    assert abs(r.theta_A_deg - rod(f_z).phi_deg) <= 0.5
+
+
+@pytest.mark.slow
+def test_rigid_B_extensible_wall_distance():
+    r = solve(scene({**RIGID_B, "f_z": 0.05, "stiffness_ratio_B": 1e6},
+                    ("bending", "extensible"), mesh=0.05))
+    o = rod(0.05, ("bending", "extensible"))
+    assert abs(r.h - o.c_z) <= 0.25 * 0.05 ** 2
+
+
+@pytest.mark.slow
+def test_swapping_A_and_B_swaps_the_outputs():
+    a = solve(scene({"l_A": 7.5, "w_A": 2.0, "l_B": 7.5, "w_B": 7.5, "f_z": 0.05},
+                    ("bending", "extensible")))
+    b = solve(scene({"l_A": 7.5, "w_A": 7.5, "l_B": 7.5, "w_B": 2.0, "f_z": 0.05},
+                    ("bending", "extensible")))
+    assert b.theta_A_deg == pytest.approx(a.theta_B_deg, abs=1e-4)
+    assert b.theta_B_deg == pytest.approx(a.theta_A_deg, abs=1e-4)
+    assert b.energy == pytest.approx(a.energy, rel=1e-6)
+    # B's clamps are the lower wall: swapping the rods keeps the wall distance
+    assert b.h == pytest.approx(a.h, abs=1e-5)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["elastic_hard_onset", "elastic_hard_high_load",
+                                  "elastic_hard_conf4_high_load", "elastic_hard_straight_B"])
+def test_hard_cases_converge_or_fail_with_a_status(name):
+    r = solve(load_scene(name), throw=False)
+    assert r.status is not None
+    if r.success:
+        assert 0.0 < r.theta_A_deg <= 180.0 and 0.0 < r.theta_B_deg <= 180.0
+    else:
+        assert r.message
