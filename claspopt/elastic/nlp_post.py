@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from ..result import Status
 from .geometry import Halves, assemble, gap_at
 from .nlp_pairs import worst_gap
 from .terms import point_segment
@@ -143,8 +144,6 @@ def _nodal_pressure(session: Any, c: dict[str, Any], on: np.ndarray, rod: str) -
 
 def checks(session: Any, state: dict[str, Any], values: dict[str, Any]) -> list[tuple]:
     """Failed checks as ``(status, message)`` pairs (empty: all passed)."""
-    from ..result import Status
-
     bad: list[tuple] = []
     if session.compliant:
         return bad

@@ -83,7 +83,7 @@ class Session:
             return None, None
         out = []
         for name in ("A", "B"):
-            lam = np.asarray(sol[name]["stretch"])
+            lam = np.asarray(sol[name].get("stretch", np.ones(len(sol[name]["u"]) - 1)))
             node = np.concatenate([lam[:1], (lam[:-1] + lam[1:]) / 2, lam[-1:]])
             out.append(np.asarray(self.terms.diameter(node)))
         return out[0], out[1]
