@@ -60,8 +60,25 @@ def refined_start(coarse: Session, state: dict[str, Any], fine: Session) -> dict
     return {"sol": out, "x": None, "pairs": fine.pairs_for(out, {"cutoff": 0.6, "band": 10})}
 
 
+def _hard(session: Session) -> Session:
+    """The same scene with hard contact (the start of a ``compliant_contact`` solve)."""
+    return Session(session.params, tuple(e for e in session.effects
+                                         if e != "compliant_contact"),
+                   session.clamps_deg, session.mesh, session.tol, session.max_iter)
+
+
 def _reach(session: Session, scene: Scene, start: Any = None) -> Any:
-    """The continuation trace to the scene's load (``f_z`` or ``h``)."""
+    """The continuation trace to the scene's load (``f_z`` or ``h``). With
+    ``compliant_contact`` the hard-contact problem is followed first and its minimum starts
+    the compliant solve (a cold compliant start met no contact and did not converge)."""
+    if session.compliant:
+        hard = _hard(session)
+        trace = _reach(hard, scene, start)
+        p = scene.params
+        state, st = session.solve_at(p["f_z"], refined_start(hard, trace.state, session),
+                                     h=None if p["f_z"] is not None else p["h"])
+        trace.append(trace.loads[-1], state, st)
+        return trace
     p, steps = scene.params, scene.method_options("nlp")["continuation_steps"]
     if p["f_z"] is not None:
         first = min(START_F_Z, p["f_z"]) if steps else p["f_z"]

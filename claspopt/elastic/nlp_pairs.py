@@ -100,18 +100,22 @@ def select_pairs(state: dict[str, Any], windows: tuple[int, int], compliant: boo
 def worst_gap(state: dict[str, Any], diam: tuple[Any, Any] = (None, None),
               refine: int = 1) -> dict[str, Any]:
     """Smallest node-to-segment gap of the whole rods in both directions (``refine`` > 1
-    resamples every segment by that many points first: the dense check), with where."""
+    resamples every segment by that many points first: the dense check), with where; the
+    contact distance is the mean of the two local diameters (``diam`` at the nodes)."""
     out: dict[str, Any] = {"gap": np.inf}
-    for name, p, q in (("A", state["A"], state["B"]), ("B", state["B"], state["A"])):
-        pp = _resample(p, refine)
-        d, _ = distance_table(pp, q)
-        dc = 1.0 if diam[0] is None else 0.5 * (_resample_v(diam[0 if name == "A" else 1],
-                                                            refine)[:, None] + 1.0)
+    for k, (name, p, q) in enumerate((("A", state["A"], state["B"]),
+                                      ("B", state["B"], state["A"]))):
+        d, _ = distance_table(_resample(p, refine), q)
+        dc: Any = 1.0
+        if diam[0] is not None:
+            dp = _resample_v(np.asarray(diam[k]), refine)
+            dq = np.asarray(diam[1 - k])
+            dc = 0.5 * (dp[:, None] + 0.5 * (dq[None, :-1] + dq[None, 1:]))
         gap = d - dc
-        k = np.unravel_index(int(np.argmin(gap)), gap.shape)
-        if gap[k] < out["gap"]:
-            out = {"gap": float(gap[k]), "rod": name, "node": int(k[0]) / refine,
-                   "segment": int(k[1])}
+        ij = np.unravel_index(int(np.argmin(gap)), gap.shape)
+        if gap[ij] < out["gap"]:
+            out = {"gap": float(gap[ij]), "rod": name, "node": int(ij[0]) / refine,
+                   "segment": int(ij[1])}
     return out
 
 

@@ -203,7 +203,14 @@ class CompliantContact:
     def contact_energy(self, d: Any, dc: Any, weight: Any, lib: Any, k: Any) -> Any:
         """``sum w k dc (1 - d/dc)_+^(3/2) / (d/dc)`` over node pairs (vectors; ``k`` the
         prefactor of :func:`claspopt.elastic.contact_law.pair_prefactor`)."""
-        return _sum(weight * pair_energy(d, dc, lib, k))
+        if lib is np:
+            return _sum(weight * pair_energy(d, dc, lib, k))
+        # the same law with a guarded argument: (1 - d/dc)_+^(3/2) has an infinite second
+        # derivative at the contact edge, and 0 * inf would be a NaN in the Hessian
+        rel = d / dc
+        on = rel < 1.0
+        x = ca.if_else(on, 1.0 - rel, 1.0)
+        return _sum(weight * ca.if_else(on, k * dc * x ** 1.5 / rel, 0.0))
 
 
 class ElasticTerms(TermSet):
