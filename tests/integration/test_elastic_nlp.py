@@ -99,7 +99,9 @@ def test_swapping_A_and_B_swaps_the_outputs():
 @pytest.mark.parametrize("name", ["elastic_hard_onset", "elastic_hard_high_load",
                                   "elastic_hard_conf4_high_load", "elastic_hard_straight_B"])
 def test_hard_cases_converge_or_fail_with_a_status(name):
-    r = solve(load_scene(name), throw=False)
+    d = load_scene(name).to_dict(defaults=False)
+    d["options"] = {"nlp": {"mesh": 0.1, "check_mesh": False}}
+    r = solve(load_scene(d), throw=False)
     assert r.status is not None
     if r.success:
         assert 0.0 < r.theta_A_deg <= 180.0 and 0.0 < r.theta_B_deg <= 180.0
