@@ -35,6 +35,11 @@ from .terms import ElasticTerms, RodView, point_segment
 __all__ = ["ElasticNLP", "RodSlices", "N_PARAMS"]
 
 N_PARAMS = 7
+#: with ``compliant_contact`` the node-to-segment rows stay as a safeguard at this fraction
+#: of the contact distance: inactive at the solution (the Hertz overlap is ~0.1 D at
+#: f_z = 0.05), they keep the iterates from tunnelling through the other tube, where the
+#: pair energy is zero again (a cold compliant solve did that and never converged)
+COMPLIANT_FLOOR = 0.5
 #: orientation of the rods' z increments: A rises from its apex, B falls from it
 SIGN = {"A": 1.0, "B": -1.0}
 
@@ -124,6 +129,9 @@ class ElasticNLP:
         (uA, zA, vA), (uB, zB, vB) = rods["A"], rods["B"]
         lamA, lamB = vA.node_stretch(), vB.node_stretch()
         if terms.has("compliant_contact"):
+            rows = self._segment_rows(rods, COMPLIANT_FLOOR)
+            if not self.pairs.nodes:
+                return {"rows": rows, "energy": ca.SX(0.0)}
             i, j = (np.asarray(v, dtype=int) for v in zip(*self.pairs.nodes, strict=True))
             wA = _trapezoid(self.mesh_A) * (1.0 if lamA is None else lamA[: self.mesh_A.n + 1])
             wB = _trapezoid(self.mesh_B) * (1.0 if lamB is None else lamB[: self.mesh_B.n + 1])
@@ -132,7 +140,15 @@ class ElasticNLP:
             r = vB.stiffness  # Hertz's E* of the pair (contact_law.pair_prefactor)
             e = terms.get("compliant_contact").contact_energy(
                 d, dc, wA[i] * wB[j], ca, HERTZ_K * 2 * r / (1 + r))
-            return {"rows": [], "energy": e}
+            return {"rows": rows, "energy": e}
+        return {"rows": self._segment_rows(rods, 1.0), "energy": None}
+
+    def _segment_rows(self, rods: dict, scale: float) -> list:
+        """``d - scale * dc`` of the node-to-segment pairs in both directions (``scale`` 1:
+        hard contact; ``COMPLIANT_FLOOR``: the safeguard of the compliant contact)."""
+        terms = self.terms
+        (uA, zA, vA), (uB, zB, vB) = rods["A"], rods["B"]
+        lamA, lamB = vA.node_stretch(), vB.node_stretch()
         rows = []
         for (pu, pz, plam, qu, qz, qv, pairs) in (
                 (uA, zA, lamA, uB, zB, vB, self.pairs.a_nodes),
@@ -141,16 +157,15 @@ class ElasticNLP:
                 continue
             i, j = (np.asarray(v, dtype=int) for v in zip(*pairs, strict=True))
             d2, _ = point_segment(0.0, pz[i], qu[j], qz[j], qu[j + 1], qz[j + 1], ca)
-            dc = _mean_diameter(terms, plam, i, qv.stretch, j)
-            rows += terms.get("non_penetration").contact_constraints(
-                ca.sqrt(pu[i] ** 2 + d2), dc)
-        return {"rows": rows, "energy": None}
+            dc = scale * _mean_diameter(terms, plam, i, qv.stretch, j)
+            rows.append(ca.sqrt(pu[i] ** 2 + d2) - dc)
+        if terms.has("non_penetration"):
+            rows = terms.get("non_penetration").contact_constraints(ca.vertcat(*rows), 0.0)
+        return rows
 
     @property
     def n_pairs(self) -> tuple[int, int]:
-        """Hard rows of A's nodes against B's segments, and of B's nodes against A's."""
-        if self.terms.has("compliant_contact"):
-            return 0, 0
+        """Rows of A's nodes against B's segments, and of B's nodes against A's."""
         return len(self.pairs.a_nodes), len(self.pairs.b_nodes)
 
     def solver(self, warm: bool) -> Any:

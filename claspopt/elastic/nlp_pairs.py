@@ -90,11 +90,14 @@ def select_pairs(state: dict[str, Any], windows: tuple[int, int], compliant: boo
         d = np.sqrt(a["u"][:nA + 1, None] ** 2 + b["u"][None, :nB + 1] ** 2
                     + (a["z"][:nA + 1, None] - b["z"][None, :nB + 1]) ** 2)
         i, j = np.nonzero(d - (dA + dB) / 2 < cutoff)
-        return Pairs(nodes=tuple(zip(i.tolist(), j.tolist(), strict=True)))
+        nodes = tuple(zip(i.tolist(), j.tolist(), strict=True))
+    else:
+        nodes = ()
     dab, _ = distance_table(a, b, nA, nB)
     dba, _ = distance_table(b, a, nB, nA)
     return Pairs(a_nodes=tuple(_bands(dab, dab.min(axis=1) - 1.0, cutoff, band)),
-                 b_nodes=tuple(_bands(dba, dba.min(axis=1) - 1.0, cutoff, band)))
+                 b_nodes=tuple(_bands(dba, dba.min(axis=1) - 1.0, cutoff, band)),
+                 nodes=nodes)
 
 
 def worst_gap(state: dict[str, Any], diam: tuple[Any, Any] = (None, None),

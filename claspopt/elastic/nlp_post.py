@@ -68,6 +68,38 @@ def refine_end(halves: Halves, rod: str, s0: float, h: float, n: int = 129,
     return float(np.max(s[gap <= np.min(gap) + tol]))
 
 
+def compliant_contacts(session: Any, state: dict[str, Any]) -> dict[str, np.ndarray]:
+    """Node pairs of the compliant law that overlap, with their pair forces
+    ``w_i w_j k (1.5 x^(1/2)/r + x^(3/2)/r^2)``, ``r = d/dc``, ``x = 1 - r`` (the
+    derivative of :func:`claspopt.elastic.contact_law.pair_energy` in ``d``)."""
+    from .contact_law import pair_prefactor
+
+    sol = state["sol"]
+    nodes = state["pairs"].nodes
+    a, b = sol["A"], sol["B"]
+    i = np.array([p[0] for p in nodes], dtype=int)
+    j = np.array([p[1] for p in nodes], dtype=int)
+    dA, dB = session.diameters(sol)
+    dc = 1.0 if dA is None else 0.5 * (dA[i] + dB[j])
+    d = np.sqrt(a["u"][i] ** 2 + b["u"][j] ** 2 + (a["z"][i] - b["z"][j]) ** 2)
+    r = d / dc
+    x = np.maximum(1.0 - r, 0.0)
+    w = []
+    for mesh, lam, idx in ((session.mesh_A, a.get("stretch"), i),
+                           (session.mesh_B, b.get("stretch"), j)):
+        h = np.asarray(mesh.h)
+        wt = np.concatenate([[h[0] / 2], (h[:-1] + h[1:]) / 2, [h[-1] / 2]])
+        if lam is not None:
+            lam = np.asarray(lam)
+            wt = wt * np.concatenate([lam[:1], (lam[:-1] + lam[1:]) / 2, lam[-1:]])
+        w.append(wt[idx])
+    k = pair_prefactor(session.params["stiffness_ratio_B"])
+    force = w[0] * w[1] * k * (1.5 * np.sqrt(x) / r + x ** 1.5 / r ** 2)
+    on = x > 0
+    return {"s_A": session.mesh_A.nodes[i][on], "s_B": session.mesh_B.nodes[j][on],
+            "force": force[on]}
+
+
 def _halves(session: Any, sol: dict[str, Any]) -> Halves:
     dA, dB = session.diameters(sol)
     return Halves(session.mesh_A.nodes, sol["A"]["u"], sol["A"]["z"], session.mesh_B.nodes,
@@ -79,6 +111,9 @@ def outputs(session: Any, state: dict[str, Any], f_z: float) -> tuple[dict, dict
     prescribed)."""
     sol = state["sol"]
     c = contacts(session, state)
+    if session.compliant:
+        cc = compliant_contacts(session, state)
+        c.update(s_A=cc["s_A"], s_B=cc["s_B"], force=cc["force"], a_rows=cc["force"].size)
     on = c["force"] > ACTIVE * max(float(np.max(c["force"], initial=0.0)), 1e-300)
     if not np.any(on):
         on = np.zeros_like(on)
