@@ -38,13 +38,13 @@ def test_variable_and_row_counts_per_effect():
     # the pair energy over node pairs; the node-to-segment rows stay as a safeguard floor
     assert (comp.n_x, comp.n_g) == (base.n_x, base.n_g)
     assert _size(comp) > _size(base) + 10 * len(PAIRS.nodes)  # the pair terms
+    names = {str(v).split("_")[0] for v in _symbols(base.nlp["x"])}
+    assert names == {"u", "z", "phi", "h"}
 
 
 def _size(nlp):
     import casadi as ca
     return ca.Function("f", [nlp.nlp["x"], nlp.nlp["p"]], [nlp.nlp["f"]]).n_instructions()
-    names = {str(v).split("_")[0] for v in _symbols(base.nlp["x"])}
-    assert names == {"u", "z", "phi", "h"}
 
 
 def _symbols(x):
