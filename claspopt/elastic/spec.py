@@ -151,5 +151,5 @@ ELASTIC_CLASP = ModelSpec(
     options={"nlp": _NLP_OPTIONS, "bvp": _BVP_OPTIONS},
     check=_check,
     claims=None,
-    benches=(),
+    benches=("claspopt.elastic.bench",),
 )
