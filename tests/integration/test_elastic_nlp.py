@@ -3,8 +3,8 @@ cylinder, ``rod_on_cylinder``), the A/B swap, and the hard cases of issue 13.
 
 Measured at mesh 0.05 (report of branch el-nlp): the wall distance h agrees with the
 rod-on-cylinder's c_z to 1-4e-4 (O(h^2)); the opening angle agrees for the point contact
-(180 deg both) but not to a mesh-order tolerance for the two-point and arc contacts (3.5 and
-0.85 deg): theta read at the extreme contact point of a nearly conformal contact is
+(180 deg both) but not to a mesh-order tolerance for the two-point and arc contacts (3.45 and
+0.85 deg against 164.41 and 125.72 deg): theta read at the extreme contact point of a nearly conformal contact is
 ill-conditioned and oscillates with the mesh (no clean order was observed). Those two are
 recorded as expected failures, not hidden by a wide tolerance.
 """
@@ -24,8 +24,7 @@ def scene(params, effects=("bending",), mesh=0.1, check_mesh=False, **opts):
 def rod(f_z, effects=("bending",)):
     return solve(load_scene({"model": "rod_on_cylinder", "method": "complementarity",
                              "effects": list(effects),
-                             "params": {"length": 20.0, "width": 2.0, "f_z": f_z},
-                             "options": {"complementarity": {"n_intervals": 200}}}))
+                             "params": {"length": 20.0, "width": 2.0, "f_z": f_z}}))
 
 
 RIGID_B = {"l_A": 20.0, "w_A": 2.0, "l_B": 7.5, "w_B": 7.5}
@@ -66,7 +65,7 @@ def test_rigid_B_wall_distance_matches_rod_on_cylinder(f_z, kind):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="measured 3.5 deg (two points) and 0.85 deg (arc) at mesh 0.05: "
+@pytest.mark.xfail(reason="measured 3.45 deg (two points) and 0.85 deg (arc) at mesh 0.05: "
                           "theta at the extreme contact point is ill-conditioned", strict=False)
 @pytest.mark.parametrize("f_z", [0.0305, 0.05])
 def test_rigid_B_opening_angle_matches_rod_on_cylinder(f_z):
