@@ -5,8 +5,8 @@ Measured at mesh 0.05 (report of branch el-nlp): the wall distance h agrees with
 rod-on-cylinder's c_z to 1-4e-4 (O(h^2)); the opening angle agrees for the point contact
 (180 deg both) but not to a mesh-order tolerance for the two-point and arc contacts (3.45 and
 0.85 deg against 164.41 and 125.72 deg): theta read at the extreme contact point of a
-nearly conformal contact is ill-conditioned and oscillates with the mesh (no clean order was observed). Those two are
-recorded as expected failures, not hidden by a wide tolerance.
+nearly conformal contact is ill-conditioned and oscillates with the mesh (no clean order
+was observed). Those two are recorded as expected failures, not hidden by a wide tolerance.
 """
 
 import pytest
