@@ -14,6 +14,16 @@ Every result is re-solved on the halved mesh (``theta_mesh_error_deg``; above
 ``theta_tol_deg`` the status is ``mesh_not_converged``) and checked
 (:func:`claspopt.elastic.nlp_post.checks`). :func:`curve` follows a list of loads, checks
 that the opening angles fall monotonically along it, and returns one result per load.
+
+Which opening angle to trust (measured, configuration 3, extensible, f_z = 0.05, meshes
+0.1/0.05/0.025): ``theta_A_deg``/``theta_B_deg`` (extreme contact points) moved by -2.3/+0.6
+and -2.7/+0.2 deg between successive meshes (no clean order: the frictionless clasp touches
+at points of a nearly conformal contact, whose location is ill-conditioned and snaps to the
+other rod's vertices); ``theta_*_eps01_deg`` moved by -1.8/+0.05 and -1.5/-0.2 deg and
+``theta_*_eps05_deg`` by -0.8/+0.09 and -0.4/-0.05 deg. The theta(eps) angles (where the
+surface gap first exceeds eps) are what an image of the rods shows as touching and are the
+better-conditioned comparison with the paper's measured angles. ``h`` and the energy
+converge much faster (successive differences 2.1e-3, 1.3e-4 and 2.2e-4, 6.5e-6).
 """
 
 from __future__ import annotations
