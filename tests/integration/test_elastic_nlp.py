@@ -21,8 +21,8 @@ def scene(params, effects=("bending",), mesh=0.1, check_mesh=False, **opts):
                        "options": {"nlp": {"mesh": mesh, "check_mesh": check_mesh, **opts}}})
 
 
-def rod(f_z, effects=("bending",)):
-    return solve(load_scene({"model": "rod_on_cylinder", "method": "complementarity",
+def rod(f_z, effects=("bending",), method="complementarity"):
+    return solve(load_scene({"model": "rod_on_cylinder", "method": method,
                              "effects": list(effects),
                              "params": {"length": 20.0, "width": 2.0, "f_z": f_z}}))
 
@@ -77,7 +77,10 @@ def test_rigid_B_opening_angle_matches_rod_on_cylinder(f_z):
 def test_rigid_B_extensible_wall_distance():
     r = solve(scene({**RIGID_B, "f_z": 0.05, "stiffness_ratio_B": 1e6},
                     ("bending", "extensible"), mesh=0.05))
-    o = rod(0.05, ("bending", "extensible"))
+    # the arc BVP as the reference: rod_on_cylinder's complementarity method returned a
+    # wrong minimum reported as success here (phi = 307 deg, c_z = 6.37 against 8.80005)
+    o = rod(0.05, ("bending", "extensible"), method="collocation")
+    assert o.contact == "arc"
     assert abs(r.h - o.c_z) <= 0.25 * 0.05 ** 2
 
 
