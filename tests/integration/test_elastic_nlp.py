@@ -45,7 +45,7 @@ def test_bad_input_names_the_key(params, effects, word):
 
 def test_rigid_B_point_contact_is_the_rod_on_a_cylinder():
     # f_z = 0.01: rod A touches the (rigid, straight) rod B at its apex only
-    r = solve(scene({**RIGID_B, "f_z": 0.01}))
+    r = solve(scene({**RIGID_B, "f_z": 0.01}, continuation_steps=3))
     o = rod(0.01)
     assert o.contact == "point" and r.contact_type == "apex"
     assert r.theta_A_deg == o.phi_deg == 180.0
