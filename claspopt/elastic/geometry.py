@@ -13,7 +13,17 @@ Each half-rod is interpolated by a cubic spline of its samples *mirrored through
 C2 curve (:mod:`claspopt.elastic.centreline`): tangents, curvatures and closest points are
 read from that spline, continuously in the arc length, not from the samples. The spline's
 error is O(h^4) in position, O(h^3) in the tangent and O(h^2) in the curvature for a sample
-spacing h of a smooth curve.
+spacing h of a smooth curve. A method whose non-penetration acts on the polyline of its nodes
+sees its contacts at gap 0 where the spline of the same nodes is up to ``kappa h^2 / 8`` away
+(3e-4 D at h = 0.05 D, kappa = 1/D; seen on an nlp solution of configuration 3): thresholds
+``eps`` must be well above that, as 0.01 D is.
+
+theta(eps) jumps where eps crosses the largest gap *inside* the contact (the dip between an
+apex contact and an off-apex contact of a nearly conformal solution): below it the edge is
+inside the dip, above it beyond the off-apex point. The contract's eps = 0.01, 0.02, 0.05 D
+lie above the dip met so far (0.0047 D for configuration 3 at f_z = 0.05, extensible
+Kirchhoff rods, nlp at mesh 0.05), but only by a factor 2: :func:`assemble` reports the dip
+as ``inner_gap_max_A/B`` so that a curve theta(eps)(f_z) can be checked for such a jump.
 
 Opening angle (main text, "Opening angles of the elastic clasp"; Fig. 1b): the angle described
 by the tangents to the centreline at touch-down and lift-off. By the mirror symmetry the two
@@ -24,6 +34,7 @@ tangents are the reflections of each other, so ``theta(s_c) = 180 deg - 2 phi(s_
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,7 +45,9 @@ from .ideal_reference import diamond_distances
 
 __all__ = ["Halves", "GeometryError", "surface_gap", "tangent_turning", "opening_angle",
            "opening_angles", "overlap_angles", "tip_gap", "ideal_clasp_distance",
-           "gap_at", "gap_edge", "max_curvature", "contact_pairs", "assemble", "DEFAULT_EPS"]
+           "gap_at", "gap_edge", "current_arclength", "inner_gap_max", "max_curvature",
+           "contact_pairs",
+           "assemble", "DEFAULT_EPS"]
 
 #: the surface-gap thresholds (units D) of the theta(eps) outputs
 DEFAULT_EPS = (0.01, 0.02, 0.05)
@@ -84,6 +97,28 @@ class Halves:
         """The same clasp with the names A and B exchanged (z -> -z keeps A's apex below)."""
         return Halves(self.s_B, self.y_B, -self.z_B, self.s_A, self.x_A, -self.z_A,
                       self.diam_B, self.diam_A)
+
+
+def current_arclength(halves: Halves) -> tuple[Halves, Callable, Callable]:
+    """The same centrelines parametrised by their current (deformed) arc length from the
+    apex, for extensible rods sampled in the reference arc length: ``(halves', map_A,
+    map_B)`` with ``map_X(s_ref) -> s_current`` (the length of the spline, 3-point Gauss per
+    interval: O(h^4)) to carry contact points over. The ideal clasp's diamond is drawn in
+    the current arc lengths of inextensible tubes, so compare in these."""
+    x, w = np.polynomial.legendre.leggauss(3)
+    maps = []
+    for rod in ("A", "B"):
+        s = halves.s_A if rod == "A" else halves.s_B
+        c = halves.curve(rod)
+        mid, half = 0.5 * (s[1:] + s[:-1]), 0.5 * np.diff(s)
+        at = mid[:, None] + half[:, None] * x[None, :]
+        speed = np.linalg.norm(c.d1(at.ravel()), axis=1).reshape(at.shape)
+        cum = np.concatenate([[0.0], np.cumsum(half * (speed @ w))])
+        maps.append((s, cum))
+    (sA, cA), (sB, cB) = maps
+    new = Halves(cA, halves.x_A, halves.z_A, cB, halves.y_B, halves.z_B, halves.diam_A,
+                 halves.diam_B)
+    return new, (lambda v: np.interp(v, sA, cA)), (lambda v: np.interp(v, sB, cB))
 
 
 def _other(rod: str) -> str:
@@ -221,6 +256,15 @@ def max_curvature(halves: Halves, rod: str) -> float:
     return float(np.max(halves.curve(rod).curvature(at)))
 
 
+def inner_gap_max(halves: Halves, rod: str, s_c: float, n: int = 257) -> float:
+    """Largest surface gap of ``rod`` between its apex and its extreme contact point ``s_c``
+    (on ``n`` points of the spline curve): the depth of the dip of a nearly conformal
+    contact, 0 for a contact at the apex only."""
+    if s_c <= 0.0:
+        return 0.0
+    return float(max(np.max(gap_at(halves, rod, np.linspace(0.0, s_c, n))[0]), 0.0))
+
+
 def contact_pairs(halves: Halves, tol: float = 1e-6, gaps=None) -> tuple[np.ndarray, np.ndarray]:
     """Pairs ``(s_A, s_B)`` whose surface gap is at most ``tol``: A's samples with their
     closest points on B and B's samples with theirs (for the diamond comparison)."""
@@ -232,43 +276,73 @@ def contact_pairs(halves: Halves, tol: float = 1e-6, gaps=None) -> tuple[np.ndar
 def ideal_clasp_distance(theta_A_deg: float, theta_B_deg: float, contact_s_A, contact_s_B,
                          details: bool = False) -> float | dict:
     """Distance (units D) in the (s_A, s_B) plane between the elastic contact set and the
-    ideal clasp's diamond at the same opening angles: see
-    :func:`claspopt.elastic.ideal_reference.diamond_distances` (the largest of the pairs'
-    distance to the diamond curve and the corners' distance to the nearest pair)."""
+    ideal clasp's diamond at the same opening angles (the paper's "skeleton" claim, measured).
+
+    The elastic pairs ``(contact_s_A[i], contact_s_B[i])`` are mirrored to the four quadrants;
+    the diamond is the ideal clasp's closed contact curve for ``(theta_A_deg, theta_B_deg)``
+    (SI Sec. 4.D, from :mod:`claspopt.clasp.kinematics`), corners ``(+-L_A, 0)`` and
+    ``(0, +-L_B)``. The result is ``max(P, C_A, C_B)`` with
+
+    * ``P``: the largest distance of an elastic pair from the diamond curve (the elastic rods
+      touch where the ideal tubes do not, e.g. apex to apex inside the ideal tip gap);
+    * ``C_A``, ``C_B``: the distances of the corners ``(L_A, 0)`` (A's touch-down at B's apex)
+      and ``(0, L_B)`` (B's touch-down at A's apex) from the nearest elastic pair (the elastic
+      contact does not reach where the ideal one ends, where the FEM pressure peaks sit).
+
+    It is 0 exactly when every elastic pair lies on the diamond and both corners are elastic
+    pairs; it does not ask the elastic set to cover the whole curve (a hard elastic contact
+    touches at a few points). ``details=True`` returns ``P`` (``pair``), ``C_A``, ``C_B``,
+    ``L_A``, ``L_B`` and the ``distance``. For exact pairs on the curve the value is the
+    diamond polyline's error, O(n^-2): below 1e-6 D for the n = 801 points per quadrant.
+    """
     d = diamond_distances(theta_A_deg, theta_B_deg, contact_s_A, contact_s_B)
     return d if details else d["distance"]
 
 
 def assemble(halves: Halves, contact_s_A, contact_s_B, contact_force, *, compliant=False,
-             curvature_A=None, curvature_B=None, eps=DEFAULT_EPS) -> tuple[dict, dict]:
+             curvature_A=None, curvature_B=None, eps=DEFAULT_EPS,
+             min_force: float | None = None) -> tuple[dict, dict]:
     """The geometric outputs of the output contract: ``(values, arrays)``.
 
     values: the opening angles (extreme contact, theta(eps), and with ``compliant`` the
-    overlap edge), ``contact_halflength_A/B``, ``tip_gap``, ``max_curvature_A/B`` (from the
+    overlap edge), ``contact_halflength_A/B``, ``tip_gap``, ``inner_gap_max_A/B``
+    (:func:`inner_gap_max`; theta(eps) jumps where eps crosses it), ``max_curvature_A/B`` (from the
     ``curvature_*`` arrays if given, else from the spline), ``ideal_clasp_distance`` with its
     two parts ``ideal_clasp_pair_distance`` and ``ideal_clasp_corner_distance``. arrays: the
     centrelines, ``gap_A``, ``gap_B``, ``partner_s_B``, ``partner_s_A`` and the contact pairs.
     The methods add energy, forces, strains.
+
+    ``contact_s_A[i]``, ``contact_s_B[i]`` is one contact pair with the force
+    ``contact_force[i]``; with ``min_force`` only the pairs of a larger force count for the
+    extreme contact points and the diamond distance (a method's windowed candidate pairs with
+    zero multipliers are not contacts); the arrays keep all pairs.
     """
+    cA, cB, cF = (np.asarray(a, dtype=float).ravel() for a in (contact_s_A, contact_s_B,
+                                                                contact_force))
+    if not (cA.size == cB.size == cF.size):
+        raise GeometryError(f"contact pairs: contact_s_A, contact_s_B, contact_force differ "
+                            f"in length ({cA.size}, {cB.size}, {cF.size})")
+    active = np.ones(cA.size, bool) if min_force is None else cF > min_force
     gA, gB, pB, pA = surface_gap(halves)
-    values = opening_angles(halves, contact_s_A, contact_s_B, eps, gaps=(gA, gB))
+    values = opening_angles(halves, cA[active], cB[active], eps, gaps=(gA, gB))
     if compliant:
         values.update(overlap_angles(halves, gaps=(gA, gB)))
     values["tip_gap"] = tip_gap(halves)
+    for rod in ("A", "B"):
+        values[f"inner_gap_max_{rod}"] = inner_gap_max(halves, rod,
+                                                       values[f"contact_halflength_{rod}"])
     for rod, given in (("A", curvature_A), ("B", curvature_B)):
         values[f"max_curvature_{rod}"] = (float(np.max(np.abs(given))) if given is not None
                                           else max_curvature(halves, rod))
-    d = diamond_distances(values["theta_A_deg"], values["theta_B_deg"], contact_s_A,
-                          contact_s_B)
+    d = diamond_distances(values["theta_A_deg"], values["theta_B_deg"], cA[active],
+                          cB[active])
     values["ideal_clasp_distance"] = d["distance"]
     values["ideal_clasp_pair_distance"] = d["pair"]
     values["ideal_clasp_corner_distance"] = max(d["corner_A"], d["corner_B"])
     arrays = {"s_A": halves.s_A, "x_A": halves.x_A, "z_A": halves.z_A,
               "s_B": halves.s_B, "y_B": halves.y_B, "z_B": halves.z_B,
               "gap_A": gA, "gap_B": gB, "partner_s_B": pB, "partner_s_A": pA,
-              "contact_s_A": np.asarray(contact_s_A, dtype=float).ravel(),
-              "contact_s_B": np.asarray(contact_s_B, dtype=float).ravel(),
-              "contact_force": np.asarray(contact_force, dtype=float).ravel()}
+              "contact_s_A": cA, "contact_s_B": cB, "contact_force": cF}
     bad = [k for k, v in values.items() if not np.isfinite(v)]
     if bad:
         raise GeometryError(f"non-finite geometric outputs {bad}")

@@ -193,6 +193,13 @@ def test_assemble_outputs_and_bad_input(ideal):
                   [0, 0, 0, 0])
     with pytest.raises(EG.GeometryError, match="contact point"):
         EG.opening_angles(h, [], [1.0])
+    # candidate pairs with no force do not move the extreme contact points
+    v2, a2 = EG.assemble(h, [0.0, d["L_A"], 2.0], [0.0, d["L_B"], 2.5], [0.3, 0.2, 0.0],
+                         min_force=0.0)
+    assert v2["contact_halflength_A"] == values["contact_halflength_A"]
+    assert a2["contact_s_A"].size == 3
+    with pytest.raises(EG.GeometryError, match="differ in length"):
+        EG.assemble(h, [0.0], [0.0, 1.0], [1.0])
 
 
 def test_figures_draw_synthetic_data(tmp_path):
@@ -224,7 +231,77 @@ def test_figures_draw_synthetic_data(tmp_path):
     plt.close(fig)
     assert out.stat().st_size > 10000
     assert values["theta_A_deg"] == pytest.approx(60.0, abs=0.15)  # at the jump, h ~ 6e-3
-    # diamond loop + 4 mirrored pair sets; 2 curves x 2 rods + the cylinder; 2 h curves
-    assert len(axes[0].lines) >= 1 and len(axes[0].collections) == 2
-    assert len(axes[1].lines) == 5 and len(axes[2].lines) == 2
+    # diamond loop, gap contours, the 3 pairs in 4 quadrants; 2 curves x 2 rods + the
+    # cylinder; 2 h curves
+    from matplotlib.contour import ContourSet
+
+    assert len(axes[0].lines) >= 1
+    assert any(isinstance(c, ContourSet) for c in axes[0].collections)
     assert axes[0].collections[-1].get_offsets().shape == (12, 2)
+    assert len(axes[1].lines) == 5 and len(axes[2].lines) == 2
+    # the pair-gap field is 0 on the ideal clasp's own contact curve (mirrored too)
+    A, B, gap = F._pair_gap_field(arrays, 1.0, n=101)
+    assert np.nanmin(gap) > -1e-3 and np.nanmin(np.abs(gap)) < 1e-3
+
+
+PHI1 = 0.6  # touch-down angle of the nearly conformal curve below
+
+
+def _nearly_conformal(n: int = 2001):
+    """Half-rod A around a straight rod B (the y axis) at the distance r(phi) from B's axis:
+    touching at the apex and at phi = PHI1 with a gap of at most 0.005 D between (the
+    'nearly conformal' hard-contact solution of issue 13), then r - 1 = (phi - PHI1)^2 / 2."""
+    from scipy.integrate import cumulative_trapezoid
+
+    phi = np.linspace(0.0, PHI1 + 1.0, 200001)
+    dip = 0.005 * np.sin(np.pi * phi / PHI1) ** 2
+    r = np.where(phi < PHI1, 1 + dip, 1 + 0.5 * (phi - PHI1) ** 2)
+    dr = np.where(phi < PHI1, 0.005 * np.pi / PHI1 * np.sin(2 * np.pi * phi / PHI1),
+                  phi - PHI1)
+    s = cumulative_trapezoid(np.hypot(r, dr), phi, initial=0.0)
+    tangent = np.arctan2(-dr * np.cos(phi) + r * np.sin(phi), dr * np.sin(phi) + r * np.cos(phi))
+    pick = np.linspace(0, phi.size - 1, n).round().astype(int)
+    sB = np.linspace(0.0, 4.0, 201)
+    h = EG.Halves(s[pick], (r * np.sin(phi))[pick], (-r * np.cos(phi))[pick],
+                  sB, sB, np.zeros_like(sB))
+    return h, phi, s, r, tangent
+
+
+@pytest.mark.parametrize("eps, inside", [(0.01, False), (0.02, False), (0.004, True)])
+def test_theta_eps_reads_the_first_exceedance_from_the_apex(eps, inside):
+    h, phi, s, r, tangent = _nearly_conformal()
+    if inside:  # eps below the dip's depth: the edge is inside the dip, before PHI1/2
+        phi_e = PHI1 / np.pi * np.arcsin(np.sqrt(eps / 0.005))
+    else:
+        phi_e = PHI1 + np.sqrt(2 * eps)
+    s_e = np.interp(phi_e, phi, s)
+    assert EG.gap_edge(h, "A", eps) == pytest.approx(s_e, abs=1e-6)
+    theta = EG.opening_angles(h, [np.interp(PHI1, phi, s)], [0.0], eps=(eps,))
+    exact = 180.0 - 2.0 * np.degrees(np.interp(phi_e, phi, tangent))
+    assert theta[f"theta_A_{EG._eps_key(eps)}_deg"] == pytest.approx(exact, abs=1e-4)
+    s1 = np.interp(PHI1, phi, s)
+    assert EG.inner_gap_max(h, "A", s1) == pytest.approx(0.005, abs=1e-6)  # the dip's depth
+    # the extreme contact point is the touch-down at PHI1, where the tangent is normal to r
+    # (a curvature jump of ~0.7/D there: the spline's h dkappa / (4 sqrt 3), h = 8e-4)
+    assert theta["theta_A_deg"] == pytest.approx(180.0 - 2 * np.degrees(PHI1), abs=0.02)
+
+
+def test_current_arclength_of_a_stretched_sampling():
+    """A unit arc sampled in a reference arc length s_ref = s / 1.2 (a uniform 20 % stretch):
+    the current arc length is recovered, O(h^4)."""
+    s = np.linspace(0.0, 2.0, 201)
+    h = EG.Halves(s / 1.2, np.sin(s), -np.cos(s), s, s, np.zeros_like(s))
+    new, map_A, map_B = EG.current_arclength(h)
+    assert np.max(np.abs(new.s_A - s)) < 1e-9
+    assert map_A(1.0 / 1.2) == pytest.approx(1.0, abs=1e-9)
+    assert np.max(np.abs(new.s_B - s)) < 1e-12 and map_B(0.5) == pytest.approx(0.5)
+
+
+def test_diamond_limits_and_refusals():
+    # theta = 180 deg (a straight rod A, contact at its apex only): L_A -> 0, B wraps 90 deg
+    sA, sB = diamond(180.0, 90.0)
+    assert sA[-1] < 1e-8 and sB[0] == pytest.approx(np.pi / 4, abs=1e-8)
+    with pytest.raises(EG.GeometryError, match="0 <= theta <= 180"):
+        diamond_distances(-5.0, 90.0, [0.0], [0.0])
+    with pytest.raises(EG.GeometryError, match="non-empty"):
+        diamond_distances(90.0, 90.0, [], [])
