@@ -19,7 +19,13 @@ import numpy as np
 
 from ..claim import FAILS, HOLDS, NOT_CHECKABLE, Claim
 
-__all__ = ["CHECKS", "SAME_DEG", "MONOTONE_SLACK_DEG"]
+__all__ = ["CHECKS", "GRIDS", "GRIDDED", "SAME_DEG", "MONOTONE_SLACK_DEG", "ANGLE"]
+
+#: the angle the verdicts use: theta where the surface gap first exceeds 0.01 D, what the
+#: paper's images show as touching (README: which angle); the extreme-contact angle, ill-
+#: conditioned for these nearly conformal contacts, is reported beside it
+ANGLE = "theta_{rod}_eps01_deg"
+EXTREME = "theta_{rod}_deg"
 
 #: two angle curves closer than this at every load are "nearly identical" (degrees)
 SAME_DEG = 5.0
@@ -31,9 +37,10 @@ MONOTONE_SLACK_DEG = 0.1
 def _points(quick: bool) -> list[tuple]:
     """The grid the checks share (and the reproduce study draws): one point per
     (configuration, effect set) curve, and the rod-on-cylinder curves of rods A."""
-    from .curves import CONFIGS, EFFECT_SETS
+    from .curves import CONFIGS, EFFECT_SETS, QUICK_SETS
 
-    return ([(config, k, quick) for config in CONFIGS for k in range(len(EFFECT_SETS))]
+    sets = QUICK_SETS if quick else len(EFFECT_SETS)
+    return ([(config, k, quick) for config in CONFIGS for k in range(sets)]
             + [("cylinder", w, quick) for w in sorted({c["w_A"] for c in CONFIGS.values()})])
 
 
@@ -90,17 +97,21 @@ def claim_theta_A_independent_of_B(quick: bool = False, evidence: Any = None) ->
     labels = sorted({e for _, e in curves}, key=list(dict.fromkeys(e for _, e in curves)).index)
     verdicts = []
     for label in labels:
-        per = [{r["f_z"]: r["theta_A_deg"] for r in _ok(curves.get((k, label), []))}
-               for k in (1, 2, 3)]
-        common = sorted(set(per[0]) & set(per[1]) & set(per[2]))
-        if not common:
-            c.computed[label] = "no load converged in all three configurations"
-            continue
-        spread = [max(p[q] for p in per) - min(p[q] for p in per) for q in common]
-        worst = int(np.argmax(spread))
-        c.computed[label] = (f"max spread {spread[worst]:.2f} deg at f_z = "
-                             f"{common[worst]:.3g} ({len(common)} loads)")
-        verdicts.append(spread[worst] <= SAME_DEG)
+        for angle in (ANGLE, EXTREME):
+            key = angle.format(rod="A")
+            per = [{r["f_z"]: r[key] for r in _ok(curves.get((k, label), []))}
+                   for k in (1, 2, 3)]
+            common = sorted(set(per[0]) & set(per[1]) & set(per[2]))
+            name = f"{label}, {key}"
+            if not common:
+                c.computed[name] = "no load converged in all three configurations"
+                continue
+            spread = [max(p[q] for p in per) - min(p[q] for p in per) for q in common]
+            worst = int(np.argmax(spread))
+            c.computed[name] = (f"max spread {spread[worst]:.2f} deg at f_z = "
+                                f"{common[worst]:.3g} ({len(common)} loads)")
+            if angle == ANGLE:
+                verdicts.append(spread[worst] <= SAME_DEG)
     c.verdict = NOT_CHECKABLE if not verdicts else (HOLDS if all(verdicts) else FAILS)
     c.detail = "per effect set: " + "; ".join(f"{k}: {v}" for k, v in c.computed.items())
     return c
@@ -123,13 +134,13 @@ def claim_angles_decrease(quick: bool = False, evidence: Any = None) -> Claim:
         # branch jump): such steps are evidence here, not dropped
         ok = sorted((r for r in rows if r["success"] or r["status"] == "invariant_violated"),
                     key=lambda r: r["f_z"])
-        for key in ("theta_A_deg", "theta_B_deg"):
+        for key in [a.format(rod=r) for a in (ANGLE, EXTREME) for r in "AB"]:
             th = np.array([r[key] for r in ok], dtype=float)
             n += 1
             rise = np.diff(th)
             if th.size > 1 and rise.max() > MONOTONE_SLACK_DEG:
                 k = int(np.argmax(rise))
-                bad.append(f"conf. {config} {label} {key[:7]}: +{rise[k]:.2f} deg from "
+                bad.append(f"conf. {config} {label} {key}: +{rise[k]:.2f} deg from "
                            f"f_z = {ok[k]['f_z']:.3g} to {ok[k + 1]['f_z']:.3g}")
     c.computed = {"curves": n, "not monotone": len(bad)}
     c.verdict = NOT_CHECKABLE if n == 0 else (FAILS if bad else HOLDS)
@@ -147,8 +158,10 @@ def claim_rod_on_cylinder(quick: bool = False, evidence: Any = None) -> Claim:
                         "inadequate within Kirchhoff theory itself); otherwise the mismatch "
                         "must come from effects beyond rod B's compliance",
               checked="theta_A of the elastic clasp (extensible Kirchhoff rods, rod B "
-                      "elastic) against phi of the rod_on_cylinder model (extensible), same "
-                      "rod A, clamps and f_z",
+                      "elastic; the image-like theta(0.01 D) for the verdict, as the paper "
+                      "compares phi with measured angles, and the extreme-contact theta "
+                      "beside it) against phi of the rod_on_cylinder model (extensible), "
+                      "same rod A, clamps and f_z",
               by_construction="nothing (with inextensible rods a straight rod B, l_B = w_B, "
                               "cannot deform: there the two models coincide, which is a test "
                               "of the elastic clasp, not of this claim, so the extensible "
@@ -167,12 +180,17 @@ def claim_rod_on_cylinder(quick: bool = False, evidence: Any = None) -> Claim:
             c.computed[f"conf. {config}"] = "no rod-on-cylinder curve"
             continue
         phi = {round(q, 12): t for q, t in zip(cyl["f_z"], cyl["theta_deg"], strict=True)}
-        diff = [r["theta_A_deg"] - phi[round(r["f_z"], 12)] for r in rows
-                if np.isfinite(phi.get(round(r["f_z"], 12), np.nan))]
-        if diff:
-            k = int(np.argmax(np.abs(diff)))
-            c.computed[f"conf. {config}"] = f"max |theta_A - phi| = {abs(diff[k]):.2f} deg"
-            differences.append(abs(diff[k]))
+        for angle in (ANGLE, EXTREME):
+            key = angle.format(rod="A")
+            diff = [r[key] - phi[round(r["f_z"], 12)] for r in rows
+                    if np.isfinite(phi.get(round(r["f_z"], 12), np.nan))]
+            if diff:
+                k = int(np.argmax(np.abs(diff)))
+                c.computed[f"conf. {config}, {key}"] = (
+                    f"max |theta_A - phi| = {abs(diff[k]):.2f} deg at f_z = "
+                    f"{rows[k]['f_z']:.3g}")
+                if angle == ANGLE:
+                    differences.append(abs(diff[k]))
     c.verdict = (NOT_CHECKABLE if not differences
                  else HOLDS if max(differences) > SAME_DEG else FAILS)
     c.detail = "; ".join(f"{k}: {v}" for k, v in c.computed.items())
