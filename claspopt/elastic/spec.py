@@ -153,6 +153,7 @@ ELASTIC_CLASP = ModelSpec(
     default_method="nlp",
     options={"nlp": _NLP_OPTIONS, "bvp": _BVP_OPTIONS},
     check=_check,
-    claims=None,
+    claims="claspopt.elastic.claims",
     benches=("claspopt.elastic.bench",),
+    studies=("claspopt.elastic.study",),
 )

@@ -22,6 +22,9 @@ CAPTIONS = {
                           "angles theta_A (solid) and theta_B (dashed) against f_z for "
                           "configurations 1-4 of main text Fig. 2, one colour per effect set "
                           "(cumulative), the rod-on-cylinder prediction for rod A dotted.",
+    "elastic_angles_eps01.png": "Elastic clasp: the same curves with the angle read where the "
+                                "surface gap first exceeds 0.01 D (what an image shows as "
+                                "touching; the claims use this angle).",
     "elastic_force_displacement.png": "Elastic clasp: wall distance h = H/D against the load "
                                       "f_z per configuration and effect set.",
     "elastic_contact_conf3.png": "Elastic clasp, configuration 3 at f_z = 0.05 (+ extensible): "
@@ -31,7 +34,7 @@ CAPTIONS = {
 }
 
 
-def units(quick: bool, full: bool) -> list[tuple[str, tuple, float]]:
+def units(quick: bool) -> list[tuple[str, tuple, float]]:
     """The claims' grid of curves (the same tasks as the claims step plans, so that
     ``reproduce`` computes each curve once) and one contact set."""
     from .claims import _points
@@ -74,7 +77,7 @@ def contact_set() -> dict[str, Any]:
     from ..api import solve
     from .curves import scene
 
-    res = solve(scene(3, ("bending", "extensible"), 0.05), throw=False)
+    res = solve(scene(3, ("bending", "extensible"), 0.05, check_mesh=False), throw=False)
     return {"success": res.success, "status": str(res.status), "values": dict(res.values),
             "arrays": {k: v for k, v in res.arrays.items()}}
 
@@ -104,22 +107,32 @@ def finish(out: Path, quick: bool, values: list) -> str:
                   and r["success"]]
             if ok:
                 out_c[label] = {k: np.array([r[k] for r in ok], dtype=float)
-                                for k in ("f_z", "theta_A_deg", "theta_B_deg", "h")}
+                                for k in ("f_z", "theta_A_deg", "theta_B_deg", "h",
+                                          "theta_A_eps01_deg", "theta_B_eps01_deg")}
         return out_c
 
-    fig, axes = plt.subplots(2, 2, figsize=(12, 9), sharey=True)
+    def draw(name: str, key: str, label: str) -> None:
+        fig, axes = plt.subplots(2, 2, figsize=(12, 9), sharey=True)
+        for ax, (config, geo) in zip(axes.flat, CONFIGS.items(), strict=True):
+            cyl = cylinders.get(geo["w_A"])
+            plot_angles_vs_load(ax, curves_of(config), key=key, cylinder=cyl and {
+                "f_z": cyl["f_z"], "theta_A_deg": cyl["theta_deg"]}, title=(
+                f"configuration {config}: A ({geo['l_A']:g}, {geo['w_A']:g}), "
+                f"B ({geo['l_B']:g}, {geo['w_B']:g}); {label}"))
+        fig.tight_layout()
+        fig.savefig(Path(out) / name, dpi=110)
+        plt.close(fig)
+
+    draw("elastic_angles.png", "theta_{rod}_deg", "extreme contact")
+    draw("elastic_angles_eps01.png", "theta_{rod}_eps01_deg", "gap > 0.01 D")
     fig2, axes2 = plt.subplots(2, 2, figsize=(12, 9))
-    for ax, ax2, (config, geo) in zip(axes.flat, axes2.flat, CONFIGS.items(), strict=True):
-        cyl = cylinders.get(geo["w_A"])
-        title = (f"configuration {config}: A ({geo['l_A']:g}, {geo['w_A']:g}), "
-                 f"B ({geo['l_B']:g}, {geo['w_B']:g})")
-        plot_angles_vs_load(ax, curves_of(config), cylinder=cyl and {
-            "f_z": cyl["f_z"], "theta_A_deg": cyl["theta_deg"]}, title=title)
-        plot_force_displacement(ax2, curves_of(config), title=title)
-    for f, name in ((fig, "elastic_angles.png"), (fig2, "elastic_force_displacement.png")):
-        f.tight_layout()
-        f.savefig(Path(out) / name, dpi=110)
-        plt.close(f)
+    for ax2, (config, geo) in zip(axes2.flat, CONFIGS.items(), strict=True):
+        plot_force_displacement(ax2, curves_of(config), title=(
+            f"configuration {config}: A ({geo['l_A']:g}, {geo['w_A']:g}), "
+            f"B ({geo['l_B']:g}, {geo['w_B']:g})"))
+    fig2.tight_layout()
+    fig2.savefig(Path(out) / "elastic_force_displacement.png", dpi=110)
+    plt.close(fig2)
     cs = values[-1]
     fig3, ax3 = plt.subplots(figsize=(6.5, 6))
     if cs["success"]:
@@ -131,5 +144,5 @@ def finish(out: Path, quick: bool, values: list) -> str:
     plt.close(fig3)
     ok = sum(r["success"] for r in rows)
     text = (f"{len(rows)} elastic clasp equilibria on {n} curves, {ok} converged and checked; "
-            "elastic_curves.csv, 3 figures")
+            "elastic_curves.csv, 4 figures")
     return text + (f"; {len(errors)} curves raised: {errors[0]}" if errors else "")

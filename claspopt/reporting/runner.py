@@ -11,10 +11,12 @@ arguments, returning a picklable value. :func:`run_tasks` runs them
   groups are handed out longest first (by the tasks' ``cost`` estimates), which keeps both
   cores busy to the end.
 
-Results come back in the tasks' order whatever the order of completion, so the files a step
-writes from them are the same with any ``jobs``. A task that raises stops the run: the
-remaining tasks are cancelled and the exception is raised in the caller (with the worker's
-traceback attached by :mod:`concurrent.futures`).
+Identical units (same function and arguments, e.g. a claim's grid point that a model's study
+draws too) run once; every step that planned one gets its value (the later ones with no time
+of their own). Results come back in the tasks' order whatever the order of completion, so
+the files a step writes from them are the same with any ``jobs``. A task that raises stops
+the run: the remaining tasks are cancelled and the exception is raised in the caller (with
+the worker's traceback attached by :mod:`concurrent.futures`).
 
 Every task is timed where it runs: wall time (``time.perf_counter``) and CPU time of its
 process (``time.process_time``, all threads), so that a timing table can say how much work a
@@ -102,6 +104,19 @@ def run_tasks(tasks: Sequence[Task], jobs: int = 1,
     (e.g. to write a step's files as soon as its tasks are done). With ``jobs > 1`` a
     ``pool`` may be given (it is not shut down here); otherwise one is created for the call.
     """
+    twins = _twins(tasks)
+    repeated = {i for later in twins.values() for i in later}
+    if repeated:
+        unique = [i for i in range(len(tasks)) if i not in repeated]
+        inner = run_tasks([tasks[i] for i in unique], jobs, pool=pool, on_done=None if not
+                          on_done else lambda items: on_done(_with_twins(items, unique, tasks,
+                                                                         twins)))
+        out: list[Done | None] = [None] * len(tasks)
+        for k, i in enumerate(unique):
+            out[i] = inner[k]
+            for t in twins.get(i, []):
+                out[t] = Done(tasks[t], inner[k].value, 0.0, 0.0)
+        return out  # type: ignore[return-value]
     done: list[Done | None] = [None] * len(tasks)
 
     def record(group: list[int], results: list[tuple[Any, float, float]]) -> None:
@@ -134,6 +149,32 @@ def run_tasks(tasks: Sequence[Task], jobs: int = 1,
         if own:
             pool.shutdown(wait=True, cancel_futures=True)
     return done  # type: ignore[return-value]
+
+
+def _twins(tasks: Sequence[Task]) -> dict[int, list[int]]:
+    """Index of a unit -> the later units identical to it (same function and arguments)."""
+    first: dict[tuple[str, tuple[Any, ...]], int] = {}
+    twins: dict[int, list[int]] = {}
+    for i, t in enumerate(tasks):
+        try:
+            j = first.setdefault((t.fn, t.args), i)
+        except TypeError:  # unhashable arguments: never shared
+            continue
+        if j != i:
+            twins.setdefault(j, []).append(i)
+    return twins
+
+
+def _with_twins(items: list[tuple[int, Done]], unique: list[int], tasks: Sequence[Task],
+                twins: dict[int, list[int]]) -> list[tuple[int, Done]]:
+    """Finished units of the de-duplicated run, indexed in ``tasks``, with their identical
+    later units (same value, no time of their own)."""
+    out = []
+    for k, d in items:
+        i = unique[k]
+        out.append((i, Done(tasks[i], d.value, d.wall_s, d.cpu_s)))
+        out.extend((t, Done(tasks[t], d.value, 0.0, 0.0)) for t in twins.get(i, []))
+    return out
 
 
 def make_pool(jobs: int) -> ProcessPoolExecutor:

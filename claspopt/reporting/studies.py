@@ -11,7 +11,10 @@ the page), without any change to the reporting code. A study module exposes
     optional: the step's name in the timing table (default: the module's name);
 ``units(quick: bool) -> list[tuple[str, tuple, float]]``
     the units of work: ``(function, args, cost)`` with ``function`` the name of a function of
-    the module, ``args`` picklable, ``cost`` an estimate in seconds (only to start the longest
+    the module (or a full ``"module:function"``, e.g. the claims' ``grid_point``: a unit
+    identical to another step's, same function and arguments, runs once and both steps get
+    its value, see :func:`claspopt.reporting.runner.run_tasks`), ``args`` picklable,
+    ``cost`` an estimate in seconds (only to start the longest
     work first). Each ``function(*args)`` runs in a worker process and returns picklable data
     (numbers, lists, dicts, arrays); units are independent of each other;
 ``finish(out: Path, quick: bool, values: list) -> str``
@@ -52,7 +55,7 @@ def _step(model: str, module: str) -> Step:
     name = getattr(mod, "TITLE", None) or f"{model} study ({module.rpartition('.')[2]})"
 
     def plan(run: Run) -> list[Task]:
-        return [Task(f"{module}:{fn}", tuple(args), float(cost))
+        return [Task(fn if ":" in fn else f"{module}:{fn}", tuple(args), float(cost))
                 for fn, args, cost in mod.units(run.quick)]
 
     def finish(run: Run, done: list[Done]) -> str:

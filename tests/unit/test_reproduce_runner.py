@@ -166,3 +166,15 @@ def test_jobs_must_be_positive(tmp_path, capsys):
 
     assert main(["reproduce", "--out", str(tmp_path / "o"), "--jobs", "0"]) == 2
     assert "--jobs: got 0" in capsys.readouterr().err
+
+
+def test_identical_units_run_once_and_every_planner_gets_the_value() -> None:
+    # math:factorial stands for a claim's grid point that a study asks for too
+    tasks = [Task("math:factorial", (5,), key="claims"), Task("math:factorial", (4,)),
+             Task("math:factorial", (5,), key="study")]
+    seen: list[int] = []
+    done = run_tasks(tasks, 1, on_done=lambda items: seen.extend(i for i, _ in items))
+    assert [d.value for d in done] == [120, 24, 120]
+    assert [d.task.key for d in done] == ["claims", None, "study"]
+    assert sorted(seen) == [0, 1, 2]  # every planner is told its unit is done
+    assert done[2].cpu_s == 0.0  # the twin did no work of its own
