@@ -18,8 +18,9 @@ from typing import Any
 import numpy as np
 
 from ..claim import FAILS, HOLDS, NOT_CHECKABLE, Claim
+from .curves import curve_point, grid_points
 
-__all__ = ["CHECKS", "GRIDS", "GRIDDED", "SAME_DEG", "MONOTONE_SLACK_DEG", "ANGLE"]
+__all__ = ["CHECKS", "GRIDS", "GRIDDED", "curve_point", "SAME_DEG", "MONOTONE_SLACK_DEG", "ANGLE"]
 
 #: the angle the verdicts use: theta where the surface gap first exceeds 0.01 D, what the
 #: paper's images show as touching (README: which angle); the extreme-contact angle, ill-
@@ -35,23 +36,8 @@ MONOTONE_SLACK_DEG = 0.1
 
 
 def _points(quick: bool) -> list[tuple]:
-    """The grid the checks share (and the reproduce study draws): one point per
-    (configuration, effect set) curve, and the rod-on-cylinder curves of rods A."""
-    from .curves import CONFIGS, EFFECT_SETS, QUICK_SETS
-
-    sets = QUICK_SETS if quick else len(EFFECT_SETS)
-    return ([(config, k, quick) for config in CONFIGS for k in range(sets)]
-            + [("cylinder", w, quick) for w in sorted({c["w_A"] for c in CONFIGS.values()})])
-
-
-def curve_point(point: tuple) -> Any:
-    """One point of :func:`_points`: the rows of an elastic clasp curve, or a rod-on-cylinder
-    curve ``{"w_A", "f_z", "theta_deg"}``."""
-    from .study import cylinder_curve, one_curve
-
-    if point[0] == "cylinder":
-        return cylinder_curve(point[1], point[2])
-    return one_curve(*point)
+    """The grid the checks share (:func:`claspopt.elastic.curves.grid_points`)."""
+    return grid_points(quick)
 
 
 #: the per-point work the checks share (see claspopt.capstan.claims.GRIDS); reproduce runs
@@ -59,9 +45,16 @@ def curve_point(point: tuple) -> Any:
 GRIDS = {"curves": ("_points", "curve_point")}
 
 
+_COMPUTED: dict[bool, list[Any]] = {}
+
+
 def _evidence(quick: bool, evidence: Any) -> list[Any]:
+    """The grid's values: given (reproduce computes them once, in its workers), or computed
+    here once per process and shared by the three checks (``run_claims``)."""
     if evidence is None:
-        evidence = [curve_point(p) for p in _points(quick)]
+        if quick not in _COMPUTED:
+            _COMPUTED[quick] = [curve_point(p) for p in _points(quick)]
+        evidence = _COMPUTED[quick]
     return list(evidence)
 
 

@@ -19,7 +19,8 @@ import numpy as np
 from ..scene import Scene, load_scene
 
 __all__ = ["CONFIGS", "EFFECT_SETS", "DEFAULT_LOADS", "QUICK_LOADS", "scene", "angle_curves",
-           "write_csv", "ROWS_KEYS", "QUICK_SETS"]
+           "write_csv", "ROWS_KEYS", "QUICK_SETS",
+           "one_curve", "cylinder_curve", "grid_points", "curve_point"]
 
 #: the rods of main text Fig. 2a-d (lengths in D)
 CONFIGS: dict[int, dict[str, float]] = {
@@ -102,3 +103,40 @@ def write_csv(rows: Sequence[dict[str, Any]], path: Path) -> Path:
         w.writerows(rows)
     return path
 
+
+def _loads(quick: bool) -> list[float]:
+    return [float(q) for q in (QUICK_LOADS if quick else DEFAULT_LOADS)]
+
+
+def one_curve(config: int, effect_set: int, quick: bool) -> list[dict[str, Any]]:
+    """The rows of one curve (see :func:`claspopt.elastic.curves.angle_curves`)."""
+    return angle_curves(_loads(quick), [config], [EFFECT_SETS[effect_set]])
+
+
+def cylinder_curve(w_A: float, quick: bool) -> dict[str, Any]:
+    """phi(f_z) of rod A (l = 20, width ``w_A``, extensible) on a rigid cylinder."""
+    import numpy as np
+
+    from ..rod.curves import RodCase, opening_angle_curve
+
+    rows, _ = opening_angle_curve(RodCase(f"A, w = {w_A:g}", 20.0, w_A, 90.0, True),
+                                  np.array(sorted(_loads(quick), reverse=True)))
+    rows = sorted(rows, key=lambda r: r["f_z"])
+    return {"w_A": w_A, "f_z": [r["f_z"] for r in rows],
+            "theta_deg": [r.get("phi_deg", float("nan")) for r in rows]}
+
+
+def grid_points(quick: bool) -> list[tuple]:
+    """The grid the checks share (and the reproduce study draws): one point per
+    (configuration, effect set) curve, and the rod-on-cylinder curves of rods A."""
+    sets = QUICK_SETS if quick else len(EFFECT_SETS)
+    return ([(config, k, quick) for config in CONFIGS for k in range(sets)]
+            + [("cylinder", w, quick) for w in sorted({c["w_A"] for c in CONFIGS.values()})])
+
+
+def curve_point(point: tuple) -> Any:
+    """One point of :func:`grid_points`: the rows of an elastic clasp curve, or a rod-on-cylinder
+    curve ``{"w_A", "f_z", "theta_deg"}``."""
+    if point[0] == "cylinder":
+        return cylinder_curve(point[1], point[2])
+    return one_curve(*point)

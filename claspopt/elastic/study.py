@@ -12,8 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-__all__ = ["TITLE", "CAPTIONS", "units", "finish", "one_curve", "cylinder_curve",
-           "contact_set"]
+__all__ = ["TITLE", "CAPTIONS", "units", "finish", "contact_set"]
 
 TITLE = "elastic clasp: angles against load"
 
@@ -37,39 +36,13 @@ CAPTIONS = {
 def units(quick: bool) -> list[tuple[str, tuple, float]]:
     """The claims' grid of curves (the same tasks as the claims step plans, so that
     ``reproduce`` computes each curve once) and one contact set."""
-    from .claims import _points
+    from .curves import grid_points
 
     out: list[tuple[str, tuple, float]] = [
         ("claspopt.reporting.claims:grid_point", ("claspopt.elastic.claims", "curve_point", p),
-         3.0 if p[0] == "cylinder" else 20.0) for p in _points(quick)]
+         3.0 if p[0] == "cylinder" else 20.0) for p in grid_points(quick)]
     out.append(("contact_set", (), 5.0))
     return out
-
-
-def _loads(quick: bool) -> list[float]:
-    from .curves import DEFAULT_LOADS, QUICK_LOADS
-
-    return [float(q) for q in (QUICK_LOADS if quick else DEFAULT_LOADS)]
-
-
-def one_curve(config: int, effect_set: int, quick: bool) -> list[dict[str, Any]]:
-    """The rows of one curve (see :func:`claspopt.elastic.curves.angle_curves`)."""
-    from .curves import EFFECT_SETS, angle_curves
-
-    return angle_curves(_loads(quick), [config], [EFFECT_SETS[effect_set]])
-
-
-def cylinder_curve(w_A: float, quick: bool) -> dict[str, Any]:
-    """phi(f_z) of rod A (l = 20, width ``w_A``, extensible) on a rigid cylinder."""
-    import numpy as np
-
-    from ..rod.curves import RodCase, opening_angle_curve
-
-    rows, _ = opening_angle_curve(RodCase(f"A, w = {w_A:g}", 20.0, w_A, 90.0, True),
-                                  np.array(sorted(_loads(quick), reverse=True)))
-    rows = sorted(rows, key=lambda r: r["f_z"])
-    return {"w_A": w_A, "f_z": [r["f_z"] for r in rows],
-            "theta_deg": [r.get("phi_deg", float("nan")) for r in rows]}
 
 
 def contact_set() -> dict[str, Any]:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import importlib
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -69,12 +69,14 @@ def grid_point(module: str, evaluate: str, point: Any) -> Any:
         return {"params": point, "error": f"{type(exc).__name__}: {exc}"}
 
 
-def run_claims(quick: bool = False, progress: Callable[[str], None] | None = None
-               ) -> list[Claim]:
-    """Run every registered check in this process; a check that raises becomes
-    ``not checkable``."""
+def run_claims(quick: bool = False, progress: Callable[[str], None] | None = None,
+               models: Sequence[str] | None = None) -> list[Claim]:
+    """Run every registered check (of ``models``, default all) in this process; a check that
+    raises becomes ``not checkable``."""
     out = []
     for model, model_checks in checks().items():
+        if models is not None and model not in models:
+            continue
         for check in model_checks:
             if progress:
                 progress(check.__name__)

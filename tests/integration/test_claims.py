@@ -34,7 +34,11 @@ EXPECTED = {
 
 @pytest.fixture(scope="module")
 def claims():
-    return {c.id: c for c in C.run_claims(quick=True)}
+    # the elastic clasp's checks need ~4 min of solves even quick: their verdict rules are
+    # tested on synthetic evidence (tests/unit/test_elastic_claims.py), their real run in
+    # tests/integration/test_elastic_claims_run.py (slow) and in every `claspopt reproduce`
+    return {c.id: c for c in C.run_claims(quick=True, models=("ideal_clasp", "capstan",
+                                                               "rod_on_cylinder"))}
 
 
 @pytest.mark.parametrize("cid", sorted(EXPECTED))

@@ -72,9 +72,9 @@ def toy_study(tmp_path, monkeypatch):
     """A model whose spec names the toy study module (an importable file)."""
     (tmp_path / "toy_study_mod.py").write_text(textwrap.dedent(STUDY))
     monkeypatch.syspath_prepend(str(tmp_path))
-    spec = MODELS["capstan"]
-    monkeypatch.setitem(MODELS, "capstan", dataclasses.replace(
-        spec, studies=("toy_study_mod",)))
+    for name, spec in list(MODELS.items()):  # the toy study alone (no real model's study)
+        monkeypatch.setitem(MODELS, name, dataclasses.replace(
+            spec, studies=("toy_study_mod",) if name == "capstan" else ()))
     return tmp_path
 
 
