@@ -13,7 +13,9 @@ Outputs (``Result.values``), the contract both methods (``nlp``, ``bvp``) keep:
   contact point; ``tip_gap``: surface gap between the two apices;
 * ``max_curvature_A``, ``max_curvature_B`` (kappa D), ``max_strain``, ``max_shear``;
 * ``max_line_pressure_A``, ``max_line_pressure_B`` (distributed contact) and the point forces
-  ``contact_force_apex_A`` (on A's apex), ``contact_force_apex_B``;
+  ``contact_force_apex_A``, ``contact_force_apex_B``: the resultant (vertical by the symmetry,
+  per EA of rod A) of all contact forces acting at that rod's apex point (the jump of its
+  shear force there), 0 when the apex is lifted off;
 * ``energy`` (elastic energy of the whole clasp), ``contact_type`` (a string), and
   ``ideal_clasp_distance`` (distance in the (s_A, s_B) plane from the contact set to the ideal
   clasp's diamond at the same opening angles).
