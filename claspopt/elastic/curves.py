@@ -40,10 +40,10 @@ EFFECT_SETS: tuple[tuple[str, tuple[str, ...]], ...] = (
                              "compliant_contact")),
 )
 
-#: loads of the paper's Fig. 2 range (0.002 <= f_z <= 0.2) drawn by ``reproduce``: five, because
-#: one warm-started nlp step costs about 1-5 s (README, elastic clasp); denser curves are one
-#: call of :func:`angle_curves` away
-DEFAULT_LOADS = np.array([0.005, 0.01, 0.05, 0.1, 0.2])
+#: loads of the paper's Fig. 2 range (0.002 <= f_z <= 0.2) drawn by ``reproduce`` (its ends and
+#: the loads of the issue's closing table): seven, because one warm-started nlp step costs
+#: about 1-5 s (README, elastic clasp); denser curves are one call of :func:`angle_curves` away
+DEFAULT_LOADS = np.array([0.002, 0.005, 0.01, 0.05, 0.1, 0.15, 0.2])
 QUICK_LOADS = np.array([0.01, 0.05, 0.2])
 #: the effect sets of the quick run
 QUICK_SETS = 2

@@ -45,6 +45,9 @@ __all__ = ["solve", "curve", "session_of", "refined_start"]
 
 #: load from which the continuation starts (cold, from the guess)
 START_F_Z = 0.002
+#: cold start of the branch check (:func:`_branch_check`) and its continuation steps
+BRANCH_F_Z = 0.02
+BRANCH_STEPS = 4
 _MONOTONE_TOL_DEG = 1e-6
 
 
@@ -89,10 +92,14 @@ def _reach(session: Session, scene: Scene, start: Any = None) -> Any:
                                      h=None if p["f_z"] is not None else p["h"])
         trace.append(trace.loads[-1], state, st)
         return trace
-    p, steps = scene.params, scene.method_options("nlp")["continuation_steps"]
+    o = scene.method_options("nlp")
+    p, steps = scene.params, o["continuation_steps"]
     if p["f_z"] is not None:
         first = min(START_F_Z, p["f_z"]) if steps else p["f_z"]
-        return follow(session.solve_at, load_path(p["f_z"], first, steps), state=start)
+        trace = follow(session.solve_at, load_path(p["f_z"], first, steps), state=start)
+        if o["branch_check"] and start is None:
+            _branch_check(session, p["f_z"], steps, trace)
+        return trace
     try:
         return bracket(session.solve_at, lambda st: st["sol"]["h"], p["h"], START_F_Z,
                        hand_over=lambda h, st: session.solve_at(None, st, h=h),
@@ -102,6 +109,29 @@ def _reach(session: Session, scene: Scene, start: Any = None) -> Any:
             raise
         raise SolverError(f"h = {p['h']:g} is not reached by the inextensible rods "
                           f"({exc}); add the effect 'extensible'", exc.status) from exc
+
+
+def _branch_check(session: Session, f_z: float, steps: int, trace: Any) -> None:
+    """Solve the same load again from a second cold start, at ``BRANCH_F_Z`` (a decade above
+    ``START_F_Z``) continued to ``f_z``, and keep the lower of the two potentials (the NLP
+    objective, half the clasp's potential at the same load). A continuation from a cold start
+    at a small load can settle on another equilibrium: configuration 4 with inextensible rods
+    reached, from ``f_z = 0.002``, a state of elastic energy 2.284 where the hanging branch has
+    0.0178 (README). Records ``branch_potential_gap`` (the other start's potential minus the
+    kept one, >= 0) and ``branch_switched`` in the last state; a failed second start is
+    recorded as ``branch_check_failed`` and changes nothing."""
+    alt = follow(session.solve_at, load_path(f_z, BRANCH_F_Z, min(steps, BRANCH_STEPS)),
+                 stop_on_error=True)
+    kept = trace.state
+    if alt.error is not None or alt.state is None:
+        kept["branch_check_failed"] = str(alt.error)
+        return
+    f_main, f_alt = float(kept["f"]), float(alt.state["f"])
+    switch = f_alt < f_main - 1e-9 * max(1.0, abs(f_main))
+    if switch:
+        trace.append(f_z, alt.state, alt.stats[-1])
+    trace.state["branch_potential_gap"] = abs(f_alt - f_main)
+    trace.state["branch_switched"] = bool(switch)
 
 
 def _reaction(session: Session, state: dict[str, Any], f_z: float | None) -> float:
@@ -128,6 +158,9 @@ def assess(scene: Scene, coarse: Session, state: dict, fine: Session | None,
     """The checked result of a solution and its halved-mesh partner."""
     load = _reaction(coarse, state, f_z)
     values, arrays = outputs(coarse, state, load)
+    for key in ("branch_potential_gap", "branch_switched"):
+        if key in state:
+            values[key] = state[key]
     bad = checks(coarse, state, values)
     tol = scene.method_options("nlp")["theta_tol_deg"]
     if fine_state is not None and fine is not None:

@@ -56,6 +56,9 @@ _NLP_OPTIONS = (
               "mesh_not_converged)", low=0.0, low_open=True, high=180.0),
     Param("check_mesh", bool, True,
           doc="re-solve on the halved mesh and report theta_mesh_error_deg", ),
+    Param("branch_check", bool, True,
+          doc="solve a load-controlled scene again from a second cold start (f_z = 0.02 "
+              "continued to the load) and keep the lower potential (branch_potential_gap)"),
 )
 
 #: options of method ``bvp`` (owned by claspopt/elastic/bvp.py)
