@@ -77,6 +77,7 @@ class _Stepper:
     def __init__(self, prob: Problem, tol: float, max_nodes: int, control: str = "f_z"):
         self.prob, self.tol, self.max_nodes, self.control = prob, tol, max_nodes, control
         self.solves = 0
+        self.failed_steps = 0
         self.last = None
 
     def __call__(self, load: float, start: State | None):
@@ -105,8 +106,17 @@ def _run(scene: Scene, prob: Problem, start: State | None,
         target = float(p["f_z"])
         loads = load_path(target, min(START_F_Z, target), steps)
         st = start
-        for q in loads:
-            st, _ = step(float(q), st)
+        for k, q in enumerate(loads):
+            try:
+                st, _ = step(float(q), st)
+            except SolverError:
+                # an intermediate load is only a stepping stone: where the contact set
+                # changes (apex-apex -> diamond, configuration 2 near f_z = 0.029) one solve
+                # can fail its checks; the path goes on from the last good state, and the
+                # scene's own load must pass them
+                if k == len(loads) - 1:
+                    raise
+                step.failed_steps += 1
     else:
         hold = _Stepper(prob, opts["tol"], opts["max_nodes"], control="h")
         first = START_F_Z if start is None else start.value("f_z")
@@ -115,7 +125,8 @@ def _run(scene: Scene, prob: Problem, start: State | None,
                         hand_over=lambda t, s: hold(t, s), names=("f_z", "h"))
         st, step.solves = trace.state, step.solves + hold.solves
         step.last = hold.last
-    return step.last[0], step.last[1], {"solves": step.solves}
+    return step.last[0], step.last[1], {"solves": step.solves,
+                                        "failed_steps": step.failed_steps}
 
 
 def _solve(scene: Scene, start: State | None = None, steps: int | None = None) -> Result:

@@ -13,7 +13,7 @@ presses into B off B's apex (a conformal line contact, outside the method's fami
 
 import pytest
 
-from claspopt import load_scene
+from claspopt import load_scene, solve
 from claspopt.elastic.bvp import curve
 
 LOADS = (0.01, 0.02, 0.05, 0.07, 0.1)
@@ -47,3 +47,15 @@ def test_configurations(conf):
     good = [res[q] for q in LOADS if res[q].success]
     thetas = [r.theta_A_deg for r in good]
     assert all(x >= y - 1e-9 for x, y in zip(thetas[:-1], thetas[1:], strict=True))  # monotone
+
+
+@pytest.mark.slow
+def test_continuation_steps_over_a_failed_contact_change():
+    # configuration 2 switches from apex-apex to the diamond near f_z = 0.029, where one
+    # solve of the path fails its gap check (-9.2e-6 D off both apices); the path goes on from
+    # the last good state and the scene's load (0.05) must still pass every check: the same
+    # diamond as the curve through 0.01 -> 0.05 directly (theta 113.0789 deg)
+    r = solve(load_scene("elastic_conf2", f_z=0.05).with_method("bvp"))
+    assert r.success and r.values["contact_type"] == "diamond"
+    assert r.stats["failed_steps"] >= 1
+    assert abs(r.theta_A_deg - 113.0789) < 1e-3
