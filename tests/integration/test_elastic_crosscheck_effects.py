@@ -1,0 +1,31 @@
+"""The two methods of elastic_clasp on the material laws beyond ``extensible``: the
+neo-Hookean law N/EA = (lambda - lambda^-2)/3 (SI Sec. 1) enters method ``bvp`` as its
+constitutive inverse in the strong form and method ``nlp`` as a stored energy; they share no
+code beyond the law's formula. The tolerances are those of ``test_elastic_crosscheck.py``
+(the nlp's mesh error at mesh 0.05: theta(0.01 D) within 0.5 deg, h within 1e-3).
+
+Measured before the nlp's contact rows changed (stop 10): configuration 3 at f_z = 0.05,
+theta_A/B(0.01 D) 79.592/47.812 (nlp) against 79.516/47.632 (bvp), h 12.1477 for both.
+``shearable`` is not compared: method bvp refuses its solution there (an overlap off both
+apices, a contact type outside its family) and the nlp's numbers stay unverified (README).
+"""
+
+import pytest
+
+from claspopt import solve
+
+TOL = {"theta_A_eps01_deg": 0.5, "theta_B_eps01_deg": 0.5, "h": 1e-3}
+CONFS = {2: {"l_A": 20.0, "w_A": 2.0, "l_B": 20.0, "w_B": 2.0},
+         3: {"l_A": 20.0, "w_A": 2.0, "l_B": 7.5, "w_B": 2.0}}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("conf", [2, 3])
+def test_neo_hookean_bvp_agrees_with_nlp(conf):
+    base = {"model": "elastic_clasp", "effects": ["bending", "extensible", "neo_hookean"],
+            "params": {**CONFS[conf], "f_z": 0.05},
+            "options": {"nlp": {"check_mesh": False}}}
+    nlp = solve({**base, "method": "nlp"})
+    bvp = solve({**base, "method": "bvp"})
+    for k, tol in TOL.items():
+        assert abs(bvp.values[k] - nlp.values[k]) <= tol, (k, bvp.values[k], nlp.values[k])
