@@ -1,65 +1,141 @@
-"""Benchmark of method ``nlp`` of the elastic clasp: opening angles and time per mesh.
+"""Benchmark of the elastic clasp's methods: accuracy versus time per mesh or tolerance, and
+the cost of a theta(f_z) curve (issue 13's performance goal: a 40-point curve of one
+configuration with all effects in <= 10 s on 2 cores; the paper's FEM takes 40 h per sweep).
 
-Configuration 3 (l_A = 20, w_A = 2, l_B = 7.5, w_B = 2) with extensible rods at
-``f_z = 0.05``, solved from the cold guess by the default continuation on each mesh (without
-the halved-mesh check, which is the next row). Error = max |theta - theta_finest| over A and B
-in degrees against the finest mesh of the run (not a Richardson estimate: no clean order was
-observed, see the notes). Exposes :data:`BENCHES` for ``claspopt bench``.
+Accuracy: configuration 3 (l_A = 20, w_A = 2, l_B = 7.5, w_B = 2) with extensible rods at
+``f_z = 0.05``, each method from its cold start with its default continuation. The reference is
+method ``bvp`` at ``tol = 1e-10`` (``solve_bvp``'s 4th-order collocation on its adaptive mesh;
+its rigid-B oracle error is 1.6e-7 deg, README), so the nlp's rows measure its error against
+the other method, not against its own finest mesh. Errors: ``max |theta - theta_ref|`` over
+A and B at the extreme contact point (``error``) and at the surface gap 0.01 D
+(``error_eps01``), and ``|h - h_ref|``. The nlp rows are without the halved-mesh check (that
+check is one more solve on the next row's mesh). Every row is one cold call (no warm-up: each
+solve builds its own problem, as a user's ``solve()`` does).
+
+Curve: ``nlp.curve`` of configuration 3 over geometric loads 0.002 ... 0.2 (40 points, 8 in the
+quick run) with every effect set of :data:`claspopt.elastic.curves.EFFECT_SETS` that method
+``bvp`` supports too, and the same curve by ``bvp.curve`` (the baseline in the same process,
+the ratio printed); the all-effects curve (``compliant_contact``, ``thinning``: nlp only) is
+timed without a baseline. Exposes :data:`BENCHES` for ``claspopt bench``.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from ..benchcase import BenchSection, Column, Measured
 from ..numerics.timing import median_time
 from ..scene import load_scene
 
-__all__ = ["BENCHES", "measure"]
+__all__ = ["BENCHES", "measure", "measure_curve"]
 
 PARAMS = {"l_A": 20.0, "w_A": 2.0, "l_B": 7.5, "w_B": 2.0, "f_z": 0.05}
+EFFECTS = ("bending", "extensible")
 MESHES = (0.1, 0.05, 0.025)
+BVP_TOLS = (1e-4, 1e-6, 1e-8)
+REF_TOL = 1e-10
+#: the issue's goal for a 40-point curve with all effects (seconds, 2 cores)
+CURVE_GOAL_S = 10.0
+ALL_EFFECTS = ("bending", "extensible", "neo_hookean", "thinning", "shearable",
+               "compliant_contact")
+BVP_EFFECTS = ("bending", "extensible", "neo_hookean")
 
 
-def _solve(mesh: float) -> Any:
+def _scene(method: str, effects: tuple[str, ...] = EFFECTS, **options: Any) -> Any:
+    return load_scene({"model": "elastic_clasp", "method": method, "effects": list(effects),
+                       "params": PARAMS, "options": {method: options}})
+
+
+def _solve(method: str, **options: Any) -> Any:
     from .. import solve
 
-    return solve(load_scene({"model": "elastic_clasp", "effects": ["bending", "extensible"],
-                             "params": PARAMS,
-                             "options": {"nlp": {"mesh": mesh, "check_mesh": False}}}))
+    return solve(_scene(method, **options))
+
+
+def _row(method: str, setting: str, key: float, r: Any, seconds: float) -> dict[str, Any]:
+    return {"case": "conf3 f_z=0.05", "method": method, "setting": setting, "key": key,
+            "theta_A": r.theta_A_deg, "theta_B": r.theta_B_deg,
+            "eps_A": r.values["theta_A_eps01_deg"], "eps_B": r.values["theta_B_eps01_deg"],
+            "h": r.h, "t": seconds, "time_s": seconds}
 
 
 def measure(quick: bool = False) -> Measured:
-    """One row per mesh: theta_A, theta_B, h, the error against the finest mesh, time."""
-    meshes = MESHES[:2] if quick else MESHES
+    """One row per nlp mesh and per bvp tolerance, errors against bvp at ``REF_TOL``."""
+    ref = _solve("bvp", tol=REF_TOL)
     rows = []
-    for m in meshes:
-        t = median_time(lambda m=m: _solve(m), repeat=1)
-        r = t.value
-        rows.append({"case": "conf3 f_z=0.05", "method": "nlp", "setting": f"mesh={m:g}",
-                     "mesh": m, "theta_A": r.theta_A_deg, "theta_B": r.theta_B_deg,
-                     "h": r.h, "t": t.seconds})
-    ref = rows[-1]
+    for m in (MESHES[:2] if quick else MESHES):
+        t = median_time(lambda m=m: _solve("nlp", mesh=m, check_mesh=False), repeat=1,
+                        warmup=False)
+        rows.append(_row("nlp", f"mesh={m:g}", m, t.value, t.seconds))
+    for tol in (BVP_TOLS[:2] if quick else BVP_TOLS):
+        t = median_time(lambda tol=tol: _solve("bvp", tol=tol), repeat=1, warmup=False)
+        rows.append(_row("bvp", f"tol={tol:g}", tol, t.value, t.seconds))
     for row in rows:
-        row["error"] = max(abs(row["theta_A"] - ref["theta_A"]),
-                           abs(row["theta_B"] - ref["theta_B"]))
-        row["time_s"] = row["t"]
-    return Measured(rows, {"finest": ref["mesh"]})
+        row["error"] = max(abs(row["theta_A"] - ref.theta_A_deg),
+                           abs(row["theta_B"] - ref.theta_B_deg))
+        row["error_eps01"] = max(abs(row["eps_A"] - ref.values["theta_A_eps01_deg"]),
+                                 abs(row["eps_B"] - ref.values["theta_B_eps01_deg"]))
+        row["error_h"] = abs(row["h"] - ref.h)
+    return Measured(rows, {"ref_theta_A": ref.theta_A_deg, "ref_theta_B": ref.theta_B_deg,
+                           "ref_h": ref.h, "ref_tol": REF_TOL})
+
+
+def _timed_curve(method: str, effects: tuple[str, ...], loads: np.ndarray) -> dict[str, Any]:
+    from . import bvp, nlp
+
+    sc = _scene(method, effects, **({"check_mesh": False} if method == "nlp" else {}))
+    t = median_time(lambda: (nlp.curve(sc, list(loads), check_mesh=False) if method == "nlp"
+                             else bvp.curve(sc, loads)), repeat=1, warmup=False)
+    res, seconds = t.value, t.seconds
+    return {"method": method, "effects": "+".join(e for e in effects if e != "bending")
+            or "Kirchhoff", "points": len(loads), "converged": sum(r.success for r in res),
+            "t": seconds, "per_point": seconds / len(loads)}
+
+
+def measure_curve(quick: bool = False) -> Measured:
+    """The curve timings (module docstring); one call each (a curve is minutes, not ms)."""
+    loads = np.geomspace(0.002, 0.2, 8 if quick else 40)
+    rows = [_timed_curve("nlp", BVP_EFFECTS, loads), _timed_curve("bvp", BVP_EFFECTS, loads),
+            _timed_curve("nlp", ALL_EFFECTS, loads)]
+    base = rows[1]["t"]
+    for r in rows:
+        r["ratio"] = base / r["t"] if r["method"] == "nlp" and r is rows[0] else None
+        r["goal_ratio"] = r["t"] / CURVE_GOAL_S * 40 / r["points"]
+    return Measured(rows, {"points": len(loads), "goal": CURVE_GOAL_S})
 
 
 def _accuracy(m: Measured) -> list[dict]:
-    return [r for r in m.rows if r["mesh"] != m.info["finest"]]
+    return [{**r, "error": r["error_eps01"]} for r in m.rows]
 
 
 BENCHES: dict[str, BenchSection] = {
-    "elastic_clasp_nlp": BenchSection(
-        title="## elastic_clasp: method nlp, opening angles per mesh",
+    "elastic_clasp_accuracy": BenchSection(
+        title="## elastic_clasp: accuracy versus time (nlp per mesh, bvp per tolerance)",
         measure=measure,
-        intro="Configuration 3 with extensible rods at f_z = 0.05, cold continuation per "
-              "mesh; error against the finest mesh ({finest:g}).",
-        columns=(Column("mesh", "mesh", "g"), Column("theta_A (deg)", "theta_A", ".4f"),
-                 Column("theta_B (deg)", "theta_B", ".4f"), Column("h", "h", ".6f"),
-                 Column("error (deg)", "error", ".3g"), Column("time (s)", "t", ".3g")),
+        intro="Configuration 3 with extensible rods at f_z = 0.05, cold start and default "
+              "continuation per row; reference: method bvp at tol = {ref_tol:g} (theta_A = "
+              "{ref_theta_A:.6f}, theta_B = {ref_theta_B:.6f} deg, h = {ref_h:.8f}).",
+        columns=(Column("method", "method"), Column("setting", "setting"),
+                 Column("theta_A (deg)", "theta_A", ".4f"),
+                 Column("theta_B (deg)", "theta_B", ".4f"),
+                 Column("error extreme (deg)", "error", ".3g"),
+                 Column("error theta(0.01 D) (deg)", "error_eps01", ".3g"),
+                 Column("error h", "error_h", ".2e"), Column("time (s)", "t", ".3g")),
         accuracy=_accuracy,
+    ),
+    "elastic_clasp_curve": BenchSection(
+        title="## elastic_clasp: cost of a theta(f_z) curve",
+        measure=measure_curve,
+        intro="Configuration 3, {points} geometric loads 0.002 ... 0.2, one call each; "
+              "ratio = bvp's time / nlp's for the same effects (the baseline in this run); "
+              "goal: 40 points with all effects in {goal:g} s (goal ratio: time scaled to 40 "
+              "points over the goal).",
+        columns=(Column("method", "method"), Column("effects", "effects"),
+                 Column("points", "points", "d"), Column("converged", "converged", "d"),
+                 Column("time (s)", "t", ".3g"), Column("per point (s)", "per_point", ".3g"),
+                 Column("speed vs bvp", "ratio", ".3g"),
+                 Column("time / goal", "goal_ratio", ".3g")),
     ),
 }

@@ -32,7 +32,8 @@ class Timing:
 
 def median_time(fn: Callable[[], Any], repeat: int = 5, *, setup: Callable[[], Any] | None = None,
                 min_time: float = 0.0,
-                clock: Callable[[], float] = time.perf_counter) -> Timing:
+                clock: Callable[[], float] = time.perf_counter,
+                warmup: bool = True) -> Timing:
     """Median wall time of one call of ``fn``, over ``repeat`` samples after a warm-up call.
 
     The warm-up call (untimed) pays the one-off costs (imports, plugin loading, caches) that a
@@ -55,6 +56,9 @@ def median_time(fn: Callable[[], Any], repeat: int = 5, *, setup: Callable[[], A
         Least duration of one sample in seconds (0: one call per sample).
     clock
         Monotonic clock in seconds (tests pass a fake one).
+    warmup
+        ``False``: no warm-up call, every sample is a first call (for calls of minutes that
+        build their own problems, where a warm-up would only double the cost).
 
     Returns
     -------
@@ -67,10 +71,14 @@ def median_time(fn: Callable[[], Any], repeat: int = 5, *, setup: Callable[[], A
         raise ValueError("min_time > 0 calls fn several times per sample: no setup allowed")
     if setup is not None:
         setup()
-    t0 = clock()
-    value = fn()
-    once = max(clock() - t0, 1e-9)
-    number = max(1, int(min_time / once)) if min_time > 0 else 1
+    if not warmup and min_time > 0:
+        raise ValueError("min_time > 0 estimates the repetitions from the warm-up call")
+    number = 1
+    if warmup:
+        t0 = clock()
+        value = fn()
+        once = max(clock() - t0, 1e-9)
+        number = max(1, int(min_time / once)) if min_time > 0 else 1
     samples = []
     for _ in range(repeat):
         if setup is not None:

@@ -48,6 +48,17 @@ def test_timer_is_the_median_of_the_samples_after_a_warm_up_call():
     assert t.value == 4  # what the last timed call returned
 
 
+def test_timer_without_warm_up_times_every_call():
+    clock = FakeClock()
+    durations = iter([100.0, 3.0])
+    t = median_time(lambda: clock.spend("fn", next(durations)), repeat=2, clock=clock,
+                    warmup=False)
+    assert clock.log == ["fn"] * 2
+    assert t.samples == (100.0, 3.0)
+    with pytest.raises(ValueError, match="warm-up"):
+        median_time(lambda: None, min_time=0.1, warmup=False)
+
+
 def test_timer_runs_setup_untimed_before_the_warm_up_and_every_sample():
     clock = FakeClock()
     t = median_time(lambda: clock.spend("fn", 1.0), repeat=2,
@@ -127,7 +138,7 @@ def test_registry_lists_every_bench_of_every_model_spec():
     names = {"clasp_shooting", "clasp_shooting_speed", "clasp_nlp_profiles",
              "clasp_nlp_convergence", "clasp_nlp_scaling", "clasp_nlp_corners",
              "capstan_shooting", "capstan_shooting_batch", "capstan_ocp", "rod_on_cylinder",
-             "elastic_clasp_nlp"}
+             "elastic_clasp_accuracy", "elastic_clasp_curve"}
     benches = collect_benches()
     assert set(benches) == names
     assert {model for model, _ in benches.values()} == set(MODELS)
