@@ -1,0 +1,69 @@
+"""Row-by-row derivatives (claspopt.numerics.rowwise) against CasADi's own, and an NLP solved
+with them against the same NLP with the automatic ones."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from claspopt.numerics.rowwise import RowFamily, derivative_functions, rows
+
+
+def _problem(seed: int = 0):
+    rng = np.random.default_rng(seed)
+    n = 12
+    x, p = ca.SX.sym("x", n), ca.SX.sym("p", 2)
+    f = p[0] * ca.sumsqr(x[1:] - x[:-1]) + ca.sum1(ca.exp(0.1 * x)) + p[1] * x[0] ** 3
+    g_plain = ca.vertcat(x[0] + x[-1] - 1.0, x[3] * x[4])
+    a, q = ca.SX.sym("a", 3), ca.SX.sym("q", 2)
+    dist = ca.Function("dist", [a, q], [ca.sqrt(a[0] ** 2 + (a[1] - a[2]) ** 2 + q[0]) - 1.0])
+    b = ca.SX.sym("b", 2)
+    prod = ca.Function("prod", [b, q], [b[0] * b[1] * q[1] + ca.sin(b[0])])
+    # repeated indices and rows sharing variables: the scatter must sum duplicates
+    fams = [RowFamily(dist, rng.integers(0, n, size=(20, 3))),
+            RowFamily(prod, np.array([[1, 1], [2, 5], [5, 2], [7, 8]]))]
+    return x, p, f, g_plain, fams
+
+
+def test_derivatives_equal_casadi_automatic_ones():
+    x, p, f, g_plain, fams = _problem()
+    d = derivative_functions(x, p, f, g_plain, fams)
+    g = ca.vertcat(g_plain, *rows(x, p, fams))
+    lam_f, lam_g = ca.SX.sym("lf"), ca.SX.sym("lg", g.numel())
+    ref_h = ca.Function("h", [x, p, lam_f, lam_g],
+                        [ca.triu(ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0])])
+    ref_j = ca.Function("j", [x, p], [g, ca.jacobian(g, x)])
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        xv, pv = rng.standard_normal(12), np.array([0.7, 1.3])
+        lf, lg = 0.8, rng.standard_normal(g.numel())
+        h1, h2 = ref_h(xv, pv, lf, lg), d["hess_lag"](xv, pv, lf, lg)
+        assert np.max(np.abs(np.array(ca.densify(h1 - h2)))) < 1e-12
+        g1, j1 = ref_j(xv, pv)
+        g2, j2 = d["jac_g"](xv, pv)
+        assert np.max(np.abs(np.array(g1 - g2))) < 1e-14
+        assert np.max(np.abs(np.array(ca.densify(j1 - j2)))) < 1e-13
+
+
+def test_nlp_with_rowwise_derivatives_matches_the_automatic_one():
+    x, p, f, g_plain, fams = _problem(1)
+    fams = fams[:1]  # the distance rows as inequalities d >= 0
+    g = ca.vertcat(g_plain, *rows(x, p, fams))
+    n_g = int(g.numel())
+    lbg = np.r_[0.0, -np.inf, np.zeros(n_g - 2)]
+    ubg = np.r_[0.0, np.inf, np.full(n_g - 2, np.inf)]
+    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-10}
+    auto = ca.nlpsol("a", "ipopt", {"x": x, "p": p, "f": f, "g": g}, opts)
+    mine = ca.nlpsol("m", "ipopt", {"x": x, "p": p, "f": f, "g": g},
+                     {**opts, **derivative_functions(x, p, f, g_plain, fams)})
+    args = {"x0": np.full(12, 2.0), "p": [0.7, 1.3], "lbg": lbg, "ubg": ubg}
+    r1, r2 = auto(**args), mine(**args)
+    assert auto.stats()["success"] and mine.stats()["success"]
+    assert np.max(np.abs(np.array(r1["x"] - r2["x"]))) < 1e-8
+    assert auto.stats()["iter_count"] == mine.stats()["iter_count"]
+
+
+def test_bad_index_shape_is_refused():
+    a, q = ca.SX.sym("a", 3), ca.SX.sym("q", 1)
+    fun = ca.Function("f", [a, q], [a[0]])
+    with pytest.raises(ValueError, match="idx"):
+        RowFamily(fun, np.zeros((4, 2), dtype=int))
