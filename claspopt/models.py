@@ -11,6 +11,7 @@ from __future__ import annotations
 from .capstan.spec import CAPSTAN
 from .clasp.spec import IDEAL_CLASP
 from .elastic.spec import ELASTIC_CLASP
+from .elastic_capstan.spec import ELASTIC_CAPSTAN
 from .rod.spec import ROD_ON_CYLINDER
 from .spec import ModelSpec, SceneError, close_match
 
@@ -18,7 +19,7 @@ __all__ = ["MODELS", "get_model"]
 
 #: every model, in the order of the reports
 MODELS: dict[str, ModelSpec] = {s.name: s for s in (IDEAL_CLASP, CAPSTAN, ROD_ON_CYLINDER,
-                                                   ELASTIC_CLASP)}
+                                                   ELASTIC_CLASP, ELASTIC_CAPSTAN)}
 
 
 def get_model(name: object) -> ModelSpec:

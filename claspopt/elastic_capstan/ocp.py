@@ -1,0 +1,216 @@
+"""Method ``max_tension``: maximise T1 over the rod's equilibria on the cylinder with friction
+in the Coulomb cone, by CasADi + IPOPT (transcription in
+:mod:`claspopt.elastic_capstan.transcription`).
+
+The NLP is not told where the contact is, whether it is a point, two points or an arc, nor
+that friction saturates. Strategy: one cold solve from the flexible-string capstan
+(:func:`claspopt.elastic_capstan.problem.guess_path`), with the complementarity penalty weight
+raised x10 (warm-started, at most 3 times) while ``max_k w_k gap_k`` exceeds its tolerance.
+Every number of the scene is an NLP parameter, so one built problem serves a whole sweep
+(:func:`sweep`, warm-started along the sweep).
+
+Self-checks deciding ``success`` (:mod:`claspopt.elastic_capstan.results`): IPOPT converged;
+complementarity residual; friction saturated (``v_k = -mu w_k``) wherever a contact force acts
+(at maximal tension; not required for a prescribed-T1 finite rod); the contact forces are
+nonnegative; and a second mesh (``n_intervals/2``) agrees on K within ``mesh_rtol``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterable
+from functools import lru_cache
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from ..numerics.collocation import piecewise_interpolant, points_on_mesh
+from ..numerics.ipopt import ipopt_options, solve_checked, warm_start_options
+from ..result import Result, SolverError
+from ..scene import Scene
+from .problem import Problem, guess_path
+from .results import contact_set, max_tension_result
+from .transcription import Transcription
+
+__all__ = ["solve", "solve_problem", "sweep", "built", "COMPLEMENTARITY_TOL"]
+
+#: tolerance of max_k w_k gap_k / T0 (a force T0 h acting 1e-9 D away from the surface)
+COMPLEMENTARITY_TOL = 1e-9
+_RAISES = 3
+
+class _Built:
+    """A transcription with its cold and warm IPOPT solvers (each built on first use)."""
+
+    def __init__(self, n: int, d: int, extensible: bool, finite: bool, tol: float,
+                 max_iter: int) -> None:
+        self.tr = Transcription(n, d, extensible, finite)
+        self.tol, self.max_iter = tol, max_iter
+        self._solvers: dict[bool, ca.Function] = {}
+
+    def solver(self, warm: bool) -> ca.Function:
+        """The IPOPT ``nlpsol`` with cold or warm-start options."""
+        if warm not in self._solvers:
+            extra = warm_start_options(1e-8) if warm else {"mu_strategy": "adaptive"}
+            opts = ipopt_options(tol=self.tol, max_iter=self.max_iter, **extra)
+            self._solvers[warm] = ca.nlpsol("elastic_capstan", "ipopt", self.tr.nlp, opts)
+        return self._solvers[warm]
+
+
+@lru_cache(maxsize=8)
+def built(n: int, d: int, extensible: bool, finite: bool, tol: float, max_iter: int) -> _Built:
+    """A cached built problem (build once, solve many)."""
+    return _Built(n, d, extensible, finite, tol, max_iter)
+
+def _params(prob: Problem, rho: float, window: float, tangency: np.ndarray) -> list[float]:
+    return [prob.t0, prob.wrap, prob.mu, prob.bending, prob.radius, rho, window,
+            prob.t1 or 0.0, prob.length or 0.0, *tangency]
+
+
+def point_nodes(tr: Transcription, sol: dict[str, Any], t0: float, gap_tol: float
+                ) -> np.ndarray:
+    """Weights 1 at the touching nodes when the nodal contact set has no arc (one or more
+    isolated points, whose free-boundary condition is tangency), all 0 otherwise."""
+    sm, _ = tr.points(sol["S"], sol["sigma"])
+    kind, clusters = contact_set(sm[1:-1], sol["w"], sol["gap"], t0, gap_tol,
+                                 sol["S"] / tr.n_intervals)
+    out = np.zeros(tr.n_intervals - 1)
+    if kind in ("point", "two_points", "several_points"):
+        out[np.concatenate(clusters)] = 1.0
+    return out
+
+
+def initial_guess(tr: Transcription, prob: Problem, window: float) -> np.ndarray:
+    """The flexible-string capstan sampled on the window (finite rod: centred on the arc)."""
+    R, W = prob.radius, prob.wrap
+    if prob.length is None:
+        s_a, S = -R * math.tan(window), R * W + 2 * R * math.tan(window)
+    else:
+        s_a, S = R * W / 2 - prob.length / 2, prob.length
+    sm, sc = tr.points(S)
+    gm, gc = guess_path(prob, s_a + sm), guess_path(prob, s_a + sc)
+    keys = ("x", "y", "theta", "m", "nx", "ny")
+    Xm = np.array([gm[k] for k in keys])
+    Xc = np.array([gc[k] for k in keys])
+    p = np.where(gc["on"], gc["tension"] / R, 0.0)
+    w = np.zeros(tr.n_intervals - 1)
+    forces = {"w": w, "v": w, "p": p, "f": -prob.mu * p}
+    t1 = prob.t1 if prob.t1 is not None else prob.t0 * math.exp(prob.mu * W)
+    return tr.pack(Xm, Xc, forces, S, t1)
+
+def refined_guess(fine: Transcription, coarse: Transcription, csol: dict[str, Any]
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """A first iterate on ``fine`` (twice the intervals of ``coarse``) from a coarse solution:
+    its collocation polynomials at the fine points, each coarse nodal force on the fine node
+    at the same place; and the coarse tangency weights carried over the same way."""
+    X = piecewise_interpolant(coarse.mesh, coarse.table.tau, csol["Xm"], csol["Xc"])
+    tc = points_on_mesh(fine.mesh, fine.table.tau)
+    w = np.zeros(fine.n_intervals - 1)
+    w[1::2] = csol["w"]
+    forces = {"w": w, "v": -np.zeros_like(w), "p": np.zeros(tc.size), "f": np.zeros(tc.size)}
+    forces["v"][1::2] = csol["v"]
+    tangency = np.zeros_like(w)
+    tangency[1::2] = csol["tangency"]
+    x0 = fine.pack(X(fine.mesh), X(tc), forces, csol["S"], csol["T1"], csol["sigma"])
+    return x0, tangency
+
+
+def solve_problem(b: _Built, prob: Problem, opts: dict[str, Any],
+                  start: dict[str, Any] | None = None,
+                  guess: tuple[np.ndarray, np.ndarray] | None = None
+                  ) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Solve one problem (cold from the string guess or from ``guess`` = (x0, tangency
+    weights), or warm from the primal-dual solution ``start``), imposing tangency at point
+    contacts and raising the penalty while complementarity is violated. Returns the
+    unpacked solution and stats."""
+    tr, window = b.tr, math.radians(opts["window_deg"])
+    lbx, ubx, lbg, ubg = tr.bounds(prob.length, prob.t1, opts["line_pressure"])
+    rho, iters, t_solve = float(opts["penalty"]), 0, 0.0
+    args: dict[str, Any] = {"lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
+    tangency = np.zeros(tr.n_intervals - 1)
+    if start is not None:
+        args.update(x0=start["x"], lam_x0=start["lam_x"], lam_g0=start["lam_g"])
+        warm, tangency = True, start["tangency"]
+    elif guess is not None:
+        (args["x0"], tangency), warm = guess, False
+    else:
+        args["x0"], warm = initial_guess(tr, prob, window), False
+    for attempt in range(_RAISES + 2):
+        args["p"] = _params(prob, rho, window, rho * tangency)
+        sol, st = solve_checked(b.solver(warm), args,
+                                f"elastic_capstan/max_tension at t0 = {prob.t0:g}")
+        iters, t_solve = iters + st["iterations"], t_solve + st["solve_time_s"]
+        gap, gap_c, resid = tr.gaps(sol["x"], args["p"])
+        out = tr.unpack(sol["x"])
+        out.update(gap=gap)
+        points = point_nodes(tr, out, prob.t0, opts["gap_tol"])
+        if np.any(points > tangency):  # a point contact appeared: impose its tangency
+            tangency = np.maximum(tangency, points)
+        elif resid <= COMPLEMENTARITY_TOL or attempt >= _RAISES:
+            break
+        else:
+            rho *= 10.0
+        args.update(x0=sol["x"], lam_x0=sol["lam_x"], lam_g0=sol["lam_g"])
+        warm = True
+    out.update(x=sol["x"], lam_x=sol["lam_x"], lam_g=sol["lam_g"], gap=gap, gap_c=gap_c,
+               tangency=tangency,
+               complementarity=resid, rho=rho)
+    stats = {"iterations": iters, "solve_time_s": t_solve, "return_status": st["return_status"],
+             "penalty_final": rho, "tangency_nodes": int(np.sum(tangency > 0))}
+    return out, stats
+
+def _mesh_pair(scene: Scene, prob: Problem, opts: dict[str, Any]
+               ) -> tuple[dict, dict, tuple | None, float]:
+    n, d = opts["n_intervals"], opts["degree"]
+    t0 = time.perf_counter()
+    fine = built(n, d, prob.extensible, prob.length is not None, opts["tol"], opts["max_iter"])
+    t_build = time.perf_counter() - t0
+    if not opts["mesh_check"]:
+        sol, st = solve_problem(fine, prob, opts)
+        return sol, st, None, t_build
+    # coarse to fine: the half mesh first, its solution interpolated as the fine first iterate
+    cb = built(n // 2, d, prob.extensible, prob.length is not None, opts["tol"],
+               opts["max_iter"])
+    csol, cst = solve_problem(cb, prob, opts)
+    sol, st = solve_problem(fine, prob, opts, guess=refined_guess(fine.tr, cb.tr, csol))
+    st["iterations_coarse"] = cst["iterations"]
+    return sol, st, (cb.tr, csol), t_build
+
+def solve(scene: Scene) -> Result:
+    """Solve an ``elastic_capstan`` scene by maximal tension (or, for a finite rod with
+    prescribed ``t1``, by the equilibrium with friction in the cone)."""
+    t0 = time.perf_counter()
+    opts = scene.method_options("max_tension")
+    prob = Problem.from_params(scene.params, scene.effects)
+    try:
+        sol, st, coarse, t_build = _mesh_pair(scene, prob, opts)
+    except SolverError as exc:
+        raise SolverError(f"{exc}; the rod's equilibrium was not found from the string "
+                          "guess", exc.status, exc.result) from exc
+    b = built(opts["n_intervals"], opts["degree"], prob.extensible, prob.length is not None,
+              opts["tol"], opts["max_iter"])
+    res = max_tension_result(scene, prob, b.tr, sol, coarse, opts)
+    res.stats.update(st)
+    res.stats.update({"build_time_s": t_build, "n_variables": b.tr.n_x,
+                      "n_constraints": b.tr.n_g, "wall_time_s": time.perf_counter() - t0})
+    return res
+
+def sweep(prob: Problem, t0s: Iterable[float], opts: dict[str, Any]
+          ) -> list[tuple[dict[str, Any], dict[str, Any]]]:
+    """Solve ``prob`` at each ``t0`` in turn, warm-started from the previous solution (a cold
+    start again if a warm solve fails). Raises :class:`SolverError` if a cold start fails."""
+    b = built(opts["n_intervals"], opts["degree"], prob.extensible, prob.length is not None,
+              opts["tol"], opts["max_iter"])
+    out: list[tuple[dict[str, Any], dict[str, Any]]] = []
+    start = None
+    for t in t0s:
+        p = Problem(**{**prob.__dict__, "t0": float(t)})
+        try:
+            sol, st = solve_problem(b, p, opts, start)
+        except SolverError:
+            sol, st = solve_problem(b, p, opts, None)
+        out.append((sol, st))
+        start = sol
+    return out
+
