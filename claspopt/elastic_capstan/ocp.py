@@ -125,7 +125,8 @@ def solve_problem(b: _Built, prob: Problem, opts: dict[str, Any],
     contacts and raising the penalty while complementarity is violated. Returns the
     unpacked solution and stats."""
     tr, window = b.tr, math.radians(opts["window_deg"])
-    lbx, ubx, lbg, ubg = tr.bounds(prob.length, prob.t1, opts["line_pressure"])
+    lbx, ubx, lbg, ubg = tr.bounds(prob.length, prob.t1, opts["line_pressure"],
+                                   prob.mu == 0.0)
     rho, iters, t_solve = float(opts["penalty"]), 0, 0.0
     args: dict[str, Any] = {"lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
     tangency = np.zeros(tr.n_intervals - 1)

@@ -18,12 +18,13 @@ the point forces are ``F = T sin theta``, so
     N(a+) = T0 (cos theta_a + mu sin theta_a),   T1 (cos theta_b - mu sin theta_b) = N(b-),
 
 and the contact's wrap ``phi = W - theta_a - theta_b``: one equation for ``T1`` (``brentq``).
-Admissible if ``phi >= 0``, ``N(a+) >= 0`` (``p >= 0``) and the point forces are ``>= 0``.
+Admissible if ``phi >= 0``, ``N(a+) >= 0`` (``p >= 0``), the point forces are ``>= 0`` and
+both strands stay outside the cylinder (:func:`tails_clear`, closed-form strand curves).
 
 Point (one point, no arc): ``theta_a + theta_b = W``; continuity of ``m``:
 ``T0 sin^2(theta_a/2) = T1 sin^2(theta_b/2)``; the tension jump
 ``T1 cos theta_b - T0 cos theta_a = mu (T0 sin theta_a + T1 sin theta_b)``. Admissible if the
-common curvature is ``<= 1/R``. With ``mu = 0`` both give ``T1 = T0``: with semi-infinite
+common curvature is ``<= 1/R`` and the strands clear the cylinder. With ``mu = 0`` both give ``T1 = T0``: with semi-infinite
 strands ``N + B kappa^2/2`` is conserved across normal forces (Singh 2022 needs a *finite*
 rod for unequal frictionless loads; see ``length``/``t1`` of ``max_tension``).
 
@@ -43,13 +44,46 @@ from ..result import Result, Status
 from ..scene import Scene
 from .problem import Problem
 
-__all__ = ["solve", "arc_solution", "point_solution"]
+__all__ = ["solve", "arc_solution", "point_solution", "tail_curve", "tails_clear"]
 
 
 def _strand_angle(tension: float, prob: Problem) -> float:
     """Angle of a homoclinic strand where its curvature is 1/R (nan if it never is)."""
     q = math.sqrt(prob.bending / tension) / (2 * prob.radius)
     return 2 * math.asin(q) if q <= 1.0 else math.nan
+
+
+def tail_curve(theta: float, tension: float, prob: Problem, n: int = 400) -> np.ndarray:
+    """Points of a homoclinic strand, from its contact end (strand angle ``theta``) out to
+    where its angle is ``1e-8 theta``, relative to the contact end, in the frame of its load
+    direction, walking away from the cylinder (closed form: ``dy/dphi = lam cos(phi/2)``,
+    ``dx/dphi = lam cos(phi)/(2 sin(phi/2))``, ``lam = sqrt(B/T)``)."""
+    lam = math.sqrt(prob.bending / tension)
+    u = theta * np.geomspace(1e-8, 1.0, n)[::-1]
+
+    def prim(a):
+        return np.log(np.tan(a / 4)) + 2 * np.cos(a / 2)
+
+    return np.array([lam * (prim(u) - prim(theta)), 2 * lam * (np.sin(u / 2)
+                                                               - np.sin(theta / 2))])
+
+
+def tails_clear(prob: Problem, t1: float, ta: float, tb: float, psi_a: float,
+                psi_b: float) -> bool:
+    """Whether both strands stay outside the cylinder: the incoming one walked backwards from
+    the touch-down at polar angle ``psi_a`` (its angle falls from ``ta`` to 0 as ``x`` goes to
+    -infinity), the outgoing one forwards from the lift-off ``psi_b`` (the mirror image)."""
+    R = prob.radius
+    inc = tail_curve(ta, prob.t0, prob)
+    out = tail_curve(tb, t1, prob)
+    out[0] = -out[0]
+    pts = []
+    for (cx, cy), curve, rot in (((math.cos(psi_a), math.sin(psi_a)), inc, 0.0),
+                                 ((math.cos(psi_b), math.sin(psi_b)), out, prob.wrap)):
+        c, s = math.cos(rot), math.sin(rot)
+        pts.append(np.array([R * cx + c * curve[0] - s * curve[1],
+                             R * cy + s * curve[0] + c * curve[1]]))
+    return all(np.all(np.hypot(*q[:, 1:]) >= R * (1 - 1e-9)) for q in pts)
 
 
 def arc_solution(prob: Problem, xtol: float = 1e-14) -> dict[str, Any] | None:
@@ -72,7 +106,8 @@ def arc_solution(prob: Problem, xtol: float = 1e-14) -> dict[str, Any] | None:
     tb = _strand_angle(t1, prob)
     phi = W - ta - tb
     f_a, f_b = t0 * math.sin(ta), t1 * math.sin(tb)
-    if phi < 0 or f_a < 0 or f_b < 0:
+    if phi < 0 or f_a < 0 or f_b < 0 or not tails_clear(prob, t1, ta, tb, ta - math.pi / 2,
+                                                         ta + phi - math.pi / 2):
         return None
     return {"contact_type": "arc", "t1": t1, "theta_touchdown": ta, "theta_liftoff": tb,
             "wrap_contact": phi, "touchdown_force": f_a, "liftoff_force": f_b,
@@ -103,7 +138,9 @@ def point_solution(prob: Problem, xtol: float = 1e-14) -> dict[str, Any] | None:
     tb, t1 = W - ta, t1_of(ta)
     kappa = 2 * math.sqrt(t0 / prob.bending) * math.sin(ta / 2)
     force = t0 * math.sin(ta) + t1 * math.sin(tb)
-    if kappa > 1 / prob.radius * (1 + 1e-12) or force < 0:
+    psi = ta - math.pi / 2
+    if (kappa > 1 / prob.radius * (1 + 1e-12) or force < 0
+            or not tails_clear(prob, t1, ta, tb, psi, psi)):
         return None
     return {"contact_type": "point", "t1": t1, "theta_touchdown": ta, "theta_liftoff": tb,
             "wrap_contact": 0.0, "contact_curvature": kappa, "point_force": force,

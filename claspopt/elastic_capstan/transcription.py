@@ -181,12 +181,14 @@ class Transcription:
                                *(forces[k] for k in ("w", "v", "p", "f")), [S, T1, sigma]])
 
     def bounds(self, finite_length: float | None, t1: float | None,
-               line_pressure: bool = False
+               line_pressure: bool = False, frictionless: bool = False
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``lbx, ubx, lbg, ubg``: ``w, p >= 0``; ``S`` fixed for a finite rod; ``T1 > 0``
         (fixed when prescribed); ``|sigma| <= 1/2``; equalities, then gaps and cones
         ``>= 0``. Without ``line_pressure`` the pressure and its friction are fixed at 0 and
-        the gaps at the collocation points are free (nodal forces only)."""
+        the gaps at the collocation points are free (nodal forces only). ``frictionless``
+        (mu = 0) fixes the friction variables at 0 and frees the cone rows (two opposite
+        inequalities on v = 0 would break IPOPT's constraint qualification)."""
         N, d = self.n_intervals, self.degree
         lbx, ubx = np.full(self.n_x, -np.inf), np.full(self.n_x, np.inf)
         o = NX * (N + 1) + NX * N * d
@@ -195,6 +197,9 @@ class Transcription:
         lbx[o:o + N * d] = 0.0
         if not line_pressure:
             ubx[o:o + 2 * N * d] = lbx[o:o + 2 * N * d] = 0.0
+        if frictionless:
+            lbx[o - (N - 1):o] = ubx[o - (N - 1):o] = 0.0
+            lbx[o + N * d:o + 2 * N * d] = ubx[o + N * d:o + 2 * N * d] = 0.0
         lbx[-3], ubx[-3] = (finite_length, finite_length) if finite_length else (1e-3, 1e5)
         lbx[-2] = 1e-12
         if t1 is not None:
@@ -204,6 +209,8 @@ class Transcription:
         ubg[self.n_eq:] = np.inf
         if not line_pressure:
             lbg[self.n_eq + N - 1:self.n_eq + N - 1 + N * d] = -np.inf
+        if frictionless:
+            lbg[self.n_eq + N - 1 + N * d:] = -np.inf
         return lbx, ubx, lbg, ubg
 
     def points(self, S: float, sigma: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
