@@ -31,13 +31,11 @@ from ..numerics.ipopt import ipopt_options, solve_checked, warm_start_options
 from ..result import Result, SolverError
 from ..scene import Scene
 from .problem import Problem, guess_path
-from .results import contact_set, max_tension_result
+from .results import COMPLEMENTARITY_TOL, contact_points, contact_set, max_tension_result
 from .transcription import Transcription
 
 __all__ = ["solve", "solve_problem", "sweep", "built", "COMPLEMENTARITY_TOL"]
 
-#: tolerance of max_k w_k gap_k / T0 (a force T0 h acting 1e-9 D away from the surface)
-COMPLEMENTARITY_TOL = 1e-9
 _RAISES = 3
 
 class _Built:
@@ -70,14 +68,17 @@ def _params(prob: Problem, rho: float, window: float, tangency: np.ndarray) -> l
 
 def point_nodes(tr: Transcription, sol: dict[str, Any], t0: float, gap_tol: float
                 ) -> np.ndarray:
-    """Weights 1 at the touching nodes when the nodal contact set has no arc (one or more
-    isolated points, whose free-boundary condition is tangency), all 0 otherwise."""
-    sm, _ = tr.points(sol["S"], sol["sigma"])
-    kind, clusters = contact_set(sm[1:-1], sol["w"], sol["gap"], t0, gap_tol,
+    """Weights 1 at the node nearest to each contact when the contact set has no arc (one or
+    more isolated points, whose free-boundary condition is tangency), all 0 otherwise."""
+    pts = contact_points(tr, sol)
+    kind, clusters = contact_set(pts["s"], pts["force"], pts["gap"], t0, gap_tol,
                                  sol["S"] / tr.n_intervals)
     out = np.zeros(tr.n_intervals - 1)
     if kind in ("point", "two_points", "several_points"):
-        out[np.concatenate(clusters)] = 1.0
+        nodes = tr.points(sol["S"], sol["sigma"])[0][1:-1]
+        for c in clusters:
+            centre = np.average(pts["s"][c], weights=pts["force"][c])
+            out[int(np.argmin(np.abs(nodes - centre)))] = 1.0
     return out
 
 
@@ -102,15 +103,24 @@ def initial_guess(tr: Transcription, prob: Problem, window: float) -> np.ndarray
 def refined_guess(fine: Transcription, coarse: Transcription, csol: dict[str, Any]
                   ) -> tuple[np.ndarray, np.ndarray]:
     """A first iterate on ``fine`` (twice the intervals of ``coarse``) from a coarse solution:
-    its collocation polynomials at the fine points, each coarse nodal force on the fine node
-    at the same place; and the coarse tangency weights carried over the same way."""
+    its collocation polynomials at the fine points and its nodal forces spread over the fine
+    nodes; and the coarse tangency weights carried over."""
     X = piecewise_interpolant(coarse.mesh, coarse.table.tau, csol["Xm"], csol["Xc"])
     tc = points_on_mesh(fine.mesh, fine.table.tau)
-    w = np.zeros(fine.n_intervals - 1)
-    w[1::2] = csol["w"]
-    forces = {"w": w, "v": -np.zeros_like(w), "p": np.zeros(tc.size), "f": np.zeros(tc.size)}
-    forces["v"][1::2] = csol["v"]
-    tangency = np.zeros_like(w)
+    point = csol["tangency"] > 0
+    forces = {"p": np.zeros(tc.size), "f": np.zeros(tc.size)}
+    for key in ("w", "v"):
+        # a coarse node's force: half on the fine node there and a quarter on each fine
+        # neighbour (a pressure stays a pressure: all on the node would leave every other
+        # fine node empty, a local optimum that kept K at its coarse value); a point
+        # contact's force stays on its node
+        c = csol[key]
+        spread = np.where(point, 0.0, c / 4)
+        f = np.zeros(fine.n_intervals - 1)
+        f[1::2] = np.where(point, c, c / 2)
+        f[0::2] += np.r_[0.0, spread] + np.r_[spread, 0.0]
+        forces[key] = f
+    tangency = np.zeros(fine.n_intervals - 1)
     tangency[1::2] = csol["tangency"]
     x0 = fine.pack(X(fine.mesh), X(tc), forces, csol["S"], csol["T1"], csol["sigma"])
     return x0, tangency
@@ -137,14 +147,17 @@ def solve_problem(b: _Built, prob: Problem, opts: dict[str, Any],
         (args["x0"], tangency), warm = guess, False
     else:
         args["x0"], warm = initial_guess(tr, prob, window), False
+    pressure = tr.pressure_slice()
     for attempt in range(_RAISES + 2):
+        if np.any(tangency > 0):  # point contacts: point forces at nodes, no line pressure
+            lbx[pressure] = ubx[pressure] = 0.0
         args["p"] = _params(prob, rho, window, rho * tangency)
         sol, st = solve_checked(b.solver(warm), args,
                                 f"elastic_capstan/max_tension at t0 = {prob.t0:g}")
         iters, t_solve = iters + st["iterations"], t_solve + st["solve_time_s"]
         gap, gap_c, resid = tr.gaps(sol["x"], args["p"])
         out = tr.unpack(sol["x"])
-        out.update(gap=gap)
+        out.update(gap=gap, gap_c=gap_c)
         points = point_nodes(tr, out, prob.t0, opts["gap_tol"])
         if np.any(points > tangency):  # a point contact appeared: impose its tangency
             tangency = np.maximum(tangency, points)

@@ -5,8 +5,10 @@ collocation points (line pressure ``p``) in order of arc length; a point touches
 is below ``gap_tol`` and its force is positive; clusters of touching points give the type
 (``point``, ``two_points``, ``arc``). The touch-down and lift-off are the first and last
 touching point (polar angles); the wrap angle of the contact ``phi`` is the tangent's turning
-between them. The point forces at the ends of an arc are the nodal forces within one interval
-of its ends (the pressure is a separate variable).
+between them. The point force at an end of an arc is the shear of the free strand there,
+``T |sin(theta - theta_load)|`` (its internal force is its dead load, and the shear vanishes on
+the arc), accurate like the end's position; the sum of the nodal forces within one interval
+of the end (``*_node_force``) scatters by tens of per cent between meshes.
 """
 
 from __future__ import annotations
@@ -21,12 +23,16 @@ from ..scene import Scene
 from .problem import Problem
 from .transcription import Transcription
 
-__all__ = ["max_tension_result", "contact_set", "FORCE_TOL", "SATURATION_TOL"]
+__all__ = ["max_tension_result", "contact_set", "contact_points", "COMPLEMENTARITY_TOL",
+           "FORCE_TOL", "SATURATION_TOL"]
 
+#: tolerance of max_k w_k gap_k / T0 (a force T0 h acting 1e-9 D away from the surface)
+COMPLEMENTARITY_TOL = 1e-9
 #: a nodal force below FORCE_TOL * T0 counts as zero
 FORCE_TOL = 1e-9
-#: |v_k + mu w_k| <= SATURATION_TOL * max w on the contact nodes at maximal tension
-SATURATION_TOL = 1e-6
+#: |v_k + mu w_k| <= SATURATION_TOL * max w on the contact nodes at maximal tension (IPOPT
+#: at tol 1e-10 leaves up to ~3e-6 on the weakest contact forces)
+SATURATION_TOL = 1e-5
 
 
 def contact_set(s: np.ndarray, force: np.ndarray, gap: np.ndarray, t0: float, gap_tol: float,
@@ -65,7 +71,7 @@ def _polar_deg(x: float, y: float) -> float:
     return a - 360.0 if a > 90.0 else a
 
 
-def _points(tr: Transcription, sol: dict[str, Any]) -> dict[str, np.ndarray]:
+def contact_points(tr: Transcription, sol: dict[str, Any]) -> dict[str, np.ndarray]:
     """Interior nodes and collocation points merged in order of arc length."""
     N = tr.n_intervals
     sm, sc = tr.points(sol["S"], sol["sigma"])
@@ -83,7 +89,7 @@ def _points(tr: Transcription, sol: dict[str, Any]) -> dict[str, np.ndarray]:
 
 
 def _contact_values(prob: Problem, pts: dict[str, np.ndarray], kind: str,
-                    clusters: list[np.ndarray], h: float) -> dict[str, Any]:
+                    clusters: list[np.ndarray], h: float, t1: float) -> dict[str, Any]:
     i, j = int(clusters[0][0]), int(clusters[-1][-1])
     phi = float(pts["theta"][j] - pts["theta"][i])
     on = np.concatenate(clusters)
@@ -99,11 +105,16 @@ def _contact_values(prob: Problem, pts: dict[str, np.ndarray], kind: str,
             "saturation_residual": float(max(np.max(sat[node], initial=0.0) / scale[0],
                                              np.max(sat[~node], initial=0.0) / scale[1]))}
     if kind == "arc":
+        # the shear of the free strand at the contact end (its n is the dead load there, the
+        # shear on the arc vanishes): the point force the end transmits
+        th_a, th_b = float(pts["theta"][i]), float(pts["theta"][j])
+        vals["touchdown_force"] = prob.t0 * abs(math.sin(th_a))
+        vals["liftoff_force"] = t1 * abs(math.sin(th_b - prob.wrap))
         c = clusters[0]
         ends = [c[(pts["s"][c] - pts["s"][i] <= 1.01 * h) & pts["node"][c]],
                 c[(pts["s"][j] - pts["s"][c] <= 1.01 * h) & pts["node"][c]]]
-        vals["touchdown_force"] = float(np.sum(pts["force"][ends[0]]))
-        vals["liftoff_force"] = float(np.sum(pts["force"][ends[1]]))
+        vals["touchdown_node_force"] = float(np.sum(pts["force"][ends[0]]))
+        vals["liftoff_node_force"] = float(np.sum(pts["force"][ends[1]]))
     return vals
 
 
@@ -111,7 +122,7 @@ def _analyse(prob: Problem, tr: Transcription, sol: dict[str, Any], gap_tol: flo
              ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     Xm, S = sol["Xm"], sol["S"]
     h = S / tr.n_intervals
-    pts = _points(tr, sol)
+    pts = contact_points(tr, sol)
     kind, clusters = contact_set(pts["s"], pts["force"], pts["gap"], prob.t0, gap_tol, h)
     th = Xm[2]
     vals: dict[str, Any] = {"t0": prob.t0, "t1": sol["T1"], "tension_ratio": sol["T1"] / prob.t0,
@@ -119,7 +130,7 @@ def _analyse(prob: Problem, tr: Transcription, sol: dict[str, Any], gap_tol: flo
                             "window_length": S, "mesh_shift": sol["sigma"],
                             "complementarity": sol["complementarity"]}
     if clusters:
-        vals.update(_contact_values(prob, pts, kind, clusters, h))
+        vals.update(_contact_values(prob, pts, kind, clusters, h, sol["T1"]))
     vals["min_gap"] = float(np.min(pts["gap"]))
     sm, sc = tr.points(S, sol["sigma"])
     arrays = {"s": sm, "x": Xm[0], "y": Xm[1], "theta": th, "moment": Xm[3],
@@ -132,8 +143,6 @@ def _analyse(prob: Problem, tr: Transcription, sol: dict[str, Any], gap_tol: flo
 def _verdict(prob: Problem, vals: dict[str, Any], sol: dict[str, Any],
              coarse: dict[str, Any] | None, opts: dict[str, Any]) -> tuple[Status, str]:
     """The status of a solution: its checks in order (``coarse``: the half mesh's values)."""
-    from .ocp import COMPLEMENTARITY_TOL
-
     if vals["contact_type"] == "none":
         return Status.NO_CONTACT, "no node touches the cylinder"
     low = min(np.min(sol["w"], initial=0.0), np.min(sol["p"], initial=0.0))

@@ -24,9 +24,10 @@ both strands stay outside the cylinder (:func:`tails_clear`, closed-form strand 
 Point (one point, no arc): ``theta_a + theta_b = W``; continuity of ``m``:
 ``T0 sin^2(theta_a/2) = T1 sin^2(theta_b/2)``; the tension jump
 ``T1 cos theta_b - T0 cos theta_a = mu (T0 sin theta_a + T1 sin theta_b)``. Admissible if the
-common curvature is ``<= 1/R`` and the strands clear the cylinder. With ``mu = 0`` both give ``T1 = T0``: with semi-infinite
-strands ``N + B kappa^2/2`` is conserved across normal forces (Singh 2022 needs a *finite*
-rod for unequal frictionless loads; see ``length``/``t1`` of ``max_tension``).
+common curvature is ``<= 1/R`` and the strands clear the cylinder. With ``mu = 0`` both
+give ``T1 = T0``: with semi-infinite strands ``N + B kappa^2/2`` is conserved across normal
+forces (Singh 2022 needs a *finite* rod for unequal frictionless loads; see
+``length``/``t1`` of ``max_tension``).
 
 Two-point contact and the extensible rod are not covered (``inadmissible_contact``).
 """

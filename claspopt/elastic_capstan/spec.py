@@ -73,7 +73,7 @@ ELASTIC_CAPSTAN = ModelSpec(
     default_method="max_tension",
     options={
         "max_tension": (
-            Param("n_intervals", int, 64, doc="uniform collocation intervals of the window "
+            Param("n_intervals", int, 32, doc="uniform collocation intervals of the window "
                   "(a contact force may act at every interior mesh node)", low=8,
                   high=100000),
             Param("degree", int, 3, doc="Gauss-Legendre collocation degree", low=1, high=9),
@@ -85,10 +85,11 @@ ELASTIC_CAPSTAN = ModelSpec(
                   doc="weight rho of the exact complementarity penalty rho sum w_k gap_k/T0 "
                       "(raised x10, at most 3 times, while complementarity is violated)",
                   low=0.0, low_open=True),
-            Param("line_pressure", bool, False,
-                  doc="also a line pressure (and its friction) at the collocation points, "
-                      "with non-penetration there (false: point forces at the nodes only, "
-                      "about 10x faster; the pressure is then the nodal force per length)"),
+            Param("line_pressure", bool, True,
+                  doc="a line pressure (and its friction) at the collocation points besides "
+                      "the point forces at the nodes, with non-penetration there too (false: "
+                      "point forces only, faster, the rod sags between the nodes and K errs "
+                      "by ~1e-3 at 64 intervals); switched off where the contact is points"),
             Param("gap_tol", float, 1e-7, doc="a node is in contact if its gap is below this",
                   low=0.0),
             Param("mesh_check", bool, True,
@@ -105,4 +106,5 @@ ELASTIC_CAPSTAN = ModelSpec(
         ),
     },
     check=_check,
+    benches=("claspopt.elastic_capstan.bench",),
 )

@@ -213,6 +213,12 @@ class Transcription:
             lbg[self.n_eq + N - 1 + N * d:] = -np.inf
         return lbx, ubx, lbg, ubg
 
+    def pressure_slice(self) -> slice:
+        """Where the line pressure and its friction sit in the decision vector."""
+        N, d = self.n_intervals, self.degree
+        o = NX * (N + 1) + NX * N * d + 2 * (N - 1)
+        return slice(o, o + 2 * N * d)
+
     def points(self, S: float, sigma: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Arc lengths of the mesh nodes and of the collocation points for window ``S`` and
         mesh shift ``sigma``."""
