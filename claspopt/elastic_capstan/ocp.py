@@ -82,6 +82,23 @@ def point_nodes(tr: Transcription, sol: dict[str, Any], t0: float, gap_tol: floa
     return out
 
 
+def _pressure_to_nodes(tr: Transcription, sol: dict[str, Any], x: np.ndarray,
+                       nodes: np.ndarray) -> np.ndarray:
+    """``x`` with the line pressure (and its friction) lumped onto the nearest of the
+    weighted ``nodes`` and then set to zero (the start of a point-contact re-solve)."""
+    N = tr.n_intervals
+    sm, sc = tr.points(sol["S"], sol["sigma"])
+    length = sol["S"] * np.tile(tr.table.B, N) / N
+    idx = np.nonzero(nodes > 0)[0]
+    near = idx[np.argmin(np.abs(sc[:, None] - sm[1:-1][idx][None, :]), axis=1)]
+    w, v = sol["w"].copy(), sol["v"].copy()
+    np.add.at(w, near, sol["p"] * length)
+    np.add.at(v, near, sol["f"] * length)
+    zero = np.zeros_like(sol["p"])
+    return tr.pack(sol["Xm"], sol["Xc"], {"w": w, "v": v, "p": zero, "f": zero}, sol["S"],
+                   sol["T1"], sol["sigma"])
+
+
 def initial_guess(tr: Transcription, prob: Problem, window: float) -> np.ndarray:
     """The flexible-string capstan sampled on the window (finite rod: centred on the arc)."""
     R, W = prob.radius, prob.wrap
@@ -161,10 +178,12 @@ def solve_problem(b: _Built, prob: Problem, opts: dict[str, Any],
         points = point_nodes(tr, out, prob.t0, opts["gap_tol"])
         if np.any(points > tangency):  # a point contact appeared: impose its tangency
             tangency = np.maximum(tangency, points)
-        elif resid <= COMPLEMENTARITY_TOL or attempt >= _RAISES:
+            # its pressure goes onto the node, and the active set changed: a cold re-solve
+            args["x0"], warm = _pressure_to_nodes(tr, out, sol["x"], tangency), False
+            continue
+        if resid <= COMPLEMENTARITY_TOL or attempt >= _RAISES:
             break
-        else:
-            rho *= 10.0
+        rho *= 10.0
         args.update(x0=sol["x"], lam_x0=sol["lam_x"], lam_g0=sol["lam_g"])
         warm = True
     out.update(x=sol["x"], lam_x=sol["lam_x"], lam_g=sol["lam_g"], gap=gap, gap_c=gap_c,
