@@ -31,7 +31,13 @@ from ..numerics.ipopt import ipopt_options, solve_checked, warm_start_options
 from ..result import Result, SolverError
 from ..scene import Scene
 from .problem import Problem, guess_path
-from .results import COMPLEMENTARITY_TOL, contact_points, contact_set, max_tension_result
+from .results import (
+    COMPLEMENTARITY_TOL,
+    SATURATION_TOL,
+    contact_points,
+    contact_set,
+    max_tension_result,
+)
 from .transcription import Transcription
 
 __all__ = ["solve", "solve_problem", "sweep", "built", "COMPLEMENTARITY_TOL"]
@@ -143,31 +149,28 @@ def refined_guess(fine: Transcription, coarse: Transcription, csol: dict[str, An
     return x0, tangency
 
 
-def solve_problem(b: _Built, prob: Problem, opts: dict[str, Any],
-                  start: dict[str, Any] | None = None,
-                  guess: tuple[np.ndarray, np.ndarray] | None = None
+def _point_mode_ok(tr: Transcription, prob: Problem, out: dict[str, Any]) -> bool:
+    """Whether a point-contact solve is one: complementarity holds, friction is saturated at
+    maximal tension, and the rod's curvature at the contact nodes is at most 1/R (a short
+    arc taken for a point near the switch fails here)."""
+    on = out["tangency"] > 0
+    kappa = out["Xm"][3, 1:-1][on] / prob.bending
+    w, v = out["w"], out["v"]
+    sat = np.max(np.abs(v + prob.mu * w), initial=0.0) / max(np.max(w), 1e-300)
+    return bool(out["complementarity"] <= COMPLEMENTARITY_TOL
+                and (prob.t1 is not None or sat <= SATURATION_TOL)
+                and np.all(kappa <= (1 + 1e-6) / prob.radius))
+
+
+def _penalty_loop(b: _Built, prob: Problem, opts: dict[str, Any], args: dict[str, Any],
+                  warm: bool, tangency: np.ndarray, points_allowed: bool
                   ) -> tuple[dict[str, Any], dict[str, Any]]:
-    """Solve one problem (cold from the string guess or from ``guess`` = (x0, tangency
-    weights), or warm from the primal-dual solution ``start``), imposing tangency at point
-    contacts and raising the penalty while complementarity is violated. Returns the
-    unpacked solution and stats."""
     tr, window = b.tr, math.radians(opts["window_deg"])
-    lbx, ubx, lbg, ubg = tr.bounds(prob.length, prob.t1, opts["line_pressure"],
-                                   prob.mu == 0.0)
     rho, iters, t_solve = float(opts["penalty"]), 0, 0.0
-    args: dict[str, Any] = {"lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
-    tangency = np.zeros(tr.n_intervals - 1)
-    if start is not None:
-        args.update(x0=start["x"], lam_x0=start["lam_x"], lam_g0=start["lam_g"])
-        warm, tangency = True, start["tangency"]
-    elif guess is not None:
-        (args["x0"], tangency), warm = guess, False
-    else:
-        args["x0"], warm = initial_guess(tr, prob, window), False
     pressure = tr.pressure_slice()
     for attempt in range(_RAISES + 2):
         if np.any(tangency > 0):  # point contacts: point forces at nodes, no line pressure
-            lbx[pressure] = ubx[pressure] = 0.0
+            args["lbx"][pressure] = args["ubx"][pressure] = 0.0
         args["p"] = _params(prob, rho, window, rho * tangency)
         sol, st = solve_checked(b.solver(warm), args,
                                 f"elastic_capstan/max_tension at t0 = {prob.t0:g}")
@@ -175,7 +178,7 @@ def solve_problem(b: _Built, prob: Problem, opts: dict[str, Any],
         gap, gap_c, resid = tr.gaps(sol["x"], args["p"])
         out = tr.unpack(sol["x"])
         out.update(gap=gap, gap_c=gap_c)
-        points = point_nodes(tr, out, prob.t0, opts["gap_tol"])
+        points = point_nodes(tr, out, prob.t0, opts["gap_tol"]) if points_allowed else 0.0
         if np.any(points > tangency):  # a point contact appeared: impose its tangency
             tangency = np.maximum(tangency, points)
             # its pressure goes onto the node, and the active set changed: a cold re-solve
@@ -186,12 +189,46 @@ def solve_problem(b: _Built, prob: Problem, opts: dict[str, Any],
         rho *= 10.0
         args.update(x0=sol["x"], lam_x0=sol["lam_x"], lam_g0=sol["lam_g"])
         warm = True
-    out.update(x=sol["x"], lam_x=sol["lam_x"], lam_g=sol["lam_g"], gap=gap, gap_c=gap_c,
-               tangency=tangency,
+    out.update(x=sol["x"], lam_x=sol["lam_x"], lam_g=sol["lam_g"], tangency=tangency,
                complementarity=resid, rho=rho)
     stats = {"iterations": iters, "solve_time_s": t_solve, "return_status": st["return_status"],
              "penalty_final": rho, "tangency_nodes": int(np.sum(tangency > 0))}
     return out, stats
+
+
+def solve_problem(b: _Built, prob: Problem, opts: dict[str, Any],
+                  start: dict[str, Any] | None = None,
+                  guess: tuple[np.ndarray, np.ndarray] | None = None
+                  ) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Solve one problem (cold from the string guess or from ``guess`` = (x0, tangency
+    weights), or warm from the primal-dual solution ``start``), imposing tangency at point
+    contacts and raising the penalty while complementarity is violated. A point-contact
+    solve that is not one (:func:`_point_mode_ok`) is redone from the string guess with the
+    contact left to the line pressure. Returns the unpacked solution and stats."""
+    tr, window = b.tr, math.radians(opts["window_deg"])
+
+    def fresh() -> dict[str, Any]:
+        lbx, ubx, lbg, ubg = tr.bounds(prob.length, prob.t1, opts["line_pressure"],
+                                       prob.mu == 0.0)
+        return {"lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
+
+    args, tangency, warm = fresh(), np.zeros(tr.n_intervals - 1), False
+    if start is not None:
+        args.update(x0=start["x"], lam_x0=start["lam_x"], lam_g0=start["lam_g"])
+        warm, tangency = True, start["tangency"]
+    elif guess is not None:
+        args["x0"], tangency = guess
+    else:
+        args["x0"] = initial_guess(tr, prob, window)
+    out, stats = _penalty_loop(b, prob, opts, args, warm, tangency, True)
+    if np.any(out["tangency"] > 0) and not _point_mode_ok(tr, prob, out):
+        args = fresh()
+        args["x0"] = initial_guess(tr, prob, window)
+        out, st2 = _penalty_loop(b, prob, opts, args, False, np.zeros_like(tangency), False)
+        st2["iterations"] += stats["iterations"]
+        stats = {**st2, "point_mode_rejected": True}
+    return out, stats
+
 
 def _mesh_pair(scene: Scene, prob: Problem, opts: dict[str, Any]
                ) -> tuple[dict, dict, tuple | None, float]:
