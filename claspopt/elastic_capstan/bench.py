@@ -36,8 +36,9 @@ def measure(quick: bool = False) -> Measured:
                         "build": None}]
     for n in MESHES[:2] if quick else MESHES:
         scene = _scene("max_tension", n_intervals=n, mesh_check=False)
-        build = median_time(lambda n=n: ocp.built(n, 3, False, False, 1e-10, 3000).solver(False),
-                            1)
+        # a fresh (uncached) build each call: the warm-up call must not make it free
+        build = median_time(lambda n=n: ocp.built.__wrapped__(n, 3, False, False, 1e-10,
+                                                              3000).solver(False), 1)
         timed = median_time(lambda s=scene: ocp.solve(s), reps)
         res = timed.value
         rows.append({"method": "max_tension", "setting": f"n_intervals={n}",
