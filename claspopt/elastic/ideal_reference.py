@@ -16,13 +16,15 @@ B's apex is at the origin and A's apex lies below it.
 from __future__ import annotations
 
 import numpy as np
+from scipy.optimize import brentq
 from scipy.spatial import cKDTree
 
 from ..clasp import geometry as IG
 from ..clasp.kinematics import quadrature
 from .centreline import GeometryError
 
-__all__ = ["diamond", "ideal_halves", "diamond_distances"]
+__all__ = ["diamond", "ideal_halves", "diamond_distances", "diamond_coverage",
+           "string_limit_angle"]
 
 #: the ideal clasp is defined for 0 < theta < 180 deg; an elastic angle outside this range by
 #: at most this much (degrees) is clipped to it
@@ -155,3 +157,88 @@ def diamond_distances(theta_A_deg: float, theta_B_deg: float, contact_s_A, conta
     corner_B = float(np.min(np.hypot(cA, cB - L_B)))
     return {"distance": max(pair, corner_A, corner_B), "pair": pair, "corner_A": corner_A,
             "corner_B": corner_B, "L_A": L_A, "L_B": L_B}
+
+
+def _mirrored(cA: np.ndarray, cB: np.ndarray) -> np.ndarray:
+    """The elastic pairs (|s_A|, |s_B|) mirrored to the four quadrants, (4k, 2)."""
+    return np.vstack([np.stack([sa * cA, sb * cB], 1) for sa in (1, -1) for sb in (1, -1)])
+
+
+def diamond_coverage(theta_A_deg: float, theta_B_deg: float, contact_s_A, contact_s_B,
+                     eps: float = 0.05, n: int = 801) -> dict[str, float]:
+    r"""The two-sided (Hausdorff) distance of an elastic contact set from the ideal diamond,
+    and how much of the diamond it covers (units D).
+
+    :func:`diamond_distances` is one-sided: it asks every elastic pair to lie on the diamond
+    and both corners to be elastic pairs, so a contact at the apices and at two corner points
+    (the point contact of a stiff clasp) can score nearly 0 although it touches nowhere
+    along the diamond's sides. Here the diamond is also asked to lie on the contact set:
+
+    * ``pair``: the largest distance of an elastic pair from the diamond curve (as in
+      :func:`diamond_distances`);
+    * ``cover``: the largest distance of a point of the diamond (its n-point polyline per
+      quadrant, vertices and segment midpoints) from the nearest elastic pair (mirrored to
+      the four quadrants); a few contact points leave ``cover`` of the order of the
+      diamond's side length, a contact line along the diamond sampled every h leaves h/2;
+    * ``hausdorff``: ``max(pair, cover)``, 0 exactly when the two sets coincide;
+    * ``covered_fraction``: the fraction of the diamond's arc length within ``eps`` of an
+      elastic pair (segment midpoints, weighted by segment length);
+    * ``L_A``, ``L_B``: the diamond's half-lengths.
+
+    A discrete contact set of pairs spaced h along the diamond has ``cover`` >= h/2, so a
+    measured ``cover`` is meaningful only down to about the mesh of the method that made it.
+    """
+    cA = np.abs(np.asarray(contact_s_A, dtype=float).ravel())
+    cB = np.abs(np.asarray(contact_s_B, dtype=float).ravel())
+    if cA.size == 0 or cA.shape != cB.shape or not (np.all(np.isfinite(cA))
+                                                    and np.all(np.isfinite(cB))):
+        raise GeometryError(f"contact pairs: expected equal, non-empty, finite arrays "
+                            f"(got {cA.size} and {cB.size} values)")
+    if not eps > 0.0:
+        raise GeometryError(f"eps = {eps!r}: expected a distance > 0")
+    sA, sB = diamond(theta_A_deg, theta_B_deg, n)
+    V = _closed_diamond(sA, sB)
+    pair = float(np.max(_point_polyline_distance(np.stack([cA, cB], 1), V)))
+    seg = np.roll(V, -1, axis=0) - V
+    mid = V + 0.5 * seg
+    tree = cKDTree(_mirrored(cA, cB))
+    d_vert, _ = tree.query(V)
+    d_mid, _ = tree.query(mid)
+    w = np.linalg.norm(seg, axis=1)
+    cover = float(max(np.max(d_vert), np.max(d_mid)))
+    return {"hausdorff": max(pair, cover), "pair": pair, "cover": cover,
+            "covered_fraction": float(np.sum(w[d_mid <= eps]) / np.sum(w)),
+            "L_A": float(sA[-1]), "L_B": float(sB[0])}
+
+
+def _strand_miss(theta_deg: float, half: float, half_width: float) -> float:
+    """Lateral miss of the clamp by the ideal clasp's strand (symmetric clasp, angle theta):
+    the touch-down's lateral coordinate plus the strand of length ``half - L`` along the
+    touch-down tangent, minus the clamp's ``half_width``."""
+    g = _grid(theta_deg, theta_deg, 401)
+    x_td = float(g["y"][-1])  # A's touch-down (u = 1 end of the EQT), lateral coordinate
+    return x_td + np.sin(np.radians(theta_deg) / 2) * (half - float(g["L_A"])) - half_width
+
+
+def string_limit_angle(length: float, width: float) -> float:
+    r"""The opening angle (degrees) of a symmetric clasp of two inextensible *strings* (the
+    ideal clasp, no bending) of length ``length`` between clamps ``width`` apart (units D):
+    the angle at which the ideal clasp's straight strand, from its touch-down along the
+    touch-down tangent, reaches the clamp after the rest of the half-length,
+    ``x_td(theta) + sin(theta/2) (length/2 - L(theta)) = width/2``.
+
+    This is the limit of the elastic clasp's opening angles as the bending ratio vanishes at
+    fixed clamp forces with inextensible rods (Kirchhoff: only EI/F_z enters, and the strand
+    straightens), for the symmetric scene ``l_A = l_B``, ``w_A = w_B`` (theta_A = theta_B by
+    the A/B symmetry). Raises :class:`GeometryError` if no angle in (0.5, 179.5) deg closes
+    (e.g. ``width <= 2``: the strand reaches the clamp only as theta -> 0, the strands
+    vertical).
+    """
+    half, hw = 0.5 * float(length), 0.5 * float(width)
+    lo, hi = 0.5, 179.5
+    m_lo, m_hi = _strand_miss(lo, half, hw), _strand_miss(hi, half, hw)
+    if not (m_lo < 0.0 < m_hi):
+        raise GeometryError(f"length {length!r}, width {width!r}: no string clasp between "
+                            f"{lo} and {hi} deg (strand misses the clamp by {m_lo:.3g} and "
+                            f"{m_hi:.3g} D)")
+    return float(brentq(_strand_miss, lo, hi, args=(half, hw), xtol=1e-10))
