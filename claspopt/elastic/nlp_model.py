@@ -9,11 +9,16 @@ positions with the increments as equality constraints keep the Jacobian sparse
 Constraints, in order: the increments of A (``2 n_A``), A's apex and clamp
 (``u_0 = 0, u_n = w_A/2, z_n = h``), the same for B (clamp at ``z = 0``), then the hard
 contact rows: every node of A in its window against every segment of B in its window, then
-B's nodes against A's segments, ``d - dc >= 0``. For points in orthogonal planes
+B's nodes against A's segments, ``d - dc (+ relax) >= 0``. For points in orthogonal planes
 ``d^2 = x_A^2 + dist2((0, z_A), segment of B in the (y, z) plane)`` (and the same with A and B
-exchanged): the closest point of a segment is exact and C^1 (clamped projection). The mirror
-halves need no rows: a point on the other rod's symmetry axis is as far from a segment as
-from its mirror image.
+exchanged). The rows of the two apex nodes measure the distance to the other rod's C^1 curve
+(cubic Hermite through its nodes, :mod:`claspopt.elastic.nlp_curve`): the contacts of the
+frictionless clasp are each rod's apex against the other rod, and on a curve whose normal
+turns continuously their location, and theta there, converge at O(h^2) instead of sticking
+to the polyline's vertices. The other nodes' rows use the clamped projection on the polyline
+(exact, C^1), relaxed by the segment's sagitta so that they stay a safeguard and do not bind
+before the curve rows. The mirror halves need no rows: a point on the other rod's symmetry
+axis is as far from a segment as from its mirror image.
 
 Objective (half of the clasp's potential): ``U_A + U_B (+ 2 C_quarter) - f_z h``.
 """
@@ -28,6 +33,7 @@ import numpy as np
 
 from ..numerics.ipopt import ipopt_options, warm_start_options
 from .contact_law import HERTZ_K
+from .nlp_curve import apex_and_safeguard_rows
 from .nlp_mesh import Mesh
 from .nlp_pairs import Pairs
 from .terms import ElasticTerms, RodView, point_segment
@@ -129,7 +135,7 @@ class ElasticNLP:
         (uA, zA, vA), (uB, zB, vB) = rods["A"], rods["B"]
         lamA, lamB = vA.node_stretch(), vB.node_stretch()
         if terms.has("compliant_contact"):
-            rows = self._segment_rows(rods, COMPLIANT_FLOOR)
+            rows = self._segment_rows(rods, COMPLIANT_FLOOR, smooth=False)
             if not self.pairs.nodes:
                 return {"rows": rows, "energy": ca.SX(0.0)}
             i, j = (np.asarray(v, dtype=int) for v in zip(*self.pairs.nodes, strict=True))
@@ -143,9 +149,12 @@ class ElasticNLP:
             return {"rows": rows, "energy": e}
         return {"rows": self._segment_rows(rods, 1.0), "energy": None}
 
-    def _segment_rows(self, rods: dict, scale: float) -> list:
+    def _segment_rows(self, rods: dict, scale: float, smooth: bool = True) -> list:
         """``d - scale * dc`` of the node-to-segment pairs in both directions (``scale`` 1:
-        hard contact; ``COMPLIANT_FLOOR``: the safeguard of the compliant contact)."""
+        hard contact; ``COMPLIANT_FLOOR``: the safeguard of the compliant contact). With
+        ``smooth`` (hard contact) the rows of each apex node are written against the other
+        rod's C^1 curve and the other nodes' rows against its polyline relaxed by the
+        segment's sagitta (:func:`~claspopt.elastic.nlp_curve.apex_and_safeguard_rows`)."""
         terms = self.terms
         (uA, zA, vA), (uB, zB, vB) = rods["A"], rods["B"]
         lamA, lamB = vA.node_stretch(), vB.node_stretch()
@@ -156,9 +165,13 @@ class ElasticNLP:
             if not pairs:
                 continue
             i, j = (np.asarray(v, dtype=int) for v in zip(*pairs, strict=True))
-            d2, _ = point_segment(0.0, pz[i], qu[j], qz[j], qu[j + 1], qz[j + 1], ca)
             dc = scale * _mean_diameter(terms, plam, i, qv.stretch, j)
-            rows.append(ca.sqrt(pu[i] ** 2 + d2) - dc)
+            if smooth:
+                d, relax = apex_and_safeguard_rows(pu, pz, qu, qz, i, j, ca)
+                rows.append(d - dc + relax)
+            else:
+                d2, _ = point_segment(0.0, pz[i], qu[j], qz[j], qu[j + 1], qz[j + 1], ca)
+                rows.append(ca.sqrt(pu[i] ** 2 + d2) - dc)
         if terms.has("non_penetration"):
             rows = terms.get("non_penetration").contact_constraints(ca.vertcat(*rows), 0.0)
         return rows

@@ -15,9 +15,10 @@ from typing import Any
 
 import numpy as np
 
+from .nlp_curve import sample_curve
 from .terms import point_segment
 
-__all__ = ["Pairs", "select_pairs", "distance_table", "worst_gap"]
+__all__ = ["Pairs", "select_pairs", "distance_table", "worst_gap", "worst_curve_gap"]
 
 
 @dataclass(frozen=True)
@@ -119,6 +120,34 @@ def worst_gap(state: dict[str, Any], diam: tuple[Any, Any] = (None, None),
         if gap[ij] < out["gap"]:
             out = {"gap": float(gap[ij]), "rod": name, "node": int(ij[0]) / refine,
                    "segment": int(ij[1])}
+    return out
+
+
+def worst_curve_gap(state: dict[str, Any], diam: tuple[Any, Any] = (None, None),
+                    refine: int = 8) -> dict[str, Any]:
+    """Smallest gap between the rods' C^1 curves (:mod:`claspopt.elastic.nlp_curve`, the
+    curves the hard contact rows act on), both sampled ``refine`` times per segment: each
+    rod's samples against the other's sampled polyline (whose sagitta, ``kappa (h/refine)^2
+    / 8``, is below 1e-5 D at h = 0.1 D), with where (``node``: fractional node index)."""
+    out: dict[str, Any] = {"gap": np.inf}
+    dense = {}
+    for name in ("A", "B"):
+        u, z, at = sample_curve(np.asarray(state[name]["u"]), np.asarray(state[name]["z"]),
+                                refine)
+        dense[name] = ({"u": u, "z": z}, at)
+    for k, (name, other) in enumerate((("A", "B"), ("B", "A"))):
+        (p, at_p), (q, at_q) = dense[name], dense[other]
+        d, _ = distance_table(p, q)
+        dc: Any = 1.0
+        if diam[0] is not None:
+            dp = np.interp(at_p, np.arange(len(diam[k])), np.asarray(diam[k]))
+            dq = np.interp(at_q, np.arange(len(diam[1 - k])), np.asarray(diam[1 - k]))
+            dc = 0.5 * (dp[:, None] + 0.5 * (dq[None, :-1] + dq[None, 1:]))
+        gap = d - dc
+        ij = np.unravel_index(int(np.argmin(gap)), gap.shape)
+        if gap[ij] < out["gap"]:
+            out = {"gap": float(gap[ij]), "rod": name, "node": float(at_p[ij[0]]),
+                   "segment": int(at_q[ij[1]])}
     return out
 
 

@@ -24,7 +24,9 @@ import numpy as np
 
 from ..result import Status
 from .geometry import Halves, assemble, gap_at
-from .nlp_pairs import worst_gap
+from .ideal_reference import diamond_distances
+from .nlp_curve import closest_on_curve, curve_tangent_angle, node_tangents
+from .nlp_pairs import worst_curve_gap
 from .terms import point_segment
 
 __all__ = ["contacts", "outputs", "checks", "ACTIVE", "GAP_TOL_FACTOR"]
@@ -41,19 +43,51 @@ def contacts(session: Any, state: dict[str, Any]) -> dict[str, np.ndarray]:
     lam = -state["lam_g"][nlp.i_contact:]
     rows = {"s_A": [], "s_B": [], "force": [], "raw": lam}
     n_a = len(nlp.pairs.a_nodes)
-    for k, (i, j) in enumerate(nlp.pairs.a_nodes + nlp.pairs.b_nodes):
-        p, q, sp, sq = ((sol["A"], sol["B"], sA, sB) if k < n_a
-                        else (sol["B"], sol["A"], sB, sA))
-        _, t = point_segment(0.0, p["z"][i], q["u"][j], q["z"][j], q["u"][j + 1],
-                             q["z"][j + 1])
-        here, there = sp[i], sq[j] + float(t) * (sq[j + 1] - sq[j])
-        rows["s_A"].append(here if k < n_a else there)
-        rows["s_B"].append(there if k < n_a else here)
+    rows["on_curve"] = []
+    for pairs, p, q, sp, sq, a_side in ((nlp.pairs.a_nodes, sol["A"], sol["B"], sA, sB, True),
+                                        (nlp.pairs.b_nodes, sol["B"], sol["A"], sB, sA, False)):
+        if not pairs:
+            continue
+        i, j = (np.asarray(v, dtype=int) for v in zip(*pairs, strict=True))
+        t = _row_parameters(session, p, q, i, j)
+        here, there = sp[i], sq[j] + t * (sq[j + 1] - sq[j])
+        rows["s_A"].extend(here if a_side else there)
+        rows["s_B"].extend(there if a_side else here)
+        # the row's point on the other rod's curve: exact (sub-grid) on that rod's side
+        rows["on_curve"].extend(np.full(i.size, "B" if a_side else "A"))
+    for k, (i, _) in enumerate(nlp.pairs.a_nodes + nlp.pairs.b_nodes):
         rows["force"].append(lam[k] * (1.0 if i == 0 else 0.5))
-    out = {k: np.asarray(v, dtype=float) for k, v in rows.items()}
+    out = {k: np.asarray(v, dtype=float) for k, v in rows.items() if k != "on_curve"}
+    out["on_curve"] = np.asarray(rows["on_curve"], dtype=str)
     out["gap"] = np.asarray(state["g"][nlp.i_contact:], dtype=float)
     out["a_rows"] = n_a
     return out
+
+
+def _row_parameters(session: Any, p: dict, q: dict, i: np.ndarray, j: np.ndarray
+                    ) -> np.ndarray:
+    """The closest-point parameters of the rows (node ``i`` of rod p, segment ``j`` of rod
+    q), as the NLP's rows compute them: on q's C^1 curve for an apex node in hard contact,
+    on q's polyline otherwise (:func:`~claspopt.elastic.nlp_curve.apex_and_safeguard_rows`)."""
+    qu, qz = np.asarray(q["u"]), np.asarray(q["z"])
+    pz = np.asarray(p["z"])[i]
+    _, t = point_segment(0.0, pz, qu[j], qz[j], qu[j + 1], qz[j + 1])
+    t = np.asarray(t, dtype=float)
+    if session.compliant:
+        return t
+    for k in np.nonzero(i == 0)[0]:
+        # an apex row's contact is the local closest point of the curve: the rows of the
+        # neighbour segments, nearly active at a flat (nearly conformal) minimum, name it too
+        lo, hi = max(int(j[k]) - 1, 0), min(int(j[k]) + 2, len(qu) - 1)
+        d2, jc, tc = closest_on_curve(np.array([0.0]), pz[k:k + 1], qu[lo:hi + 1],
+                                      qz[lo:hi + 1], tangents=_tangent_slice(qu, qz, lo, hi))
+        t[k] = jc[0] + lo + tc[0] - j[k]
+    return t
+
+
+def _tangent_slice(qu: np.ndarray, qz: np.ndarray, lo: int, hi: int) -> tuple:
+    tu, tz = node_tangents(qu, qz)
+    return tu[lo:hi + 1], tz[lo:hi + 1]
 
 
 def refine_end(halves: Halves, rod: str, s0: float, h: float, n: int = 129,
@@ -122,9 +156,13 @@ def outputs(session: Any, state: dict[str, Any], f_z: float) -> tuple[dict, dict
     for rod, cs in (("A", cs_A), ("B", cs_B)):
         if cs.size and not session.compliant:
             k = int(np.argmax(cs))
-            cs[k] = refine_end(halves, rod, float(cs[k]), session.mesh)
+            if c["on_curve"][on][k] != rod and cs[k] > 0.0:
+                # a node of this rod is the extreme contact: locate it between the nodes
+                cs[k] = refine_end(halves, rod, float(cs[k]), session.mesh)
     values, arrays = assemble(halves, cs_A, cs_B, c["force"][on],
                               compliant=session.compliant)
+    if not session.compliant:
+        _curve_angles(session, sol, values, cs_A, cs_B)
     apex_A = on & (np.arange(on.size) < c["a_rows"]) & (c["s_A"] == 0.0)
     apex_B = on & (np.arange(on.size) >= c["a_rows"]) & (c["s_B"] == 0.0)
     nlp = session.problem(state["pairs"])
@@ -146,6 +184,30 @@ def outputs(session: Any, state: dict[str, Any], f_z: float) -> tuple[dict, dict
         if "stretch" in sol[r]:
             arrays[f"stretch_{r}"] = np.asarray(sol[r]["stretch"])
     return values, arrays
+
+
+def curve_theta(session: Any, sol: dict[str, Any], rod: str, s_c: float) -> float:
+    """``180 - 2 phi(s_c)`` (degrees) with the tangent turning ``phi`` read from the rod's
+    C^1 curve (:mod:`claspopt.elastic.nlp_curve`), the curve the contact rows act on."""
+    nodes = (session.mesh_A if rod == "A" else session.mesh_B).nodes
+    j = int(np.clip(np.searchsorted(nodes, s_c, side="right") - 1, 0, len(nodes) - 2))
+    t = (s_c - nodes[j]) / (nodes[j + 1] - nodes[j])
+    u, z = np.asarray(sol[rod]["u"]), np.asarray(sol[rod]["z"])
+    turn = curve_tangent_angle(u, z, np.array([j]), np.array([t]))[0]
+    return float(180.0 - 2.0 * np.degrees(turn))
+
+
+def _curve_angles(session: Any, sol: dict[str, Any], values: dict[str, Any],
+                  cs_A: np.ndarray, cs_B: np.ndarray) -> None:
+    """theta at the extreme contact points from the contact rows' curve (replacing the
+    spline's), and the distance to the ideal clasp's diamond at these angles."""
+    for rod in ("A", "B"):
+        values[f"theta_{rod}_deg"] = curve_theta(session, sol, rod,
+                                                 values[f"contact_halflength_{rod}"])
+    d = diamond_distances(values["theta_A_deg"], values["theta_B_deg"], cs_A, cs_B)
+    values["ideal_clasp_distance"] = d["distance"]
+    values["ideal_clasp_pair_distance"] = d["pair"]
+    values["ideal_clasp_corner_distance"] = max(d["corner_A"], d["corner_B"])
 
 
 def _contact_type(values: dict[str, Any]) -> str:
@@ -194,7 +256,7 @@ def checks(session: Any, state: dict[str, Any], values: dict[str, Any]) -> list[
                     f"a contact force is negative ({np.min(c['raw']):.2e})"))
     kappa = max(values["max_curvature_A"], values["max_curvature_B"], 1.0)
     tol = GAP_TOL_FACTOR * session.mesh ** 2 * kappa
-    wg = worst_gap(state["sol"], session.diameters(state["sol"]), refine=8)
+    wg = worst_curve_gap(state["sol"], session.diameters(state["sol"]), refine=8)
     values["min_gap_dense"] = wg["gap"]
     if wg["gap"] < -tol:
         bad.append((Status.INADMISSIBLE_CONTACT,
