@@ -69,6 +69,8 @@ class ElasticNLP:
     pairs: Pairs
     tol: float = 1e-9
     max_iter: int = 3000
+    #: hard rows against the C^1 curve (False: the plain polyline rows, the cold start)
+    smooth: bool = True
     nlp: dict = field(init=False)
 
     def __post_init__(self) -> None:
@@ -147,7 +149,7 @@ class ElasticNLP:
             e = terms.get("compliant_contact").contact_energy(
                 d, dc, wA[i] * wB[j], ca, HERTZ_K * 2 * r / (1 + r))
             return {"rows": rows, "energy": e}
-        return {"rows": self._segment_rows(rods, 1.0), "energy": None}
+        return {"rows": self._segment_rows(rods, 1.0, self.smooth), "energy": None}
 
     def _segment_rows(self, rods: dict, scale: float, smooth: bool = True) -> list:
         """``d - scale * dc`` of the node-to-segment pairs in both directions (``scale`` 1:

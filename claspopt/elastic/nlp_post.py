@@ -6,14 +6,20 @@ for the four mirror images of its pair in the whole clasp, of which two coincide
 node is an apex, and the half problem's potential is half of the clasp's: the physical force
 of a pair (per contact point of the clasp) is the multiplier for a row at an apex node and
 half of it otherwise. A pair is *in contact* when its force exceeds ``ACTIVE`` times the
-largest one (IPOPT's inactive multipliers are ~mu/gap, 1e-7 of the active ones here). Its
-location is exact on the segment side (the clamped projection), so the corner contacts of
-the frictionless clasp (an apex node against the other rod's segment) are located sub-grid.
+largest one (IPOPT's inactive multipliers are ~mu/gap, 1e-7 of the active ones here). The
+location of an apex row is the local closest point of the other rod's C^1 curve
+(:mod:`claspopt.elastic.nlp_curve`, the curve the row acts on; the rows of the neighbour
+segments of a flat, nearly conformal minimum name the same point), so the corner contacts of
+the frictionless clasp (an apex against the other rod) are located sub-grid and continuously,
+and theta at the extreme contact point is read from the tangent of the same curve. A
+non-apex node that is the extreme contact point is located between the nodes on the spline
+gap (:func:`refine_end`).
 
 Checks (a failed one makes ``success=False`` with the status naming it): the complementarity
-residual ``max |force * gap|``, the force signs, and the gap of the whole rods resampled 8
-times per segment against ``GAP_TOL_FACTOR * h^2 * kappa_max`` (the polygon's sagitta is
-``h^2 kappa / 8`` between nodes).
+residual ``max |force * gap|``, the force signs, and the gap of the rods' C^1 curves resampled 8
+times per segment against ``GAP_TOL_FACTOR * h^2 * kappa_max`` (between the nodes only the
+apex rows act on the curve: the safeguard rows allow a node's polyline gap to fall by the
+sagitta ``h^2 kappa / 8``).
 """
 
 from __future__ import annotations

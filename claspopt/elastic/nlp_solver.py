@@ -47,7 +47,7 @@ class Session:
     mesh: float
     tol: float = 1e-9
     max_iter: int = 3000
-    cache: dict[Pairs, ElasticNLP] = field(default_factory=dict)
+    cache: dict[tuple[Pairs, bool], ElasticNLP] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         p = self.params
@@ -61,14 +61,16 @@ class Session:
         """Segments of A and B in the contact windows."""
         return self.mesh_A.n_window, self.mesh_B.n_window
 
-    def problem(self, pairs: Pairs) -> ElasticNLP:
-        """The cached problem of a pair set."""
-        if pairs not in self.cache:
+    def problem(self, pairs: Pairs, smooth: bool = True) -> ElasticNLP:
+        """The cached problem of a pair set (``smooth``: the apex rows on the C^1 curve;
+        ``False``: all rows on the polyline, the cold start)."""
+        key = (pairs, smooth)
+        if key not in self.cache:
             if len(self.cache) > 6:
                 self.cache.pop(next(iter(self.cache)))
-            self.cache[pairs] = ElasticNLP(self.terms, self.mesh_A, self.mesh_B, pairs,
-                                           self.tol, self.max_iter)
-        return self.cache[pairs]
+            self.cache[key] = ElasticNLP(self.terms, self.mesh_A, self.mesh_B, pairs,
+                                         self.tol, self.max_iter, smooth)
+        return self.cache[key]
 
     def parameters(self, f_z: float) -> list[float]:
         """The NLP parameters at the load ``f_z``."""
@@ -101,27 +103,43 @@ class Session:
                  h: float | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
         """Minimise at the load ``f_z`` (or with the wall distance ``h`` fixed) from
         ``start`` (``None``: the cold guess); raises :class:`SolverError` on failure."""
-        state = self.cold_state() if start is None else start
-        pairs = state["pairs"]
         iters, t = 0, 0.0
+        if start is None:
+            # from the guess on the polyline rows (the curve rows' Newton steps far from a
+            # solution made IPOPT's restoration fail: rod A on a rigid B, mesh 0.1), then on
+            # the curve from that minimum
+            state, stats = self._solve_once(self.cold_state(), f_z, h, smooth=False)
+            iters, t = stats["iterations"], stats["solve_time_s"]
+        else:
+            state = start
+        pairs = state["pairs"]
         for _ in range(_MAX_ROUNDS):
-            nlp = self.problem(pairs)
-            args = self._args(nlp, state, f_z, h)
-            what = (f"elastic_clasp/nlp at f_z = {f_z:g}" if h is None
-                    else f"elastic_clasp/nlp at h = {h:g}")
-            sol, stats = solve_checked(nlp.solver("lam_g0" in args), args, what)
+            new, stats = self._solve_once({**state, "pairs_now": pairs}, f_z, h)
             iters += stats["iterations"]
             t += stats["solve_time_s"]
-            new = {"x": sol["x"], "lam_x": sol["lam_x"], "lam_g": sol["lam_g"], "g": sol["g"],
-                   "pairs": pairs, "sol": nlp.unpack(sol["x"]), "f": float(sol["f"][0])}
             need = self.pairs_for(new["sol"], _NEED)
             if pairs.covers(need):
                 stats.update(iterations=iters, solve_time_s=t)
                 return new, stats
             pairs = pairs.union(self.pairs_for(new["sol"], _BUILD))
             state = new
-        raise SolverError(f"{what}: the contact pairs did not settle in {_MAX_ROUNDS} rounds",
-                          Status.ACTIVE_SET_NOT_CONVERGED)
+        where = f"f_z = {f_z:g}" if h is None else f"h = {h:g}"
+        raise SolverError(f"elastic_clasp/nlp at {where}: the contact pairs did not settle in "
+                          f"{_MAX_ROUNDS} rounds", Status.ACTIVE_SET_NOT_CONVERGED)
+
+    def _solve_once(self, state: dict[str, Any], f_z: float | None, h: float | None,
+                    smooth: bool = True) -> tuple[dict[str, Any], dict[str, Any]]:
+        """One IPOPT solve of the problem of ``state["pairs_now"]`` (default: the state's
+        pairs) from ``state``."""
+        pairs = state.get("pairs_now", state["pairs"])
+        nlp = self.problem(pairs, smooth)
+        args = self._args(nlp, state, f_z, h)
+        what = (f"elastic_clasp/nlp at f_z = {f_z:g}" if h is None
+                else f"elastic_clasp/nlp at h = {h:g}")
+        sol, stats = solve_checked(nlp.solver("lam_g0" in args), args, what)
+        return {"x": sol["x"], "lam_x": sol["lam_x"], "lam_g": sol["lam_g"], "g": sol["g"],
+                "pairs": pairs, "smooth": smooth, "sol": nlp.unpack(sol["x"]),
+                "f": float(sol["f"][0])}, stats
 
     def _args(self, nlp: ElasticNLP, state: dict[str, Any], f_z: float | None,
               h: float | None) -> dict[str, Any]:
@@ -131,7 +149,7 @@ class Session:
         args = {"x0": x0, "p": self.parameters(0.0 if f_z is None else f_z),
                 "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
         if state.get("lam_g") is not None:
-            old = self.problem(state["pairs"])
+            old = self.problem(state["pairs"], state.get("smooth", True))
             args["lam_x0"] = state["lam_x"]
             args["lam_g0"] = _carry(old, state["lam_g"], nlp)
         return args
