@@ -15,15 +15,19 @@ Every result is re-solved on the halved mesh (``theta_mesh_error_deg``; above
 (:func:`claspopt.elastic.nlp_post.checks`). :func:`curve` follows a list of loads, checks
 that the opening angles fall monotonically along it, and returns one result per load.
 
-Which opening angle to trust (measured, configuration 3, extensible, f_z = 0.05, meshes
-0.1/0.05/0.025): ``theta_A_deg``/``theta_B_deg`` (extreme contact points) moved by -2.3/+0.6
-and -2.7/+0.2 deg between successive meshes (no clean order: the frictionless clasp touches
-at points of a nearly conformal contact, whose location is ill-conditioned and snaps to the
-other rod's vertices); ``theta_*_eps01_deg`` moved by -1.8/+0.05 and -1.5/-0.2 deg and
-``theta_*_eps05_deg`` by -0.8/+0.09 and -0.4/-0.05 deg. The theta(eps) angles (where the
-surface gap first exceeds eps) are what an image of the rods shows as touching and are the
-better-conditioned comparison with the paper's measured angles. ``h`` and the energy
-converge much faster (successive differences 2.1e-3, 1.3e-4 and 2.2e-4, 6.5e-6).
+Which opening angle to trust. The rows of the apex nodes act on the other rod's C^1 curve
+(:mod:`claspopt.elastic.nlp_curve`) and theta at the extreme contact point is read from its
+tangent: on the polyline the corner contacts stuck to vertices and theta moved by a few
+degrees between meshes with no order (configuration 3, extensible, f_z = 0.05, meshes
+0.1/0.05/0.025: theta_A 108.95/106.69/107.31; bvp 107.18). Now (meshes 0.1/0.05) theta_A is
+107.057/107.109 and theta_B 81.307/81.587 against bvp's 107.181 and 81.485 (errors -0.12/-0.07
+and -0.18/+0.10 deg: no clean order yet at these meshes); ``h`` 12.11852/12.11770 against
+12.11737. Where a rod leaves the other with a continuous curvature (the end of a wrapped arc,
+a two-point contact near the arc's onset: rod A on a rigid B) the lift-off point is
+ill-conditioned (the gap grows like the cube of the distance from it) and theta there is
+still 0.5-3 deg off at mesh 0.05 (tests/integration/test_elastic_nlp.py). The theta(eps)
+angles (where the surface gap first exceeds eps) are what an image of the rods shows as
+touching and are the better-conditioned comparison with the paper's measured angles.
 """
 
 from __future__ import annotations

@@ -3,10 +3,18 @@ cylinder, ``rod_on_cylinder``), the A/B swap, and the hard cases of issue 13.
 
 Measured at mesh 0.05 (report of branch el-nlp): the wall distance h agrees with the
 rod-on-cylinder's c_z to 1-4e-4 (O(h^2)); the opening angle agrees for the point contact
-(180 deg both) but not to a mesh-order tolerance for the two-point and arc contacts (3.45 and
-0.85 deg against 164.41 and 125.72 deg): theta read at the extreme contact point of a
-nearly conformal contact is ill-conditioned and oscillates with the mesh (no clean order
-was observed). Those two are recorded as expected failures, not hidden by a wide tolerance.
+(180 deg both) but not to a mesh-order tolerance for the two-point and arc contacts.
+
+Branch smooth (issue 13): the apex rows act on the other rod's C^1 curve
+(:mod:`claspopt.elastic.nlp_curve`), which removed the vertex-pinning of the corner contacts
+(configuration 3: theta_A, theta_B within 0.07 and 0.10 deg of bvp at mesh 0.05, from 0.5 and
+0.75 deg), but not the disagreement of these rigid-B cases: 2.94 deg (two points, 161.46
+against 164.41) and 0.53 deg (arc, 125.19 against 125.72) at mesh 0.05 (from 3.45 and 0.85),
+and configuration 4's Kirchhoff case, rod A on a rigid cylinder too, is 1.99 deg off (170.50
+against 168.51, arc). In all three the rod leaves the cylinder with a continuous curvature
+(arc end, or a two-point contact near the arc's onset), where the gap grows like the cube of
+the distance from the lift-off point: its location, read from the last row with a force, is
+ill-conditioned. They stay strict expected failures carrying these numbers.
 """
 
 import pytest
@@ -65,12 +73,37 @@ def test_rigid_B_wall_distance_matches_rod_on_cylinder(f_z, kind):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="measured 3.45 deg (two points) and 0.85 deg (arc) at mesh 0.05: "
-                          "theta at the extreme contact point is ill-conditioned", strict=False)
-@pytest.mark.parametrize("f_z", [0.0305, 0.05])
+@pytest.mark.parametrize("f_z", [
+    pytest.param(0.0305, marks=pytest.mark.xfail(
+        reason="measured 2.94 deg at mesh 0.05 (161.46 against 164.41): the lift-off of a "
+               "two-point contact near the arc's onset is ill-conditioned", strict=True)),
+    pytest.param(0.05, marks=pytest.mark.xfail(
+        reason="measured 0.53 deg at mesh 0.05 (125.19 against 125.72): the arc's end is "
+               "ill-conditioned (the gap grows like the cube of the distance)", strict=True)),
+])
 def test_rigid_B_opening_angle_matches_rod_on_cylinder(f_z):
     r = solve(scene({**RIGID_B, "f_z": f_z}, mesh=0.05))
     assert abs(r.theta_A_deg - rod(f_z).phi_deg) <= 0.5
+
+
+CONF4 = {"l_A": 20.0, "w_A": 14.0, "l_B": 7.5, "w_B": 7.5}
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="measured at mesh 0.05: theta_A 170.50 against rod_on_cylinder's "
+                          "168.51 (arc), h 5.8588 against c_z 5.8543: the arc's end is "
+                          "ill-conditioned", strict=True)
+def test_conf4_kirchhoff_is_rod_A_on_a_rigid_cylinder():
+    # inextensible straight rod B (l_B = w_B) cannot deflect: the clasp IS rod A on a rigid
+    # cylinder of diameter D (B's axis at z = 0, so h is the cylinder's c_z)
+    r = solve(scene({**CONF4, "f_z": 0.1}, mesh=0.05))
+    o = solve(load_scene({"model": "rod_on_cylinder", "method": "complementarity",
+                          "effects": ["bending"],
+                          "params": {"length": 20.0, "width": 14.0, "f_z": 0.1}}))
+    assert o.contact == "arc"
+    assert r.theta_B_deg == 180.0  # B stays straight
+    assert abs(r.h - o.c_z) <= 0.25 * 0.05 ** 2
+    assert abs(r.theta_A_deg - o.phi_deg) <= 0.5
 
 
 @pytest.mark.slow
