@@ -38,8 +38,14 @@ from .terms import point_segment
 __all__ = ["contacts", "outputs", "checks", "ACTIVE", "GAP_TOL_FACTOR"]
 
 ACTIVE = 1e-3
+#: a hard contact row is in contact at a gap of at most this times the solver tolerance (the
+#: active rows' gaps are 2-4 tol, those of the rows beside a nearly conformal contact 1e-7 D
+#: and more)
+GAP_ON_FACTOR = 100.0
 GAP_TOL_FACTOR = 0.25
 _COMPL_TOL = 1e-6
+#: contact points this close to the apex are the apex (the contact type ``apex``)
+_APEX_S = 1e-9
 
 
 def contacts(session: Any, state: dict[str, Any]) -> dict[str, np.ndarray]:
@@ -155,6 +161,11 @@ def outputs(session: Any, state: dict[str, Any], f_z: float) -> tuple[dict, dict
         cc = compliant_contacts(session, state)
         c.update(s_A=cc["s_A"], s_B=cc["s_B"], force=cc["force"], a_rows=cc["force"].size)
     on = c["force"] > ACTIVE * max(float(np.max(c["force"], initial=0.0)), 1e-300)
+    if not session.compliant:
+        # and at the contact distance: at a nearly conformal contact the rows next to it sit
+        # at gaps of 1e-7..1e-6 D with the interior point's mu/gap multipliers, 1e-3 of the
+        # contact force (seen: rod A on a rigid B, two points), which are no contacts
+        on &= c["gap"] <= GAP_ON_FACTOR * session.tol
     if not np.any(on):
         on = np.zeros_like(on)
     halves = _halves(session, sol)
@@ -195,6 +206,8 @@ def outputs(session: Any, state: dict[str, Any], f_z: float) -> tuple[dict, dict
 def curve_theta(session: Any, sol: dict[str, Any], rod: str, s_c: float) -> float:
     """``180 - 2 phi(s_c)`` (degrees) with the tangent turning ``phi`` read from the rod's
     C^1 curve (:mod:`claspopt.elastic.nlp_curve`), the curve the contact rows act on."""
+    if s_c <= _APEX_S:
+        return 180.0  # an apex contact: the apex tangent is the symmetry tangent
     nodes = (session.mesh_A if rod == "A" else session.mesh_B).nodes
     j = int(np.clip(np.searchsorted(nodes, s_c, side="right") - 1, 0, len(nodes) - 2))
     t = (s_c - nodes[j]) / (nodes[j + 1] - nodes[j])
@@ -219,8 +232,8 @@ def _curve_angles(session: Any, sol: dict[str, Any], values: dict[str, Any],
 def _contact_type(values: dict[str, Any]) -> str:
     """``apex`` (only the apices touch), ``corners_A``/``corners_B`` (one rod's apex against
     two off-apex points of the other), ``four_corners``."""
-    a = values["contact_halflength_A"] > 1e-9
-    b = values["contact_halflength_B"] > 1e-9
+    a = values["contact_halflength_A"] > _APEX_S
+    b = values["contact_halflength_B"] > _APEX_S
     return {(False, False): "apex", (True, False): "corners_A", (False, True): "corners_B",
             (True, True): "four_corners"}[(a, b)]
 

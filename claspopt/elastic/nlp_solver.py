@@ -103,29 +103,46 @@ class Session:
                  h: float | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
         """Minimise at the load ``f_z`` (or with the wall distance ``h`` fixed) from
         ``start`` (``None``: the cold guess); raises :class:`SolverError` on failure."""
-        iters, t = 0, 0.0
+        state, new, stats = start, None, {}
         if start is None:
-            # from the guess on the polyline rows (the curve rows' Newton steps far from a
-            # solution made IPOPT's restoration fail: rod A on a rigid B, mesh 0.1), then on
-            # the curve from that minimum
-            state, stats = self._solve_once(self.cold_state(), f_z, h, smooth=False)
-            iters, t = stats["iterations"], stats["solve_time_s"]
-        else:
-            state = start
-        pairs = state["pairs"]
+            new, stats = self._cold(f_z, h)
+        iters, t = stats.get("iterations", 0), stats.get("solve_time_s", 0.0)
+        pairs = (new or state)["pairs"]
         for _ in range(_MAX_ROUNDS):
-            new, stats = self._solve_once({**state, "pairs_now": pairs}, f_z, h)
-            iters += stats["iterations"]
-            t += stats["solve_time_s"]
+            if new is None:
+                new, stats = self._solve_retry({**state, "pairs_now": pairs}, f_z, h)
+                iters += stats["iterations"]
+                t += stats["solve_time_s"]
             need = self.pairs_for(new["sol"], _NEED)
             if pairs.covers(need):
                 stats.update(iterations=iters, solve_time_s=t)
                 return new, stats
             pairs = pairs.union(self.pairs_for(new["sol"], _BUILD))
-            state = new
+            state, new = new, None
         where = f"f_z = {f_z:g}" if h is None else f"h = {h:g}"
         raise SolverError(f"elastic_clasp/nlp at {where}: the contact pairs did not settle in "
                           f"{_MAX_ROUNDS} rounds", Status.ACTIVE_SET_NOT_CONVERGED)
+
+    def _solve_retry(self, state: dict[str, Any], f_z: float | None, h: float | None
+                     ) -> tuple[dict, dict]:
+        """:meth:`_solve_once`, and if IPOPT fails, the same problem's polyline-row twin from
+        the same start and then the curve rows from its minimum (seen: a round with more
+        pairs from a curve-row solution, rod A on a rigid B at mesh 0.1, failed in the
+        restoration; from the same point with the cold options it found a wrong branch)."""
+        try:
+            return self._solve_once(state, f_z, h)
+        except SolverError:
+            poly, st0 = self._solve_once(state, f_z, h, smooth=False)
+        new, st = self._solve_once(poly, f_z, h)
+        st.update(iterations=st["iterations"] + st0["iterations"],
+                  solve_time_s=st["solve_time_s"] + st0["solve_time_s"])
+        return new, st
+
+    def _cold(self, f_z: float | None, h: float | None) -> tuple[dict, dict]:
+        """The solve from the guess, with the polyline fallback of :meth:`_solve_retry`
+        (always starting on the polyline rows sent configuration 4's Kirchhoff rods to a
+        looped branch)."""
+        return self._solve_retry(self.cold_state(), f_z, h)
 
     def _solve_once(self, state: dict[str, Any], f_z: float | None, h: float | None,
                     smooth: bool = True) -> tuple[dict[str, Any], dict[str, Any]]:
