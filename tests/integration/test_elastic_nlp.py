@@ -7,14 +7,16 @@ rod-on-cylinder's c_z to 1-4e-4 (O(h^2)); the opening angle agrees for the point
 
 Branch smooth (issue 13): the apex rows act on the other rod's C^1 curve
 (:mod:`claspopt.elastic.nlp_curve`), which removed the vertex-pinning of the corner contacts
-(configuration 3: theta_A, theta_B within 0.07 and 0.10 deg of bvp at mesh 0.05, from 0.5 and
-0.75 deg), but not the disagreement of these rigid-B cases: 2.94 deg (two points, 161.46
-against 164.41) and 0.53 deg (arc, 125.19 against 125.72) at mesh 0.05 (from 3.45 and 0.85),
-and configuration 4's Kirchhoff case, rod A on a rigid cylinder too, is 1.99 deg off (170.50
-against 168.51, arc). In all three the rod leaves the cylinder with a continuous curvature
-(arc end, or a two-point contact near the arc's onset), where the gap grows like the cube of
-the distance from the lift-off point: its location, read from the last row with a force, is
-ill-conditioned. They stay strict expected failures carrying these numbers.
+(configuration 3: theta_A, theta_B within 0.07 and 0.10 deg of bvp at mesh 0.05, from 0.5
+and 0.75 deg) and of the rigid-B two-point contact at mesh 0.05 (0.053 deg, 164.353 against
+164.405, from 3.45 deg; at mesh 0.1 it is 11.1 deg off: near the arc's onset the contact is
+nearly conformal and its location ill-conditioned on coarse meshes), but not the arc-type
+cases: the rigid-B arc is 0.53 deg off (125.19 against 125.72, from 0.85) and configuration
+4's Kirchhoff case, rod A on a rigid cylinder too, 1.99 deg (170.50 against 168.51, arc).
+There the rod leaves the cylinder at the end of a wrapped arc with a continuous curvature,
+where the gap grows like the cube of the distance from the lift-off point: the discrete
+minimum floats 2e-7 D off the arc and carries the whole arc's load at its end row, whose
+location is ill-conditioned. They stay strict expected failures carrying these numbers.
 """
 
 import pytest
@@ -73,17 +75,18 @@ def test_rigid_B_wall_distance_matches_rod_on_cylinder(f_z, kind):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("f_z", [
-    pytest.param(0.0305, marks=pytest.mark.xfail(
-        reason="measured 2.94 deg at mesh 0.05 (161.46 against 164.41): the lift-off of a "
-               "two-point contact near the arc's onset is ill-conditioned", strict=True)),
-    pytest.param(0.05, marks=pytest.mark.xfail(
+@pytest.mark.parametrize("f_z, tol", [
+    # two points: 0.053 deg at mesh 0.05 (164.353 against 164.405) but 11.1 deg at mesh 0.1
+    # (175.54: the contact 0.039 D from the apex instead of 0.136): no order, so the bound is
+    # the original test's 0.5 deg, not one set from a convergence rate
+    (0.0305, 0.5),
+    pytest.param(0.05, 0.5, marks=pytest.mark.xfail(
         reason="measured 0.53 deg at mesh 0.05 (125.19 against 125.72): the arc's end is "
                "ill-conditioned (the gap grows like the cube of the distance)", strict=True)),
 ])
-def test_rigid_B_opening_angle_matches_rod_on_cylinder(f_z):
+def test_rigid_B_opening_angle_matches_rod_on_cylinder(f_z, tol):
     r = solve(scene({**RIGID_B, "f_z": f_z}, mesh=0.05))
-    assert abs(r.theta_A_deg - rod(f_z).phi_deg) <= 0.5
+    assert abs(r.theta_A_deg - rod(f_z).phi_deg) <= tol
 
 
 CONF4 = {"l_A": 20.0, "w_A": 14.0, "l_B": 7.5, "w_B": 7.5}
