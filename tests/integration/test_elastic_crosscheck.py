@@ -14,6 +14,9 @@ two-mesh check calls mesh_not_converged in 6 of 9 cases): |d theta| 0.2-1.5 deg 
 extreme contact points (ill-conditioned: nearly conformal contact), 0.1-0.4 deg for
 theta(eps = 0.01), |d a|, |d b| <= 0.012, |d h| <= 1e-3 (typically 2e-4 to 5e-4, nlp lower).
 With the tolerances below the cases with |d theta| > 0.5 deg fail until the nlp mesh is refined.
+Branch smooth (issue 13: the nlp's apex rows on the other rod's C^1 curve): configuration 3 at
+f_z = 0.01 and 0.1, strict xfails before (theta_B(0.01 D) 0.59 deg, theta_A(0.01 D) 0.71 deg
+apart), now pass; the two left are unchanged (run of 51 min on a loaded machine).
 Note: the methods' ``contact_force_apex_*`` differ in definition (bvp: the resultant on the
 whole rod's apex, 2 f_z for apex-on-apex; nlp: per point force); not compared here.
 """
@@ -30,14 +33,12 @@ TOL = {"theta_A_eps01_deg": 0.5, "theta_B_eps01_deg": 0.5, "contact_halflength_A
        "contact_halflength_B": 0.02, "h": 1e-3}
 
 
-#: the disagreements measured at this stop (issue 13 note), kept visible as strict xfails:
+#: the disagreements measured (issue 13 note), kept visible as strict xfails:
 #: each turns into a failure the day it is mended, so the tolerance never moves
 KNOWN = {
-    (3, 0.01): "theta_B(0.01 D) differs by 0.59 deg (nlp mesh 0.05)",
     (1, 0.05): "h differs by 1.02e-3 (A wraps B's apex: the nlp's arc on a polygon)",
     (2, 0.05): "bvp from the bundled scene's continuation lands on an overlap off both apices "
                "(-9.2e-6 D) and refuses it; along a curve it finds the diamond",
-    (3, 0.1): "theta_A(0.01 D) differs by 0.71 deg (nlp mesh 0.05)",
 }
 
 
