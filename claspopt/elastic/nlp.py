@@ -19,15 +19,19 @@ Which opening angle to trust. The rows of the apex nodes act on the other rod's 
 (:mod:`claspopt.elastic.nlp_curve`) and theta at the extreme contact point is read from its
 tangent: on the polyline the corner contacts stuck to vertices and theta moved by a few
 degrees between meshes with no order (configuration 3, extensible, f_z = 0.05, meshes
-0.1/0.05/0.025: theta_A 108.95/106.69/107.31; bvp 107.18). Now (meshes 0.1/0.05) theta_A is
-107.057/107.109 and theta_B 81.307/81.587 against bvp's 107.181 and 81.485 (errors -0.12/-0.07
-and -0.18/+0.10 deg: no clean order yet at these meshes); ``h`` 12.11852/12.11770 against
-12.11737. Where a rod leaves the other with a continuous curvature (the end of a wrapped arc,
-a two-point contact near the arc's onset: rod A on a rigid B) the lift-off point is
-ill-conditioned (the gap grows like the cube of the distance from it) and theta there is
-still 0.5-3 deg off at mesh 0.05 (tests/integration/test_elastic_nlp.py). The theta(eps)
-angles (where the surface gap first exceeds eps) are what an image of the rods shows as
-touching and are the better-conditioned comparison with the paper's measured angles.
+0.1/0.05/0.025: theta_A 108.95/106.69/107.31; bvp 107.18). Now (meshes 0.1/0.05/0.025)
+theta_A is 107.057/107.109/107.177 and theta_B 81.307/81.587/81.511 against bvp's 107.181
+and 81.485 (errors -0.124/-0.072/-0.005 and -0.178/+0.102/+0.026 deg: B's fall by 3.9 from
+0.05 to 0.025, O(h^2); A's successive changes 0.052/0.067 show no clean order yet), and the
+halved-mesh change at mesh 0.05 (0.067, 0.075 deg) is within ``theta_tol_deg``; ``h``
+12.11852/12.11770/12.11745 against 12.11737. Where a rod leaves the other with a continuous
+curvature (the end of a wrapped arc, rod A on a rigid B or configuration 4's Kirchhoff rods)
+the lift-off point is ill-conditioned (the gap grows like the cube of the distance from it)
+and theta there is still 0.5-2 deg off at mesh 0.05; a two-point contact near the arc's
+onset agrees at mesh 0.05 (0.05 deg) but not at 0.1 (11 deg)
+(tests/integration/test_elastic_nlp.py). The theta(eps) angles (where the surface gap first
+exceeds eps) are what an image of the rods shows as touching and are the better-conditioned
+comparison with the paper's measured angles.
 """
 
 from __future__ import annotations
