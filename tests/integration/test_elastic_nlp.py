@@ -3,10 +3,20 @@ cylinder, ``rod_on_cylinder``), the A/B swap, and the hard cases of issue 13.
 
 Measured at mesh 0.05 (report of branch el-nlp): the wall distance h agrees with the
 rod-on-cylinder's c_z to 1-4e-4 (O(h^2)); the opening angle agrees for the point contact
-(180 deg both) but not to a mesh-order tolerance for the two-point and arc contacts (3.45 and
-0.85 deg against 164.41 and 125.72 deg): theta read at the extreme contact point of a
-nearly conformal contact is ill-conditioned and oscillates with the mesh (no clean order
-was observed). Those two are recorded as expected failures, not hidden by a wide tolerance.
+(180 deg both) but not to a mesh-order tolerance for the two-point and arc contacts.
+
+Branch smooth (issue 13): the apex rows act on the other rod's C^1 curve
+(:mod:`claspopt.elastic.nlp_curve`), which removed the vertex-pinning of the corner contacts
+(configuration 3: theta_A, theta_B within 0.07 and 0.10 deg of bvp at mesh 0.05, from 0.5
+and 0.75 deg) and of the rigid-B two-point contact at mesh 0.05 (0.053 deg, 164.353 against
+164.405, from 3.45 deg; at mesh 0.1 it is 11.1 deg off: near the arc's onset the contact is
+nearly conformal and its location ill-conditioned on coarse meshes), but not the arc-type
+cases: the rigid-B arc is 0.53 deg off (125.19 against 125.72, from 0.85) and configuration
+4's Kirchhoff case, rod A on a rigid cylinder too, 1.99 deg (170.50 against 168.51, arc).
+There the rod leaves the cylinder at the end of a wrapped arc with a continuous curvature,
+where the gap grows like the cube of the distance from the lift-off point: the discrete
+minimum floats 2e-7 D off the arc and carries the whole arc's load at its end row, whose
+location is ill-conditioned. They stay strict expected failures carrying these numbers.
 """
 
 import pytest
@@ -65,12 +75,38 @@ def test_rigid_B_wall_distance_matches_rod_on_cylinder(f_z, kind):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="measured 3.45 deg (two points) and 0.85 deg (arc) at mesh 0.05: "
-                          "theta at the extreme contact point is ill-conditioned", strict=False)
-@pytest.mark.parametrize("f_z", [0.0305, 0.05])
-def test_rigid_B_opening_angle_matches_rod_on_cylinder(f_z):
+@pytest.mark.parametrize("f_z, tol", [
+    # two points: 0.053 deg at mesh 0.05 (164.353 against 164.405) but 11.1 deg at mesh 0.1
+    # (175.54: the contact 0.039 D from the apex instead of 0.136): no order, so the bound is
+    # the original test's 0.5 deg, not one set from a convergence rate
+    (0.0305, 0.5),
+    pytest.param(0.05, 0.5, marks=pytest.mark.xfail(
+        reason="measured 0.53 deg at mesh 0.05 (125.19 against 125.72): the arc's end is "
+               "ill-conditioned (the gap grows like the cube of the distance)", strict=True)),
+])
+def test_rigid_B_opening_angle_matches_rod_on_cylinder(f_z, tol):
     r = solve(scene({**RIGID_B, "f_z": f_z}, mesh=0.05))
-    assert abs(r.theta_A_deg - rod(f_z).phi_deg) <= 0.5
+    assert abs(r.theta_A_deg - rod(f_z).phi_deg) <= tol
+
+
+CONF4 = {"l_A": 20.0, "w_A": 14.0, "l_B": 7.5, "w_B": 7.5}
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="measured at mesh 0.05: theta_A 170.50 against rod_on_cylinder's "
+                          "168.51 (arc), h 5.8588 against c_z 5.8543: the arc's end is "
+                          "ill-conditioned", strict=True)
+def test_conf4_kirchhoff_is_rod_A_on_a_rigid_cylinder():
+    # inextensible straight rod B (l_B = w_B) cannot deflect: the clasp IS rod A on a rigid
+    # cylinder of diameter D (B's axis at z = 0, so h is the cylinder's c_z)
+    r = solve(scene({**CONF4, "f_z": 0.1}, mesh=0.05))
+    o = solve(load_scene({"model": "rod_on_cylinder", "method": "complementarity",
+                          "effects": ["bending"],
+                          "params": {"length": 20.0, "width": 14.0, "f_z": 0.1}}))
+    assert o.contact == "arc"
+    assert r.theta_B_deg == 180.0  # B stays straight
+    assert abs(r.h - o.c_z) <= 0.25 * 0.05 ** 2
+    assert abs(r.theta_A_deg - o.phi_deg) <= 0.5
 
 
 @pytest.mark.slow
