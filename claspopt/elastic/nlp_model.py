@@ -32,6 +32,8 @@ import casadi as ca
 import numpy as np
 
 from ..numerics.ipopt import ipopt_options, warm_start_options
+from ..numerics.rowwise import RowFamily, derivative_functions
+from ..numerics.rowwise import rows as rowwise_rows
 from .contact_law import HERTZ_K
 from .nlp_curve import apex_and_safeguard_rows
 from .nlp_mesh import Mesh
@@ -93,6 +95,9 @@ class ElasticNLP:
             w = p[0] if name == "A" else p[1]
             g += [u[0], u[-1] - w / 2, z[-1] - (wall if name == "A" else 0.0)]
         self.i_contact = sum(int(gi.numel()) for gi in g)
+        self.x_sym, self.p_sym, self.i_contact_start = x, p, self.i_contact
+        self.families: list[RowFamily] = []
+        self._row_counts: list[int] = []
         energy = self.terms.rod_energy(rods["A"][2]) + self.terms.rod_energy(rods["B"][2])
         contact = self._contact(rods)
         g += contact["rows"]
@@ -161,14 +166,16 @@ class ElasticNLP:
         (uA, zA, vA), (uB, zB, vB) = rods["A"], rods["B"]
         lamA, lamB = vA.node_stretch(), vB.node_stretch()
         rows = []
-        for (pu, pz, plam, qu, qz, qv, pairs) in (
+        for direction, (pu, pz, plam, qu, qz, qv, pairs) in enumerate((
                 (uA, zA, lamA, uB, zB, vB, self.pairs.a_nodes),
-                (uB, zB, lamB, uA, zA, vA, self.pairs.b_nodes)):
+                (uB, zB, lamB, uA, zA, vA, self.pairs.b_nodes))):
             if not pairs:
                 continue
             i, j = (np.asarray(v, dtype=int) for v in zip(*pairs, strict=True))
             dc = scale * _mean_diameter(terms, plam, i, qv.stretch, j)
-            if smooth:
+            if smooth and not terms.has("thinning"):
+                rows.append(self._rowwise(pu, pz, qu, qz, i, j, scale, direction))
+            elif smooth:
                 d, relax = apex_and_safeguard_rows(pu, pz, qu, qz, i, j, ca)
                 rows.append(d - dc + relax)
             else:
@@ -177,6 +184,37 @@ class ElasticNLP:
         if terms.has("non_penetration"):
             rows = terms.get("non_penetration").contact_constraints(ca.vertcat(*rows), 0.0)
         return rows
+
+    def _rowwise(self, pu: ca.SX, pz: ca.SX, qu: ca.SX, qz: ca.SX, i: np.ndarray,
+                 j: np.ndarray, dc: float, direction: int) -> ca.SX:
+        """The rows of one direction with the interior safeguard rows as a
+        :class:`~claspopt.numerics.rowwise.RowFamily` (their derivatives assembled row by
+        row: CasADi's own Hessian of 1,700 such rows took 6-12 s per build), the apex rows
+        and the rows of the two end segments as before. Same expressions, same order."""
+        n_q = int(qu.numel()) - 1
+        fam = (i > 0) & (j >= 1) & (j <= n_q - 2)
+        out = [None] * len(i)
+        if np.any(~fam):
+            rest = np.nonzero(~fam)[0]
+            d, relax = apex_and_safeguard_rows(pu, pz, qu, qz, i[rest], j[rest], ca)
+            for k, r in zip(rest, ca.vertsplit(d - dc + relax), strict=True):
+                out[k] = r
+        if np.any(fam):
+            at = np.nonzero(fam)[0]
+            names = ("A", "B") if direction == 0 else ("B", "A")
+            sp, sq = self.slices[names[0]], self.slices[names[1]]
+            jj = j[at][:, None] + np.arange(-1, 3)[None, :]
+            idx = np.hstack([(sp.u.start + i[at])[:, None], (sp.z.start + i[at])[:, None],
+                             sq.u.start + jj, sq.z.start + jj])
+            offset = self.i_contact_start + sum(self._row_counts)
+            family = RowFamily(_safeguard_row(dc), idx, offset + at)
+            self.families.append(family)
+            x = self.x_sym
+            for k, r in zip(at, ca.vertsplit(rowwise_rows(x, self.p_sym, [family])[0]),
+                            strict=True):
+                out[k] = r
+        self._row_counts.append(len(i))
+        return ca.vertcat(*out)
 
     @property
     def n_pairs(self) -> tuple[int, int]:
@@ -188,6 +226,9 @@ class ElasticNLP:
         if warm not in self._solvers:
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter,
                                  **(warm_start_options() if warm else {}))
+            if self.families:
+                opts.update(derivative_functions(self.nlp["x"], self.nlp["p"], self.nlp["f"],
+                                                 self.nlp["g"], self.families))
             self._solvers[warm] = ca.nlpsol("elastic_clasp", "ipopt", self.nlp, opts)
         return self._solvers[warm]
 
@@ -226,6 +267,27 @@ class ElasticNLP:
             for k, v in sl.seg.items():
                 x[v] = state[name].get(k, 1.0 if k == "stretch" else 0.0)
         return x
+
+
+def _safeguard_row(dc: float) -> ca.Function:
+    """One interior safeguard row (node ``i > 0`` of rod p against segment ``j`` of rod q,
+    ``1 <= j <= n_q - 2``): ``a = (u_p, z_p, u_q[j-1:j+3], z_q[j-1:j+3])``, the same
+    expression as :func:`~claspopt.elastic.nlp_curve.apex_and_safeguard_rows` (its nodal
+    tangents are the bisectors of the unit chords about nodes j and j + 1)."""
+    key = float(dc)
+    if key not in _ROW_CACHE:
+        a = ca.SX.sym("a", 10)
+        p = ca.SX.sym("p", N_PARAMS)
+        qu, qz = a[2:6], a[6:10]
+        # a local rod of the four nodes j-1 .. j+2 (segment 1 is segment j; the tangents at
+        # its nodes 1 and 2 are the interior bisectors) and the node as the second of two
+        d, relax = apex_and_safeguard_rows(ca.vertcat(0.0, a[0]), ca.vertcat(0.0, a[1]),
+                                           qu, qz, np.array([1]), np.array([1]), ca)
+        _ROW_CACHE[key] = ca.Function("safeguard_row", [a, p], [d - key + relax])
+    return _ROW_CACHE[key]
+
+
+_ROW_CACHE: dict[float, ca.Function] = {}
 
 
 def _trapezoid(mesh: Mesh) -> ca.DM:

@@ -11,9 +11,11 @@ constant 0/1 matrix (duplicates summed). The NLP is otherwise unchanged: the sam
 ``g``, with ``jac_g`` and ``hess_lag`` passed to ``nlpsol`` as its options of those names.
 
 A :class:`RowFamily` is ``fun(a[k], p) -> scalar`` with ``idx`` an ``(n, k)`` integer array of
-decision-vector positions: row ``m`` is ``fun(x[idx[m]], p)``. The NLP's constraints must be
-``vertcat(g_plain, family_0 rows, family_1 rows, ...)`` in that order (what :func:`rows`
-returns). Exactness is tested against CasADi's own derivatives (tests/unit/test_rowwise.py).
+decision-vector positions and ``positions`` the rows of ``g`` it fills: row ``positions[m]``
+of ``g`` is ``fun(x[idx[m]], p)`` (:func:`rows` gives those expressions, so that ``g`` is
+built from the very functions that are differentiated). The other rows of ``g`` are
+differentiated by CasADi. Exactness is tested against CasADi's own derivatives
+(tests/unit/test_rowwise.py).
 """
 
 from __future__ import annotations
@@ -29,18 +31,23 @@ __all__ = ["RowFamily", "rows", "derivative_functions"]
 
 @dataclass(frozen=True)
 class RowFamily:
-    """Rows ``fun(x[idx[m]], p)``, ``m = 0 .. n - 1`` (``fun``: SX function of ``(a, p)``
-    with ``a`` of length ``idx.shape[1]`` and a scalar output)."""
+    """Rows ``g[positions[m]] = fun(x[idx[m]], p)``, ``m = 0 .. n - 1`` (``fun``: SX function
+    of ``(a, p)`` with ``a`` of length ``idx.shape[1]`` and a scalar output)."""
 
     fun: ca.Function
     idx: np.ndarray
+    positions: np.ndarray
 
     def __post_init__(self) -> None:
         idx = np.asarray(self.idx, dtype=np.int64)
+        pos = np.asarray(self.positions, dtype=np.int64).ravel()
         if idx.ndim != 2 or idx.shape[1] != self.fun.size1_in(0):
             raise ValueError(f"idx: expected shape (n, {self.fun.size1_in(0)}), got "
                              f"{idx.shape}")
+        if pos.shape != (idx.shape[0],):
+            raise ValueError(f"positions: expected {idx.shape[0]} rows, got {pos.shape}")
         object.__setattr__(self, "idx", idx)
+        object.__setattr__(self, "positions", pos)
 
     @property
     def n(self) -> int:
@@ -62,20 +69,6 @@ def rows(x: ca.SX, p: ca.SX, families: Sequence[RowFamily]) -> list[ca.SX]:
     return out
 
 
-def _scatter(values: ca.SX, r: np.ndarray, c: np.ndarray, shape: tuple[int, int],
-             weight: np.ndarray | None = None) -> ca.SX:
-    """The sparse matrix with ``weight[i] * values[i]`` added at ``(r[i], c[i])``
-    (duplicates summed; weight 1 by default)."""
-    key = c.astype(np.int64) * shape[0] + r.astype(np.int64)  # column-major = CCS order
-    uniq, slot = np.unique(key, return_inverse=True)
-    sp = ca.Sparsity.triplet(shape[0], shape[1], (uniq % shape[0]).tolist(),
-                             (uniq // shape[0]).tolist())
-    w = np.ones(len(slot)) if weight is None else np.asarray(weight, dtype=float)
-    add = ca.DM(ca.Sparsity.triplet(len(uniq), len(slot), slot.tolist(),
-                                    list(range(len(slot)))), w)
-    return ca.SX(sp, ca.mtimes(add, values))
-
-
 def _one_row(fam: RowFamily) -> tuple[ca.Function, ca.Function, np.ndarray, np.ndarray]:
     """Gradient and upper-triangle Hessian functions of one row (weighted by its multiplier
     for the Hessian), and the triangle's index pairs."""
@@ -92,36 +85,69 @@ def _one_row(fam: RowFamily) -> tuple[ca.Function, ca.Function, np.ndarray, np.n
             ca.Function("row_hess", [a, p, lam], [lam * tri]), ti, tj)
 
 
-def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g_plain: ca.SX,
+def _scatter_mx(values: ca.MX, r: np.ndarray, c: np.ndarray, shape: tuple[int, int],
+                weight: np.ndarray | None = None) -> ca.MX:
+    """The sparse matrix with ``weight[i] * values[i]`` added at ``(r[i], c[i])``
+    (duplicates summed; weight 1 by default): one constant sparse product."""
+    key = c.astype(np.int64) * shape[0] + r.astype(np.int64)  # column-major = CCS order
+    uniq, slot = np.unique(key, return_inverse=True)
+    sp = ca.Sparsity.triplet(shape[0], shape[1], (uniq % shape[0]).tolist(),
+                             (uniq // shape[0]).tolist())
+    w = np.ones(len(slot)) if weight is None else np.asarray(weight, dtype=float)
+    add = ca.DM(ca.Sparsity.triplet(len(uniq), len(slot), slot.tolist(),
+                                    list(range(len(slot)))), w)
+    return ca.MX(sp, ca.mtimes(add, values))
+
+
+def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
                          families: Sequence[RowFamily]) -> dict[str, ca.Function]:
-    """``{"jac_g": ..., "hess_lag": ...}`` for ``nlpsol`` of ``f`` subject to
-    ``g = vertcat(g_plain, rows(x, p, families))``, in CasADi's signatures
-    (``(x, p) -> (g, jac_g_x)`` and ``(x, p, lam_f, lam_g) -> triu_hess_gamma_x_x``)."""
-    nx, n_plain = int(x.numel()), int(g_plain.numel())
+    """``{"jac_g": ..., "hess_lag": ...}`` for ``nlpsol`` of ``f`` subject to ``g`` whose rows
+    ``family.positions`` are the families' rows (:func:`rows`), in CasADi's signatures
+    (``(x, p) -> (g, jac_g_x)`` and ``(x, p, lam_f, lam_g) -> triu_hess_gamma_x_x``).
+
+    The other rows and ``f`` are differentiated by CasADi (SX); each family enters as a
+    ``map`` node of its one-row derivative functions in an MX graph, so that nothing of size
+    (rows x one row's derivative) is ever expanded symbolically."""
+    nx, n_g = int(x.numel()), int(g.numel())
     fams = [fam for fam in families if fam.n]
-    n_g = n_plain + sum(fam.n for fam in fams)
-    lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", n_g)
-    hess = ca.triu(ca.hessian(lam_f * f + ca.dot(lam_g[:n_plain], g_plain), x)[0])
-    jac_blocks = [ca.jacobian(g_plain, x)]
-    start = n_plain
+    taken = np.zeros(n_g, dtype=bool)
+    for fam in fams:
+        if np.any(taken[fam.positions]):
+            raise ValueError("positions: two families claim one row of g")
+        taken[fam.positions] = True
+    plain = np.nonzero(~taken)[0]
+    g_plain = g[plain.tolist()] if plain.size else ca.SX(0, 1)
+    lam_f_s, lam_plain = ca.SX.sym("lam_f"), ca.SX.sym("lam_plain", plain.size)
+    plain_hess = ca.Function(
+        "plain_hess", [x, p, lam_f_s, lam_plain],
+        [ca.triu(ca.hessian(lam_f_s * f + ca.dot(lam_plain, g_plain), x)[0])])
+    plain_jac = ca.Function("plain_jac", [x, p], [ca.jacobian(g_plain, x), g])
+    X, Pm = ca.MX.sym("x", nx), ca.MX.sym("p", p.sparsity())
+    LF, LG = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", n_g)
+    hess = plain_hess(X, Pm, LF, LG[plain.tolist()] if plain.size else ca.MX(0, 1))
+    jac_plain, g_all = plain_jac(X, Pm)
+    blocks, order = [jac_plain], [plain]
     for fam in fams:
         grad, tri, ti, tj = _one_row(fam)
-        args = fam.arguments(x)
-        lam = ca.transpose(lam_g[start:start + fam.n])
-        vals = ca.vec(tri.map(fam.n)(args, p, lam))  # row m's triangle at m*len(ti) ...
+        k = fam.idx.shape[1]
+        args = ca.reshape(X[fam.idx.ravel().tolist()], k, fam.n)
+        lam = ca.transpose(LG[fam.positions.tolist()])
+        vals = ca.vec(tri.map(fam.n)(args, Pm, lam))
         r, c = fam.idx[:, ti], fam.idx[:, tj]
         # a local off-diagonal pair on one variable (a repeated index) is both (i, j) and
         # (j, i) of the local Hessian on the global diagonal: it counts twice there
         twice = np.where((r == c) & (ti != tj)[None, :], 2.0, 1.0)
-        hess = hess + _scatter(vals, np.minimum(r, c).ravel(), np.maximum(r, c).ravel(),
-                               (nx, nx), twice.ravel())
-        k = fam.idx.shape[1]
-        gvals = ca.vec(grad.map(fam.n)(args, p))
-        rows_of = np.repeat(np.arange(fam.n), k)
-        jac_blocks.append(_scatter(gvals, rows_of, fam.idx.ravel(), (fam.n, nx)))
-        start += fam.n
-    g = ca.vertcat(g_plain, *rows(x, p, fams))
-    return {"jac_g": ca.Function("jac_g", [x, p], [g, ca.vertcat(*jac_blocks)],
-                                 ["x", "p"], ["g", "jac_g_x"]),
-            "hess_lag": ca.Function("hess_lag", [x, p, lam_f, lam_g], [hess],
+        hess = hess + _scatter_mx(vals, np.minimum(r, c).ravel(), np.maximum(r, c).ravel(),
+                                  (nx, nx), twice.ravel())
+        gvals = ca.vec(grad.map(fam.n)(args, Pm))
+        blocks.append(_scatter_mx(gvals, np.repeat(np.arange(fam.n), k), fam.idx.ravel(),
+                                  (fam.n, nx)))
+        order.append(fam.positions)
+    # rows of the stacked blocks back to their places in g (a constant permutation)
+    stacked = np.concatenate(order)
+    perm = ca.DM(ca.Sparsity.triplet(n_g, n_g, stacked.tolist(), list(range(n_g))), 1.0)
+    jac = ca.mtimes(perm, ca.vertcat(*blocks))
+    return {"jac_g": ca.Function("jac_g", [X, Pm], [g_all, jac], ["x", "p"],
+                                 ["g", "jac_g_x"]),
+            "hess_lag": ca.Function("hess_lag", [X, Pm, LF, LG], [hess],
                                     ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])}

@@ -19,16 +19,33 @@ def _clasp(f_z: float, mesh: float = 0.05, branch_check: bool = True):
                                       "branch_check": branch_check}}})
 
 
-def test_branch_check_leaves_the_high_energy_equilibrium():
-    # from the cold start at f_z = 0.002 the continuation settles where rod A enters its
-    # clamp from below (elastic energy 2.28, h = -1.5); the second start finds the hanging
-    # branch (0.0165, h = 4.9)
-    off = _clasp(0.002, branch_check=False)
+def test_conf4_kirchhoff_small_load_is_the_hanging_branch():
+    # from the cold start at f_z = 0.002 the continuation once settled where rod A enters its
+    # clamp from below (elastic energy 2.28, h = -1.5); the hanging branch has 0.0165 and
+    # h = 4.9. Since the cold start runs on the polyline rows first (stop 10) the
+    # continuation reaches the hanging branch itself, and the branch check agrees with it
     on = _clasp(0.002)
-    assert off.values["energy"] > 1.0 and off.h < 0.0
-    assert on.values["branch_switched"] is True
-    assert on.values["branch_potential_gap"] > 0.5
     assert on.values["energy"] < 0.05 and on.h > 4.0
+    assert on.values["branch_switched"] is False
+    assert on.values["branch_potential_gap"] < 1e-6
+
+
+def test_branch_check_keeps_the_lower_potential():
+    # the decision itself: a continued state whose potential is (made) higher than the
+    # second start's is replaced by it, and the gap is reported
+    from claspopt.elastic import nlp
+    from claspopt.numerics.continuation import follow, load_path
+    from claspopt.scene import load_scene
+
+    sc = load_scene({"model": "elastic_clasp", "effects": ["bending"],
+                     "params": {**CONF4, "f_z": 0.01},
+                     "options": {"nlp": {"check_mesh": False, "mesh": 0.1}}})
+    session = nlp.session_of(sc)
+    trace = follow(session.solve_at, load_path(0.01, 0.002, 3))
+    trace.state["f"] = float(trace.state["f"]) + 1.0
+    nlp._branch_check(session, 0.01, 3, trace)
+    assert trace.state["branch_switched"] is True
+    assert abs(trace.state["branch_potential_gap"] - 1.0) < 1e-6
 
 
 @pytest.mark.slow

@@ -19,15 +19,28 @@ def _problem(seed: int = 0):
     b = ca.SX.sym("b", 2)
     prod = ca.Function("prod", [b, q], [b[0] * b[1] * q[1] + ca.sin(b[0])])
     # repeated indices and rows sharing variables: the scatter must sum duplicates
-    fams = [RowFamily(dist, rng.integers(0, n, size=(20, 3))),
-            RowFamily(prod, np.array([[1, 1], [2, 5], [5, 2], [7, 8]]))]
+    # the family rows sit between and after the plain ones in g (positions)
+    fams = [RowFamily(dist, rng.integers(0, n, size=(20, 3)), np.r_[1, 3:22]),
+            RowFamily(prod, np.array([[1, 1], [2, 5], [5, 2], [7, 8]]), np.r_[22:26])]
     return x, p, f, g_plain, fams
+
+
+def _g(x, p, g_plain, fams):
+    n = int(g_plain.numel()) + sum(f.n for f in fams)
+    out = [None] * n
+    for fam, r in zip(fams, rows(x, p, fams), strict=True):
+        for m, pos in enumerate(fam.positions):
+            out[pos] = r[m]
+    free = [k for k in range(n) if out[k] is None]
+    for k, pos in enumerate(free):
+        out[pos] = g_plain[k]
+    return ca.vertcat(*out)
 
 
 def test_derivatives_equal_casadi_automatic_ones():
     x, p, f, g_plain, fams = _problem()
-    d = derivative_functions(x, p, f, g_plain, fams)
-    g = ca.vertcat(g_plain, *rows(x, p, fams))
+    g = _g(x, p, g_plain, fams)
+    d = derivative_functions(x, p, f, g, fams)
     lam_f, lam_g = ca.SX.sym("lf"), ca.SX.sym("lg", g.numel())
     ref_h = ca.Function("h", [x, p, lam_f, lam_g],
                         [ca.triu(ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0])])
@@ -46,15 +59,15 @@ def test_derivatives_equal_casadi_automatic_ones():
 
 def test_nlp_with_rowwise_derivatives_matches_the_automatic_one():
     x, p, f, g_plain, fams = _problem(1)
-    fams = fams[:1]  # the distance rows as inequalities d >= 0
-    g = ca.vertcat(g_plain, *rows(x, p, fams))
+    fams = [RowFamily(fams[0].fun, fams[0].idx, np.r_[2:22])]  # d >= 0 after the plain rows
+    g = _g(x, p, g_plain, fams)
     n_g = int(g.numel())
     lbg = np.r_[0.0, -np.inf, np.zeros(n_g - 2)]
     ubg = np.r_[0.0, np.inf, np.full(n_g - 2, np.inf)]
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-10}
     auto = ca.nlpsol("a", "ipopt", {"x": x, "p": p, "f": f, "g": g}, opts)
     mine = ca.nlpsol("m", "ipopt", {"x": x, "p": p, "f": f, "g": g},
-                     {**opts, **derivative_functions(x, p, f, g_plain, fams)})
+                     {**opts, **derivative_functions(x, p, f, g, fams)})
     args = {"x0": np.full(12, 2.0), "p": [0.7, 1.3], "lbg": lbg, "ubg": ubg}
     r1, r2 = auto(**args), mine(**args)
     assert auto.stats()["success"] and mine.stats()["success"]
@@ -66,4 +79,6 @@ def test_bad_index_shape_is_refused():
     a, q = ca.SX.sym("a", 3), ca.SX.sym("q", 1)
     fun = ca.Function("f", [a, q], [a[0]])
     with pytest.raises(ValueError, match="idx"):
-        RowFamily(fun, np.zeros((4, 2), dtype=int))
+        RowFamily(fun, np.zeros((4, 2), dtype=int), np.arange(4))
+    with pytest.raises(ValueError, match="positions"):
+        RowFamily(fun, np.zeros((4, 3), dtype=int), np.arange(3))
