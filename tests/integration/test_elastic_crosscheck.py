@@ -37,8 +37,6 @@ TOL = {"theta_A_eps01_deg": 0.5, "theta_B_eps01_deg": 0.5, "contact_halflength_A
 #: each turns into a failure the day it is mended, so the tolerance never moves
 KNOWN = {
     (1, 0.05): "h differs by 1.02e-3 (A wraps B's apex: the nlp's arc on a polygon)",
-    (2, 0.05): "bvp from the bundled scene's continuation lands on an overlap off both apices "
-               "(-9.2e-6 D) and refuses it; along a curve it finds the diamond",
 }
 
 
