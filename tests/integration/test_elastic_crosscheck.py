@@ -36,7 +36,8 @@ TOL = {"theta_A_eps01_deg": 0.5, "theta_B_eps01_deg": 0.5, "contact_halflength_A
 #: the disagreements measured (issue 13 note), kept visible as strict xfails:
 #: each turns into a failure the day it is mended, so the tolerance never moves
 KNOWN = {
-    (1, 0.05): "h differs by 1.02e-3 (A wraps B's apex: the nlp's arc on a polygon)",
+    (1, 0.05): "h differs by 1.49e-3 (stop 10; 1.02e-3 before the nlp's curve rows): A wraps "
+               "B's apex along an arc, whose end the nlp's rows do not resolve",
 }
 
 
