@@ -3,9 +3,12 @@
 
 Contact forces: the multipliers of the node-to-segment rows. A row of the half problem stands
 for the four mirror images of its pair in the whole clasp, of which two coincide when the
-node is an apex, and the half problem's potential is half of the clasp's: the physical force
-of a pair (per contact point of the clasp) is the multiplier for a row at an apex node and
-half of it otherwise. A pair is *in contact* when its force exceeds ``ACTIVE`` times the
+node is an apex and all four when both are, and the half problem's potential is half of the
+clasp's: the physical force of a pair (per contact point of the clasp) is the multiplier for
+a row at an apex node, half of it otherwise, and twice it apex on apex (before stop 10 the
+apex-on-apex force was reported at half its value). ``contact_force_apex_*`` is the vertical
+resultant at the apex point (the output contract), comparable with method ``bvp``'s.
+A pair is *in contact* when its force exceeds ``ACTIVE`` times the
 largest one (IPOPT's inactive multipliers are ~mu/gap, 1e-7 of the active ones here). The
 location of an apex row is the local closest point of the other rod's C^1 curve
 (:mod:`claspopt.elastic.nlp_curve`, the curve the row acts on; the rows of the neighbour
@@ -68,7 +71,12 @@ def contacts(session: Any, state: dict[str, Any]) -> dict[str, np.ndarray]:
         # the row's point on the other rod's curve: exact (sub-grid) on that rod's side
         rows["on_curve"].extend(np.full(i.size, "B" if a_side else "A"))
     for k, (i, _) in enumerate(nlp.pairs.a_nodes + nlp.pairs.b_nodes):
-        rows["force"].append(lam[k] * (1.0 if i == 0 else 0.5))
+        # the half problem's row stands for the pair's four mirror images and carries half
+        # the clasp's potential: 4 distinct points carry lam/2 each, 2 (an apex node) lam
+        # each, and apex on apex (all four one point) carries 2 lam
+        partner = rows["s_B"][k] if k < n_a else rows["s_A"][k]
+        factor = 0.5 if i != 0 else (2.0 if abs(partner) <= _APEX_S else 1.0)
+        rows["force"].append(lam[k] * factor)
     out = {k: np.asarray(v, dtype=float) for k, v in rows.items() if k != "on_curve"}
     out["on_curve"] = np.asarray(rows["on_curve"], dtype=str)
     out["gap"] = np.asarray(state["g"][nlp.i_contact:], dtype=float)
@@ -180,14 +188,13 @@ def outputs(session: Any, state: dict[str, Any], f_z: float) -> tuple[dict, dict
                               compliant=session.compliant)
     if not session.compliant:
         _curve_angles(session, sol, values, cs_A, cs_B)
-    apex_A = on & (np.arange(on.size) < c["a_rows"]) & (c["s_A"] == 0.0)
-    apex_B = on & (np.arange(on.size) >= c["a_rows"]) & (c["s_B"] == 0.0)
+    apex_force = _apex_resultants(session, sol, c, on)
     nlp = session.problem(state["pairs"])
     p = session.parameters(f_z)
     values.update({
         "f_z": float(f_z), "h": float(sol["h"]),
-        "contact_force_apex_A": float(np.sum(c["force"][apex_A])),
-        "contact_force_apex_B": float(np.sum(c["force"][apex_B])),
+        "contact_force_apex_A": apex_force["A"],
+        "contact_force_apex_B": apex_force["B"],
         "energy": 2.0 * nlp.energy(state["x"], np.asarray(p)),
         "contact_type": _contact_type(values),
         "max_strain": _max_abs(sol, "stretch", 1.0),
@@ -227,6 +234,27 @@ def _curve_angles(session: Any, sol: dict[str, Any], values: dict[str, Any],
     values["ideal_clasp_distance"] = d["distance"]
     values["ideal_clasp_pair_distance"] = d["pair"]
     values["ideal_clasp_corner_distance"] = max(d["corner_A"], d["corner_B"])
+
+
+def _apex_resultants(session: Any, sol: dict[str, Any], c: dict[str, Any],
+                     on: np.ndarray) -> dict[str, float]:
+    """The vertical resultant of the contact forces acting at each rod's apex point (the
+    output contract's ``contact_force_apex_*``): every contact pair located at that apex
+    (``s = 0``), its force times the vertical cosine of the line of centres, twice when the
+    partner point is off its own apex (the pair and its mirror image both act on the apex).
+    Apex on apex: both rows (A's apex against B, B's against A) are the one contact."""
+    nodes = {"A": session.mesh_A.nodes, "B": session.mesh_B.nodes}
+    out = {}
+    for rod, other in (("A", "B"), ("B", "A")):
+        s_here, s_there = c[f"s_{rod}"], c[f"s_{other}"]
+        at = on & (np.abs(s_here) <= _APEX_S)
+        z0 = float(sol[rod]["z"][0])
+        lat = np.interp(s_there[at], nodes[other], sol[other]["u"])
+        z = np.interp(s_there[at], nodes[other], sol[other]["z"])
+        cos = np.abs(z - z0) / np.maximum(np.hypot(lat, z - z0), 1e-300)
+        twice = np.where(np.abs(s_there[at]) > _APEX_S, 2.0, 1.0)
+        out[rod] = float(np.sum(c["force"][at] * cos * twice))
+    return out
 
 
 def _contact_type(values: dict[str, Any]) -> str:

@@ -29,3 +29,19 @@ def test_neo_hookean_bvp_agrees_with_nlp(conf):
     bvp = solve({**base, "method": "bvp"})
     for k, tol in TOL.items():
         assert abs(bvp.values[k] - nlp.values[k]) <= tol, (k, bvp.values[k], nlp.values[k])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("conf,f_z", [(2, 0.01), (3, 0.01), (3, 0.05)])
+def test_apex_force_resultants_agree(conf, f_z):
+    # contact_force_apex_*: the vertical resultant at the apex point (the output contract);
+    # measured (stop 10, nlp mesh 0.05): 3e-4 (apex on apex), 1.3 % (A's apex on B), 0.3 % /
+    # 0.1 % (diamond) relative to bvp; an arc (configuration 1 at 0.05) spreads the force
+    # over A's rows beside B's apex (0.0944 against 0.1) and is not compared
+    from claspopt import load_scene
+
+    sc = load_scene(f"elastic_conf{conf}", f_z=f_z)
+    nlp, bvp = solve(sc.with_method("nlp")), solve(sc.with_method("bvp"))
+    for rod in ("A", "B"):
+        k = f"contact_force_apex_{rod}"
+        assert abs(nlp.values[k] - bvp.values[k]) <= 0.02 * max(bvp.values[k], 1e-3 * f_z)
