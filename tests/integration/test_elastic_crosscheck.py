@@ -17,8 +17,7 @@ With the tolerances below the cases with |d theta| > 0.5 deg fail until the nlp 
 Branch smooth (issue 13: the nlp's apex rows on the other rod's C^1 curve): configuration 3 at
 f_z = 0.01 and 0.1, strict xfails before (theta_B(0.01 D) 0.59 deg, theta_A(0.01 D) 0.71 deg
 apart), now pass; the two left are unchanged (run of 51 min on a loaded machine).
-Note: the methods' ``contact_force_apex_*`` differ in definition (bvp: the resultant on the
-whole rod's apex, 2 f_z for apex-on-apex; nlp: per point force); not compared here.
+The apex force resultants are compared in ``test_elastic_crosscheck_effects.py``.
 """
 
 import pytest
