@@ -67,6 +67,20 @@ _BVP_OPTIONS = (
 )
 
 
+#: options of method ``nlp_3d`` (owned by claspopt/elastic/nlp3d*.py)
+_NLP3D_OPTIONS = (
+    Param("mesh", float, 0.05, doc="segment length of the rods near the contact / D (the "
+          "planar start is solved on the same mesh)", low=1e-3, high=1.0),
+    _TOL,
+    Param("max_iter", int, 3000, doc="IPOPT iterations per solve", low=1, high=100000),
+    Param("perturbation", float, 0.2,
+          doc="size (D) of the asymmetric out-of-plane perturbation of the planar start",
+          low=0.0, high=0.5),
+    Param("seed", int, 1, doc="seed of the random part of the perturbation", low=0,
+          high=2 ** 31 - 1),
+)
+
+
 def clamp_angles(params: dict) -> tuple[float, float]:
     """The clamp tangent angles (degrees from the wall) of rods A and B: the scene's values,
     or 90 (vertical clamps) for a rod longer than its clamp distance and 0 (along the chord)
@@ -149,9 +163,10 @@ ELASTIC_CLASP = ModelSpec(
     methods={
         "nlp": "claspopt.elastic.nlp:solve",
         "bvp": "claspopt.elastic.bvp:solve",
+        "nlp_3d": "claspopt.elastic.nlp3d:solve",
     },
     default_method="nlp",
-    options={"nlp": _NLP_OPTIONS, "bvp": _BVP_OPTIONS},
+    options={"nlp": _NLP_OPTIONS, "bvp": _BVP_OPTIONS, "nlp_3d": _NLP3D_OPTIONS},
     check=_check,
     claims="claspopt.elastic.claims",
     benches=("claspopt.elastic.bench",),

@@ -1,0 +1,120 @@
+"""Solving method ``nlp_3d``'s problem: windowed contact rows re-selected after each solve,
+and a trust box re-centred while the solution presses against it.
+
+Pairs (NUMERICS.md: all pairs grow as N^2): per node of one rod, the segments of the other
+rod in a band of ``band`` segments either side of each local minimum (along the other rod)
+of the node-to-segment distance whose gap is below ``cutoff``. They are read off a state
+with NumPy over the whole rods; a problem is built with wide bands, and after a solve the
+narrow bands the solution needs are read again: if one is missing, or a node sits on the
+trust box, the problem is re-built (union of the rows) and re-solved from the solution.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..numerics.ipopt import solve_checked
+from ..result import SolverError, Status
+from .nlp3d_model import Pairs3D, Problem3D, Rods3D, point_segment_3d
+
+__all__ = ["distance_table_3d", "select_pairs_3d", "solve_3d", "BUILD", "NEED"]
+
+BUILD = {"cutoff": 0.6, "band": 10}
+NEED = {"cutoff": 0.3, "band": 4}
+_MAX_ROUNDS = 8
+
+
+def distance_table_3d(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """Distance of every node of ``P`` (m x 3) to every segment of ``Q`` (k+1 x 3)."""
+    p = P.T[:, :, None]
+    q0, q1 = Q[:-1].T[:, None, :], Q[1:].T[:, None, :]
+    e = q1 - q0
+    t = np.clip(np.sum((p - q0) * e, axis=0) / np.sum(e * e, axis=0), 0.0, 1.0)
+    r = p - q0 - t[None] * e
+    return np.sqrt(np.sum(r * r, axis=0))
+
+
+def _bands(d: np.ndarray, cutoff: float, band: int) -> list[tuple[int, int]]:
+    out: set[tuple[int, int]] = set()
+    m = d.shape[1]
+    left = np.concatenate([np.full((d.shape[0], 1), np.inf), d[:, :-1]], axis=1)
+    right = np.concatenate([d[:, 1:], np.full((d.shape[0], 1), np.inf)], axis=1)
+    for i, j in zip(*np.nonzero((d <= left) & (d <= right) & (d - 1.0 < cutoff)),
+                    strict=True):
+        out.update((int(i), k) for k in range(max(0, j - band), min(m, j + band + 1)))
+    return sorted(out)
+
+
+def select_pairs_3d(sol: dict[str, Any], cutoff: float, band: int) -> Pairs3D:
+    """The rows a state needs (module docstring)."""
+    A, B = sol["A"], sol["B"]
+    return Pairs3D(tuple(_bands(distance_table_3d(A, B), cutoff, band)),
+                   tuple(_bands(distance_table_3d(B, A), cutoff, band)))
+
+
+def _on_box(x: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, trust: float) -> bool:
+    free = ubx > lbx
+    tight = 1e-6 * trust
+    return bool(np.any(free & ((x - lbx < tight) | (ubx - x < tight))))
+
+
+def solve_3d(rods: Rods3D, start: dict[str, Any], f_z: float, fixed_h: float | None,
+             trust: float, tol: float = 1e-9, max_iter: int = 3000,
+             cache: dict | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Minimise from ``start`` (``A``, ``B``, ``h``) at the load ``f_z`` (or with ``h``
+    fixed); returns the state (``sol``, ``x``, ``lam_g``, ``lam_x``, ``g``, ``problem``)
+    and stats (iterations, rounds, IPOPT's return status, solve time). Raises
+    :class:`SolverError` if IPOPT fails or the rows or the box do not settle."""
+    cache = {} if cache is None else cache
+    pairs = select_pairs_3d(start, **BUILD)
+    nodes = {"A": start["A"], "B": start["B"], "h": start["h"]}
+    iters, t, rounds = 0, 0.0, 0
+    what = (f"elastic_clasp/nlp_3d at f_z = {f_z:g}" if fixed_h is None
+            else f"elastic_clasp/nlp_3d at h = {fixed_h:g}")
+    for rounds in range(1, _MAX_ROUNDS + 1):
+        if pairs not in cache:
+            cache[pairs] = Problem3D(rods, pairs, tol, max_iter)
+        prob = cache[pairs]
+        x_start = prob.pack(nodes)
+        lbx, ubx, lbg, ubg = prob.bounds(x_start, trust, fixed_h)
+        x0 = np.clip(x_start, lbx, ubx)
+        sol, st = solve_checked(prob.solver(), {"x0": x0, "p": f_z, "lbx": lbx, "ubx": ubx,
+                                                "lbg": lbg, "ubg": ubg}, what)
+        iters += st["iterations"]
+        t += st["solve_time_s"]
+        state = {"x": sol["x"], "lam_g": sol["lam_g"], "lam_x": sol["lam_x"], "g": sol["g"],
+                 "sol": prob.unpack(sol["x"]), "problem": prob}
+        need = select_pairs_3d(state["sol"], **NEED)
+        boxed = _on_box(sol["x"], lbx, ubx, trust)
+        if pairs.covers(need) and not boxed:
+            return state, {"iterations": iters, "rounds": rounds, "solve_time_s": t,
+                           "return_status": st["return_status"],
+                           "n_variables": prob.n_x, "n_constraints": prob.n_g}
+        pairs = pairs.union(select_pairs_3d(state["sol"], **BUILD))
+        nodes = state["sol"]
+    raise SolverError(f"{what}: the contact rows or the trust box did not settle in "
+                      f"{_MAX_ROUNDS} rounds", Status.ACTIVE_SET_NOT_CONVERGED)
+
+
+def contact_rows(state: dict[str, Any]) -> dict[str, np.ndarray]:
+    """Per contact row: the node's rod (0: A, 1: B), node index, the partner segment, the
+    projection parameter, the force (minus the multiplier) and the gap."""
+    prob: Problem3D = state["problem"]
+    sol = state["sol"]
+    out: dict[str, list] = {"rod": [], "node": [], "seg": [], "t": []}
+    for k, (P, Q, pairs) in enumerate(((sol["A"], sol["B"], prob.pairs.a_nodes),
+                                       (sol["B"], sol["A"], prob.pairs.b_nodes))):
+        if not pairs:
+            continue
+        i, j = (np.asarray(v, dtype=int) for v in zip(*pairs, strict=True))
+        _, t = point_segment_3d(P[i].T, Q[j].T, Q[j + 1].T, lib=np)
+        out["rod"] += [k] * len(i)
+        out["node"] += list(i)
+        out["seg"] += list(j)
+        out["t"] += list(t)
+    res = {key: np.asarray(v) for key, v in out.items()}
+    res["force"] = -np.asarray(state["lam_g"][prob.i_contact:], dtype=float)
+    res["gap"] = np.asarray(state["g"][prob.i_contact:], dtype=float)
+    return res
