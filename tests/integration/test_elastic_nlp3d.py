@@ -1,0 +1,77 @@
+"""Method ``nlp_3d``: from an asymmetric, out-of-plane perturbed start the whole rods in 3D
+return to the planar symmetric solution of method ``nlp`` (issue 13: the planar symmetric
+half-rods are an assumption, checked here).
+
+Tolerances (claspopt/elastic/nlp3d.py): the discrete 3D problem is exactly mirror-symmetric,
+so out-of-plane and asymmetry go to the solver's precision (<= 1e-5 D, measured ~1e-7 D);
+its functional coincides with the planar method's at planar states, so the node distance to
+the planar solution on the same nodes also goes to the solver's precision (<= 1e-4 D), and
+so do theta and h. The start is perturbed by 0.2 D: a solver that did nothing would fail
+every one of these by three orders of magnitude.
+"""
+
+import pytest
+
+import claspopt
+from claspopt.elastic.nlp3d import PLANAR_TOL, SYMMETRY_TOL
+
+pytestmark = pytest.mark.slow
+
+CONFIG = {"2": {"l_A": 20.0, "w_A": 2.0, "l_B": 20.0, "w_B": 2.0},
+          "3": {"l_A": 20.0, "w_A": 2.0, "l_B": 7.5, "w_B": 2.0}}
+DELTA = 0.2
+
+
+def solve3d(config, effects, mesh=0.2, delta=DELTA, seed=1):
+    return claspopt.solve({"model": "elastic_clasp", "method": "nlp_3d", "effects": effects,
+                           "params": {**CONFIG[config], "f_z": 0.05},
+                           "options": {"nlp_3d": {"mesh": mesh, "perturbation": delta,
+                                                  "seed": seed}}})
+
+
+@pytest.fixture(scope="module")
+def config3():
+    return solve3d("3", ["bending", "extensible"])
+
+
+def test_start_really_was_perturbed(config3):
+    v = config3.values
+    assert v["perturbation"] == DELTA
+    assert v["planar_distance_start"] >= DELTA
+    assert v["out_of_plane_A_start"] >= 0.8 * DELTA
+    assert v["out_of_plane_B_start"] >= 0.3 * DELTA
+    assert v["asymmetry_A_start"] >= 0.4 * DELTA and v["asymmetry_B_start"] >= 0.1 * DELTA
+
+
+def test_returns_to_the_planar_symmetric_solution(config3):
+    v = config3.values
+    assert config3.success and config3.status == "success"
+    for key in ("out_of_plane_A", "out_of_plane_B", "asymmetry_A", "asymmetry_B"):
+        assert v[key] <= SYMMETRY_TOL, (key, v[key])
+    assert v["planar_distance"] <= PLANAR_TOL
+    assert v["planar_distance"] < 1e-3 * v["planar_distance_start"]
+
+
+def test_outputs_agree_with_the_planar_method(config3):
+    v = config3.values
+    assert abs(v["h_difference"]) < 1e-5
+    # the stored energies differ by the load work of the h difference, 2 f_z dh
+    assert abs(v["energy_difference"]) < 2 * 0.05 * 1e-5
+    # the two independently written functionals agree on the planar solution
+    assert v["planar_energy_3d"] == pytest.approx(v["energy_planar"], rel=1e-9)
+    for rod in ("A", "B"):
+        assert abs(v[f"theta_{rod}_deg_difference"]) < 1e-2
+        assert abs(v[f"contact_halflength_{rod}_difference"]) < 1e-4
+    assert v["contact_type"] == "four_corners"
+    assert v["complementarity_residual"] < 1e-6
+
+
+def test_kirchhoff_rods_return_too():
+    r = solve3d("2", ["bending"], seed=3)
+    v = r.values
+    assert r.success, r.message
+    assert v["planar_distance_start"] >= DELTA
+    assert max(v["out_of_plane_A"], v["out_of_plane_B"], v["asymmetry_A"],
+               v["asymmetry_B"]) <= SYMMETRY_TOL
+    assert v["planar_distance"] <= PLANAR_TOL
+    assert abs(v["h_difference"]) < 1e-5

@@ -1,0 +1,147 @@
+"""Parts of method ``nlp_3d`` checked without IPOPT: its energy against the planar terms'
+(an independent implementation of the same discrete functional), the perturbed start, the
+symmetry measures, the pair selection and the bad-input errors."""
+
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import claspopt
+from claspopt.elastic.nlp3d_model import rod_energy
+from claspopt.elastic.nlp3d_solver import select_pairs_3d
+from claspopt.elastic.nlp3d_start import (
+    clamp_tangents,
+    min_gap,
+    mirror_error,
+    mirror_planar,
+    node_distance,
+    out_of_plane,
+    perturb,
+)
+from claspopt.elastic.terms import ElasticTerms, RodView
+from claspopt.scene import load_scene
+from claspopt.spec import SceneError
+
+BBAR = 1.0 / 16.0
+
+
+def half_rod(n=40, half=3.0, clamp_deg=90.0, stretch=1.0):
+    """A planar half-rod from its apex (segment angles rising to the clamp angle),
+    graded segments; returns the lengths, angles and node coordinates."""
+    h = np.linspace(0.05, 0.12, n)
+    h *= half / h.sum()
+    phi = np.radians(clamp_deg) * np.sin(np.linspace(0.1, 1.3, n)) ** 2 * 0.9
+    lam = np.full(n, stretch) * (1 + 0.01 * np.cos(np.arange(n)))
+    u = np.concatenate([[0.0], np.cumsum(h * lam * np.cos(phi))])
+    z = np.concatenate([[0.0], np.cumsum(h * lam * np.sin(phi))])
+    return h, phi, lam, u, z
+
+
+def test_3d_energy_equals_twice_the_planar_half_energy():
+    """The 3D functional on the mirrored half-rod is the planar method's (terms.py): two
+    implementations of the turning-angle bending and the linear stretch agree to rounding."""
+    for fx in (("bending",), ("bending", "extensible")):
+        h, phi, lam, u, z = half_rod()
+        ext = "extensible" in fx
+        terms = ElasticTerms(fx)
+        view = RodView(h=h, phi=phi, stretch=lam if ext else None,
+                       clamp_angle=math.radians(90.0), bending=BBAR)
+        if not ext:
+            u = np.concatenate([[0.0], np.cumsum(h * np.cos(phi))])
+            z = np.concatenate([[0.0], np.cumsum(h * np.sin(phi))])
+        half = float(terms.rod_energy(view))
+        whole = mirror_planar({"s_A": np.concatenate([[0], np.cumsum(h)]), "x_A": u,
+                               "z_A": z, "s_B": np.concatenate([[0], np.cumsum(h)]),
+                               "y_B": u, "z_B": -z}, 0.0)
+        P = ca.DM(whole["A"].T)
+        e3 = float(rod_energy(P, np.diff(whole["s_A"]), clamp_tangents("A", 90.0), BBAR,
+                              ext))
+        assert e3 == pytest.approx(2 * half, rel=1e-12), fx
+
+
+def test_energy_is_invariant_under_rotation_and_smooth_at_straight_vertices():
+    h, phi, lam, u, z = half_rod()
+    P = np.column_stack([np.concatenate([-u[:0:-1], u]), np.zeros(2 * len(u) - 1),
+                         np.concatenate([z[:0:-1], z])])
+    hh = np.concatenate([h[::-1], h])
+    t0, t1 = clamp_tangents("A", 90.0)
+    a = 0.7
+    R = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
+    e = float(rod_energy(ca.DM(P.T), hh, (t0, t1), BBAR, True))
+    er = float(rod_energy(ca.DM((P @ R.T).T), hh, (R @ t0, R @ t1), BBAR, True))
+    assert er == pytest.approx(e, rel=1e-12)
+    # a straight rod: finite gradient (the square root of the turning is guarded)
+    x = ca.SX.sym("x", 3, 5)
+    E = rod_energy(x, np.ones(4), (np.array([1.0, 0, 0]),) * 2, BBAR, True)
+    g = ca.Function("g", [x], [ca.gradient(E, ca.vec(x)), ca.hessian(E, ca.vec(x))[0]])
+    straight = np.vstack([np.arange(5.0), np.zeros(5), np.zeros(5)])
+    grad, hess = g(straight)
+    assert np.all(np.isfinite(np.asarray(grad))) and np.all(np.isfinite(np.asarray(hess)))
+    assert np.max(np.abs(np.asarray(grad))) < 1e-12
+
+
+def planar_state():
+    h, phi, lam, u, z = half_rod()
+    s = np.concatenate([[0], np.cumsum(h)])
+    hb, _, _, ub, zb = half_rod(30, 2.0)
+    sb = np.concatenate([[0], np.cumsum(hb)])
+    return mirror_planar({"s_A": s, "x_A": u, "z_A": z, "s_B": sb, "y_B": ub,
+                          "z_B": 1.5 - zb}, float(z[-1]))
+
+
+def test_mirrored_state_is_planar_and_symmetric():
+    st = planar_state()
+    for rod in ("A", "B"):
+        assert out_of_plane(rod, st[rod]) == 0.0
+        assert mirror_error(rod, st[rod]) < 1e-15
+    assert st["A"][0, 0] == pytest.approx(-st["A"][-1, 0])
+
+
+@pytest.mark.parametrize("delta", [0.05, 0.2])
+def test_start_is_perturbed_by_the_stated_amount(delta):
+    """The start the 3D solver must come back from: A's apex moved by delta sideways, both
+    rods out of plane and asymmetric by a fraction of delta, the clamps untouched."""
+    st = planar_state()
+    p = perturb(st, delta, seed=1)
+    mA = (len(st["A"]) - 1) // 2
+    assert p["A"][mA, 1] == pytest.approx(delta, rel=0.3)
+    assert out_of_plane("A", p["A"]) >= 0.8 * delta
+    assert out_of_plane("B", p["B"]) >= 0.3 * delta
+    assert mirror_error("A", p["A"]) >= 0.4 * delta
+    assert mirror_error("B", p["B"]) >= 0.1 * delta
+    assert node_distance(p["A"], st["A"]) >= delta
+    for rod in ("A", "B"):
+        np.testing.assert_allclose(p[rod][[0, -1]], st[rod][[0, -1]], atol=1e-14)
+    assert np.isfinite(p["min_gap"]) and p["min_gap"] == pytest.approx(
+        min_gap(p["A"], p["B"]))
+    again = perturb(st, delta, seed=1)
+    assert node_distance(again["A"], p["A"]) == 0.0
+    assert node_distance(perturb(st, delta, seed=2)["A"], p["A"]) > 0.0
+
+
+def test_pairs_of_a_symmetric_state_are_symmetric():
+    st = planar_state()
+    p = select_pairs_3d(st, cutoff=0.6, band=3)
+    nA, nB = len(st["A"]) - 1, len(st["B"]) - 1
+    assert p.a_nodes and p.b_nodes
+    mirrored = {(nA - i, nB - 1 - j) for i, j in p.a_nodes}
+    assert mirrored == set(p.a_nodes)
+
+
+BASE = {"model": "elastic_clasp", "method": "nlp_3d",
+        "params": {"l_A": 20.0, "w_A": 2.0, "l_B": 7.5, "w_B": 2.0, "f_z": 0.05}}
+
+
+@pytest.mark.parametrize("effect", ["shearable", "compliant_contact"])
+def test_unsupported_effect_names_it(effect):
+    with pytest.raises(SceneError, match=rf"'{effect}'.*nlp_3d.*only.*bending.*extensible"):
+        claspopt.solve({**BASE, "effects": ["bending", "extensible", effect]})
+
+
+@pytest.mark.parametrize("opt, value", [("perturbation", -0.1), ("perturbation", 2.0),
+                                        ("mesh", 0.0), ("seed", -1), ("tol", 1.0)])
+def test_bad_option_value_is_a_scene_error(opt, value):
+    with pytest.raises(SceneError, match=opt):
+        load_scene({**BASE, "effects": ["bending"], "options": {"nlp_3d": {opt: value}}})
