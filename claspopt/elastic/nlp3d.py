@@ -38,6 +38,16 @@ the planar method. Tolerances:
   tolerance flags the difference as ``disagrees_with_oracle`` while the symmetry checks
   still hold.
 
+Measured (f_z = 0.05, perturbation 0.2 D, seed 1; the start: planar distance 0.30 D,
+out-of-plane 0.30/0.13-0.16 D, asymmetry 0.18/0.05-0.08 D, overlap up to 0.20 D):
+configurations 2 and 3, extensible, and configuration 3 Kirchhoff at mesh 0.1 and
+configuration 3 extensible at mesh 0.2 return (success) with out-of-plane and asymmetry
+<= 1.0e-6 D, planar distance <= 2.0e-6 D, |theta - theta_nlp| <= 5e-4 deg,
+|h - h_nlp| <= 1.1e-6 D in 45-112 IPOPT iterations. Configuration 2, extensible, mesh 0.05
+does *not*: the first try failed, the 0.1 D trust-box fallback converged to an asymmetric
+point 0.0076 D out of plane (asymmetry 0.010 D) whose energy is 3.4e-7 *above* the planar
+one (theta +0.08/+0.12 deg, h +6.7e-7 D): status ``invariant_violated``.
+
 Status: success only if IPOPT converged and :func:`claspopt.elastic.nlp3d_post.checks`
 passed; a solution that does not return to a planar symmetric one is
 ``invariant_violated``, a symmetric one away from the planar method's is
