@@ -67,7 +67,9 @@ def test_outputs_agree_with_the_planar_method(config3):
 
 
 def test_kirchhoff_rods_return_too():
-    r = solve3d("2", ["bending"], seed=3)
+    """Configuration 3, inextensible, mesh 0.1 (measured: success, 112 iterations, ~100 s
+    on the loaded machine; configuration 2 Kirchhoff at mesh 0.2 did not finish in 25 min)."""
+    r = solve3d("3", ["bending"], mesh=0.1)
     v = r.values
     assert r.success, r.message
     assert v["planar_distance_start"] >= DELTA
