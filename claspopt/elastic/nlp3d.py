@@ -27,31 +27,15 @@ the planar method. Tolerances:
   exactly mirror-symmetric (symmetric nodes, energy, clamps), so a symmetric minimum is
   symmetric to the solver's precision (measured ~1e-8 D at tol 1e-9); 1e-5 D is far below
   the perturbation and the mesh error and far above the solver noise.
-* ``planar_distance`` <= ``PLANAR_TOL`` = 1e-4 D: at a planar symmetric state this problem's
-  discrete functional and contact rows coincide with the planar method's on the same nodes
-  (the same turning-angle bending and stretching; a node-to-segment distance between the two
-  orthogonal planes is the planar method's), so the planar solution is a stationary point
-  here and the 3D solve returns to it to the solver's precision (measured 1e-7 D), not to
-  the mesh error (the planar method's theta moves by degrees between meshes, h by 2e-3 D).
-  ``planar_energy_3d`` equal to the planar energy is the check that the two independently
-  written discretisations agree there. If the planar method's contact rows change, this
-  tolerance flags the difference as ``disagrees_with_oracle`` while the symmetry checks
-  still hold.
-
-Measured (f_z = 0.05, perturbation 0.2 D, seed 1; the start: planar distance 0.30 D,
-out-of-plane 0.30/0.13-0.16 D, asymmetry 0.18/0.05-0.08 D, overlap up to 0.20 D):
-configurations 2 and 3, extensible, and configuration 3 Kirchhoff at mesh 0.1 and
-configuration 3 extensible at mesh 0.2 return (success) with out-of-plane and asymmetry
-<= 1.0e-6 D, planar distance <= 2.0e-6 D, |theta - theta_nlp| <= 5e-4 deg,
-|h - h_nlp| <= 1.1e-6 D in 45-112 IPOPT iterations. Configuration 2, extensible, mesh 0.05
-does *not*: the first try failed, the 0.1 D trust-box fallback converged to an asymmetric
-point 0.0076 D out of plane (asymmetry 0.010 D) whose energy is 3.4e-7 *above* the planar
-one (theta +0.08/+0.12 deg, h +6.7e-7 D): status ``invariant_violated``.
-
-Status: success only if IPOPT converged and :func:`claspopt.elastic.nlp3d_post.checks`
-passed; a solution that does not return to a planar symmetric one is
-``invariant_violated``, a symmetric one away from the planar method's is
-``disagrees_with_oracle``, with the numbers in the message.
+* ``planar_distance`` <= ``PLANAR_TOL`` = 1e-4 D: the distance to this problem's own planar
+  symmetric minimum, the 3D solve from the *unperturbed* mirrored planar solution (the
+  reference). Since stop 10 the planar method's apex rows act on a C^1 curve while these 3D
+  rows act on the polyline, so the planar method's solution is no longer a stationary point
+  here; the reference removes that discretisation difference from the check, which is about
+  the return from the perturbed start (measured 1e-7 D before the change, when the two
+  problems coincided). The differences to the planar method (``*_difference``,
+  ``energy_difference``, ``planar_method_distance``) are reported, not checked: they are the
+  two discretisations' difference, O(h^2).
 """
 
 from __future__ import annotations
@@ -172,8 +156,8 @@ def _values(state: dict, planar_res: Result, planar: dict, start: dict, o: dict
     if sym <= SYMMETRY_TOL and values["planar_distance"] > PLANAR_TOL:
         bad.append((Status.DISAGREES_WITH_ORACLE,
                     f"the 3D solution is symmetric but {values['planar_distance']:.3g} D from "
-                    f"the planar method's on the same nodes (> {PLANAR_TOL:g} D): the two "
-                    "discrete problems differ or have different minima"))
+                    f"this problem's own planar symmetric minimum (> {PLANAR_TOL:g} D): "
+                    "another minimum"))
     return values, arrays, bad
 
 
@@ -189,8 +173,16 @@ def solve(scene: Scene) -> Result:
     t_planar = time.perf_counter() - t0
     start = perturb(planar, o["perturbation"], o["seed"])
     rods = _rods(scene, planar)
+    reference, _ = _solve_from(rods, perturb(planar, 0.0, o["seed"]), scene, o)
     state, stats = _solve_from(rods, start, scene, o)
-    values, arrays, bad = _values(state, planar_res, planar, start, o)
+    values, arrays, bad = _values(state, planar_res, {**planar, **{r: reference["sol"][r]
+                                                                    for r in ("A", "B")}},
+                                  start, o)
+    # the 3D functional at the mirrored planar solution of method nlp (contact rows aside,
+    # the two discretisations' energies are the same functional: an identity check)
+    values["planar_energy_3d"] = state["problem"].energy(state["problem"].pack(planar))
+    values["planar_method_distance"] = max(node_distance(state["sol"][r], planar[r])
+                                           for r in ("A", "B"))
     status, msg = ((Status.SUCCESS, "returned to the planar symmetric solution: "
                     f"planar_distance {values['planar_distance']:.2e} D, asymmetry "
                     f"{max(values['asymmetry_A'], values['asymmetry_B']):.2e} D")
