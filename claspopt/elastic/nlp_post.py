@@ -173,7 +173,10 @@ def outputs(session: Any, state: dict[str, Any], f_z: float) -> tuple[dict, dict
         # and at the contact distance: at a nearly conformal contact the rows next to it sit
         # at gaps of 1e-7..1e-6 D with the interior point's mu/gap multipliers, 1e-3 of the
         # contact force (seen: rod A on a rigid B, two points), which are no contacts
-        on &= c["gap"] <= GAP_ON_FACTOR * session.tol
+        # relative to the strongest row's own gap, which with `thinning` sits at 2.6e-7 D
+        # (100 tol would leave no contact at all; seen: configuration 3, f_z = 0.002)
+        strongest = float(c["gap"][int(np.argmax(c["force"]))]) if c["force"].size else 0.0
+        on &= c["gap"] <= max(GAP_ON_FACTOR * session.tol, 10.0 * strongest)
     if not np.any(on):
         on = np.zeros_like(on)
     halves = _halves(session, sol)
