@@ -31,6 +31,17 @@ __all__ = ["diamond", "ideal_halves", "diamond_distances", "diamond_coverage",
 _CLIP = 1e-6
 
 
+def _pairs(contact_s_A, contact_s_B) -> tuple[np.ndarray, np.ndarray]:
+    """|s_A|, |s_B| of the contact pairs, checked (equal, non-empty, finite)."""
+    cA = np.abs(np.asarray(contact_s_A, dtype=float).ravel())
+    cB = np.abs(np.asarray(contact_s_B, dtype=float).ravel())
+    if cA.size == 0 or cA.shape != cB.shape or not (np.all(np.isfinite(cA))
+                                                    and np.all(np.isfinite(cB))):
+        raise GeometryError(f"contact pairs: expected equal, non-empty, finite arrays "
+                            f"(got {cA.size} and {cB.size} values)")
+    return cA, cB
+
+
 def _grid(theta_A_deg: float, theta_B_deg: float, n: int) -> dict[str, np.ndarray]:
     """The EQT on n points ordered by increasing u (u = 0: A's apex, u = 1: B's apex)."""
     if not (-_CLIP <= theta_A_deg <= 180.0 + _CLIP and -_CLIP <= theta_B_deg <= 180 + _CLIP):
@@ -142,12 +153,7 @@ def diamond_distances(theta_A_deg: float, theta_B_deg: float, contact_s_A, conta
     For exact pairs on the curve the result is the polyline error of the diamond, O(n^-2)
     (sagitta ``kappa h^2 / 8`` of the chord of the contact curve between two samples).
     """
-    cA = np.abs(np.asarray(contact_s_A, dtype=float).ravel())
-    cB = np.abs(np.asarray(contact_s_B, dtype=float).ravel())
-    if cA.size == 0 or cA.shape != cB.shape or not (np.all(np.isfinite(cA))
-                                                    and np.all(np.isfinite(cB))):
-        raise GeometryError(f"contact pairs: expected equal, non-empty, finite arrays "
-                            f"(got {cA.size} and {cB.size} values)")
+    cA, cB = _pairs(contact_s_A, contact_s_B)
     sA, sB = diamond(theta_A_deg, theta_B_deg, n)
     L_A, L_B = float(sA[-1]), float(sB[0])
     P = np.stack([cA, cB], 1)
@@ -188,12 +194,7 @@ def diamond_coverage(theta_A_deg: float, theta_B_deg: float, contact_s_A, contac
     A discrete contact set of pairs spaced h along the diamond has ``cover`` >= h/2, so a
     measured ``cover`` is meaningful only down to about the mesh of the method that made it.
     """
-    cA = np.abs(np.asarray(contact_s_A, dtype=float).ravel())
-    cB = np.abs(np.asarray(contact_s_B, dtype=float).ravel())
-    if cA.size == 0 or cA.shape != cB.shape or not (np.all(np.isfinite(cA))
-                                                    and np.all(np.isfinite(cB))):
-        raise GeometryError(f"contact pairs: expected equal, non-empty, finite arrays "
-                            f"(got {cA.size} and {cB.size} values)")
+    cA, cB = _pairs(contact_s_A, contact_s_B)
     if not eps > 0.0:
         raise GeometryError(f"eps = {eps!r}: expected a distance > 0")
     sA, sB = diamond(theta_A_deg, theta_B_deg, n)

@@ -30,12 +30,12 @@ from scipy.interpolate import CubicSpline
 
 from ..result import Status
 from .nlp3d_solver import contact_rows, distance_table_3d
+from .nlp_post import force_checks
 
 __all__ = ["outputs", "checks", "ACTIVE", "GAP_TOL_FACTOR"]
 
 ACTIVE = 1e-3
 GAP_TOL_FACTOR = 0.25
-_COMPL_TOL = 1e-6
 _END_TOL = 1e-8
 _NEWTON = 4
 
@@ -149,16 +149,8 @@ def checks(state: dict[str, Any], values: dict[str, Any], mesh: float) -> list[t
     ``min_gap_dense`` to ``values``."""
     bad: list[tuple] = []
     rows = contact_rows(state)
-    scale = max(float(np.max(np.abs(rows["force"]), initial=0.0)), 1e-12)
-    resid = float(np.max(np.abs(rows["force"] * rows["gap"]), initial=0.0))
-    values["complementarity_residual"] = resid / scale
-    if resid > _COMPL_TOL * scale:
-        bad.append((Status.COMPLEMENTARITY_VIOLATED,
-                    f"complementarity residual max|force*gap| = {resid:.2e} > "
-                    f"{_COMPL_TOL:g} x the largest force"))
-    if float(np.min(rows["force"], initial=0.0)) < -1e-8 * scale:
-        bad.append((Status.MULTIPLIER_SIGN,
-                    f"a contact force is negative ({np.min(rows['force']):.2e})"))
+    failed, values["complementarity_residual"] = force_checks(rows["force"], rows["gap"])
+    bad += failed
     kappa = max(values["max_curvature_A"], values["max_curvature_B"], 1.0)
     tol = GAP_TOL_FACTOR * mesh ** 2 * kappa
     sol = state["sol"]

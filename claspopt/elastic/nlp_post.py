@@ -289,21 +289,29 @@ def _nodal_pressure(session: Any, c: dict[str, Any], on: np.ndarray, rod: str) -
     return float(np.max(per / length))
 
 
+def force_checks(force: np.ndarray, gap: np.ndarray) -> tuple[list[tuple], float]:
+    """Failed complementarity and force-sign checks of hard contact rows as ``(status,
+    message)`` pairs, and the complementarity residual relative to the largest force."""
+    bad: list[tuple] = []
+    scale = max(float(np.max(np.abs(force), initial=0.0)), 1e-12)
+    resid = float(np.max(np.abs(force * gap), initial=0.0))
+    if resid > _COMPL_TOL * scale:
+        bad.append((Status.COMPLEMENTARITY_VIOLATED,
+                    f"complementarity residual max|force*gap| = {resid:.2e} > "
+                    f"{_COMPL_TOL:g} x the largest force"))
+    if float(np.min(force, initial=0.0)) < -1e-8 * scale:
+        bad.append((Status.MULTIPLIER_SIGN,
+                    f"a contact force is negative ({np.min(force):.2e})"))
+    return bad, resid / scale
+
+
 def checks(session: Any, state: dict[str, Any], values: dict[str, Any]) -> list[tuple]:
     """Failed checks as ``(status, message)`` pairs (empty: all passed)."""
     bad: list[tuple] = []
     if session.compliant:
         return bad
     c = contacts(session, state)
-    scale = max(float(np.max(np.abs(c["raw"]), initial=0.0)), 1e-12)
-    resid = float(np.max(np.abs(c["raw"] * c["gap"]), initial=0.0))
-    if resid > _COMPL_TOL * scale:
-        bad.append((Status.COMPLEMENTARITY_VIOLATED,
-                    f"complementarity residual max|force*gap| = {resid:.2e} > "
-                    f"{_COMPL_TOL:g} x the largest force"))
-    if float(np.min(c["raw"], initial=0.0)) < -1e-8 * scale:
-        bad.append((Status.MULTIPLIER_SIGN,
-                    f"a contact force is negative ({np.min(c['raw']):.2e})"))
+    bad += force_checks(c["raw"], c["gap"])[0]
     kappa = max(values["max_curvature_A"], values["max_curvature_B"], 1.0)
     tol = GAP_TOL_FACTOR * session.mesh ** 2 * kappa
     wg = worst_curve_gap(state["sol"], session.diameters(state["sol"]), refine=8)
