@@ -3,7 +3,7 @@
 ``claspopt solve SCENE [--method M] [--set K=V ...] [--json]``  (SCENE: a path or a bundled name)
 ``claspopt list``  (the bundled scenes with their descriptions)
 ``claspopt describe SCENE [--method M] [--set K=V ...]``
-``claspopt reproduce [--out DIR] [--quick] [--jobs N] [--problems DIR]``
+``claspopt reproduce [--out DIR] [--quick | --full] [--jobs N] [--problems DIR]``
 ``claspopt sweep SCENE --grid KEY=START:STOP:N [...] --out FILE [--workers N] [--resume]``
 ``claspopt bench [--quick] [--out DIR] [--only NAME ...]``
 
@@ -49,7 +49,11 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("list", help="print the bundled scenes with their descriptions")
     p = sub.add_parser("reproduce", help="the main job: solve and summarise the bundled scenes")
     p.add_argument("--out", default="claspopt-report", help="output directory")
-    p.add_argument("--quick", action="store_true", help="a faster, coarser run")
+    level = p.add_mutually_exclusive_group()
+    level.add_argument("--quick", action="store_true", help="a faster, coarser run")
+    level.add_argument("--full", action="store_true",
+                       help="also the scenes of tier full and the models' full grids (the "
+                            "elastic clasp's five effect sets): about half an hour on 2 cores")
     p.add_argument("--jobs", type=int, default=None,
                    help="worker processes (default: one per core; 1: all in this process)")
     p.add_argument("--problems", default=None, help="directory of scenes (default: bundled)")
@@ -148,7 +152,9 @@ def _list() -> int:
     scenes = bundled_scenes()
     width = max(map(len, scenes))
     for name, path in scenes.items():
-        print(f"{name:<{width}}  {read_scene_file(path).get('description', '')}")
+        data = read_scene_file(path)
+        tier = "[tier full: reproduce --full] " if data.get("tier") == "full" else ""
+        print(f"{name:<{width}}  {tier}{data.get('description', '')}")
     return 0
 
 
@@ -163,7 +169,8 @@ def _run(args: argparse.Namespace) -> int:
         if args.jobs is not None and args.jobs < 1:
             raise UsageError(f"--jobs: got {args.jobs}, expected a positive integer")
         return reproduce(_output_dir(args.out), quick=args.quick, jobs=args.jobs,
-                         problems=Path(args.problems) if args.problems else None)
+                         problems=Path(args.problems) if args.problems else None,
+                         full=args.full)
     if args.command == "sweep":
         return _sweep(args)
     from .reporting.bench import run_bench

@@ -33,9 +33,13 @@ from .models import get_model
 from .spec import REQUIRED, ModelSpec, Param, SceneError, close_match, show
 
 __all__ = ["Param", "ModelSpec", "Scene", "SceneError", "load_scene", "parse_value",
-           "bundled_problems", "bundled_scenes"]
+           "bundled_problems", "bundled_scenes", "scene_tier", "TIERS"]
 
-TOP_LEVEL_KEYS = ("model", "method", "effects", "params", "options", "description")
+TOP_LEVEL_KEYS = ("model", "method", "effects", "params", "options", "description", "tier")
+#: the values of a scene file's ``tier``: ``"default"`` (solved by every ``claspopt
+#: reproduce``) or ``"full"`` (a scene of a minute or more, a hard case beyond the paper: solved
+#: by ``claspopt reproduce --full`` only; ``claspopt solve`` solves any scene)
+TIERS = ("default", "full")
 
 
 @dataclass(frozen=True)
@@ -201,6 +205,14 @@ def _validated(
     if spec.check is not None:
         spec.check(scene)
     return scene
+
+
+def scene_tier(data: Mapping[str, Any]) -> str:
+    """The ``tier`` of a scene file's data (:data:`TIERS`; default ``"default"``), checked."""
+    tier = data.get("tier", "default")
+    if tier not in TIERS:
+        raise SceneError(f"tier: got {show(tier)}, expected one of {', '.join(TIERS)}")
+    return str(tier)
 
 
 def bundled_problems() -> Path:
@@ -385,6 +397,7 @@ def load_scene(
     description = data.get("description", "")
     if not isinstance(description, str):
         raise SceneError(f"description: got {description!r}, expected a string")
+    scene_tier(data)
     return _validated(
         spec,
         method=data.get("method", spec.default_method),

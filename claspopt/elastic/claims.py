@@ -20,7 +20,8 @@ import numpy as np
 from ..claim import FAILS, HOLDS, NOT_CHECKABLE, Claim
 from .curves import curve_point, grid_points
 
-__all__ = ["CHECKS", "GRIDS", "GRIDDED", "curve_point", "SAME_DEG", "MONOTONE_SLACK_DEG", "ANGLE"]
+__all__ = ["CHECKS", "GRIDS", "GRIDDED", "curve_point", "DEFAULT_SETS", "reproduce_points",
+           "SAME_DEG", "MONOTONE_SLACK_DEG", "ANGLE"]
 
 #: the angle the verdicts use: theta where the surface gap first exceeds 0.01 D, what the
 #: paper's images show as touching (README: which angle); the extreme-contact angle, ill-
@@ -35,14 +36,22 @@ SAME_DEG = 5.0
 MONOTONE_SLACK_DEG = 0.1
 
 
-def _points(quick: bool) -> list[tuple]:
-    """The grid the checks share (:func:`claspopt.elastic.curves.grid_points`)."""
-    return grid_points(quick)
+#: the effect sets (the first of :data:`claspopt.elastic.curves.EFFECT_SETS`: Kirchhoff and
+#: + extensible) of the default ``reproduce``; ``reproduce --full`` draws all five
+DEFAULT_SETS = 2
+
+
+def reproduce_points(quick: bool, full: bool = False) -> list[tuple]:
+    """The grid the checks share (:func:`claspopt.elastic.curves.grid_points`): the first
+    :data:`DEFAULT_SETS` effect sets unless ``full`` (``reproduce --full``); the quick grid's
+    own sets with ``quick``."""
+    return [p for p in grid_points(quick)
+            if full or quick or p[0] == "cylinder" or p[1] < DEFAULT_SETS]
 
 
 #: the per-point work the checks share (see claspopt.capstan.claims.GRIDS); reproduce runs
 #: each point once (its study asks for the same points)
-GRIDS = {"curves": ("_points", "curve_point")}
+GRIDS = {"curves": ("reproduce_points", "curve_point")}
 
 
 _COMPUTED: dict[bool, list[Any]] = {}
@@ -53,7 +62,7 @@ def _evidence(quick: bool, evidence: Any) -> list[Any]:
     here once per process and shared by the three checks (``run_claims``)."""
     if evidence is None:
         if quick not in _COMPUTED:
-            _COMPUTED[quick] = [curve_point(p) for p in _points(quick)]
+            _COMPUTED[quick] = [curve_point(p) for p in reproduce_points(quick)]
         evidence = _COMPUTED[quick]
     return list(evidence)
 

@@ -33,14 +33,15 @@ CAPTIONS = {
 }
 
 
-def units(quick: bool) -> list[tuple[str, tuple, float]]:
+def units(quick: bool, full: bool = False) -> list[tuple[str, tuple, float]]:
     """The claims' grid of curves (the same tasks as the claims step plans, so that
-    ``reproduce`` computes each curve once) and one contact set."""
-    from .curves import grid_points
+    ``reproduce`` computes each curve once; all five effect sets with ``full``) and one
+    contact set."""
+    from .claims import reproduce_points
 
     out: list[tuple[str, tuple, float]] = [
         ("claspopt.reporting.claims:grid_point", ("claspopt.elastic.claims", "curve_point", p),
-         3.0 if p[0] == "cylinder" else 20.0) for p in grid_points(quick)]
+         3.0 if p[0] == "cylinder" else 20.0) for p in reproduce_points(quick, full)]
     out.append(("contact_set", (), 5.0))
     return out
 

@@ -78,7 +78,7 @@ class _Table:
                  "|---|---|---|---|---|"]
         lines += [f"| {n} | {r['text']} | {r['units']} | {r['wall']:.1f} | {r['cpu']:.1f} |"
                   for n, r in self.rows.items()]
-        mode = "--quick" if run.quick else "default"
+        mode = "--quick" if run.quick else "--full" if run.full else "default"
         lines.append(f"| **total** | {mode} run, {jobs} worker process"
                      f"{'es' if jobs > 1 else ''} | {sum(r['units'] for r in self.rows.values())}"
                      f" | **{wall:.1f}** (the run) | **{cpu:.1f}** (all processes) |")
@@ -126,13 +126,19 @@ def _finisher(run: Run, plan: list[tuple[Step, list]], table: _Table):
 
 
 def reproduce(out: Path, quick: bool = False, problems: Path | None = None,
-              jobs: int | None = None) -> int:
+              jobs: int | None = None, full: bool = False) -> int:
     """Run every step into ``out`` in ``jobs`` worker processes (default: one per core;
-    1: all in this process); print the timing table. Returns the exit status."""
+    1: all in this process); print the timing table. Returns the exit status.
+
+    ``full``: also the scenes of tier ``full`` and the models' full grids (the elastic clasp's
+    five effect sets instead of two); ``quick``: coarser figures and the claims' quick
+    checks. At most one of them."""
+    if quick and full:
+        raise ValueError("reproduce: quick and full exclude each other")
     t0, c0 = time.perf_counter(), _cpu_all()
     jobs = default_jobs() if jobs is None else jobs
     out.mkdir(parents=True, exist_ok=True)
-    run = Run(out, quick, problems or bundled_problems())
+    run = Run(out, quick, problems or bundled_problems(), full)
     all_steps = steps()
     table = _Table([s.name for s in all_steps])
     plan = [(s, s.plan(run)) for s in all_steps[:-1]]  # every plan first: errors before work

@@ -18,7 +18,7 @@ from typing import Any, NamedTuple
 from ..scene import SceneError
 from .runner import Done, Task
 
-__all__ = ["Run", "Step", "BUILTIN_STEPS", "REPRODUCE_BENCHES", "SUMMARY_KEYS"]
+__all__ = ["Run", "Step", "level_kwargs", "BUILTIN_STEPS", "REPRODUCE_BENCHES", "SUMMARY_KEYS"]
 
 _HERE = "claspopt.reporting.steps"
 
@@ -33,12 +33,23 @@ SUMMARY_KEYS = {
 
 
 class Run(NamedTuple):
-    """What a step needs to know about the run: output directory, ``--quick`` and the
-    directory of scenes."""
+    """What a step needs to know about the run: output directory, ``--quick``, the directory
+    of scenes and ``--full`` (the scenes of tier ``full`` and the models' full grids, see
+    :func:`level_kwargs`)."""
 
     out: Path
     quick: bool
     problems: Path
+    full: bool = False
+
+
+def level_kwargs(fn: Any, run: Run) -> dict[str, Any]:
+    """``{"full": run.full}`` if ``fn`` (a claims module's grid-points function or a study's
+    ``units``) takes a ``full`` argument, else ``{}``: a model opts into a larger grid for
+    ``reproduce --full`` by accepting it; everything else sees only ``quick``."""
+    import inspect
+
+    return {"full": run.full} if "full" in inspect.signature(fn).parameters else {}
 
 
 class Step(NamedTuple):
@@ -65,14 +76,22 @@ def solve_scene(path: str) -> dict[str, Any]:
     return {"scene": Path(path).stem, **res.to_dict()}
 
 
-def _plan_scenes(run: Run) -> list[Task]:
-    from ..scene import read_scene_file
+def _tier_scenes(run: Run) -> tuple[list[Path], list[Path]]:
+    """The scene files this run solves, and those of tier ``full`` it leaves to ``--full``."""
+    from ..scene import read_scene_file, scene_tier
 
     files = sorted(run.problems.glob("*.toml"))
     if not files:
         raise SceneError(f"no scenes (*.toml) found in {str(run.problems)!r}")
+    left = [f for f in files if not run.full and scene_tier(read_scene_file(f)) == "full"]
+    return [f for f in files if f not in left], left
+
+
+def _plan_scenes(run: Run) -> list[Task]:
+    from ..scene import read_scene_file
+
     tasks = []
-    for f in files:
+    for f in _tier_scenes(run)[0]:
         method = str(read_scene_file(f).get("method", "shooting"))
         tasks.append(Task(f"{_HERE}:solve_scene", (str(f),), _SCENE_COST.get(method, 1.0)))
     return tasks
@@ -92,8 +111,10 @@ def _finish_scenes(run: Run, done: list[Done]) -> str:
                      f"{r['wall_time_s'] * 1e3:.2f} | {vals} |")
     (run.out / "summary.md").write_text("\n".join(lines) + "\n")
     failed = [r["scene"] for r in rows if not r["success"]]
+    left = _tier_scenes(run)[1]
     return (f"{len(rows)} bundled scenes solved, {len(failed)} failed"
-            + (f": {', '.join(failed)}" if failed else ""))
+            + (f": {', '.join(failed)}" if failed else "")
+            + (f"; {len(left)} of tier full left to --full" if left else ""))
 
 
 # ----------------------------------------------------------------------- figures
@@ -188,7 +209,8 @@ def _claims_plan(run: Run) -> list[Task]:
         mod = __import__(modules[model], fromlist=["_"])
         gridded = getattr(mod, "GRIDDED", {})
         for grid, (points, evaluate, *group) in getattr(mod, "GRIDS", {}).items():
-            for j, point in enumerate(getattr(mod, points)(run.quick)):
+            points_fn = getattr(mod, points)
+            for j, point in enumerate(points_fn(run.quick, **level_kwargs(points_fn, run))):
                 key = getattr(mod, group[0])(point) if group else j
                 tasks.append(Task("claspopt.reporting.claims:grid_point",
                                   (modules[model], evaluate, point), _GRID_COST.get(grid, 5.0),

@@ -9,13 +9,14 @@ the page), without any change to the reporting code. A study module exposes
 
 ``TITLE``
     optional: the step's name in the timing table (default: the module's name);
-``units(quick: bool) -> list[tuple[str, tuple, float]]``
-    the units of work: ``(function, args, cost)`` with ``function`` the name of a function of
-    the module (or a full ``"module:function"``, e.g. the claims' ``grid_point``: a unit
-    identical to another step's, same function and arguments, runs once and both steps get
-    its value, see :func:`claspopt.reporting.runner.run_tasks`), ``args`` picklable,
-    ``cost`` an estimate in seconds (only to start the longest
-    work first). Each ``function(*args)`` runs in a worker process and returns picklable data
+``units(quick: bool[, full: bool]) -> list[tuple[str, tuple, float]]``
+    the units of work (a study that accepts ``full`` gets ``True`` under ``reproduce
+    --full``, for its larger grid): ``(function, args, cost)`` with ``function`` the name of
+    a function of the module (or a full ``"module:function"``, e.g. the claims'
+    ``grid_point``: a unit identical to another step's, same function and arguments, runs
+    once and both steps get its value, see :func:`claspopt.reporting.runner.run_tasks`),
+    ``args`` picklable, ``cost`` an estimate in seconds (only to start the longest work
+    first). Each ``function(*args)`` runs in a worker process and returns picklable data
     (numbers, lists, dicts, arrays); units are independent of each other;
 ``finish(out: Path, quick: bool, values: list) -> str``
     runs in the main process once all units are done, with their values in the order of
@@ -37,7 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from .runner import Done, Task
-from .steps import Run, Step
+from .steps import Run, Step, level_kwargs
 
 __all__ = ["study_modules", "study_steps", "study_captions"]
 
@@ -56,7 +57,7 @@ def _step(model: str, module: str) -> Step:
 
     def plan(run: Run) -> list[Task]:
         return [Task(fn if ":" in fn else f"{module}:{fn}", tuple(args), float(cost))
-                for fn, args, cost in mod.units(run.quick)]
+                for fn, args, cost in mod.units(run.quick, **level_kwargs(mod.units, run))]
 
     def finish(run: Run, done: list[Done]) -> str:
         return mod.finish(Path(run.out), run.quick, [d.value for d in done])

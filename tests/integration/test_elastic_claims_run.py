@@ -16,7 +16,7 @@ pytestmark = pytest.mark.slow
 
 @pytest.fixture(scope="module")
 def evidence():
-    return [claims.curve_point(p) for p in claims._points(True)]
+    return [claims.curve_point(p) for p in claims.reproduce_points(True)]
 
 
 @pytest.mark.parametrize("check", claims.CHECKS, ids=lambda c: c.__name__)

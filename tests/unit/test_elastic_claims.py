@@ -57,9 +57,16 @@ def test_rod_on_cylinder_verdict_compares_the_image_angle_with_phi() -> None:
 
 
 def test_grid_points_cover_every_configuration_and_the_cylinders() -> None:
-    pts = claims._points(False)
+    pts = claims.reproduce_points(False, full=True)
     assert len(pts) == len(CONFIGS) * len(EFFECT_SETS) + 2
     assert {p[1] for p in pts if p[0] == "cylinder"} == {2.0, 14.0}
+    default = claims.reproduce_points(False)
+    assert len(default) == len(CONFIGS) * claims.DEFAULT_SETS + 2
+    assert {p[1] for p in default if p[0] != "cylinder"} == set(range(claims.DEFAULT_SETS))
+    # the study plans exactly the claims' points (one computation per curve in reproduce)
+    for full in (False, True):
+        planned = [u[1][2] for u in study.units(False, full) if u[0].endswith(":grid_point")]
+        assert planned == claims.reproduce_points(False, full)
 
 
 def test_study_finish_writes_its_files(tmp_path: Path) -> None:

@@ -1,0 +1,66 @@
+"""``reproduce`` and ``reproduce --full``: which scenes and which grid points each plans."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from claspopt.cli import main
+from claspopt.elastic import claims as ec
+from claspopt.reporting.reproduce import reproduce
+from claspopt.reporting.steps import Run, _claims_plan, _plan_scenes, level_kwargs
+from claspopt.reporting.studies import study_steps
+from claspopt.scene import SceneError, bundled_problems, load_scene, read_scene_file
+
+SCENE = {"model": "ideal_clasp", "params": {"theta_A_deg": 40.0, "theta_B_deg": 30.0}}
+
+
+def test_tier_is_checked() -> None:
+    assert load_scene({**SCENE, "tier": "full"}).method == "shooting"
+    with pytest.raises(SceneError, match="tier: got 'fast', expected one of default, full"):
+        load_scene({**SCENE, "tier": "fast"})
+    with pytest.raises(SceneError, match="tier"):
+        load_scene({**SCENE, "tier": 3})
+
+
+def _scene_names(full: bool) -> set[str]:
+    return {Path(t.args[0]).stem for t in _plan_scenes(Run(None, False, bundled_problems(), full))}
+
+
+def test_full_scenes_are_left_to_full() -> None:
+    files = sorted(bundled_problems().glob("*.toml"))
+    full_tier = {f.stem for f in files if read_scene_file(f).get("tier") == "full"}
+    assert full_tier, "the bundled hard elastic cases are of tier full"
+    assert _scene_names(True) == {f.stem for f in files}
+    assert _scene_names(False) == {f.stem for f in files} - full_tier
+
+
+def test_elastic_grid_by_level() -> None:
+    def curves(run: Run) -> list[tuple]:
+        return [t.args[2] for t in _claims_plan(run)
+                if t.fn.endswith(":grid_point") and t.args[0] == "claspopt.elastic.claims"]
+
+    default, full = curves(Run(None, False, None)), curves(Run(None, False, None, True))
+    assert default == ec.reproduce_points(False) and full == ec.reproduce_points(False, True)
+    assert len(full) > len(default)
+    # the study plans the same points as the claims: each curve is computed once
+    study = next(s for s in study_steps() if "elastic clasp" in s.name)
+    for run, pts in ((Run(None, False, None), default), (Run(None, False, None, True), full)):
+        planned = [t.args[2] for t in study.plan(run) if t.fn.endswith(":grid_point")]
+        assert planned == pts
+
+
+def test_level_kwargs_only_for_functions_that_take_full() -> None:
+    run = Run(None, False, None, True)
+    assert level_kwargs(ec.reproduce_points, run) == {"full": True}
+    assert level_kwargs(lambda quick: None, run) == {}
+
+
+def test_quick_and_full_exclude_each_other(tmp_path: Path, capsys) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(["reproduce", "--quick", "--full", "--out", str(tmp_path / "r")])
+    assert exc.value.code == 2
+    assert "not allowed with argument" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="exclude each other"):
+        reproduce(tmp_path / "r", quick=True, full=True)
