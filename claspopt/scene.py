@@ -30,16 +30,12 @@ from pathlib import Path
 from typing import Any
 
 from .models import get_model
-from .spec import REQUIRED, ModelSpec, Param, SceneError, close_match, show
+from .spec import REQUIRED, TIERS, ModelSpec, Param, SceneError, close_match, scene_tier, show
 
 __all__ = ["Param", "ModelSpec", "Scene", "SceneError", "load_scene", "parse_value",
            "bundled_problems", "bundled_scenes", "scene_tier", "TIERS"]
 
 TOP_LEVEL_KEYS = ("model", "method", "effects", "params", "options", "description", "tier")
-#: the values of a scene file's ``tier``: ``"default"`` (solved by every ``claspopt
-#: reproduce``) or ``"full"`` (a scene of a minute or more, a hard case beyond the paper: solved
-#: by ``claspopt reproduce --full`` only; ``claspopt solve`` solves any scene)
-TIERS = ("default", "full")
 
 
 @dataclass(frozen=True)
@@ -205,14 +201,6 @@ def _validated(
     if spec.check is not None:
         spec.check(scene)
     return scene
-
-
-def scene_tier(data: Mapping[str, Any]) -> str:
-    """The ``tier`` of a scene file's data (:data:`TIERS`; default ``"default"``), checked."""
-    tier = data.get("tier", "default")
-    if tier not in TIERS:
-        raise SceneError(f"tier: got {show(tier)}, expected one of {', '.join(TIERS)}")
-    return str(tier)
 
 
 def bundled_problems() -> Path:

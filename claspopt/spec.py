@@ -21,7 +21,7 @@ if TYPE_CHECKING:  # annotations only: a Scene is what ``ModelSpec.check`` recei
     from .scene import Scene
 
 __all__ = ["Param", "ModelSpec", "SceneError", "REQUIRED", "close_match", "show", "SCALE_MIN",
-           "SCALE_MAX", "MIN_ANGLE_DEG", "check_opening_angles"]
+           "SCALE_MAX", "MIN_ANGLE_DEG", "check_opening_angles", "TIERS", "scene_tier"]
 
 #: bounds on a dimensional scale (a diameter, a tension): the models are scale-free, but the
 #: outputs multiply and divide the scales (pressures ~ T/D, curvatures ~ 1/D, squares in the
@@ -194,3 +194,17 @@ class ModelSpec:
             + ", ".join(p.name for p in self.params)
             + close_match(name, (p.name for p in self.params))
         )
+
+
+#: the values of a scene file's ``tier``: ``"default"`` (solved by every ``claspopt
+#: reproduce``) or ``"full"`` (a scene of a minute or more, a hard case beyond the paper: solved
+#: by ``claspopt reproduce --full`` only; ``claspopt solve`` solves any scene)
+TIERS = ("default", "full")
+
+
+def scene_tier(data: Mapping[str, Any]) -> str:
+    """The ``tier`` of a scene file's data (:data:`TIERS`; default ``"default"``), checked."""
+    tier = data.get("tier", "default")
+    if tier not in TIERS:
+        raise SceneError(f"tier: got {show(tier)}, expected one of {', '.join(TIERS)}")
+    return str(tier)

@@ -24,7 +24,8 @@ MAX_FUNCTION = 80
 MAX_MODULE = 400
 #: the model packages (each one room: it may import numerics/, the leaf modules and another
 #: model's physics modules, never another model's method modules)
-MODEL_PACKAGES = ("claspopt.clasp", "claspopt.capstan", "claspopt.rod")
+MODEL_PACKAGES = ("claspopt.clasp", "claspopt.capstan", "claspopt.rod", "claspopt.elastic",
+                  "claspopt.elastic_capstan")
 
 
 def _modules() -> dict[str, Path]:
