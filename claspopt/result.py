@@ -210,11 +210,7 @@ class Result:
         if not self.success:
             return
         bad = [k for k, v in self.values.items() if isinstance(v, float) and not math.isfinite(v)]
-        bad += [
-            k
-            for k, v in self.arrays.items()
-            if np.issubdtype(np.asarray(v).dtype, np.number) and not np.all(np.isfinite(v))
-        ]
+        bad += _non_finite_arrays(self.arrays)
         if bad:
             self.success = False
             self.status = Status.NON_FINITE_OUTPUT
@@ -259,6 +255,39 @@ class Result:
             text = f"{v:.12g}" if isinstance(v, float) else str(v)
             lines.append(f"  {k:<{width}}  {text}")
         return "\n".join(lines)
+
+
+def _finite_array(v: Any) -> bool:
+    """Whether a numeric array holds no NaN or infinity (non-numeric arrays: True).
+
+    A float array whose sum is finite has no NaN or infinity (they propagate through the
+    sum); only when the sum is not finite (a non-finite entry, or an overflow of finite
+    ones) are the entries tested one by one. One reduction instead of three passes."""
+    a = v if isinstance(v, np.ndarray) else np.asarray(v)
+    kind = a.dtype.kind
+    if kind in "biu":
+        return True
+    if kind == "f" and math.isfinite(a.sum()):
+        return True
+    return kind not in "fcm" or bool(np.isfinite(a).all())
+
+
+def _non_finite_arrays(arrays: Mapping[str, Any]) -> list[str]:
+    """The names of the arrays holding a NaN or infinity. Arrays that are views of one float
+    buffer (a method that writes all its arrays into one) are covered by one finite sum of
+    that buffer; only if it is not finite is each view tested on its own."""
+    bad, bases = [], {}
+    with np.errstate(over="ignore", invalid="ignore"):  # the sums of a non-finite array
+        for k, v in arrays.items():
+            base = v.base if isinstance(v, np.ndarray) else None
+            if isinstance(base, np.ndarray) and base.dtype.kind == "f":
+                if id(base) not in bases:
+                    bases[id(base)] = math.isfinite(base.sum())
+                if bases[id(base)]:
+                    continue
+            if not _finite_array(v):
+                bad.append(k)
+    return bad
 
 
 def _jsonable(v: Any) -> Any:

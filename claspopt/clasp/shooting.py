@@ -17,38 +17,20 @@ Two parametrisations of the same EQT ODE system (option ``parametrisation``):
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator, Mapping
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ..result import Result, SolverError, Status
 from ..scene import Scene
 from . import geometry as G
-from .kinematics import INTEGRANDS, ClaspHalves, profile_maxima, quadrature
+from .kinematics import ClaspHalves, profile_maxima, quadrature
 from .ode import rhs, solve_arclength
+from .shooting_arrays import add_arrays, grid
 
 # ClaspHalves and quadrature live in .kinematics (shared with the capstan); they are
 # re-exported because the shooting is their first user (claspopt.clasp.bench imports them here)
 __all__ = ["solve", "ClaspHalves", "quadrature", "scalar_values", "closure"]
 
-
-
-def _grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
-    """Geometry and cumulative integrals on a grid ordered by increasing u (D = 1): the
-    :data:`geometry.OUTPUTS` and ``cum_<integrand>`` as rows of one matrix (two
-    concatenations instead of one per key)."""
-    nb = n_points // 2 + 1
-    na = n_points - nb + 1
-    parts = []
-    for series, n, base in ((h.B, nb, np.zeros(4)), (h.A, na, h.B.total())):
-        t = np.linspace(series.t0, series.t1, n)
-        cum = series.cumulative_uniform(n) + base[:, None]
-        parts.append(np.vstack([G.evaluate_matrix(series.half, t, h.p, h.q), cum]))
-    # drop the duplicated point u = 1/2
-    rows = np.hstack([parts[0], parts[1][:, 1:]])
-    names = (*G.OUTPUTS, *(f"cum_{k}" for k in INTEGRANDS))
-    return dict(zip(names, rows, strict=True))
 
 
 def _max_profiles(h: ClaspHalves) -> np.ndarray:
@@ -168,7 +150,7 @@ def solve(scene: Scene) -> Result:
         halves = quadrature(thA, thB, opts["rtol"], supplements=(eA, eB))
         values = _series_values(halves, thA, D, TA, TB)
         stats = {"chebyshev_degree": halves.degree}
-        g = _grid(halves, opts["n_points"]) if opts["arrays"] else None
+        g = grid(halves, opts["n_points"]) if opts["arrays"] else None
         X_A, X_B = halves.totals[2:]
         apex = 0.0
     # a diagnostic in stats (values are the outputs every method of the model reports)
@@ -188,35 +170,8 @@ def solve(scene: Scene) -> Result:
                  params=dict(prm), success=ok, status=status, message=msg,
                  values=values, stats=stats)
     if g is not None:
-        _add_arrays(res, g, D, TA, TB, rho, prm["strand_length"], thA, thB, eA)
+        add_arrays(res, g, D, TA, TB, rho, prm["strand_length"], thA, thB, eA)
     return res
-
-
-def _add_arrays(res: Result, g: dict, D: float, TA: float, TB: float, rho: float,
-                strand: float, thA: float, thB: float, eA: float) -> None:
-    """Grid diagnostics, arrays and interpolants from the grid ``g`` (D = 1) into ``res``."""
-    tot = g["cum_dsA_dt"][-1], g["cum_dsB_dt"][-1], g["cum_dxA_dt"][-1], g["cum_dxB_dt"][-1]
-    s_A = g["cum_dsA_dt"]  # from A's apex (u = 0)
-    s_B = tot[1] - g["cum_dsB_dt"]  # from B's apex (u = 1)
-    x_B = tot[3] - g["cum_dxB_dt"]  # x_B = 0 at B's apex
-    x_A = np.sin(thA / 2) + tot[2] - g["cum_dxA_dt"]
-    y, z = g["y"], g["z"]
-    # invariants along the solution, from the *integrated* x-coordinates
-    dx = x_A - x_B
-    p = np.sin(eA / 2)
-    fx = np.sin(np.arctan2(y, dx)) + (TB / TA) * np.sin(np.arctan2(z, dx))
-    res.values.update({
-        "theta_A_end_deg": float(np.degrees(np.pi - 2 * np.arctan2(y[-1], dx[-1]))),
-        "theta_B_end_deg": float(np.degrees(np.pi - 2 * np.arctan2(z[0], dx[0]))),
-        "chord_length_error": float(np.max(np.abs(np.sqrt(dx**2 + y**2 + z**2) - 1.0))),
-        "x_force_error": float(np.max(np.abs(fx - p)) / p),
-    })
-    res.arrays = _arrays(D, TA, TB, rho, strand, thA, thB, u=g["u"], s_A=s_A * D,
-                         s_B=s_B * D, x_A=x_A * D, y=y * D, x_B=x_B * D, z=z * D,
-                         kappa_A=g["kappa_A"] / D, kappa_B=g["kappa_B"] / D,
-                         beta_A=g["beta_A"], beta_B=g["beta_B"],
-                         lam_A=TA * g["lam_A"] / D, lam_B=TB * g["lam_B"] / D)
-    res.interpolants = _interpolants(res.arrays)
 
 
 def _arclength_grid(thA: float, thB: float, rtol: float, n_points: int):
@@ -251,88 +206,3 @@ def _arclength_grid(thA: float, thB: float, rtol: float, n_points: int):
     }
     # x_A at u=1 is sin(theta_A/2) + tot - cum: consistent with xa since xa(s=0)=sin(thA/2)
     return g, {"ode_steps": int(sol.t.size), "ode_rhs_evals": int(sol.nfev)}
-
-
-#: 19 points of a straight strand from its outer end (1) to the touch-down (0, excluded)
-_STRAND = np.linspace(1.0, 0.0, 20)[:-1]
-
-
-def _arrays(D, TA, TB, rho, strand, thA, thB, **a) -> dict[str, np.ndarray]:
-    """Half-segment arrays plus the rebuilt four segments, contact line and contact set."""
-    out = {
-        "u": a["u"],
-        "s_A": a["s_A"], "s_B": a["s_B"],
-        "curvature_A": a["kappa_A"], "curvature_B": a["kappa_B"],
-        "beta_A": a["beta_A"], "beta_B": a["beta_B"],
-        "line_pressure_A": a["lam_A"], "line_pressure_B": a["lam_B"],
-    }
-    zeros = np.zeros_like(a["u"])
-    rA = np.stack([a["x_A"], a["y"], zeros], axis=1)  # segment A+, by increasing u
-    rB = np.stack([a["x_B"], zeros, a["z"]], axis=1)  # segment B+
-    out["chord_A"], out["chord_B"] = rA, rB
-    mirror_y, mirror_z = np.array([1, -1, 1]), np.array([1, 1, -1])
-    # full centrelines: strand -> touch-down (+) -> apex -> touch-down (-) -> strand
-    dirA = np.array([-np.cos(thA / 2), np.sin(thA / 2), 0.0])
-    dirB = np.array([np.cos(thB / 2), 0.0, np.sin(thB / 2)])
-    segA = rA[::-1]  # from A's touch-down (u=1) down to apex (u=0)
-    tdA = rA[-1]
-    strand_s = strand * _STRAND  # arc length along a straight strand, outer end first
-    stA = tdA + np.outer(strand_s, dirA)
-    fullA = np.vstack([stA, segA, (segA * mirror_y)[::-1][1:], (stA * mirror_y)[::-1]])
-    sA = a["s_A"]
-    sfullA = np.concatenate([sA[-1] + strand_s, sA[::-1], -sA[1:], -(sA[-1] + strand_s)[::-1]])
-    segB = rB  # from B's touch-down (u=0) to apex (u=1)
-    tdB = rB[0]
-    stB = tdB + np.outer(strand_s, dirB)
-    fullB = np.vstack([stB, segB, (segB * mirror_z)[::-1][1:], (stB * mirror_z)[::-1]])
-    sB = a["s_B"]
-    sfullB = np.concatenate([sB[0] + strand_s, sB, -sB[::-1][1:], -(sB[0] + strand_s)[::-1]])
-    out["centreline_A"], out["arc_A"] = fullA, sfullA
-    out["centreline_B"], out["arc_B"] = fullB, sfullB
-    # the contact line: chord points dividing each chord in the ratio R_A : R_B
-    pp = rA + rho * (rB - rA)  # A+ B+
-    pm = rA + rho * (rB * mirror_z - rA)  # A+ B-
-    mp = rA * mirror_y + rho * (rB - rA * mirror_y)  # A- B+
-    mm = rA * mirror_y + rho * (rB * mirror_z - rA * mirror_y)  # A- B-
-    # loop: A+B+ (u 1->0), A-B+ (0->1), A-B- (1->0), A+B- (0->1), closed
-    out["contact_line"] = np.vstack([pp[::-1], mp[1:], mm[::-1][1:], pm[1:]])
-    sa, sb = a["s_A"], a["s_B"]
-    out["contact_set"] = np.vstack([
-        np.stack([sa, sb], 1)[::-1], np.stack([-sa, sb], 1)[1:],
-        np.stack([-sa, -sb], 1)[::-1][1:], np.stack([sa, -sb], 1)[1:],
-    ])
-    return out
-
-
-class _LazySplines(Mapping):
-    """Cubic-spline interpolants, each built on first access (they cost more than the solve)."""
-
-    def __init__(self, factories: dict[str, Callable[[], CubicSpline]]):
-        self._factories = factories
-        self._built: dict[str, CubicSpline] = {}
-
-    def __getitem__(self, key: str) -> CubicSpline:
-        if key not in self._built:
-            self._built[key] = self._factories[key]()
-        return self._built[key]
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._factories)
-
-    def __len__(self) -> int:
-        return len(self._factories)
-
-
-def _interpolants(arr: dict[str, np.ndarray]) -> Mapping[str, CubicSpline]:
-    """Cubic-spline interpolants of the per-tube profiles against arc length from the apex:
-    ``curvature_A(s_A)``, ``beta_A``, ``line_pressure_A``, the same for B, ``s_B_of_s_A``.
-    Outside the sampled range (0 <= s <= the contact half-length) they return NaN: the
-    profiles are not defined beyond touch-down, and a spline would extrapolate wildly."""
-    sA, sB = arr["s_A"], arr["s_B"][::-1]
-    fac: dict[str, Callable[[], CubicSpline]] = {}
-    for key in ("curvature", "beta", "line_pressure"):
-        fac[f"{key}_A"] = lambda k=key: CubicSpline(sA, arr[f"{k}_A"], extrapolate=False)
-        fac[f"{key}_B"] = lambda k=key: CubicSpline(sB, arr[f"{k}_B"][::-1],
-                                                    extrapolate=False)
-    fac["s_B_of_s_A"] = lambda: CubicSpline(sA, arr["s_B"], extrapolate=False)
-    return _LazySplines(fac)

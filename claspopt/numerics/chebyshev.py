@@ -139,5 +139,6 @@ def tail_and_scale(coef: np.ndarray, axis: int = -1, count: int = 3
     when ``tail <= rtol * scale`` (the neglected and aliased coefficients are of the size of
     the last ones)."""
     a = np.abs(coef)
-    tail = np.take(a, np.arange(a.shape[axis] - count, a.shape[axis]), axis=axis)
-    return tail.max(axis=axis), a.max(axis=axis)
+    last = [slice(None)] * a.ndim
+    last[axis] = slice(a.shape[axis] - count, None)  # a view: no copy (np.take makes one)
+    return a[tuple(last)].max(axis=axis), a.max(axis=axis)
