@@ -116,6 +116,7 @@ CAPSTAN = ModelSpec(
     },
     check=_check,
     claims="claspopt.capstan.claims",
-    benches=("claspopt.capstan.bench",),
+    # cost_growth (claspopt.bench_growth) covers every model; it is registered here, once
+    benches=("claspopt.capstan.bench", "claspopt.bench_growth"),
 )
 

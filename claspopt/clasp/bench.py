@@ -248,3 +248,67 @@ BENCHES["clasp_shooting_speed"] = BenchSection(
              Column("ratio", "ratio", ".1f"), Column("goal", "goal")),
     notes=_speed_notes,
 )
+
+
+# ------------------------------------------------------------- cost growth (issue 12, item 5)
+def growth_cases(quick: bool) -> list:
+    """The ideal clasp's :class:`~claspopt.numerics.growth.GrowthCase` rows of the
+    ``cost_growth`` section: the shooting's quadrature step against the Chebyshev degree,
+    ``solve()`` with arrays against the output points, the batch against the grid points,
+    and the NLP's levels (nodes) from the scaling bench's one run."""
+    from ..api import solve
+    from ..batch import solve_batch
+    from ..numerics.chebyshev import first_kind_operators
+    from ..numerics.growth import GrowthCase
+    from ..scene import load_scene
+    from . import geometry as G
+    from .bench_nlp import measure_scaling
+
+    eA, eB = G.supplement(46.5), G.supplement(27.0)
+
+    def step(n: int):
+        def call() -> None:
+            v = G.samples(n, eA, eB)
+            first_kind_operators(n)[0] @ v[:16 * (n + 1)].reshape(2, n + 1, 8)
+        return call
+
+    def arrays(n: int):
+        scene = load_scene({"model": "ideal_clasp", "params": {"theta_A_deg": 46.5,
+                                                               "theta_B_deg": 27.0},
+                            "options": {"shooting": {"n_points": n}}})
+        return lambda: solve(scene)
+
+    batch_scene = load_scene({"model": "ideal_clasp", "params": {"theta_A_deg": 90.0,
+                                                                 "theta_B_deg": 90.0},
+                              "options": {"shooting": {"arrays": False}}})
+    sample = np.random.default_rng(12).uniform(1.0, 179.0, size=(8000, 2))
+
+    def batch(n: int):
+        return lambda: solve_batch(batch_scene, theta_A_deg=sample[:n, 0],
+                                   theta_B_deg=sample[:n, 1])
+
+    def nlp_levels(key: str):
+        def measured():
+            if "levels" not in cache:
+                cache["levels"] = measure_scaling(True).rows
+            lv = cache["levels"]
+            return [r["nodes"] for r in lv], [r[key] for r in lv]
+        return measured
+
+    cache: dict = {}
+    return [
+        GrowthCase("ideal_clasp", "shooting: one quadrature step", "Chebyshev degree",
+                   (16, 32, 64, 128, 256), step, repeat=7, min_time=0.02,
+                   note="sampling (one CasADi call) + coefficients"),
+        GrowthCase("ideal_clasp", "shooting: solve() with arrays", "output points",
+                   (101, 201, 401, 801), arrays, repeat=7, min_time=0.02,
+                   note="(46.5, 27) deg, degree fixed by rtol 1e-13"),
+        GrowthCase("ideal_clasp", "shooting: solve_batch, scalars", "grid points",
+                   (250, 1000, 4000) if quick else (500, 2000, 8000), batch, repeat=1,
+                   note="random points in [1, 179]^2 deg, nested"),
+        GrowthCase("ideal_clasp", "nlp: solve per mesh level", "nodes",
+                   measured=nlp_levels("solve_time_s"),
+                   note="levels of one node_node run (clasp_nlp_scaling, quick mesh)"),
+        GrowthCase("ideal_clasp", "nlp: build per mesh level", "nodes",
+                   measured=nlp_levels("build_time_s"), note="the same run"),
+    ]

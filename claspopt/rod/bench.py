@@ -284,3 +284,26 @@ BENCHES: dict[str, BenchSection] = {"rod_on_cylinder": BenchSection(
     figures=(Figure("rod_bench.png", "rod bench", panels=_panels),),
     accuracy=_accuracy,
 )}
+
+
+# ------------------------------------------------------------- cost growth (issue 12, item 5)
+def growth_cases(quick: bool) -> list:
+    """The rod's rows of the ``cost_growth`` section: ``solve()`` of a cached build at the
+    single load against the mesh intervals, for the collocation and the complementarity."""
+    from ..api import solve
+    from ..numerics.growth import GrowthCase
+
+    def call(method: str):
+        def make(n: int):
+            sc = _scene(method, n_intervals=n)
+            return lambda: solve(sc, throw=False)
+        return make
+
+    return [
+        GrowthCase("rod_on_cylinder", "collocation: solve() of a cached build",
+                   "collocation intervals", (10, 20, 40, 80), call("collocation"), repeat=1,
+                   note=f"f_z = {SINGLE_LOAD}, d = 4"),
+        GrowthCase("rod_on_cylinder", "complementarity: solve() of a cached build",
+                   "intervals", (50, 100, 200), call("complementarity"), repeat=1,
+                   note=f"f_z = {SINGLE_LOAD}, d = 2"),
+    ]
