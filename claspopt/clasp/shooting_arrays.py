@@ -103,6 +103,7 @@ def grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
     cum[:, nb:] = (cumulative_matrix(h.A.degree, na) @ h.A.coef).T[:, 1:] + h.B.total()[:, None]
     out = dict(zip(GRID_ROWS, rows, strict=True))
     out.update(zip((f"cum_{k}" for k in INTEGRANDS), cum, strict=True))
+    out.update(rows=rows, cum=cum)  # the same, as matrices (for add_arrays)
     return out
 
 
@@ -111,7 +112,8 @@ def grid(h: ClaspHalves, n_points: int) -> dict[str, np.ndarray]:
 #: per-tube arrays are copied as they are (into the one buffer, see :func:`add_arrays`)
 _PLAIN = ("u", "s_A", "s_B", "curvature_A", "curvature_B", "beta_A", "beta_B",
           "line_pressure_A", "line_pressure_B")
-_SRC = ("x_A", "y", "x_B", "z", "cx", "cy", "cz", *_PLAIN)
+_SRC = ("s_A", "s_B", "x_A", "x_B", "y", "z", "u", "curvature_A", "curvature_B", "beta_A",
+        "beta_B", "line_pressure_A", "line_pressure_B", "cx", "cy", "cz")
 _NS = STRAND.size
 #: the assembled outputs and their shapes' trailing size (1: a 1-D array)
 _ASSEMBLED = (*((k, 1) for k in _PLAIN), ("chord_A", 3), ("chord_B", 3),
@@ -122,7 +124,7 @@ _ASSEMBLED = (*((k, 1) for k in _PLAIN), ("chord_A", 3), ("chord_B", 3),
 @functools.lru_cache(maxsize=16)
 def _index_map(n: int) -> tuple[np.ndarray, np.ndarray, tuple[tuple[str, int, int, int], ...]]:
     """(index, sign, layout) of every assembled output in the source vector of
-    :func:`_source` (rows of :data:`_SRC`, then strand A (19, 3), strand B (19, 3), the arc
+    :func:`add_arrays` (rows of :data:`_SRC`, then strand A (19, 3), strand B (19, 3), the arc
     lengths along strand A, along strand B, and a zero); ``layout`` holds (name, start,
     rows, columns) of each output in the gathered buffer."""
     row = {k: (np.arange(n) + i * n, np.ones(n)) for i, k in enumerate(_SRC)}
@@ -180,58 +182,79 @@ def _index_map(n: int) -> tuple[np.ndarray, np.ndarray, tuple[tuple[str, int, in
     return index, sign, tuple(layout)
 
 
-def _source(c: dict[str, np.ndarray], strand: float, thA: float, thB: float) -> np.ndarray:
-    """The source vector of :func:`_index_map` from the physical half-segment rows ``c``."""
+def _strands(src: np.ndarray, R: np.ndarray, strand: float, thA: float, thB: float) -> None:
+    """The straight strands and their arc lengths into the tail of the source vector."""
     strand_s = strand * STRAND  # arc length along a straight strand, outer end first
     dirA = np.array([-np.cos(thA / 2), np.sin(thA / 2), 0.0])
     dirB = np.array([np.cos(thB / 2), 0.0, np.sin(thB / 2)])
-    n = c["y"].size
-    tdA = np.array([c["x_A"][-1], c["y"][-1], 0.0])  # A's touch-down (u = 1)
-    tdB = np.array([c["x_B"][0], 0.0, c["z"][0]])  # B's touch-down (u = 0)
-    src = np.empty(len(_SRC) * n + 8 * _NS + 1)
-    src[:len(_SRC) * n].reshape(len(_SRC), n)[:] = [c[k] for k in _SRC]
-    tail = src[len(_SRC) * n:]
-    tail[:3 * _NS] = (tdA + np.outer(strand_s, dirA)).ravel()
-    tail[3 * _NS:6 * _NS] = (tdB + np.outer(strand_s, dirB)).ravel()
-    tail[6 * _NS:7 * _NS] = c["s_A"][-1] + strand_s
-    tail[7 * _NS:8 * _NS] = c["s_B"][0] + strand_s
+    row = {k: i for i, k in enumerate(_SRC)}
+    tdA = np.array([R[row["x_A"], -1], R[row["y"], -1], 0.0])  # A's touch-down (u = 1)
+    tdB = np.array([R[row["x_B"], 0], 0.0, R[row["z"], 0]])  # B's touch-down (u = 0)
+    tail = src[R.size:]
+    # tdA + outer(strand_s, dirA): the same products as numpy.outer
+    np.add(tdA, strand_s[:, None] * dirA, out=tail[:3 * _NS].reshape(_NS, 3))
+    np.add(tdB, strand_s[:, None] * dirB, out=tail[3 * _NS:6 * _NS].reshape(_NS, 3))
+    np.add(R[row["s_A"], -1], strand_s, out=tail[6 * _NS:7 * _NS])
+    np.add(R[row["s_B"], 0], strand_s, out=tail[7 * _NS:8 * _NS])
     tail[-1] = 0.0
-    return src
+
+
+def _matrices(g: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The geometry (:data:`GRID_ROWS`) and cumulative integrals of a grid as matrices."""
+    geo = g["rows"] if "rows" in g else np.stack([g[k] for k in GRID_ROWS])
+    cum = g["cum"] if "cum" in g else np.stack([g[f"cum_{k}"] for k in INTEGRANDS])
+    return geo, cum
 
 
 def add_arrays(res, g: dict, D: float, TA: float, TB: float, rho: float,
                strand: float, thA: float, thB: float, eA: float) -> None:
     """Grid diagnostics (into ``res.values``), arrays and lazy interpolants from the grid
-    ``g`` (D = 1; :func:`grid`, or the ``arclength`` parametrisation's grid) into ``res``."""
-    tot = g["cum_dsA_dt"][-1], g["cum_dsB_dt"][-1], g["cum_dxA_dt"][-1], g["cum_dxB_dt"][-1]
-    s_A = g["cum_dsA_dt"]  # from A's apex (u = 0)
-    s_B = tot[1] - g["cum_dsB_dt"]  # from B's apex (u = 1)
-    x_B = tot[3] - g["cum_dxB_dt"]  # x_B = 0 at B's apex
-    x_A = np.sin(thA / 2) + tot[2] - g["cum_dxA_dt"]
-    y, z = g["y"], g["z"]
+    ``g`` (D = 1; :func:`grid`, or the ``arclength`` parametrisation's grid) into ``res``.
+
+    Rows are computed a block at a time (one operation for rows that get the same one),
+    written straight into the source vector of the gather; every element is the result of
+    the same floating-point operations as the per-array formulas in the comments."""
+    geo, cum = _matrices(g)
+    n = cum.shape[1]
+    tot = cum[:, -1]
+    # s_B = L_B - cum (from B's apex, u = 1), x_A = sin(theta_A/2) + X_A - cum, x_B = X_B -
+    # cum (x_B = 0 at B's apex); s_A = cum (from A's apex, u = 0)
+    sxx = np.array([tot[1], np.sin(thA / 2) + tot[2], tot[3]])[:, None] - cum[1:]
+    yz = geo[1:3]
     # invariants along the solution, from the *integrated* x-coordinates
-    dx = x_A - x_B
+    dx = sxx[1] - sxx[2]
     p = np.sin(eA / 2)
-    fx = np.sin(np.arctan2(y, dx)) + (TB / TA) * np.sin(np.arctan2(z, dx))
+    sines = np.sin(np.arctan2(yz, dx))
+    fx = sines[0] + (TB / TA) * sines[1]
+    sq = yz**2
+    y, z = yz
     res.values.update({
         "theta_A_end_deg": float(np.degrees(np.pi - 2 * np.arctan2(y[-1], dx[-1]))),
         "theta_B_end_deg": float(np.degrees(np.pi - 2 * np.arctan2(z[0], dx[0]))),
-        "chord_length_error": float(np.max(np.abs(np.sqrt(dx**2 + y**2 + z**2) - 1.0))),
+        "chord_length_error": float(np.max(np.abs(np.sqrt(dx**2 + sq[0] + sq[1]) - 1.0))),
         "x_force_error": float(np.max(np.abs(fx - p)) / p),
     })
-    c = {"x_A": x_A * D, "y": y * D, "x_B": x_B * D, "z": z * D, "s_A": s_A * D,
-         "s_B": s_B * D}
+    src = np.empty(len(_SRC) * n + 8 * _NS + 1)
+    R = src[:len(_SRC) * n].reshape(len(_SRC), n)  # rows in the order of _SRC
+    np.multiply(cum[0], D, out=R[0])  # s_A * D
+    np.multiply(sxx, D, out=R[1:4])  # s_B, x_A, x_B times D
+    np.multiply(yz, D, out=R[4:6])  # y, z times D
+    R[6] = geo[0]  # u
+    np.divide(geo[3:5], D, out=R[7:9])  # curvature = kappa / D
+    R[9:11] = geo[5:7]  # beta
+    np.divide(np.array([[TA], [TB]]) * geo[7:9], D, out=R[11:13])  # T lam / D
     # the contact line divides each chord in the ratio R_A : R_B: r_A + rho (r_B - r_A) of
-    # the chords A+B+ and its mirror images, written per coordinate (the same operations)
-    c["cx"] = c["x_A"] + rho * (c["x_B"] - c["x_A"])
-    c["cy"] = c["y"] + rho * (0.0 - c["y"])
-    c["cz"] = rho * c["z"]
-    c.update({"u": g["u"], "curvature_A": g["kappa_A"] / D, "curvature_B": g["kappa_B"] / D,
-              "beta_A": g["beta_A"], "beta_B": g["beta_B"],
-              "line_pressure_A": TA * g["lam_A"] / D, "line_pressure_B": TB * g["lam_B"] / D})
-    index, sign, layout = _index_map(y.size)
+    # the chord A+B+ and its mirror images: cx = x_A + rho (x_B - x_A), cy = y + rho (0 - y)
+    # = y - rho y, cz = rho z (per coordinate, the same operations)
+    np.multiply(np.subtract(R[3], R[2], out=R[13]), rho, out=R[13])
+    R[13] += R[2]
+    np.subtract(R[4], np.multiply(R[4], rho, out=R[14]), out=R[14])
+    np.multiply(R[5], rho, out=R[15])
+    _strands(src, R, strand, thA, thB)
+    index, sign, layout = _index_map(n)
     # every array is a view of its own slice of one buffer (Result.check_finite sums it once)
-    buf = _source(c, strand, thA, thB)[index] * sign
+    buf = src[index]
+    buf *= sign
     arrays = {}
     for name, start, m, width in layout:
         v = buf[start:start + m * width]
