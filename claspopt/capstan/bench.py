@@ -369,4 +369,3 @@ BENCHES["capstan_shooting_batch"] = BenchSection(
              Column("1 deg grid, extrapolated (s)", "grid_s", ".0f")),
     notes=_batch_notes,
 )
-

@@ -4,7 +4,9 @@ Baseline: the paper's EQT ODE in arc length with a NumPy right-hand side, integr
 ``scipy.integrate.solve_ivp`` (DOP853) with the stopping event, at rtol 1e-4 ... 1e-12.
 Ours: the event-free angle parametrisation (CasADi-generated closed-form integrands and
 Chebyshev quadrature), the quadrature core and the full ``solve`` with all arrays.
-Error: in ``contact_halflength_A`` against a tight reference. Exposes :data:`BENCHES`.
+Error: in ``contact_halflength_A`` against a tight reference. Exposes :data:`BENCHES` and
+:func:`growth_cases` (the ideal clasp's rows of the ``cost_growth`` section,
+:mod:`claspopt.bench_growth`).
 """
 
 from __future__ import annotations
