@@ -4,7 +4,8 @@ A :class:`GrowthCase` names a method, what its size ``n`` counts (mesh intervals
 degree, grid points), the sizes, and ``make(n)``, which builds what is fixed at that size and
 returns the call to time. :func:`measure_growth` times every size with the one timer
 (:func:`claspopt.numerics.timing.median_time`: median of ``repeat`` samples after an untimed
-warm-up call, which pays one-off costs such as building and caching a problem) and fits the
+warm-up call, which pays one-off costs such as building and caching a problem; the sizes are
+timed round-robin, one sample each per round) and fits the
 exponent ``p`` of ``time ~ n^p``: the least-squares slope of ``log t`` against ``log n``
 (:func:`fit_exponent`), over all sizes of the case. ``p`` describes the measured range only:
 fixed per-call overheads pull it below the asymptotic order at small sizes.
@@ -15,6 +16,7 @@ whose sizes are the levels of one run (the clasp NLP's mesh sequence).
 
 from __future__ import annotations
 
+import statistics
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -42,7 +44,8 @@ class GrowthCase:
     make:
         ``make(n) -> call``: the call to time at size ``n`` (built outside the timing).
     repeat, min_time:
-        As :func:`~claspopt.numerics.timing.median_time`.
+        Rounds over the sizes (the time is the median over the rounds) and the least
+        duration of one sample (:func:`~claspopt.numerics.timing.median_time`).
     measured:
         Instead of ``make``: ``measured() -> (sizes, times in seconds)`` from one run.
     note:
@@ -77,9 +80,17 @@ def _times(case: GrowthCase) -> tuple[list[float], list[float]]:
         return [float(n) for n in sizes], [float(t) for t in times]
     if case.make is None:
         raise ValueError(f"GrowthCase {case.method!r}: give make or measured")
-    times = [median_time(case.make(n), case.repeat, min_time=case.min_time).seconds
-             for n in case.sizes]
-    return [float(n) for n in case.sizes], times
+    calls = [case.make(n) for n in case.sizes]
+    samples: list[list[float]] = [[] for _ in calls]
+    # round-robin over the sizes, so that a slow spell of a shared machine hits every size
+    # alike instead of bending the fit; the warm-up call only in the first round (except with
+    # min_time, where the timer needs it to estimate the repetitions)
+    for r in range(case.repeat):
+        for i, call in enumerate(calls):
+            t = median_time(call, 1, min_time=case.min_time,
+                            warmup=r == 0 or case.min_time > 0)
+            samples[i].append(t.seconds)
+    return [float(n) for n in case.sizes], [statistics.median(s) for s in samples]
 
 
 def measure_growth(cases: Sequence[GrowthCase]) -> list[dict[str, Any]]:

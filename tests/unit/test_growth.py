@@ -42,7 +42,7 @@ def test_measure_growth_times_every_size_and_takes_measured_runs():
         GrowthCase("m", "timed", "n", (2, 4), make, repeat=2),
         GrowthCase("m", "one run", "nodes", measured=lambda: ([10, 20, 40], [1.0, 4.0, 16.0])),
     ])
-    assert calls == [2, 2, 2, 4, 4, 4]  # warm-up + 2 samples per size
+    assert calls == [2, 2, 4, 4, 2, 4]  # round-robin: warm-up + sample, then a sample
     assert rows[0]["sizes"] == [2.0, 4.0] and len(rows[0]["times_s"]) == 2
     assert rows[1]["exponent"] == pytest.approx(2.0, abs=1e-12)
     assert rows[1]["times_text"] == "1e+03, 4e+03, 1.6e+04"
