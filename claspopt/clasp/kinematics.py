@@ -27,7 +27,7 @@ from ..numerics.chebyshev import (
 from ..result import SolverError, Status
 from . import geometry as G
 
-__all__ = ["ClaspHalves", "quadrature", "quadrature_batch", "profile_maxima",
+__all__ = ["ClaspHalves", "quadrature", "quadrature_batch", "profile_maxima", "profile_maxima_one",
            "INTEGRANDS", "PROFILE_ROWS"]
 
 #: the four integrands of the quadrature, in the column order of the series
@@ -202,13 +202,38 @@ def profile_maxima(coef: np.ndarray, ends: np.ndarray, n: int, p: np.ndarray, q:
         i = i.reshape(-1, 4)
         cand = (i > 0) & (i < v.shape[1] - 1) & (vmax > best)
         for j, row in zip(*np.nonzero(cand), strict=True):
-            c = coef[j, half, :, row]
-            roots = C.chebroots(C.chebder(c))
-            roots = roots.real[(np.abs(roots.imag) < 1e-12) & (np.abs(roots.real) < 1)]
-            if roots.size:
-                t0, t1 = intervals[j, half]
-                vals = G.evaluate("AB"[half], t0 + (t1 - t0) * (roots + 1) / 2, p[j], q[j])
-                best[j, row] = max(best[j, row], float(np.max(vals[PROFILE_ROWS[row]])))
+            best[j, row] = _refine(coef[j, half, :, row], best[j, row], half, row,
+                                   intervals[j, half], p[j], q[j])
+    return best
+
+
+def _refine(c: np.ndarray, best: float, half: int, row: int, interval, p: float,
+            q: float) -> float:
+    """The larger of ``best`` and the profile ``row`` of ``half`` at the interior real
+    roots of the derivative of its series ``c`` (evaluated directly)."""
+    roots = C.chebroots(C.chebder(c))
+    roots = roots.real[(np.abs(roots.imag) < 1e-12) & (np.abs(roots.real) < 1)]
+    if roots.size:
+        t0, t1 = interval
+        vals = G.evaluate("AB"[half], t0 + (t1 - t0) * (roots + 1) / 2, p, q)
+        best = max(best, float(np.max(vals[PROFILE_ROWS[row]])))
+    return best
+
+
+def profile_maxima_one(h: ClaspHalves) -> np.ndarray:
+    """:func:`profile_maxima` of one point, (4,), with the same operations on the same
+    shapes (the sampled series of a half as one (4, n+1) @ (n+1, m) product, the candidates
+    refined in the same order), without the batch's stacking and indexing."""
+    U = uniform_vandermonde(h.degree)
+    best = np.maximum(h.A.ends.max(axis=1), h.B.ends.max(axis=1))
+    last = U.shape[0] - 1
+    for half, s in enumerate((h.A, h.B)):  # A, then B, as the batch
+        v = np.ascontiguousarray(s.profile_coef.T) @ U.T  # (4, m)
+        i = v.argmax(axis=1)
+        cand = (i > 0) & (i < last) & (v.max(axis=1) > best)
+        for row in np.flatnonzero(cand):
+            best[row] = _refine(s.profile_coef[:, row], best[row], half, row, (s.t0, s.t1),
+                                h.p, h.q)
     return best
 
 

@@ -23,7 +23,7 @@ import numpy as np
 from ..result import Result, SolverError, Status
 from ..scene import Scene
 from . import geometry as G
-from .kinematics import ClaspHalves, profile_maxima, quadrature
+from .kinematics import ClaspHalves, profile_maxima_one, quadrature
 from .ode import rhs, solve_arclength
 from .shooting_arrays import add_arrays, grid
 
@@ -39,13 +39,10 @@ def _max_profiles(h: ClaspHalves) -> np.ndarray:
 
     The end values are exact; interior local maxima are located on the Chebyshev series
     (sampled eight times finer than its degree, then at the real roots of its derivative)
-    and evaluated directly (:func:`claspopt.clasp.kinematics.profile_maxima`, here for one
-    point: the batch runs the same code).
+    and evaluated directly (:func:`claspopt.clasp.kinematics.profile_maxima_one`: the
+    batch's :func:`~claspopt.clasp.kinematics.profile_maxima` for one point).
     """
-    coef = np.stack([h.A.profile_coef, h.B.profile_coef])[None]
-    ends = np.stack([h.A.ends, h.B.ends])[None]
-    intervals = np.array([[[h.A.t0, h.A.t1], [h.B.t0, h.B.t1]]])
-    return profile_maxima(coef, ends, h.degree, np.array([h.p]), np.array([h.q]), intervals)[0]
+    return profile_maxima_one(h)
 
 
 def scalar_values(thA, D, TA, TB, totals, kappa_A, kappa_B, peaks) -> dict:

@@ -107,3 +107,34 @@ def test_non_finite_views_of_one_buffer_are_found():
     buf[1] = -np.inf
     arrays["d"] = np.array([np.inf])
     assert _non_finite_arrays(arrays) == ["a", "d"]
+
+
+@pytest.mark.parametrize("angles", CASES)
+def test_single_point_profile_maxima_are_the_batch_ones(angles):
+    """The single solve's maxima (profile_maxima_one) equal the batch's profile_maxima of
+    the same point bit for bit, also when interior maxima are refined: with series that
+    peak inside (1 - x^2 + x/10) and the end values lowered, every profile of both halves
+    is a candidate and is refined at the root of the series' derivative."""
+    import dataclasses
+
+    from claspopt.clasp.kinematics import profile_maxima, profile_maxima_one
+
+    h = quadrature(*np.radians(angles), 1e-13, supplements=(G.supplement(angles[0]),
+                                                          G.supplement(angles[1])))
+    bump = np.zeros_like(h.A.profile_coef)
+    bump[0], bump[1], bump[2] = 0.5, 0.1, -0.5  # 1 - x^2 + x/10: a maximum at x = 0.05
+    for shift in (0.0, 1e3):
+        peaked = {"ends": h.A.ends - shift, "profile_coef": bump} if shift else {}
+        hh = dataclasses.replace(h, A=dataclasses.replace(h.A, **peaked),
+                                 B=dataclasses.replace(h.B, **{**peaked, "ends": h.B.ends
+                                                               - shift}))
+        one = profile_maxima_one(hh)
+        batch = profile_maxima(np.stack([hh.A.profile_coef, hh.B.profile_coef])[None],
+                               np.stack([hh.A.ends, hh.B.ends])[None], hh.degree,
+                               np.array([hh.p]), np.array([hh.q]),
+                               np.array([[[hh.A.t0, hh.A.t1], [hh.B.t0, hh.B.t1]]]))[0]
+        assert np.array_equal(one, batch)
+        ends = np.maximum(hh.A.ends.max(1), hh.B.ends.max(1))
+        assert np.all(one >= ends)
+        if shift:  # refined: above the lowered ends (an interior value of the profile)
+            assert np.any(one > ends)
