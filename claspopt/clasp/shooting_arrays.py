@@ -17,6 +17,10 @@ How it is fast (issue 12, item 1) without changing a bit of the outputs:
   flips (exact), the reversals and concatenations are an index map. All of them are therefore
   one gather ``src[index] * sign`` into one buffer with an index map cached per
   ``n_points``; each output is a view of its own slice of that buffer.
+* the derived rows (coordinates from the integrals, physical units, the contact line's
+  coordinates) are computed a block of rows per NumPy operation straight into the gather's
+  source vector, with the same floating-point operations as the per-array formulas;
+* :meth:`claspopt.result.Result.check_finite` covers the views of one buffer by one sum;
 * interpolants are built on first access (:class:`LazySplines`).
 
 Assumptions: as the shooting's (D = 1 inside, physical units on output).
