@@ -280,7 +280,7 @@ def _non_finite_arrays(arrays: Mapping[str, Any]) -> list[str]:
     with np.errstate(over="ignore", invalid="ignore"):  # the sums of a non-finite array
         for k, v in arrays.items():
             base = v.base if isinstance(v, np.ndarray) else None
-            if isinstance(base, np.ndarray) and base.dtype.kind == "f":
+            if isinstance(base, np.ndarray) and base.dtype.kind == "f" and base.dtype == v.dtype:
                 if id(base) not in bases:
                     bases[id(base)] = math.isfinite(base.sum())
                 if bases[id(base)]:
