@@ -145,9 +145,10 @@ def _draw_profiles(m: Measured, fig: Any) -> None:
         a.legend(fontsize=8)
 
 
-#: angle pairs of the corner-accuracy table (both angles in [10°, 170°])
+#: angle pairs of the corner-accuracy table (both angles in [10°, 170°], with its corners)
 CORNER_PAIRS = ((46.5, 27.0), (60.0, 120.0), (90.0, 90.0), (100.0, 15.0), (20.0, 20.0),
-                (150.0, 150.0), (30.0, 160.0), (120.0, 45.0), (170.0, 170.0), (10.0, 90.0))
+                (150.0, 150.0), (30.0, 160.0), (120.0, 45.0), (170.0, 170.0), (10.0, 90.0),
+                (10.0, 10.0), (10.0, 170.0), (170.0, 10.0))
 
 
 def closed_corners(a: float, b: float) -> dict[str, float]:
@@ -164,30 +165,45 @@ def closed_corners(a: float, b: float) -> dict[str, float]:
 
 def measure_corners(quick: bool) -> Measured:
     """Worst relative error of the eight corner values against the closed forms, its observed
-    order between successive meshes, the two-mesh indicator, the status and the wall time."""
+    order between successive meshes, the two-mesh indicator, the status and the wall time, on
+    the graded (default) and the uniform mesh."""
     import claspopt
 
     pairs = CORNER_PAIRS[:2] if quick else CORNER_PAIRS
     hs = (0.0125, 0.00625) if quick else (0.0125, 0.00625, 0.003125)
     rows = []
     for a, b in pairs:
-        prev = None
         exact = closed_corners(a, b)
-        for h in hs:
-            scene = {"model": "ideal_clasp", "method": "nlp",
-                     "params": {"theta_A_deg": a, "theta_B_deg": b},
-                     "options": {"nlp": {"mesh_size": h}}}
-            t = median_time(lambda sc=scene: claspopt.solve(sc, throw=False), repeat=1)
-            v = t.value.values
-            err = {k: abs(v[k] - x) / x for k, x in exact.items()}
-            worst = max(err, key=err.get)
-            rows.append({"pair": f"({a:g}, {b:g})", "mesh_size": h, "worst": worst,
-                         "error": err[worst], "indicator": v["mesh_indicator"],
-                         "order": (float(np.log2(prev / err[worst])) if prev else float("nan")),
-                         "status": str(t.value.status), "success": t.value.success,
-                         "wall_s": t.seconds})
-            prev = err[worst]
+        for mesh in ("graded",) if quick else ("graded", "uniform"):
+            prev = None
+            for h in hs:
+                scene = {"model": "ideal_clasp", "method": "nlp",
+                         "params": {"theta_A_deg": a, "theta_B_deg": b},
+                         "options": {"nlp": {"mesh_size": h, "mesh": mesh}}}
+                t = median_time(lambda sc=scene: claspopt.solve(sc, throw=False), repeat=1)
+                v = t.value.values
+                err = {k: abs(v[k] - x) / x for k, x in exact.items()}
+                worst = max(err, key=err.get)
+                rows.append({"pair": f"({a:g}, {b:g})", "mesh": mesh, "mesh_size": h,
+                             "nodes": t.value.stats["levels"][-1]["nodes"], "worst": worst,
+                             "error": err[worst], "indicator": v["mesh_indicator"],
+                             "order": (float(np.log2(prev / err[worst])) if prev
+                                       else float("nan")),
+                             "status": str(t.value.status), "success": t.value.success,
+                             "errors": err, "wall_s": t.seconds})
+                prev = err[worst]
     return Measured(rows)
+
+
+def _corner_notes(rows: list[Row], info: dict) -> list[str]:
+    ok = [r for r in rows if r["success"]]
+    bad = [r for r in ok if r["error"] > 0.01]
+    missed = [r for r in rows if r["error"] > 0.01]
+    flagged = [r for r in missed if r["status"] == "mesh_not_converged"]
+    return [f"{len(ok)} of {len(rows)} solves report success; {len(bad)} of them are more "
+            f"than 1 % off; {len(flagged)} of the {len(missed)} solves more than 1 % off report "
+            "mesh_not_converged."]
+
 
 BENCHES: dict[str, BenchSection] = {
     "clasp_nlp_profiles": BenchSection(
@@ -233,11 +249,14 @@ CORNERS = BenchSection(
     intro="Worst relative error over kappa and Lambda at both apices and touch-downs "
           "(nodal cell-mean fits, claspopt.clasp.nlp_recovery), observed order against the "
           "previous mesh, the method's own two-mesh indicator (success needs <= 1 %) and "
-          "the wall time of the whole coarse-to-fine solve.",
-    columns=(Column("pair (deg)", "pair"), Column("h/D", "mesh_size", "g"),
+          "the wall time of the whole coarse-to-fine solve; h/D is the largest segment, "
+          "nodes the variables of the finest level.",
+    columns=(Column("pair (deg)", "pair"), Column("mesh", "mesh"),
+             Column("h/D", "mesh_size", "g"), Column("variables", "nodes"),
              Column("worst value", "worst"), Column("rel. error", "error", ".2e"),
              Column("order", "order", ".2f"), Column("indicator", "indicator", ".2e"),
              Column("status", "status"), Column("wall s", "wall_s", ".2f")),
+    notes=_corner_notes,
     save=lambda m: m.rows)
 
 BENCHES["clasp_nlp_corners"] = CORNERS

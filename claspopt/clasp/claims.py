@@ -113,32 +113,50 @@ def claim_diamond_with_gap(quick: bool = False) -> Claim:
 
 
 def _nlp_peak_nodes(a: float, b: float, h: float) -> dict[str, Any]:
-    """Contact NLP at mesh h: where each tube's nodal line pressure peaks, and its apex value.
+    """Contact NLP at mesh h: where each tube's nodal line pressure peaks, its apex values'
+    relative errors against the closed forms, its status and two-mesh indicator.
 
-    The nodal pressure F_i/h comes from the multipliers alone (nothing of the EQT structure is
-    imposed), so its argmax is an independent test of where the peak lies.
+    The nodal pressure comes from the multipliers alone (nothing of the EQT structure is
+    imposed), so its argmax is an independent test of where the peak lies; the apex values
+    (cell-mean fits, :mod:`claspopt.clasp.nlp_recovery`) test its size.
     """
+    from .bench_nlp import closed_corners
+
     r = solve({"model": "ideal_clasp", "method": "nlp",
                "params": {"theta_A_deg": a, "theta_B_deg": b},
-               "options": {"nlp": {"mesh_size": h, "coarse_mesh_size": 4 * h}}}, throw=False)
-    out: dict[str, Any] = {"status": str(r.status),
+               "options": {"nlp": {"mesh_size": h}}}, throw=False)
+    exact = closed_corners(a, b)
+    out: dict[str, Any] = {"status": str(r.status), "success": r.success,
                            "indicator": r.values.get("mesh_indicator", np.nan)}
     for t in "AB":
         out[f"argmax_{t}"] = int(np.argmax(r.arrays[f"nodal_force_{t}"]))
-        out[f"apex_{t}"] = r.values[f"line_pressure_{t}_apex"]
+        for q in ("curvature", "line_pressure"):
+            k = f"{q}_{t}_apex"
+            out[f"err_{k}"] = (r.values[k] - exact[k]) / exact[k]
     return out
+
+
+#: contact-NLP pairs of the claim and their mesh (quick, full); the apex values must be within
+#: this of the closed forms wherever the NLP's own two-mesh check passes
+NLP_PAIRS = {True: (((90.0, 90.0), (100.0, 15.0)), 0.00625),
+             False: (((90.0, 90.0), (150.0, 150.0), (60.0, 120.0), (100.0, 15.0),
+                      (46.5, 27.0)), 0.003125)}
+APEX_TOL = 0.01
 
 
 def claim_pressure_peaks_at_corners(quick: bool = False) -> Claim:
     c = Claim("clasp.pressure_peaks_corners", "main text (pressure maps)",
               "The pressure peaks lie near the four corners of the diamond.",
               tolerance="shooting: max line pressure at the apex, rel 1e-9; contact NLP: the "
-                        "nodal line pressure peaks at the apex node of both tubes",
+                        "nodal line pressure peaks at the apex node of both tubes, and where "
+                        f"its two-mesh check passes its apex values within {APEX_TOL:.0%} of "
+                        "the closed forms",
               checked="the paper shows this for its FEM pressure maps; here its ideal-clasp "
                       "analogue: the shooting's maximum against the closed form at the apex, and "
-                      "independently the contact NLP's nodal pressures (from its multipliers) "
-                      "peaking at the apex node (the apex of A pairs with B's touch-down: a "
-                      "corner)",
+                      "independently the contact NLP (from its multipliers and turning angles): "
+                      "the argmax of its nodal pressures at the apex node, and its apex values "
+                      "kappa and Lambda against the closed forms where it reports them as "
+                      "converged (the apex of A pairs with B's touch-down: a corner)",
               by_construction="the closed form itself is the shooting's apex value")
     grid = _grid(quick)
     off = []
@@ -149,21 +167,28 @@ def claim_pressure_peaks_at_corners(quick: bool = False) -> Claim:
             if abs(r.max_line_pressure_A - peak_A) > 1e-9 * peak_A:
                 off.append((a, b))
     c.computed["shooting: pairs checked"] = len(grid) ** 2
-    nlp_pairs = [(60.0, 120.0), (100.0, 15.0)] if quick else [(60.0, 120.0), (100.0, 15.0),
-                                                              (46.5, 27.0), (150.0, 30.0)]
-    h = 0.025 if quick else 0.00625
-    for a, b in nlp_pairs:
+    pairs, h = NLP_PAIRS[quick]
+    resolved = []
+    for a, b in pairs:
         p = _nlp_peak_nodes(a, b, h)
-        c.computed[f"nlp h={h} ({a:g}, {b:g}): peak node A, B / mesh indicator"] = (
-            f"{p['argmax_A']}, {p['argmax_B']} / {p['indicator']:.3g}")
+        worst = max((k for k in p if k.startswith("err_")), key=lambda k: abs(p[k]))
+        c.computed[f"nlp h={h} ({a:g}, {b:g}): peak node A, B / worst apex error / status"] = (
+            f"{p['argmax_A']}, {p['argmax_B']} / {worst[4:]} {p[worst]:+.2e} / {p['status']}")
         if p["argmax_A"] or p["argmax_B"]:
-            off.append((a, b, "nlp"))
+            off.append((a, b, "nlp peak"))
+        if p["success"]:
+            resolved.append((a, b))
+            if abs(p[worst]) > APEX_TOL:
+                off.append((a, b, f"nlp {worst[4:]}"))
     c.verdict = HOLDS if not off else FAILS
     c.detail = ("in the ideal clasp each tube's line pressure peaks at its own apex, which is a "
                 "corner of the diamond (s_A = 0, s_B = +-L_B for tube A), with the closed form "
                 "Lambda_A = T_A / (2 D sin^2(theta_B/2)); the contact NLP puts the peak of its "
-                "nodal pressures at the apex node too (its apex VALUES at this coarse mesh are "
-                "not converged: see the mesh indicator)" + (f"; not at {off}" if off else ""))
+                f"nodal pressures at the apex node too, and its apex values are within "
+                f"{APEX_TOL:.0%} of the closed forms on the pairs it resolves ({resolved}); "
+                "where it reports mesh_not_converged (a small partner angle: the focal apex "
+                "layer) its values are listed but not counted"
+                + (f"; not at {off}" if off else ""))
     return c
 
 

@@ -30,11 +30,13 @@ import numpy as np
 from ..numerics.collocation import richardson
 from ..result import Result, SolverError, Status
 from ..scene import Scene
+from ..spec import SceneError
 from . import nlp_post as post
+from .nlp_mesh import corner_ratios, graded_segments
 from .nlp_model import Layout2D, Layout3D, Loads
 from .nlp_post import local_slope
 from .nlp_recovery import CELLS, corner_values, mesh_indicator, self_checks
-from .nlp_result import arrays_of, scaled_values
+from .nlp_result import arrays_of, kkt_values, scaled_values, symmetry_values
 from .nlp_solver import Level, initial_guess, projection, refine, solve_level
 
 __all__ = ["solve", "solve_levels", "level_values", "EXTRAPOLATED"]
@@ -64,6 +66,7 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict,
         loop did not settle the list ends with it (``settled = False``).
     """
     loads = Loads(theta_A, theta_B)
+    graded = mesh_kind(opts) == "graded"
     Lay = Layout3D if opts["variant"] == "3d" else Layout2D
     h_fine = opts["mesh_size"]
     k = 0
@@ -81,19 +84,44 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict,
     if k == 0 or not level.settled:
         return levels
     # trim the chains to the contact plus a margin: the strands beyond carry no information
-    vals = level_values(level, loads, 0.5, opts["smoothing"], check=False)
-    nA, nB = (int(np.ceil((vals[f"contact_halflength_{t}"] + opts["strand_margin"]) / h0))
-              for t in "AB")
+    LA, LB = _touchdowns(level)
+    nA, nB = (int(np.ceil((L + opts["strand_margin"]) / h0)) for L in (LA, LB))
+    ratios = corner_ratios(theta_A, theta_B, opts["grading_width"])
     for m in range(1, k + 1):
         h = h0 / 2**m
-        lay = Lay(nA * 2**m, nB * 2**m, h, h)
+        if graded:  # corners at the apex and at the previous level's touch-down
+            sA, sB = (graded_segments(n * h0, L, ratios[t], h, opts["grading_rate"])
+                      for t, n, L in (("A", nA, LA), ("B", nB, LB)))
+            lay = Lay(len(sA), len(sB), sA, sB)
+        else:
+            lay = Lay(nA * 2**m, nB * 2**m, h, h)
         # primal warm start close to the optimum: a small barrier parameter saves iterations
         level = solve_level(lay, loads, refine(level, lay), band=opts["band"] * h,
                             mu_init=1e-4, **common)
         levels.append(level)
         if not level.settled:
             break
+        if graded:
+            LA, LB = _touchdowns(level)
     return levels
+
+
+def _touchdowns(level: Level) -> tuple[float, float]:
+    """Touch-down arc lengths of A and B on a level (the graded mesh's corners)."""
+    H = _halves(level)
+    return (post.touchdown_arclength(H["half_A"], H["hA"], H["half_B"][0])[0],
+            post.touchdown_arclength(H["half_B"], H["hB"], H["half_A"][0])[0])
+
+
+def mesh_kind(opts: dict) -> str:
+    """The mesh of the fine levels: ``auto`` is ``graded`` for ``planar``, ``uniform`` for
+    ``3d`` (the 3D layout has uniform segments only)."""
+    if opts["mesh"] == "auto":
+        return "uniform" if opts["variant"] == "3d" else "graded"
+    if opts["mesh"] == "graded" and opts["variant"] == "3d":
+        raise SceneError("options.nlp.mesh: got 'graded' with variant '3d', expected 'uniform' "
+                         "or 'auto' (the 3D layout has uniform segments only)")
+    return opts["mesh"]
 
 
 def _halves(level: Level):
@@ -149,7 +177,7 @@ def _halves(level: Level):
     if planar:
         FA[0] *= 2  # the apex node carries the chords of both mirror halves
         FB[0] *= 2
-        hA, hB = lay.hA, lay.hB
+        hA, hB = lay.segA, lay.segB
         half_A, half_B = rA, rB
         total = 4 * float(np.sum(lam))
         fx *= 2
@@ -193,7 +221,7 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
     if check and min(freeA, freeB) < 2:
         raise SolverError("clasp nlp: the contact reaches the end of a chain; increase "
                           "chain_halflength or strand_margin", Status.CHAIN_TOO_SHORT)
-    h = max(hA_, hB_)
+    h = max(level.layout.hA, level.layout.hB)
     w = smoothing * h ** (1 / 3)
     out: dict = {"contact_halflength_A": LA, "contact_halflength_B": LB,
                  "tip_gap": float(np.linalg.norm(hA[0] - hB[0]) - 1.0)}
@@ -203,15 +231,16 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
     # polygon (the contact chord is normal to B there); a force-weighted partner would be
     # biased near the apices, where many B nodes share the force (focal degeneracy)
     F = H["FA"]
-    nodes = np.flatnonzero((F > 1e-4 * F.max()) & (hA_ * np.arange(len(F)) <= LA + 1e-12))
+    SA, SB = (post.dual_cells(hh, len(r) - 1)[0] for hh, r in ((hA_, hA), (hB_, hB)))
+    nodes = np.flatnonzero((F > 1e-4 * F.max()) & (SA <= LA + 1e-12))
     pA = np.abs(hA[nodes])
-    sB_raw, _ = _nearest_on_polygon(pA, np.abs(hB), hB_)
+    sB_raw = _nearest_on_polygon(pA, np.abs(hB), SB)
     # the nearest point is ill-conditioned where the contact is conformal (the distance varies
     # only at second order along the partner): smooth the chord map like the profiles
-    sB = local_slope(nodes * hA_, sB_raw, nodes * hA_, w, 0.0, LA, cusp_at_lo=True, value=True)
+    sB = local_slope(SA[nodes], sB_raw, SA[nodes], w, 0.0, LA, cusp_at_lo=True, value=True)
     sB = np.clip(sB, 0.0, LB)
-    pB = _point_at(np.abs(hB), hB_, sB)
-    out.update({"_map_sA": nodes * hA_, "_map_sB": sB, "_map_pA": pA, "_map_pB": pB,
+    pB = np.stack([np.interp(sB, SB, c) for c in np.abs(hB).T], 1)
+    out.update({"_map_sA": SA[nodes], "_map_sB": sB, "_map_pA": pA, "_map_pB": pB,
                 "chord_length_error": H["chord_err"],
                 "total_contact_force": H["total"],
                 "contact_force_x": H["fx"],
@@ -221,23 +250,24 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
                 "min_contact_multiplier": float(-np.max(level.lam_g[level.built.rows["contact"]],
                                                         initial=0.0)),
                 "_rA": H["rA"], "_rB": H["rB"]})
-    out.update(_kkt(level))
+    out.update(kkt_values(level))
     if level.layout.variant == "3d":
-        out.update(_symmetry(level))
+        out.update(symmetry_values(level))
     return out
 
 
-def _tube_values(tube: str, half: np.ndarray, hh: float, F: np.ndarray, L: float,
+def _tube_values(tube: str, half: np.ndarray, hh, F: np.ndarray, L: float,
                  w: float) -> dict:
-    """Profiles and corner values of one half tube (see :func:`level_values`)."""
-    s_nodes = hh * np.arange(len(half))
+    """Profiles and corner values of one half tube (see :func:`level_values`); ``hh``: the
+    segment length or lengths."""
+    s_nodes = post.dual_cells(hh, len(half) - 1)[0]
     s_eval = np.concatenate([s_nodes[s_nodes < L], [L]])
     prof = post.half_profiles(half, hh, F, L, w, s_eval)
     lp, kap = prof["line_pressure"], prof["curvature"]
     # the corners from the nodes' cell means (nlp_recovery), not the window fits, which
     # overshoot at the apex cusp; the peaks are taken over both
     cv = corner_values(half, hh, F, L)
-    inner = s_eval >= CELLS * hh
+    inner = s_eval >= s_nodes[min(CELLS, len(s_nodes) - 1)]
     lp[0], kap[0] = cv["line_pressure_apex"], cv["curvature_apex"]
     lp[-1], kap[-1] = cv["line_pressure_touchdown"], cv["curvature_touchdown"]
     return {
@@ -254,57 +284,22 @@ def _tube_values(tube: str, half: np.ndarray, hh: float, F: np.ndarray, L: float
     }
 
 
-def _point_at(r: np.ndarray, h: float, s: np.ndarray) -> np.ndarray:
-    """Point of the uniform polygon r (step h) at arc length s from r[0]."""
-    j = np.clip((s / h).astype(int), 0, len(r) - 2)
-    t = (s / h - j)[:, None]
-    return r[j] + t * (r[j + 1] - r[j])
-
-
-def _nearest_on_polygon(p: np.ndarray, r: np.ndarray, h: float):
-    """Arc length (from r[0]) and position of the point of polygon r nearest to each p."""
+def _nearest_on_polygon(p: np.ndarray, r: np.ndarray, S: np.ndarray) -> np.ndarray:
+    """Arc length (node arc lengths S from r[0]) of the point of polygon r nearest to each p."""
     from scipy.spatial import cKDTree
 
     _, k = cKDTree(r).query(p)
     best = np.full(len(p), np.inf)
-    s_out, q_out = np.zeros(len(p)), np.zeros_like(p)
+    s_out = np.zeros(len(p))
     for j in (k - 1, k):
         j = np.clip(j, 0, len(r) - 2)
         a, e = r[j], r[j + 1] - r[j]
         t = np.clip(np.sum((p - a) * e, 1) / np.sum(e * e, 1), 0, 1)
-        q = a + t[:, None] * e
-        d = np.linalg.norm(p - q, axis=1)
+        d = np.linalg.norm(p - a - t[:, None] * e, axis=1)
         better = d < best
         best = np.where(better, d, best)
-        s_out = np.where(better, (j + t) * h, s_out)
-        q_out[better] = q[better]
-    return s_out, q_out
-
-
-def _kkt(level: Level) -> dict:
-    b, x, lg = level.built, level.x, level.lam_g
-    grad = np.asarray(b.grad_lag(x, lg)).ravel() + level.lam_x
-    g = np.asarray(b.contact(x)).ravel()
-    comp = float(np.max(np.abs(lg[b.rows["contact"]]) * (g - 1.0), initial=0.0))
-    pin = lg[b.rows["pin"]]
-    thick = {}
-    if "thickness" in b.rows:
-        lt, gt = lg[b.rows["thickness"]], np.asarray(b.thickness(x)).ravel()
-        thick = {"max_thickness_multiplier": float(np.max(np.abs(lt), initial=0.0)),
-                 "n_active_thickness": int(np.sum(np.abs(lt) > 1e-8))}
-        comp = max(comp, float(np.max(np.abs(lt) * gt, initial=0.0)))
-    return {"kkt_residual": float(np.max(np.abs(grad))), "complementarity_residual": comp,
-            "pin_reaction": float(np.linalg.norm(pin[:3]) * (2 if pin.size == 1 else 1)),
-            "gauge_reaction": float(np.linalg.norm(pin[3:])) if pin.size > 1 else 0.0, **thick}
-
-
-def _symmetry(level: Level) -> dict:
-    """Distances of a 3D solution from planarity and two-fold mirror symmetry."""
-    rA, rB = level.layout.positions(level.x)
-    planar = max(np.max(np.abs(rA[:, 2])), np.max(np.abs(rB[:, 1])))
-    sym = max(np.max(np.abs(rA - (rA * [1, -1, 1])[::-1])),
-              np.max(np.abs(rB - (rB * [1, 1, -1])[::-1])))
-    return {"distance_from_planar": float(planar), "distance_from_symmetric": float(sym)}
+        s_out = np.where(better, S[j] + t * (S[j + 1] - S[j]), s_out)
+    return s_out
 
 
 def _stats(levels: list[Level], t0: float) -> dict:

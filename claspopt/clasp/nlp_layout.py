@@ -74,16 +74,34 @@ def _slices(names: tuple[str, ...], sizes: list[int]) -> tuple[dict[str, slice],
     return {k: slice(int(off[i]), int(off[i + 1])) for i, k in enumerate(names)}, int(off[-1])
 
 
+def _steps(n: int, h) -> np.ndarray:
+    """Segment lengths of a polygon of n segments: a scalar h (uniform) or n given lengths."""
+    seg = np.array(np.broadcast_to(np.asarray(h, float), (n,)))
+    if np.any(seg <= 0):
+        raise ValueError(f"clasp nlp: segment lengths must be > 0, got min {seg.min():g}")
+    return seg
+
+
 class Layout2D:
-    """Planar, two-fold symmetric half tubes: A+ (nodes 0..nA, node 0 = apex), B+ likewise."""
+    """Planar, two-fold symmetric half tubes: A+ (nodes 0..nA, node 0 = apex), B+ likewise.
+
+    ``hA``, ``hB``: the segment length (uniform mesh) or the ``nA`` (``nB``) segment lengths
+    from the apex (graded mesh, :mod:`claspopt.clasp.nlp_mesh`). Attributes ``segA``, ``segB``
+    hold the lengths, ``sA``, ``sB`` the nodes' arc lengths from the apex, and ``hA``, ``hB``
+    the largest segment (the mesh size h).
+    """
 
     variant = "planar"
     #: the variable blocks, as ``(name, kind)`` pairs, in the order of x
     variables = (("xA", "node"), ("yA", "node"), ("pA", "segment"),
                  ("xB", "node"), ("zB", "node"), ("pB", "segment"))
 
-    def __init__(self, nA: int, nB: int, hA: float, hB: float):
-        self.nA, self.nB, self.hA, self.hB = nA, nB, hA, hB
+    def __init__(self, nA: int, nB: int, hA, hB):
+        self.nA, self.nB = nA, nB
+        self.segA, self.segB = _steps(nA, hA), _steps(nB, hB)
+        self.hA, self.hB = float(self.segA.max()), float(self.segB.max())
+        self.sA = np.concatenate([[0.0], np.cumsum(self.segA)])
+        self.sB = np.concatenate([[0.0], np.cumsum(self.segB)])
         sizes = [nA + 1, nA + 1, nA, nB + 1, nB + 1, nB]
         self.sl, self.nx = _slices(tuple(k for k, _ in self.variables), sizes)
 
@@ -117,7 +135,8 @@ class Layout3D:
     variables = (("rA", "node"), ("tA", "segment"), ("rB", "node"), ("tB", "segment"))
 
     def __init__(self, nA: int, nB: int, hA: float, hB: float):
-        self.nA, self.nB, self.hA, self.hB = nA, nB, hA, hB
+        self.nA, self.nB, self.hA, self.hB = nA, nB, float(hA), float(hB)
+        self.segA, self.segB = _steps(2 * nA, hA), _steps(2 * nB, hB)
         sizes = [3 * (2 * nA + 1), 3 * 2 * nA, 3 * (2 * nB + 1), 3 * 2 * nB]
         self.sl, self.nx = _slices(tuple(k for k, _ in self.variables), sizes)
 
@@ -157,7 +176,7 @@ class PlanarTubes:
     def inextensibility(self) -> list[Row]:
         """Links node k+1 = node k + h (cos φ, sin φ) of both tubes."""
         xA, yA, pA, xB, zB, pB = self.xA, self.yA, self.pA, self.xB, self.zB, self.pB
-        hA, hB = self.layout.hA, self.layout.hB
+        hA, hB = ca.DM(self.layout.segA), ca.DM(self.layout.segB)
         links = ca.vertcat(xA[1:] - xA[:-1] - hA * ca.cos(pA), yA[1:] - yA[:-1] - hA * ca.sin(pA),
                            xB[1:] - xB[:-1] - hB * ca.cos(pB), zB[1:] - zB[:-1] - hB * ca.sin(pB))
         return [Row("links", links, 0.0, 0.0)]
@@ -177,11 +196,21 @@ class PlanarTubes:
         return (-(dA[0] * self.xA[nA] + dA[1] * self.yA[nA])
                 - loads.tension_B * (dB[0] * self.xB[nB] + dB[2] * self.zB[nB]))
 
-    def turning(self, alpha: float) -> tuple[ca.SX, float, float]:
-        """Turning angles at the apices (mirror included) and interior nodes, in ±alpha."""
+    def turning(self, alpha: float | None = None) -> tuple[ca.SX, np.ndarray, np.ndarray]:
+        """Turning angles at the apices (mirror included) and interior nodes, in ±alpha.
+
+        Without ``alpha`` each node's bound is :func:`max_turning` of the shorter of its two
+        segments (the circle through three nodes at unequal spacings a ≤ b has a radius ≥ that
+        of spacing a, so the bound is conservative on a graded mesh).
+        """
         pA, pB = self.pA, self.pB
         turn = ca.vertcat(2 * pA[0] - np.pi, pA[1:] - pA[:-1], np.pi - 2 * pB[0], pB[:-1] - pB[1:])
-        return turn, -alpha, alpha
+        if alpha is not None:
+            return turn, -alpha, alpha
+        bound = np.array([max_turning(h) for h in np.concatenate(
+            [[self.layout.segA[0]], np.minimum(self.layout.segA[1:], self.layout.segA[:-1]),
+             [self.layout.segB[0]], np.minimum(self.layout.segB[1:], self.layout.segB[:-1])])])
+        return turn, -bound, bound
 
 
 class SpatialTubes:

@@ -26,7 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Chords", "touchdown_arclength", "local_slope", "half_profiles", "closed_contact"]
+__all__ = ["Chords", "segments", "dual_cells", "touchdown_arclength", "local_slope",
+           "half_profiles", "closed_contact"]
 
 
 @dataclass
@@ -44,7 +45,24 @@ class Chords:
     r_B: np.ndarray
 
 
-def touchdown_arclength(r_half: np.ndarray, h: float, other_apex: np.ndarray) -> tuple[float, int]:
+def segments(h, n: int) -> np.ndarray:
+    """The n segment lengths of a half tube: ``h`` a scalar (uniform mesh) or the lengths."""
+    return np.array(np.broadcast_to(np.asarray(h, float), (n,)))
+
+
+def dual_cells(h, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Node arc lengths s (n+1) from the apex and each node's dual cell ``[lo, hi]``.
+
+    A node's cell reaches half way to its neighbours; the apex node's cell is
+    ``[−h_0/2, h_0/2]`` (its mirror half included), the last node's ends at the node.
+    """
+    seg = segments(h, n)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    mids = (s[1:] + s[:-1]) / 2
+    return s, np.concatenate([[-seg[0] / 2], mids]), np.concatenate([mids, [s[-1]]])
+
+
+def touchdown_arclength(r_half: np.ndarray, h, other_apex: np.ndarray) -> tuple[float, int]:
     """Arc length of the touch-down point and the number of straight segments beyond it.
 
     Parameters
@@ -52,16 +70,18 @@ def touchdown_arclength(r_half: np.ndarray, h: float, other_apex: np.ndarray) ->
     r_half:
         Nodes of the half tube from its apex, shape (n+1, 3).
     h:
-        Segment length.
+        Segment length (uniform) or the n segment lengths (graded).
     other_apex:
         The apex of the other tube (the far end of the touch-down chord).
     """
     n = len(r_half) - 1
+    seg = segments(h, n)
     d = r_half[-1] - r_half[-2]
     d /= np.linalg.norm(d)
     t = float((other_apex - r_half[-1]) @ d)
-    s_td = n * h + t
-    return s_td, int(np.floor(-t / h + 1e-9))
+    s_td = float(seg.sum()) + t
+    beyond = np.cumsum(seg[::-1])  # arc length from the end back to each node
+    return s_td, int(np.sum(beyond <= -t + 1e-9 * seg[-1]))
 
 
 def local_slope(s_data: np.ndarray, f_data: np.ndarray, s_eval: np.ndarray, w: float,
@@ -103,32 +123,36 @@ def local_slope(s_data: np.ndarray, f_data: np.ndarray, s_eval: np.ndarray, w: f
     return out
 
 
-def half_profiles(r_half: np.ndarray, h: float, force: np.ndarray, L: float,
+def half_profiles(r_half: np.ndarray, h, force: np.ndarray, L: float,
                   w: float, s_eval: np.ndarray) -> dict[str, np.ndarray]:
     """Smoothed line pressure and curvature of one half tube at ``s_eval`` (0 ≤ s ≤ L).
 
-    ``force[i]`` is the force per contact line on node i (node 0: the whole apex node).
-    Also returns ``max_nodal_curvature``: the largest curvature of the circles through three
-    consecutive nodes, ``2 sin(α/2)/h`` (what the ``thickness`` effect bounds by 2/D).
+    ``h``: segment length or lengths (see :func:`dual_cells`); ``force[i]`` is the force per
+    contact line on node i (node 0: the whole apex node). Also returns
+    ``max_nodal_curvature``: the largest curvature of the circles through three consecutive
+    nodes, ``2 sin(α)/|r_{i+1} − r_{i−1}|`` (what the ``thickness`` effect bounds by 2/D).
     """
     n = len(r_half) - 1
-    s_nodes = h * np.arange(n + 1)
+    s_nodes, _, hi = dual_cells(h, n)
     weights = np.ones(n + 1)
     weights[0] = 0.5  # the apex node is shared by the two halves
     cum = np.cumsum(force * weights)
-    s_cum = np.concatenate([[0.0], s_nodes + h / 2])
+    s_cum = np.concatenate([[0.0], hi])
     cum = np.concatenate([[0.0], cum])
     t = np.diff(r_half, axis=0)
-    t /= np.linalg.norm(t, axis=1, keepdims=True)
+    seg = np.linalg.norm(t, axis=1)
+    t /= seg[:, None]
     turn = np.arccos(np.clip(np.sum(t[1:] * t[:-1], 1), -1, 1))
     # half of the apex turning: angle between the first segment and the apex tangent, which is
     # normal to the apex-to-mirror direction; for a symmetric half it is asin(|t0 . axis|)
     psi0 = _apex_half_turn(r_half, t[0])
     psi = np.concatenate([[0.0], psi0 + np.concatenate([[0.0], np.cumsum(turn)])])
-    s_psi = np.concatenate([[0.0], s_nodes[:-1] + h / 2])
-    alpha = np.concatenate([[2 * psi0], turn])  # turning angles at the nodes 0..n-1
+    s_psi = np.concatenate([[0.0], hi[:-1]])
+    span = np.concatenate([[2 * seg[0] * np.cos(psi0)],
+                           np.linalg.norm(r_half[2:] - r_half[:-2], axis=1)])
+    nodal = np.concatenate([[np.sin(2 * psi0)], np.sin(turn)]) * 2 / span
     return {
-        "max_nodal_curvature": float(np.max(2 * np.sin(alpha / 2)) / h),
+        "max_nodal_curvature": float(np.max(nodal)),
         "line_pressure": local_slope(s_cum, cum, s_eval, w, 0.0, L, cusp_at_lo=True),
         "curvature": local_slope(s_psi, psi, s_eval, w, 0.0, L, cusp_at_lo=True),
         "cumulative_s": s_cum,

@@ -3,32 +3,39 @@ r"""Corner values of the contact NLP from the nodes' own equilibrium data (D = 1
 Why not the smoothed profiles
     The windowed fits of :mod:`claspopt.clasp.nlp_post` converge in the interior, but at the
     corners of the diamond (each tube's apex and touch-down) they extrapolate over a window of
-    width ~h^{1/3}: at the apex Λ and κ behave like ``a + b√s`` (the focal degeneracy: the chord
-    map s_B(s_A) has a square-root branch there) and the cusp basis overshoots, e.g. +8 % on κ
-    at (90°, 90°), h = 0.003125.
+    width ~h^{1/3} and overshoot the apex peak, e.g. +8 % on κ at (90°, 90°), h = 0.003125.
 
 What is used instead
     Each node's contact force and turning angle are *cell averages*: a node's force divided by
-    its dual cell length h is the mean of Λ over ``[s_i − h/2, s_i + h/2]`` (the apex node: over
-    ``[0, h/2]`` by the mirror symmetry), its turning angle over h the mean of κ, to O(h²). The
-    measured lattice noise of these nodal means is ~1 % (not O(1)) away from the corners.
-    The corner value is the least-squares fit of exact cell averages of a local basis to the
-    first (or last) ``m`` cells:
+    the length of its dual cell (half way to its neighbours; :func:`~claspopt.clasp.nlp_post.
+    dual_cells`, uniform or graded meshes) is the mean of Λ over the cell (the apex node: over
+    ``[0, h_0/2]`` by the mirror symmetry), its turning angle over the cell the mean of κ. The
+    corner value is the least-squares fit of exact cell averages of a local basis to the first
+    (or last) ``m`` cells:
 
-    * apex: ``1, √s, s`` on the cells ``0 … m−1``;
+    * apex: ``1, s, s²`` on the cells ``0 … m−1``. On the apex's side the profiles are smooth
+      in s (the shooting profiles show no square-root branch: e.g. κ_B at (60°, 120°) falls
+      with a nearly constant slope over the first 0.016 D), with a derivative jump at the apex
+      itself; a ``√s`` term (used before) only amplified the nodal noise (κ_B(apex) at
+      (60°, 120°), graded, h = 0.003125: +1.6 % with it, +0.16 % without);
     * touch-down: ``1, (L − s)`` on the last ``m`` cells lying wholly inside the contact (the cell
       straddling the touch-down carries an arbitrary share and is left out).
 
-    The fit is local (its support is m h → 0), so its error is the basis' truncation
-    O(h^{3/2}) plus the nodal noise averaged over m cells. Where the apex layer is thinner than a
-    few cells (the other tube's opening angle small: the layer scales like sin²(θ/2) D) the
-    basis does not describe the data and the value is wrong; :mod:`claspopt.clasp.nlp` detects
-    that with its two-mesh check instead of reporting it as converged.
+    The fit is local (its support is m cells → 0), so its error is the basis' truncation plus
+    the nodal noise averaged over m cells. Where the apex layer is thin (the partner's angle
+    small) this is not enough: A's apex pairs with B's touch-down, where B is an arc of radius
+    ≈ D around A's apex (a focal point), and A's apex geometry is the small residual
+    ``1 − κ_B D`` of B's; the node–node lattice errors of B are amplified by about
+    ``T_A / (T_B sin²(θ_B/2))`` (87 at (100°, 15°)) and the corner value is wrong on any mesh
+    tried. :mod:`claspopt.clasp.nlp` detects that with its two-mesh check instead of reporting
+    it as converged.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from .nlp_post import dual_cells
 
 __all__ = ["cell_means", "apex_value", "touchdown_value", "corner_values"]
 
@@ -36,8 +43,10 @@ __all__ = ["cell_means", "apex_value", "touchdown_value", "corner_values"]
 CELLS = 6
 
 
-def cell_means(r_half: np.ndarray, h: float, force: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Nodal line pressure ``F_i/h`` and curvature ``α_i/h`` of a half tube from its apex.
+def cell_means(r_half: np.ndarray, h, force: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Nodal line pressure ``F_i/|c_i|`` and curvature ``α_i/|c_i|`` of a half tube from its
+    apex, ``|c_i|`` the length of node i's dual cell (:func:`~claspopt.clasp.nlp_post.dual_cells`;
+    ``h``: the segment length or lengths).
 
     ``force[i]``: force per contact line on node i (node 0: the whole apex node, both mirror
     halves). ``α_i``: turning angle at node i (node 0: twice the angle between the first
@@ -48,31 +57,41 @@ def cell_means(r_half: np.ndarray, h: float, force: np.ndarray) -> tuple[np.ndar
     turn = np.arccos(np.clip(np.sum(t[1:] * t[:-1], 1), -1, 1))
     psi0 = float(np.arcsin(np.clip(abs(t[0, 0]), 0.0, 1.0)))  # apex tangent is normal to x
     alpha = np.concatenate([[2 * psi0], turn, [0.0]])
-    return force / h, alpha / h
+    _, lo, hi = dual_cells(h, len(r_half) - 1)
+    return force / (hi - lo), alpha / (hi - lo)
 
 
-def _sqrt_mean(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Mean of √s over [a, b] (0 ≤ a < b)."""
-    return (2.0 / 3.0) * (b**1.5 - a**1.5) / (b - a)
+def _power_mean(a: np.ndarray, b: np.ndarray, p: float) -> np.ndarray:
+    """Mean of s**p over [a, b] (0 ≤ a < b)."""
+    return (b ** (p + 1) - a ** (p + 1)) / ((p + 1) * (b - a))
 
 
-def apex_value(means: np.ndarray, h: float, m: int = CELLS) -> float:
-    """Value at s = 0 of the fit ``c0 + c1 √s + c2 s`` to the first m cell means."""
-    a = np.maximum(h * (np.arange(m) - 0.5), 0.0)
-    b = h * (np.arange(m) + 0.5)
-    V = np.stack([np.ones(m), _sqrt_mean(a, b), (a + b) / 2], 1)
+#: powers of s in the apex fit: the profiles are smooth in s on the apex's side (measured on
+#: the shooting profiles: no square-root branch), with a derivative jump at the apex itself
+APEX_POWERS = (0.0, 1.0, 2.0)
+
+
+def apex_value(means: np.ndarray, h, m: int = CELLS) -> float:
+    """Value at s = 0 of the fit ``c0 + c1 s + c2 s²`` (:data:`APEX_POWERS`) to the first m
+    cell means (``h``: the segment length or lengths; the apex cell is ``[0, h_0/2]`` by the
+    mirror symmetry)."""
+    _, lo, hi = dual_cells(h, len(means) - 1)
+    a, b = np.maximum(lo[:m], 0.0), hi[:m]
+    V = np.stack([_power_mean(a, b, p) for p in APEX_POWERS], 1)
     return float(np.linalg.lstsq(V, means[:m], rcond=None)[0][0])
 
 
-def touchdown_value(means: np.ndarray, h: float, L: float, m: int = CELLS) -> float:
-    """Value at s = L⁻ of the line ``c0 + c1 (L − s)`` fitted to the last m full cells."""
-    last = int(np.floor(L / h - 0.5 + 1e-9))  # the last node whose cell ends before L
-    idx = np.arange(max(last - m + 1, 1), last + 1)
-    V = np.stack([np.ones(len(idx)), L - h * idx], 1)
+def touchdown_value(means: np.ndarray, h, L: float, m: int = CELLS) -> float:
+    """Value at s = L⁻ of the line ``c0 + c1 (L − s)`` fitted to the last m cells that lie
+    wholly inside the contact (the cell straddling L carries an arbitrary share)."""
+    _, lo, hi = dual_cells(h, len(means) - 1)
+    full = np.flatnonzero(hi[1:] <= L + 1e-12) + 1
+    idx = full[-m:]
+    V = np.stack([np.ones(len(idx)), L - (lo[idx] + hi[idx]) / 2], 1)
     return float(np.linalg.lstsq(V, means[idx], rcond=None)[0][0])
 
 
-def corner_values(r_half: np.ndarray, h: float, force: np.ndarray, L: float) -> dict:
+def corner_values(r_half: np.ndarray, h, force: np.ndarray, L: float) -> dict:
     """Apex and touch-down line pressure and curvature of one half tube (keys without tube)."""
     lam, kap = cell_means(r_half, h, force)
     return {"line_pressure_apex": apex_value(lam, h), "curvature_apex": apex_value(kap, h),

@@ -8,7 +8,7 @@ from . import nlp_post as post
 from .nlp_model import Loads
 from .nlp_solver import Level
 
-__all__ = ["scaled_values", "arrays_of"]
+__all__ = ["scaled_values", "arrays_of", "kkt_values", "symmetry_values"]
 
 
 def scaled_values(v: dict, extrap: dict, loads: Loads, D: float, TA: float,
@@ -85,10 +85,39 @@ def arrays_of(v: dict, D: float, TA: float, rho: float, strand: float, loads: Lo
         if len(r) == len(v[f"_half_{t}"]):  # planar half: mirror it
             r = np.vstack([(r * m)[::-1], r[1:]])
         n = len(r) // 2
-        h = np.linalg.norm(r[1] - r[0])
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(r, axis=0), axis=1))])
+        s -= s[n]  # arc length from the middle node (the apex of a planar half)
+        h = s[-1] - s[-2]
         ext = np.outer(np.linspace(h, strand, 8), d)
         full = np.vstack([(r[0] + ext * m)[::-1], r, r[-1] + ext])
-        arc = np.concatenate([-(n * h + np.linspace(h, strand, 8))[::-1],
-                              h * (np.arange(len(r)) - n), n * h + np.linspace(h, strand, 8)])
+        arc = np.concatenate([(s[0] - np.linspace(h, strand, 8))[::-1], s,
+                              s[-1] + np.linspace(h, strand, 8)])
         a[f"centreline_{t}"], a[f"arc_{t}"] = full * D, arc * D
     return a
+
+
+def kkt_values(level: Level) -> dict:
+    """KKT and complementarity residuals, pin (gauge) reactions, thickness multipliers."""
+    b, x, lg = level.built, level.x, level.lam_g
+    grad = np.asarray(b.grad_lag(x, lg)).ravel() + level.lam_x
+    g = np.asarray(b.contact(x)).ravel()
+    comp = float(np.max(np.abs(lg[b.rows["contact"]]) * (g - 1.0), initial=0.0))
+    pin = lg[b.rows["pin"]]
+    thick = {}
+    if "thickness" in b.rows:
+        lt, gt = lg[b.rows["thickness"]], np.asarray(b.thickness(x)).ravel()
+        thick = {"max_thickness_multiplier": float(np.max(np.abs(lt), initial=0.0)),
+                 "n_active_thickness": int(np.sum(np.abs(lt) > 1e-8))}
+        comp = max(comp, float(np.max(np.abs(lt) * gt, initial=0.0)))
+    return {"kkt_residual": float(np.max(np.abs(grad))), "complementarity_residual": comp,
+            "pin_reaction": float(np.linalg.norm(pin[:3]) * (2 if pin.size == 1 else 1)),
+            "gauge_reaction": float(np.linalg.norm(pin[3:])) if pin.size > 1 else 0.0, **thick}
+
+
+def symmetry_values(level: Level) -> dict:
+    """Distances of a 3D solution from planarity and two-fold mirror symmetry."""
+    rA, rB = level.layout.positions(level.x)
+    planar = max(np.max(np.abs(rA[:, 2])), np.max(np.abs(rB[:, 1])))
+    sym = max(np.max(np.abs(rA - (rA * [1, -1, 1])[::-1])),
+              np.max(np.abs(rB - (rB * [1, 1, -1])[::-1])))
+    return {"distance_from_planar": float(planar), "distance_from_symmetric": float(sym)}

@@ -138,7 +138,8 @@ def _half_polygon(n: int, h: float, start_angle: float, end_angle: float, R0: fl
     return np.where(sign * (phi - end_angle) > 0, end_angle, phi)
 
 
-def _positions(origin: np.ndarray, angles: np.ndarray, h: float, plane: int) -> np.ndarray:
+def _positions(origin: np.ndarray, angles: np.ndarray, h, plane: int) -> np.ndarray:
+    """Nodes from ``origin`` along segments of lengths h (scalar or one per segment)."""
     steps = np.zeros((len(angles), 3))
     steps[:, 0], steps[:, plane] = h * np.cos(angles), h * np.sin(angles)
     return origin + np.vstack([np.zeros(3), np.cumsum(steps, 0)])
@@ -235,7 +236,7 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
     stats = []
     extra = np.zeros((0, 2), int)
     drop: tuple[set, set] = (set(), set())
-    h = min(layout.hA, layout.hB)
+    h = max(layout.hA, layout.hB)  # the all-pairs check looks within D + h
     for rnd in range(1, max_rounds + 1):
         rA, rB = layout.positions(x)
         pairs = find_pairs(rA, rB, distance, 1.0 + band, window, extra, drop,
@@ -308,13 +309,12 @@ def refine(level: Level, layout: Layout2D | Layout3D) -> np.ndarray:
     rA, rB = old.positions(level.x)
     if old.variant == "planar":
         new = []
-        for r, h_old, h_new, n_new, plane in ((rA, old.hA, layout.hA, layout.nA, 1),
-                                              (rB, old.hB, layout.hB, layout.nB, 2)):
+        for r, so, sn, seg, plane in ((rA, old.sA, layout.sA, layout.segA, 1),
+                                      (rB, old.sB, layout.sB, layout.segB, 2)):
             d = np.diff(r, axis=0)
             ang = np.unwrap(np.arctan2(d[:, plane], d[:, 0]))
-            s_old = h_old * (np.arange(len(ang)) + 0.5)
-            s_new = h_new * (np.arange(n_new) + 0.5)
-            new.append(_positions(r[0], np.interp(s_new, s_old, ang), h_new, plane))
+            s_old, s_new = (so[1:] + so[:-1]) / 2, (sn[1:] + sn[:-1]) / 2
+            new.append(_positions(r[0], np.interp(s_new, s_old, ang), seg, plane))
         return layout.from_positions(*new)
     new = []
     for r, h_old, h_new, n_new in ((rA, old.hA, layout.hA, layout.nA),

@@ -88,7 +88,7 @@ class Contact:
 
     def constraints(self, tubes: Tubes) -> list[Row]:
         lay = tubes.layout
-        rows = contact_rows(tubes.nodes_A, tubes.nodes_B, self.pairs, lay.hA, lay.hB)
+        rows = contact_rows(tubes.nodes_A, tubes.nodes_B, self.pairs, lay.segA, lay.segB)
         return [Row(self.name, rows, 1.0, np.inf)]
 
     def diagnostic(self, X: ca.SX, g: ca.SX, lo: np.ndarray, hi: np.ndarray) -> ca.Function:
@@ -98,13 +98,16 @@ class Contact:
 
 @dataclass(frozen=True)
 class Thickness:
-    """Turning angle at every node ≤ 2 arcsin(h/D) (radius of curvature ≥ D/2)."""
+    """Turning angle at every node ≤ 2 arcsin(h/D) (radius of curvature ≥ D/2); on a graded
+    planar mesh h is the shorter of the node's two segments."""
 
     name: str = "thickness"
     variables: tuple[tuple[str, str], ...] = ()
 
     def constraints(self, tubes: Tubes) -> list[Row]:
         lay = tubes.layout
+        if isinstance(tubes, PlanarTubes):
+            return [Row(self.name, *tubes.turning())]
         return [Row(self.name, *tubes.turning(max_turning(min(lay.hA, lay.hB))))]
 
     def diagnostic(self, X: ca.SX, g: ca.SX, lo: np.ndarray, hi: np.ndarray) -> ca.Function:
@@ -150,7 +153,7 @@ def _dot(u, v):
     return sum(a * b for a, b in zip(u, v, strict=True))
 
 
-def _d2_node_segment(p, a, b, h2: float):
+def _d2_node_segment(p, a, b, h2):
     """Squared distance from points p to the lines through segments [a, b] (vectorised).
 
     ``|w|² − (w·e)²/h²`` with ``w = p − a``, ``e = b − a`` and ``|e| = h``: a polynomial, so the
@@ -163,12 +166,14 @@ def _d2_node_segment(p, a, b, h2: float):
     return _dot(w, w) - _dot(w, e) ** 2 / h2
 
 
-def contact_rows(pA, pB, pairs: Pairs, hA: float, hB: float) -> ca.SX:
+def contact_rows(pA, pB, pairs: Pairs, hA, hB) -> ca.SX:
     """Contact expressions (squared distances) for the candidate pairs.
 
     ``pA``/``pB`` are tuples of three SX column vectors (node coordinates). Segment k joins
-    nodes k and k+1.
+    nodes k and k+1; ``hA``, ``hB`` are the segment lengths (scalars or one per segment).
     """
+    segA = np.broadcast_to(np.asarray(hA, float), (max(pA[0].numel() - 1, 1),))
+    segB = np.broadcast_to(np.asarray(hB, float), (max(pB[0].numel() - 1, 1),))
     rows = []
     if len(pairs.nn):  # node-node rows (also used by node_segment at the vertices)
         i, j = pairs.nn[:, 0].tolist(), pairs.nn[:, 1].tolist()
@@ -177,10 +182,10 @@ def contact_rows(pA, pB, pairs: Pairs, hA: float, hB: float) -> ca.SX:
         i, j = pairs.a_on_b[:, 0].tolist(), pairs.a_on_b[:, 1].tolist()
         j1 = (pairs.a_on_b[:, 1] + 1).tolist()
         rows.append(_d2_node_segment([c[i] for c in pA], [c[j] for c in pB],
-                                     [c[j1] for c in pB], hB**2))
+                                     [c[j1] for c in pB], ca.DM(segB[j] ** 2)))
     if len(pairs.b_on_a):
         j, i = pairs.b_on_a[:, 0].tolist(), pairs.b_on_a[:, 1].tolist()
         i1 = (pairs.b_on_a[:, 1] + 1).tolist()
         rows.append(_d2_node_segment([c[j] for c in pB], [c[i] for c in pA],
-                                     [c[i1] for c in pA], hA**2))
+                                     [c[i1] for c in pA], ca.DM(segA[i] ** 2)))
     return ca.vertcat(*rows) if rows else ca.SX(0, 1)

@@ -61,6 +61,18 @@ IDEAL_CLASP = ModelSpec(
         "nlp": (
             Param("mesh_size", float, 0.00625, doc="segment length h of the finest mesh, in D",
                   low=1e-4, high=0.2),
+            Param("mesh", str, "auto",
+                  doc="fine-level meshes: 'graded' (each apex refined to h*clip(f/"
+                      "grading_width, 1e-3, 1), f = T_other sin^2(theta_other/2)/T_own the "
+                      "force ratio of the apex to the partner's touch-down), 'uniform', or "
+                      "'auto' (graded for planar, uniform for 3d)",
+                  choices=("auto", "graded", "uniform")),
+            Param("grading_width", float, 0.3,
+                  doc="graded mesh: an apex whose force ratio f is below grading_width gets "
+                      "the spacing h*f/grading_width", low=1e-3, high=10.0),
+            Param("grading_rate", float, 10.0,
+                  doc="graded mesh: the spacing grows by grading_rate*h per unit arc length "
+                      "away from an apex (in D)", low=0.5, high=1000.0),
             Param("coarse_mesh_size", float, 0.1,
                   doc="largest h of the coarse-to-fine sequence (h halves per level)",
                   low=1e-4, high=0.2),

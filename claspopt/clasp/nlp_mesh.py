@@ -1,0 +1,84 @@
+r"""Meshes of the planar contact NLP: uniform, or graded into the apices (``mesh``).
+
+Why grade
+    The corner values sit in thin layers. A's apex pairs with B's touch-down: a unit of B's
+    arc length there carries the force of ``f_A = T_B sin²(θ_B/2) / T_A`` units of A's
+    (``Λ_B(L_B) / Λ_A(0)``), so A's apex layer is about ``f_A`` times as thin as B's touch-down
+    stretch (at (100°, 15°): Λ_A halves within 5e-4 D, f_A = 0.011). On a uniform mesh the apex
+    fit sees a fraction of a cell of that layer.
+
+The graded mesh (``mesh = "graded"``, the default of ``variant = "planar"``)
+    Each half tube is meshed from its apex with the spacing field
+
+    .. math:: h(s) = \min\bigl(h,\ \min_c\, [\,h\,\rho_c + g\,h\,|s - s_c|\,]\bigr),
+
+    over its corners c: the apex s = 0 with ``ρ = clip(f/W, ρ_min, 1)`` (``W = grading_width``)
+    and the touch-down s = L (estimated on the previous level) with ``ρ = 1``;
+    ``g = grading_rate`` (segments grow by the factor ``1 + g h`` per node: smooth as h → 0).
+    Every spacing is proportional to h, so halving h halves every segment and the observed
+    order is an order in h. The nodes are marched from the apex with the midpoint spacing; the
+    last node lies at or just beyond the requested length (the straight strand's end).
+
+    The touch-downs are not refined, and the apices only moderately: measured at (100°, 15°),
+    finer touch-down nodes of B (ρ = 0.1–0.3) made B's touch-down values 5–49 % wrong, and
+    finer apex nodes of A (ρ < 0.1) made A's apex values 30–600 % wrong, because A's apex sits
+    at the focal point of B's touch-down arc (radius ≈ D): there many node pairs are active at
+    once and A's apex geometry is the small residual ``1 − κ_B D`` of B's, so the node–node
+    lattice errors are amplified by about ``1/f_A`` (see :mod:`claspopt.clasp.nlp_recovery`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["corner_ratios", "graded_segments", "RHO_MIN"]
+
+#: smallest corner spacing relative to h (guards θ → 0, where the layer vanishes)
+RHO_MIN = 1e-3
+
+
+def corner_ratios(theta_A: float, theta_B: float, width: float) -> dict[str, tuple[float, float]]:
+    """Corner spacings relative to h, (apex, touch-down), of each half tube (angles in rad).
+
+    A's apex and B's touch-down share their chords: there a unit of B's arc length carries
+    the force of ``f_A = ds_A/ds_B = Λ_B(L)/Λ_A(0) = T_B sin²(θ_B/2)/T_A`` units of A's. The
+    apex gets the spacing ``h·clip(f_A/W, ρ_min, 1)``; the touch-down keeps h (finer nodes on
+    the arc of radius D around the other apex only multiply the degenerate node–node contacts:
+    measured worse). A ↔ B.
+    """
+    wa, wb = np.sin(theta_A / 2) ** 2, np.sin(theta_B / 2) ** 2
+    tb = np.cos(theta_A / 2) / np.cos(theta_B / 2)
+    return {"A": (float(np.clip(tb * wb / width, RHO_MIN, 1.0)), 1.0),
+            "B": (float(np.clip(wa / tb / width, RHO_MIN, 1.0)), 1.0)}
+
+
+def graded_segments(length: float, touchdown: float, ratios: tuple[float, float], h: float,
+                    rate: float) -> np.ndarray:
+    """Segment lengths of a half tube of at least ``length`` graded into s = 0 and s =
+    ``touchdown`` (see the module docstring).
+
+    Parameters
+    ----------
+    length:
+        Arc length to cover (contact plus straight strand), D.
+    touchdown:
+        Estimated touch-down arc length, D.
+    ratios:
+        Spacing at the apex and at the touch-down relative to h (:func:`corner_ratios`).
+    h:
+        Mesh size (largest segment), D.
+    rate:
+        ``grading_rate`` g.
+    """
+    corners = (0.0, touchdown)
+
+    def spacing(s: float) -> float:
+        return min(h, *(h * r + rate * h * abs(s - c)
+                        for r, c in zip(ratios, corners, strict=True)))
+
+    segs, s = [], 0.0
+    while s < length - 1e-12:
+        step = spacing(s + 0.5 * spacing(s))
+        segs.append(step)
+        s += step
+    return np.asarray(segs)
