@@ -132,6 +132,7 @@ def _nlp_peak_nodes(a: float, b: float, h: float) -> dict[str, Any]:
         out[f"argmax_{t}"] = int(np.argmax(r.arrays[f"nodal_force_{t}"]))
         for q in ("curvature", "line_pressure"):
             k = f"{q}_{t}_apex"
+            out[k] = r.values[k]
             out[f"err_{k}"] = (r.values[k] - exact[k]) / exact[k]
     return out
 

@@ -6,9 +6,12 @@ non-penetration ``|r_A − r_B| ≥ D`` between the discretised centrelines (see
 :mod:`claspopt.clasp.nlp_model`); the contact forces are the Lagrange multipliers. Nothing of the
 EQT structure is imposed: with ``variant = "3d"`` not even planarity or symmetry.
 
-Pipeline: a coarse mesh from a hooked-hairpin guess, then the mesh size is halved down to
-``mesh_size``, each level warm-started from the previous one, each solved by the active-set
-loop of :mod:`claspopt.clasp.nlp_solver`. Outputs (:mod:`claspopt.clasp.nlp_post`): contact
+Pipeline: a coarse uniform mesh from a hooked-hairpin guess, then the mesh size is halved down
+to ``mesh_size``, each level warm-started from the previous one, each solved by the active-set
+loop of :mod:`claspopt.clasp.nlp_solver`. The fine levels are uniform or, with ``mesh =
+"graded"`` (the default of ``planar``), graded into both apices by the force ratio of the
+apex to the partner's touch-down (:mod:`claspopt.clasp.nlp_mesh`); ``mesh_size`` h is then
+the largest segment, and every segment halves from level to level. Outputs (:mod:`claspopt.clasp.nlp_post`): contact
 extent from the touch-down geometry, smoothed line pressures and curvatures, the contact set
 and contact line. With ``extrapolation`` the O(h²) outputs (contact half-lengths, tip gap) are
 Richardson-extrapolated from the last two levels.

@@ -10,7 +10,8 @@ from claspopt.clasp.nlp_solver import initial_guess
 
 H = 0.1
 BASE = {"model": "ideal_clasp", "params": {"theta_A_deg": 46.5, "theta_B_deg": 27.0}}
-OPTS = {"mesh_size": H / 2, "coarse_mesh_size": H, "mesh_check": False}
+# the same uniform mesh for both variants (the 3D layout has uniform segments only)
+OPTS = {"mesh_size": H / 2, "coarse_mesh_size": H, "mesh_check": False, "mesh": "uniform"}
 
 
 @pytest.fixture(scope="module")

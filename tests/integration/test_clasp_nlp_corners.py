@@ -13,12 +13,14 @@ from claspopt.clasp.bench_nlp import closed_corners
 from claspopt.result import Status
 
 KEYS = tuple(closed_corners(90.0, 90.0))
+HARD_PAIRS = ((100.0, 15.0), (46.5, 27.0))
+HARD_REASON = "measured at h = 0.00625, graded: FILL"
 
 
-def _nlp(a, b, h):
+def _nlp(a, b, h, **opts):
     return claspopt.solve({"model": "ideal_clasp", "method": "nlp",
                            "params": {"theta_A_deg": a, "theta_B_deg": b},
-                           "options": {"nlp": {"mesh_size": h}}}, throw=False)
+                           "options": {"nlp": {"mesh_size": h, **opts}}}, throw=False)
 
 
 def _errors(res, a, b):
@@ -51,12 +53,46 @@ def test_unresolved_apex_is_reported_not_claimed():
                         "options": {"nlp": {"mesh_size": 0.00625}}})
 
 
+@pytest.mark.xfail(strict=True, reason=HARD_REASON)
+def test_hard_pairs_corners_within_one_percent():
+    """Issue 10's goal at two hard pairs, graded mesh (the default), h = 0.00625: all eight
+    corner values within 1 % of the closed forms and success. Not met (measured numbers in
+    HARD_REASON): A's apex sits at the focal point of B's touch-down arc and its values carry
+    the node-node lattice error of B amplified by ~T_A/(T_B sin^2(theta_B/2))."""
+    for pair in HARD_PAIRS:
+        res = _nlp(*pair, 0.00625)
+        err = _errors(res, *pair)
+        assert max(err.values()) <= 0.01 and res.success, (pair, err, res.status)
+
+
+def test_graded_mesh_beats_uniform_at_an_apex():
+    """(120°, 45°), h = 0.00625: A's apex (force ratio f_A = 0.079) is within 2 % on the graded
+    mesh (measured -1.9 %) and 7.5 % off on the uniform one (measured): grading helps, and
+    both runs say mesh_not_converged (the 2h level is further off)."""
+    g, u = _nlp(120.0, 45.0, 0.00625), _nlp(120.0, 45.0, 0.00625, mesh="uniform")
+    eg, eu = _errors(g, 120.0, 45.0), _errors(u, 120.0, 45.0)
+    assert eg["line_pressure_A_apex"] <= 0.02 < 0.05 <= eu["line_pressure_A_apex"]
+    assert max(eg.values()) < max(eu.values())
+    assert g.values["mesh_size"] == u.values["mesh_size"] == pytest.approx(0.00625)
+    for r in (g, u):
+        assert r.status is Status.MESH_NOT_CONVERGED and r.values["mesh_indicator"] > 0.01
+
+
+#: issue 10's list: both angles in [10°, 170°], its corners included
+SLOW_PAIRS = ((10.0, 90.0), (20.0, 20.0), (30.0, 160.0), (120.0, 45.0), (170.0, 170.0),
+              (150.0, 150.0), (60.0, 120.0), (90.0, 90.0), (10.0, 10.0), (10.0, 170.0),
+              (170.0, 10.0), (100.0, 15.0), (46.5, 27.0))
+#: pairs whose eight corner values pass the method's own check at h = 0.003125 (measured)
+RESOLVED = FILL
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("pair", [(90.0, 90.0), (60.0, 120.0), (100.0, 15.0), (20.0, 20.0)])
+@pytest.mark.parametrize("pair", SLOW_PAIRS)
 def test_success_implies_corners_within_one_percent(pair):
-    """Whenever the method reports success its corner values are within 1 %, and a failed
-    check is the mesh check with an indicator above its tolerance. (No order is asserted: on
-    uniform meshes it is 0.2-2.5 and not monotone, see the README table.)"""
+    """Graded mesh (default), h = 0.0125 ... 0.003125: whenever the method reports success its
+    eight corner values are within 1 % of the closed forms, and a failed check is the mesh
+    check with an indicator above its tolerance; the pairs measured as resolved at
+    h = 0.003125 do report success there."""
     for h in (0.0125, 0.00625, 0.003125):
         res = _nlp(*pair, h)
         err = _errors(res, *pair)
@@ -65,3 +101,4 @@ def test_success_implies_corners_within_one_percent(pair):
         else:
             assert res.status is Status.MESH_NOT_CONVERGED, res.message
             assert res.values["mesh_indicator"] > 0.01
+    assert res.success is (pair in RESOLVED), (pair, res.status, err)

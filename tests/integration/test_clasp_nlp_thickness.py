@@ -62,7 +62,7 @@ def test_thickness_in_3d_matches_planar():
         out[variant] = claspopt.solve({
             "model": "ideal_clasp", "method": "nlp", "effects": ["thickness"],
             "params": {"theta_A_deg": 46.5, "theta_B_deg": 27.0},
-            "options": {"nlp": {"variant": variant, "mesh_size": 0.05,
+            "options": {"nlp": {"variant": variant, "mesh_size": 0.05, "mesh": "uniform",
                                 "perturbation": 0.05 if variant == "3d" else 0.0,
                                 **NOCHECK}}}).values
     assert out["3d"]["max_nodal_curvature_A"] <= 2.0 * (1 + 1e-6)

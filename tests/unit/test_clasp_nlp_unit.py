@@ -140,11 +140,11 @@ def _cell_means_of(f_int, h: float, n: int) -> np.ndarray:
 
 
 def test_apex_fit_is_exact_for_its_basis():
-    # Lambda = 3 - 5 sqrt(s) + 2 s, as at an apex (focal square-root branch)
+    # Lambda = 3 - 50 s + 200 s^2 on the apex's side (a slope jump at the apex itself)
     h = 0.01
-    means = _cell_means_of(lambda s: 3 * s - 5 * (2 / 3) * s**1.5 + s**2, h, 20)
+    means = _cell_means_of(lambda s: 3 * s - 25 * s**2 + (200 / 3) * s**3, h, 20)
     assert apex_value(means, h) == pytest.approx(3.0, abs=1e-12)
-    # a plain nodal average would be far off: the square root is what the fit is for
+    # the apex cell's own mean is off by the slope over its half cell
     assert abs(means[0] - 3.0) > 0.1
 
 
