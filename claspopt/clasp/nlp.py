@@ -11,10 +11,10 @@ to ``mesh_size``, each level warm-started from the previous one, each solved by 
 loop of :mod:`claspopt.clasp.nlp_solver`. The fine levels are uniform or, with ``mesh =
 "graded"`` (the default of ``planar``), graded into both apices by the force ratio of the
 apex to the partner's touch-down (:mod:`claspopt.clasp.nlp_mesh`); ``mesh_size`` h is then
-the largest segment, and every segment halves from level to level. Outputs (:mod:`claspopt.clasp.nlp_post`): contact
-extent from the touch-down geometry, smoothed line pressures and curvatures, the contact set
-and contact line. With ``extrapolation`` the O(h²) outputs (contact half-lengths, tip gap) are
-Richardson-extrapolated from the last two levels.
+the largest segment, and every segment halves from level to level. Outputs
+(:mod:`claspopt.clasp.nlp_post`): contact extent from the touch-down geometry, smoothed line
+pressures and curvatures, the contact set and contact line. With ``extrapolation`` the O(h²)
+outputs (contact half-lengths, tip gap) are Richardson-extrapolated from the last two levels.
 
 Corner values (apex and touch-down curvature and line pressure) come from fits to the nodes'
 cell means (:mod:`claspopt.clasp.nlp_recovery`). Self-checks: KKT and complementarity

@@ -83,7 +83,7 @@ SLOW_PAIRS = ((10.0, 90.0), (20.0, 20.0), (30.0, 160.0), (120.0, 45.0), (170.0, 
               (150.0, 150.0), (60.0, 120.0), (90.0, 90.0), (10.0, 10.0), (10.0, 170.0),
               (170.0, 10.0), (100.0, 15.0), (46.5, 27.0))
 #: pairs whose eight corner values pass the method's own check at h = 0.003125 (measured)
-RESOLVED = FILL
+RESOLVED: tuple = ()  # FILL
 
 
 @pytest.mark.slow
