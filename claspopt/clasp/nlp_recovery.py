@@ -18,8 +18,9 @@ What is used instead
       with a nearly constant slope over the first 0.016 D), with a derivative jump at the apex
       itself; a ``√s`` term (used before) only amplified the nodal noise (κ_B(apex) at
       (60°, 120°), graded, h = 0.003125: +1.6 % with it, +0.16 % without);
-    * touch-down: ``1, (L − s)`` on the last ``m`` cells lying wholly inside the contact (the cell
-      straddling the touch-down carries an arbitrary share and is left out).
+    * touch-down: the line ``c0 + c1 (L − s)`` through the last 8 cells lying wholly inside the
+      contact (the cell straddling the touch-down carries an arbitrary share and is left out),
+      by the robust Theil–Sen estimator: single cells with a lattice outlier do not move it.
 
     The fit is local (its support is m cells → 0), so its error is the basis' truncation plus
     the nodal noise averaged over m cells. Where the apex layer is thin (the partner's angle
@@ -34,13 +35,14 @@ What is used instead
 from __future__ import annotations
 
 import numpy as np
+from scipy.stats import theilslopes
 
 from .nlp_post import dual_cells
 
 __all__ = ["cell_means", "apex_value", "touchdown_value", "corner_values"]
 
-#: cells used by each corner fit
-CELLS = 6
+#: cells used by the apex fit and by the touch-down fit
+CELLS, TOUCHDOWN_CELLS = 6, 8
 
 
 def cell_means(r_half: np.ndarray, h, force: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -81,14 +83,19 @@ def apex_value(means: np.ndarray, h, m: int = CELLS) -> float:
     return float(np.linalg.lstsq(V, means[:m], rcond=None)[0][0])
 
 
-def touchdown_value(means: np.ndarray, h, L: float, m: int = CELLS) -> float:
-    """Value at s = L⁻ of the line ``c0 + c1 (L − s)`` fitted to the last m cells that lie
-    wholly inside the contact (the cell straddling L carries an arbitrary share)."""
+def touchdown_value(means: np.ndarray, h, L: float, m: int = TOUCHDOWN_CELLS) -> float:
+    """Value at s = L⁻ of the line ``c0 + c1 (L − s)`` through the last m cells that lie
+    wholly inside the contact (the cell straddling L carries an arbitrary share), by the
+    Theil–Sen estimator (median of the pairwise slopes): a single cell with a lattice outlier
+    (measured −3.7 % next to +-0.05 % at B's touch-down of (46.5°, 27°), h = 0.003125) does
+    not move it, where a least-squares line moved by −2.2 %."""
     _, lo, hi = dual_cells(h, len(means) - 1)
     full = np.flatnonzero(hi[1:] <= L + 1e-12) + 1
     idx = full[-m:]
-    V = np.stack([np.ones(len(idx)), L - (lo[idx] + hi[idx]) / 2], 1)
-    return float(np.linalg.lstsq(V, means[idx], rcond=None)[0][0])
+    x = L - (lo[idx] + hi[idx]) / 2
+    if len(idx) < 2:
+        return float(np.mean(means[idx]))
+    return float(theilslopes(means[idx], x)[1])
 
 
 def corner_values(r_half: np.ndarray, h, force: np.ndarray, L: float) -> dict:

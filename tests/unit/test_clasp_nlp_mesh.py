@@ -83,7 +83,7 @@ def test_dual_cells_and_touchdown_on_a_graded_polygon():
 
 
 def test_corner_fits_exact_on_a_graded_mesh():
-    """Exact cell means of a + b sqrt(s) + c s (apex) and of a line (touch-down) on a graded
+    """Exact cell means of a + b s + c s^2 (apex) and of a line (touch-down) on a graded
     mesh are fitted exactly: the fits use each cell's own extent."""
     seg = graded_segments(0.5, 0.4, (0.05, 0.2), 0.02, 10.0)
     n = len(seg)
@@ -93,7 +93,7 @@ def test_corner_fits_exact_on_a_graded_mesh():
     def mean(f_int):
         return (f_int(b) - f_int(a)) / (b - a)
 
-    means = mean(lambda x: 3.0 * x - 2.0 * (2 / 3) * x**1.5 + 0.5 * x**2 / 2)
+    means = mean(lambda x: 3.0 * x - 2.0 * x**2 / 2 + 0.5 * x**3 / 3)
     assert apex_value(means, seg) == pytest.approx(3.0, rel=1e-12)
     L = 0.4
     means = 2.0 + 0.7 * (L - (a + b) / 2)
@@ -118,3 +118,15 @@ def test_cell_means_divide_by_the_dual_cell():
     lam, kap = cell_means(r, seg, np.array([0.01, 0.015, 0.03, 0.04, 0.0]))
     np.testing.assert_allclose(lam, [1.0, 1.0, 1.0, 1.0, 0.0])
     np.testing.assert_allclose(kap, 0.0, atol=1e-12)
+
+
+def test_touchdown_fit_ignores_one_lattice_outlier():
+    """Theil-Sen: a line through 8 cells with one cell 4 % low still gives the exact value
+    (a least-squares line would move by about 1.5 %)."""
+    seg = np.full(60, 0.01)
+    L = 0.4737
+    s, lo, hi = dual_cells(seg, 60)
+    means = 0.5 + 0.2 * (L - (lo + hi) / 2)
+    last = np.flatnonzero(hi <= L)[-1]
+    means[last] *= 0.96
+    assert touchdown_value(means, seg, L) == pytest.approx(0.5, rel=1e-12)
