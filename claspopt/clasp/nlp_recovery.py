@@ -111,13 +111,19 @@ CORNER_KEYS = ("curvature_{}_apex", "line_pressure_{}_apex", "curvature_{}_touch
                "line_pressure_{}_touchdown")
 #: largest |∇L| and largest wrong-signed contact multiplier (relative) accepted
 KKT_TOL, SIGN_TOL = 1e-6, 1e-6
+#: smallest order the two-mesh check assumes: the error of the finer value is estimated as
+#: indicator / (2^p − 1) = 2.41 x the indicator. The corner values' observed orders between
+#: successive meshes scatter from about 0.5 to 2 where they converge (bench table); with
+#: p = 1 (estimate = indicator) (90°, 90°) at h = 0.0125 passed with κ_A(touch-down) 1.35 %
+#: off (indicator 0.84 %, observed order 0.7)
+MIN_ORDER = 0.5
 
 
 def mesh_indicator(fine: dict, coarse: dict | None) -> dict[str, float]:
     """Relative two-mesh differences ``|v_h − v_2h| / max(|v_h|, |v_2h|)`` of the corner values.
 
-    With the observed order p ≥ 1 of the corner fits the error of the finer value is at most
-    about the difference (``1/(2^p − 1)`` of it); ``coarse = None`` (one level) gives NaN.
+    If the error decreases like h^p the error of the finer value is about ``1/(2^p − 1)`` of
+    the difference (:data:`MIN_ORDER`); ``coarse = None`` (one level) gives NaN.
     """
     out = {}
     for t in "AB":
@@ -134,8 +140,8 @@ def self_checks(v: dict, indicator: dict[str, float], tol: float,
     """The a-posteriori checks of one solve: (failed status name or None, message).
 
     KKT and complementarity residuals ≤ KKT_TOL, every contact multiplier of the right sign
-    (pushing apart) within
-    SIGN_TOL of the largest one, and, with ``mesh_check``, every two-mesh indicator ≤ ``tol``.
+    (pushing apart) within SIGN_TOL of the largest one, and, with ``mesh_check``, every
+    two-mesh indicator's error estimate ``indicator / (2^MIN_ORDER − 1)`` ≤ ``tol``.
     """
     if v["kkt_residual"] > KKT_TOL:
         return "NOT_CONVERGED", (
@@ -150,9 +156,11 @@ def self_checks(v: dict, indicator: dict[str, float], tol: float,
             f"a contact multiplier pulls the tubes together ({-v['min_contact_multiplier']:.2g})"
             "; lower tol or change distance")
     worst = max(indicator, key=lambda k: np.nan_to_num(indicator[k], nan=-1.0))
-    if mesh_check and indicator[worst] > tol:
+    estimate = indicator[worst] / (2**MIN_ORDER - 1)
+    if mesh_check and estimate > tol:
         return "MESH_NOT_CONVERGED", (
-            f"{worst} changes by {indicator[worst]:.2%} between h and 2h (> corner_tolerance "
-            f"{tol:.2%}); halve mesh_size (the apex layer scales like sin^2(theta/2) D of the "
-            "other tube's angle)")
+            f"{worst} changes by {indicator[worst]:.2%} between h and 2h: estimated error "
+            f"{estimate:.2%} (order >= {MIN_ORDER:g}) > corner_tolerance {tol:.2%}; halve "
+            "mesh_size (the apex values converge slowly where the other tube's angle is small: "
+            "its touch-down arc focuses on this apex)")
     return None, ""

@@ -102,11 +102,12 @@ IDEAL_CLASP = ModelSpec(
                       "w = smoothing * D * (h/D)^(1/3)", low=0.01, high=5.0),
             Param("tol", float, 1e-10, doc="IPOPT tolerance", low=1e-14, high=1e-3),
             Param("mesh_check", bool, True,
-                  doc="fail (mesh_not_converged) if a corner value (apex / touch-down "
-                      "curvature and line pressure) changes by more than corner_tolerance "
-                      "between the last two levels"),
+                  doc="fail (mesh_not_converged) if the error estimate of a corner value "
+                      "(apex / touch-down curvature and line pressure), its change between the "
+                      "last two levels / (2^0.5 - 1), exceeds corner_tolerance"),
             Param("corner_tolerance", float, 0.01,
-                  doc="relative two-mesh tolerance of the corner values", low=1e-6,
+                  doc="relative error tolerance of the corner values (two-mesh estimate)",
+                  low=1e-6,
                   high=1.0),
             Param("perturbation", float, 0.0,
                   doc="3d: amplitude (rad) of the smooth random out-of-plane, asymmetric "
