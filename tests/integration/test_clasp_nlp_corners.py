@@ -10,11 +10,15 @@ import pytest
 
 import claspopt
 from claspopt.clasp.bench_nlp import closed_corners
+from claspopt.clasp.nlp_recovery import MIN_ORDER
 from claspopt.result import Status
 
 KEYS = tuple(closed_corners(90.0, 90.0))
+#: the two-mesh check's error estimate is the indicator times this
+GAIN = 1 / (2**MIN_ORDER - 1)
 HARD_PAIRS = ((100.0, 15.0), (46.5, 27.0))
-HARD_REASON = "measured at h = 0.00625, graded: FILL"
+HARD_REASON = ("measured at h = 0.00625, graded: (100, 15) Lambda_A(apex) 10.7 % off, (46.5, 27) "
+               "Lambda_A(apex) 3.9 % off (1.95 % at h = 0.003125), both mesh_not_converged")
 
 
 def _nlp(a, b, h, **opts):
@@ -75,7 +79,7 @@ def test_graded_mesh_beats_uniform_at_an_apex():
     assert max(eg.values()) < max(eu.values())
     assert g.values["mesh_size"] == u.values["mesh_size"] == pytest.approx(0.00625)
     for r in (g, u):
-        assert r.status is Status.MESH_NOT_CONVERGED and r.values["mesh_indicator"] > 0.01
+        assert r.status is Status.MESH_NOT_CONVERGED and GAIN * r.values["mesh_indicator"] > 0.01
 
 
 #: issue 10's list: both angles in [10°, 170°], its corners included
@@ -83,7 +87,7 @@ SLOW_PAIRS = ((10.0, 90.0), (20.0, 20.0), (30.0, 160.0), (120.0, 45.0), (170.0, 
               (150.0, 150.0), (60.0, 120.0), (90.0, 90.0), (10.0, 10.0), (10.0, 170.0),
               (170.0, 10.0), (100.0, 15.0), (46.5, 27.0))
 #: pairs whose eight corner values pass the method's own check at h = 0.003125 (measured)
-RESOLVED: tuple = ()  # FILL
+RESOLVED = ((150.0, 150.0), (170.0, 170.0))
 
 
 @pytest.mark.slow
@@ -100,5 +104,5 @@ def test_success_implies_corners_within_one_percent(pair):
             assert max(err.values()) <= 0.01, (h, err)
         else:
             assert res.status is Status.MESH_NOT_CONVERGED, res.message
-            assert res.values["mesh_indicator"] > 0.01
+            assert GAIN * res.values["mesh_indicator"] > 0.01
     assert res.success is (pair in RESOLVED), (pair, res.status, err)

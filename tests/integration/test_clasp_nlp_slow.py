@@ -7,6 +7,7 @@ import pytest
 
 import claspopt
 from claspopt.clasp.bench_nlp import BENCHES, CORNERS
+from claspopt.clasp.nlp_recovery import MIN_ORDER
 from claspopt.reporting.bench import run_section
 
 pytestmark = pytest.mark.slow
@@ -66,6 +67,7 @@ def test_corner_table_is_honest():
         if r["success"]:
             assert r["error"] <= 0.01, r
         else:
-            assert r["status"] == "mesh_not_converged" and r["indicator"] > 0.01, r
+            assert r["status"] == "mesh_not_converged", r
+            assert r["indicator"] / (2**MIN_ORDER - 1) > 0.01, r
     pair = [r for r in rows if r["pair"] == "(60, 120)"]
     assert pair[1]["error"] < pair[0]["error"]
