@@ -91,10 +91,12 @@ def touchdown_value(means: np.ndarray, h, L: float, m: int = TOUCHDOWN_CELLS) ->
     not move it, where a least-squares line moved by −2.2 %."""
     _, lo, hi = dual_cells(h, len(means) - 1)
     full = np.flatnonzero(hi[1:] <= L + 1e-12) + 1
+    if len(full) < 2:  # a contact of a few cells (angles near 180°): the apex cell too
+        full = np.arange(0, len(full) + 1)
     idx = full[-m:]
-    x = L - (lo[idx] + hi[idx]) / 2
     if len(idx) < 2:
-        return float(np.mean(means[idx]))
+        return float(means[0])
+    x = L - (np.maximum(lo[idx], 0.0) + hi[idx]) / 2
     return float(theilslopes(means[idx], x)[1])
 
 
