@@ -3,41 +3,52 @@ r"""Corner values of the contact NLP from the nodes' own equilibrium data (D = 1
 Why not the smoothed profiles
     The windowed fits of :mod:`claspopt.clasp.nlp_post` converge in the interior, but at the
     corners of the diamond (each tube's apex and touch-down) they extrapolate over a window of
-    width ~h^{1/3}: at the apex Λ and κ behave like ``a + b√s`` (the focal degeneracy: the chord
-    map s_B(s_A) has a square-root branch there) and the cusp basis overshoots, e.g. +8 % on κ
-    at (90°, 90°), h = 0.003125.
+    width ~h^{1/3} and overshoot the apex peak, e.g. +8 % on κ at (90°, 90°), h = 0.003125.
 
 What is used instead
     Each node's contact force and turning angle are *cell averages*: a node's force divided by
-    its dual cell length h is the mean of Λ over ``[s_i − h/2, s_i + h/2]`` (the apex node: over
-    ``[0, h/2]`` by the mirror symmetry), its turning angle over h the mean of κ, to O(h²). The
-    measured lattice noise of these nodal means is ~1 % (not O(1)) away from the corners.
-    The corner value is the least-squares fit of exact cell averages of a local basis to the
-    first (or last) ``m`` cells:
+    the length of its dual cell (half way to its neighbours; :func:`~claspopt.clasp.nlp_post.
+    dual_cells`, uniform or graded meshes) is the mean of Λ over the cell (the apex node: over
+    ``[0, h_0/2]`` by the mirror symmetry), its turning angle over the cell the mean of κ. The
+    corner value is the least-squares fit of exact cell averages of a local basis to the first
+    (or last) ``m`` cells:
 
-    * apex: ``1, √s, s`` on the cells ``0 … m−1``;
-    * touch-down: ``1, (L − s)`` on the last ``m`` cells lying wholly inside the contact (the cell
-      straddling the touch-down carries an arbitrary share and is left out).
+    * apex: ``1, s, s²`` on the cells ``0 … m−1``. On the apex's side the profiles are smooth
+      in s (the shooting profiles show no square-root branch: e.g. κ_B at (60°, 120°) falls
+      with a nearly constant slope over the first 0.016 D), with a derivative jump at the apex
+      itself; a ``√s`` term (used before) only amplified the nodal noise (κ_B(apex) at
+      (60°, 120°), graded, h = 0.003125: +1.6 % with it, +0.16 % without);
+    * touch-down: the line ``c0 + c1 (L − s)`` through the last 8 cells lying wholly inside the
+      contact (the cell straddling the touch-down carries an arbitrary share and is left out),
+      by the robust Theil–Sen estimator: single cells with a lattice outlier do not move it.
 
-    The fit is local (its support is m h → 0), so its error is the basis' truncation
-    O(h^{3/2}) plus the nodal noise averaged over m cells. Where the apex layer is thinner than a
-    few cells (the other tube's opening angle small: the layer scales like sin²(θ/2) D) the
-    basis does not describe the data and the value is wrong; :mod:`claspopt.clasp.nlp` detects
-    that with its two-mesh check instead of reporting it as converged.
+    The fit is local (its support is m cells → 0), so its error is the basis' truncation plus
+    the nodal noise averaged over m cells. Where the apex layer is thin (the partner's angle
+    small) this is not enough: A's apex pairs with B's touch-down, where B is an arc of radius
+    ≈ D around A's apex (a focal point), and A's apex geometry is the small residual
+    ``1 − κ_B D`` of B's; the node–node lattice errors of B are amplified by about
+    ``T_A / (T_B sin²(θ_B/2))`` (87 at (100°, 15°)) and the corner value is wrong on any mesh
+    tried. :mod:`claspopt.clasp.nlp` detects that with its two-mesh check instead of reporting
+    it as converged.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.stats import theilslopes
+
+from .nlp_post import dual_cells
 
 __all__ = ["cell_means", "apex_value", "touchdown_value", "corner_values"]
 
-#: cells used by each corner fit
-CELLS = 6
+#: cells used by the apex fit and by the touch-down fit
+CELLS, TOUCHDOWN_CELLS = 6, 8
 
 
-def cell_means(r_half: np.ndarray, h: float, force: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Nodal line pressure ``F_i/h`` and curvature ``α_i/h`` of a half tube from its apex.
+def cell_means(r_half: np.ndarray, h, force: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Nodal line pressure ``F_i/|c_i|`` and curvature ``α_i/|c_i|`` of a half tube from its
+    apex, ``|c_i|`` the length of node i's dual cell (:func:`~claspopt.clasp.nlp_post.dual_cells`;
+    ``h``: the segment length or lengths).
 
     ``force[i]``: force per contact line on node i (node 0: the whole apex node, both mirror
     halves). ``α_i``: turning angle at node i (node 0: twice the angle between the first
@@ -48,31 +59,48 @@ def cell_means(r_half: np.ndarray, h: float, force: np.ndarray) -> tuple[np.ndar
     turn = np.arccos(np.clip(np.sum(t[1:] * t[:-1], 1), -1, 1))
     psi0 = float(np.arcsin(np.clip(abs(t[0, 0]), 0.0, 1.0)))  # apex tangent is normal to x
     alpha = np.concatenate([[2 * psi0], turn, [0.0]])
-    return force / h, alpha / h
+    _, lo, hi = dual_cells(h, len(r_half) - 1)
+    return force / (hi - lo), alpha / (hi - lo)
 
 
-def _sqrt_mean(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Mean of √s over [a, b] (0 ≤ a < b)."""
-    return (2.0 / 3.0) * (b**1.5 - a**1.5) / (b - a)
+def _power_mean(a: np.ndarray, b: np.ndarray, p: float) -> np.ndarray:
+    """Mean of s**p over [a, b] (0 ≤ a < b)."""
+    return (b ** (p + 1) - a ** (p + 1)) / ((p + 1) * (b - a))
 
 
-def apex_value(means: np.ndarray, h: float, m: int = CELLS) -> float:
-    """Value at s = 0 of the fit ``c0 + c1 √s + c2 s`` to the first m cell means."""
-    a = np.maximum(h * (np.arange(m) - 0.5), 0.0)
-    b = h * (np.arange(m) + 0.5)
-    V = np.stack([np.ones(m), _sqrt_mean(a, b), (a + b) / 2], 1)
+#: powers of s in the apex fit: the profiles are smooth in s on the apex's side (measured on
+#: the shooting profiles: no square-root branch), with a derivative jump at the apex itself
+APEX_POWERS = (0.0, 1.0, 2.0)
+
+
+def apex_value(means: np.ndarray, h, m: int = CELLS) -> float:
+    """Value at s = 0 of the fit ``c0 + c1 s + c2 s²`` (:data:`APEX_POWERS`) to the first m
+    cell means (``h``: the segment length or lengths; the apex cell is ``[0, h_0/2]`` by the
+    mirror symmetry)."""
+    _, lo, hi = dual_cells(h, len(means) - 1)
+    a, b = np.maximum(lo[:m], 0.0), hi[:m]
+    V = np.stack([_power_mean(a, b, p) for p in APEX_POWERS], 1)
     return float(np.linalg.lstsq(V, means[:m], rcond=None)[0][0])
 
 
-def touchdown_value(means: np.ndarray, h: float, L: float, m: int = CELLS) -> float:
-    """Value at s = L⁻ of the line ``c0 + c1 (L − s)`` fitted to the last m full cells."""
-    last = int(np.floor(L / h - 0.5 + 1e-9))  # the last node whose cell ends before L
-    idx = np.arange(max(last - m + 1, 1), last + 1)
-    V = np.stack([np.ones(len(idx)), L - h * idx], 1)
-    return float(np.linalg.lstsq(V, means[idx], rcond=None)[0][0])
+def touchdown_value(means: np.ndarray, h, L: float, m: int = TOUCHDOWN_CELLS) -> float:
+    """Value at s = L⁻ of the line ``c0 + c1 (L − s)`` through the last m cells that lie
+    wholly inside the contact (the cell straddling L carries an arbitrary share), by the
+    Theil–Sen estimator (median of the pairwise slopes): a single cell with a lattice outlier
+    (measured −3.7 % next to +-0.05 % at B's touch-down of (46.5°, 27°), h = 0.003125) does
+    not move it, where a least-squares line moved by −2.2 %."""
+    _, lo, hi = dual_cells(h, len(means) - 1)
+    full = np.flatnonzero(hi[1:] <= L + 1e-12) + 1
+    if len(full) < 2:  # a contact of a few cells (angles near 180°): the apex cell too
+        full = np.arange(0, len(full) + 1)
+    idx = full[-m:]
+    if len(idx) < 2:
+        return float(means[0])
+    x = L - (np.maximum(lo[idx], 0.0) + hi[idx]) / 2
+    return float(theilslopes(means[idx], x)[1])
 
 
-def corner_values(r_half: np.ndarray, h: float, force: np.ndarray, L: float) -> dict:
+def corner_values(r_half: np.ndarray, h, force: np.ndarray, L: float) -> dict:
     """Apex and touch-down line pressure and curvature of one half tube (keys without tube)."""
     lam, kap = cell_means(r_half, h, force)
     return {"line_pressure_apex": apex_value(lam, h), "curvature_apex": apex_value(kap, h),
@@ -85,13 +113,19 @@ CORNER_KEYS = ("curvature_{}_apex", "line_pressure_{}_apex", "curvature_{}_touch
                "line_pressure_{}_touchdown")
 #: largest |∇L| and largest wrong-signed contact multiplier (relative) accepted
 KKT_TOL, SIGN_TOL = 1e-6, 1e-6
+#: smallest order the two-mesh check assumes: the error of the finer value is estimated as
+#: indicator / (2^p − 1) = 2.41 x the indicator. The corner values' observed orders between
+#: successive meshes scatter from about 0.5 to 2 where they converge (bench table); with
+#: p = 1 (estimate = indicator) (90°, 90°) at h = 0.0125 passed with κ_A(touch-down) 1.35 %
+#: off (indicator 0.84 %, observed order 0.7)
+MIN_ORDER = 0.5
 
 
 def mesh_indicator(fine: dict, coarse: dict | None) -> dict[str, float]:
     """Relative two-mesh differences ``|v_h − v_2h| / max(|v_h|, |v_2h|)`` of the corner values.
 
-    With the observed order p ≥ 1 of the corner fits the error of the finer value is at most
-    about the difference (``1/(2^p − 1)`` of it); ``coarse = None`` (one level) gives NaN.
+    If the error decreases like h^p the error of the finer value is about ``1/(2^p − 1)`` of
+    the difference (:data:`MIN_ORDER`); ``coarse = None`` (one level) gives NaN.
     """
     out = {}
     for t in "AB":
@@ -108,8 +142,8 @@ def self_checks(v: dict, indicator: dict[str, float], tol: float,
     """The a-posteriori checks of one solve: (failed status name or None, message).
 
     KKT and complementarity residuals ≤ KKT_TOL, every contact multiplier of the right sign
-    (pushing apart) within
-    SIGN_TOL of the largest one, and, with ``mesh_check``, every two-mesh indicator ≤ ``tol``.
+    (pushing apart) within SIGN_TOL of the largest one, and, with ``mesh_check``, every
+    two-mesh indicator's error estimate ``indicator / (2^MIN_ORDER − 1)`` ≤ ``tol``.
     """
     if v["kkt_residual"] > KKT_TOL:
         return "NOT_CONVERGED", (
@@ -124,9 +158,11 @@ def self_checks(v: dict, indicator: dict[str, float], tol: float,
             f"a contact multiplier pulls the tubes together ({-v['min_contact_multiplier']:.2g})"
             "; lower tol or change distance")
     worst = max(indicator, key=lambda k: np.nan_to_num(indicator[k], nan=-1.0))
-    if mesh_check and indicator[worst] > tol:
+    estimate = indicator[worst] / (2**MIN_ORDER - 1)
+    if mesh_check and estimate > tol:
         return "MESH_NOT_CONVERGED", (
-            f"{worst} changes by {indicator[worst]:.2%} between h and 2h (> corner_tolerance "
-            f"{tol:.2%}); halve mesh_size (the apex layer scales like sin^2(theta/2) D of the "
-            "other tube's angle)")
+            f"{worst} changes by {indicator[worst]:.2%} between h and 2h: estimated error "
+            f"{estimate:.2%} (order >= {MIN_ORDER:g}) > corner_tolerance {tol:.2%}; halve "
+            "mesh_size (the apex values converge slowly where the other tube's angle is small: "
+            "its touch-down arc focuses on this apex)")
     return None, ""
