@@ -202,7 +202,8 @@ def solve(scene: Scene) -> Result:
     stats = {"iterations": trace.sum("iterations"), "solves": trace.n_solves,
              "return_status": st["return_status"], "wall_time_s": time.perf_counter() - t0,
              "n_variables": coarse.problem(state["pairs"]).n_x,
-             "n_constraints": coarse.problem(state["pairs"]).n_g}
+             "n_constraints": coarse.problem(state["pairs"]).n_g,
+             **_cost(coarse, fine)}
     return assess(scene, coarse, state, fine, fine_state, scene.params["f_z"], stats)
 
 
@@ -219,7 +220,7 @@ def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = N
     fine = session_of(first, coarse.mesh / 2) if check else None
     state, fstate, out = None, None, []
     for q in f_z_values:
-        t0 = time.perf_counter()
+        t0, before = time.perf_counter(), _cost(coarse, fine)
         sc = _at_load(scene, q)
         try:
             if state is None:
@@ -234,8 +235,20 @@ def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = N
                                       str(exc)))
             continue
         out.append(assess(sc, coarse, state, fine, fstate, float(q),
-                          {"wall_time_s": time.perf_counter() - t0}))
+                          {"wall_time_s": time.perf_counter() - t0,
+                           **_cost(coarse, fine, before)}))
     _monotone(out, f_z_values)
+    return out
+
+
+def _cost(coarse: Session, fine: Session | None, since: dict | None = None
+          ) -> dict[str, float]:
+    """The sessions' running totals (:attr:`Session.counters`) as ``cost_*`` stats, minus
+    ``since`` (the totals at an earlier point)."""
+    out = {f"cost_{k}": v + (fine.counters[k] if fine is not None else 0)
+           for k, v in coarse.counters.items()}
+    if since is not None:
+        out = {k: v - since[k] for k, v in out.items()}
     return out
 
 

@@ -35,10 +35,10 @@ from ..numerics.ipopt import ipopt_options, warm_start_options
 from ..numerics.rowwise import RowFamily, derivative_functions
 from ..numerics.rowwise import rows as rowwise_rows
 from .contact_law import HERTZ_K
-from .nlp_curve import apex_and_safeguard_rows
 from .nlp_mesh import Mesh
 from .nlp_pairs import Pairs
-from .terms import ElasticTerms, RodView, point_segment
+from .nlp_rows import families_of, row_layout
+from .terms import ElasticTerms, RodView
 
 __all__ = ["ElasticNLP", "RodSlices", "N_PARAMS"]
 
@@ -110,6 +110,7 @@ class ElasticNLP:
         self._energy = ca.Function("energy", [x, p], [energy + (
             0 if contact["energy"] is None else 2 * contact["energy"])])
         self._solvers: dict[bool, Any] = {}
+        self._derivatives: dict[str, Any] | None = None
 
     def _rod_symbols(self, name: str, mesh: Mesh, p: ca.SX, o: int, parts: list
                      ) -> tuple[ca.SX, ca.SX, RodView, int]:
@@ -161,57 +162,38 @@ class ElasticNLP:
         hard contact; ``COMPLIANT_FLOOR``: the safeguard of the compliant contact). With
         ``smooth`` (hard contact) the rows of each apex node are written against the other
         rod's C^1 curve and the other nodes' rows against its polyline relaxed by the
-        segment's sagitta (:func:`~claspopt.elastic.nlp_curve.apex_and_safeguard_rows`)."""
-        terms = self.terms
-        (uA, zA, vA), (uB, zB, vB) = rods["A"], rods["B"]
-        lamA, lamB = vA.node_stretch(), vB.node_stretch()
+        segment's sagitta (:func:`~claspopt.elastic.nlp_curve.apex_and_safeguard_rows`);
+        without, every row against the polyline. Every row is one of the row families of
+        :mod:`claspopt.elastic.nlp_rows` (derivatives assembled row by row)."""
         rows = []
-        for direction, (pu, pz, plam, qu, qz, qv, pairs) in enumerate((
-                (uA, zA, lamA, uB, zB, vB, self.pairs.a_nodes),
-                (uB, zB, lamB, uA, zA, vA, self.pairs.b_nodes))):
+        for direction, pairs in enumerate((self.pairs.a_nodes, self.pairs.b_nodes)):
             if not pairs:
                 continue
             i, j = (np.asarray(v, dtype=int) for v in zip(*pairs, strict=True))
-            dc = scale * _mean_diameter(terms, plam, i, qv.stretch, j)
-            if smooth and not terms.has("thinning"):
-                rows.append(self._rowwise(pu, pz, qu, qz, i, j, scale, direction))
-            elif smooth:
-                d, relax = apex_and_safeguard_rows(pu, pz, qu, qz, i, j, ca)
-                rows.append(d - dc + relax)
-            else:
-                d2, _ = point_segment(0.0, pz[i], qu[j], qz[j], qu[j + 1], qz[j + 1], ca)
-                rows.append(ca.sqrt(pu[i] ** 2 + d2) - dc)
-        if terms.has("non_penetration"):
-            rows = terms.get("non_penetration").contact_constraints(ca.vertcat(*rows), 0.0)
+            rows.append(self._family_rows(i, j, scale, smooth, direction))
+        if self.terms.has("non_penetration"):
+            rows = self.terms.get("non_penetration").contact_constraints(ca.vertcat(*rows),
+                                                                         0.0)
         return rows
 
-    def _rowwise(self, pu: ca.SX, pz: ca.SX, qu: ca.SX, qz: ca.SX, i: np.ndarray,
-                 j: np.ndarray, dc: float, direction: int) -> ca.SX:
-        """The rows of one direction with the interior safeguard rows as a
-        :class:`~claspopt.numerics.rowwise.RowFamily` (their derivatives assembled row by
-        row: CasADi's own Hessian of 1,700 such rows took 6-12 s per build), the apex rows
-        and the rows of the two end segments as before. Same expressions, same order."""
-        n_q = int(qu.numel()) - 1
-        fam = (i > 0) & (j >= 1) & (j <= n_q - 2)
-        out = [None] * len(i)
-        if np.any(~fam):
-            rest = np.nonzero(~fam)[0]
-            d, relax = apex_and_safeguard_rows(pu, pz, qu, qz, i[rest], j[rest], ca)
-            for k, r in zip(rest, ca.vertsplit(d - dc + relax), strict=True):
-                out[k] = r
-        if np.any(fam):
-            at = np.nonzero(fam)[0]
-            names = ("A", "B") if direction == 0 else ("B", "A")
-            sp, sq = self.slices[names[0]], self.slices[names[1]]
-            jj = j[at][:, None] + np.arange(-1, 3)[None, :]
-            idx = np.hstack([(sp.u.start + i[at])[:, None], (sp.z.start + i[at])[:, None],
-                             sq.u.start + jj, sq.z.start + jj])
-            offset = self.i_contact_start + sum(self._row_counts)
-            family = RowFamily(_safeguard_row(dc), idx, offset + at)
-            self.families.append(family)
-            x = self.x_sym
-            for k, r in zip(at, ca.vertsplit(rowwise_rows(x, self.p_sym, [family])[0]),
-                            strict=True):
+    def _family_rows(self, i: np.ndarray, j: np.ndarray, scale: float, smooth: bool,
+                     direction: int) -> ca.SX:
+        """The rows of one direction (node ``i`` of rod p against segment ``j`` of rod q),
+        grouped into :class:`~claspopt.numerics.rowwise.RowFamily` objects by their kind and
+        local piece (:func:`~claspopt.elastic.nlp_rows.row_layout`), in the pairs' order."""
+        names = ("A", "B") if direction == 0 else ("B", "A")
+        sp, sq = self.slices[names[0]], self.slices[names[1]]
+        meshes = {"A": self.mesh_A, "B": self.mesh_B}
+        n_p, n_q = meshes[names[0]].n, meshes[names[1]].n
+        offset = self.i_contact_start + sum(self._row_counts)
+        out: list[Any] = [None] * len(i)
+        for kind, where, at in row_layout(i, j, n_q, smooth):
+            fams = families_of(kind, where, i[at], j[at], offset + at, (n_p, n_q), (sp, sq),
+                               scale, self.terms, N_PARAMS)
+            self.families += fams
+            terms = rowwise_rows(self.x_sym, self.p_sym, fams)
+            total = terms[0] if len(terms) == 1 else terms[0] + terms[1]
+            for k, r in zip(at, ca.vertsplit(total), strict=True):
                 out[k] = r
         self._row_counts.append(len(i))
         return ca.vertcat(*out)
@@ -227,10 +209,18 @@ class ElasticNLP:
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter,
                                  **(warm_start_options() if warm else {}))
             if self.families:
-                opts.update(derivative_functions(self.nlp["x"], self.nlp["p"], self.nlp["f"],
-                                                 self.nlp["g"], self.families))
+                if self._derivatives is None:  # shared by the cold and the warm solver
+                    self._derivatives = derivative_functions(
+                        self.nlp["x"], self.nlp["p"], self.nlp["f"], self.nlp["g"],
+                        self.families)
+                opts.update(self._derivatives)
             self._solvers[warm] = ca.nlpsol("elastic_clasp", "ipopt", self.nlp, opts)
         return self._solvers[warm]
+
+    @property
+    def n_solvers(self) -> int:
+        """IPOPT solvers built so far (cold and warm options: at most 2)."""
+        return len(self._solvers)
 
     def bounds(self, fixed_h: float | None) -> tuple[np.ndarray, ...]:
         """``lbx, ubx, lbg, ubg``: stretches in [0.2, 5], the wall distance fixed or free,
@@ -267,27 +257,6 @@ class ElasticNLP:
             for k, v in sl.seg.items():
                 x[v] = state[name].get(k, 1.0 if k == "stretch" else 0.0)
         return x
-
-
-def _safeguard_row(dc: float) -> ca.Function:
-    """One interior safeguard row (node ``i > 0`` of rod p against segment ``j`` of rod q,
-    ``1 <= j <= n_q - 2``): ``a = (u_p, z_p, u_q[j-1:j+3], z_q[j-1:j+3])``, the same
-    expression as :func:`~claspopt.elastic.nlp_curve.apex_and_safeguard_rows` (its nodal
-    tangents are the bisectors of the unit chords about nodes j and j + 1)."""
-    key = float(dc)
-    if key not in _ROW_CACHE:
-        a = ca.SX.sym("a", 10)
-        p = ca.SX.sym("p", N_PARAMS)
-        qu, qz = a[2:6], a[6:10]
-        # a local rod of the four nodes j-1 .. j+2 (segment 1 is segment j; the tangents at
-        # its nodes 1 and 2 are the interior bisectors) and the node as the second of two
-        d, relax = apex_and_safeguard_rows(ca.vertcat(0.0, a[0]), ca.vertcat(0.0, a[1]),
-                                           qu, qz, np.array([1]), np.array([1]), ca)
-        _ROW_CACHE[key] = ca.Function("safeguard_row", [a, p], [d - key + relax])
-    return _ROW_CACHE[key]
-
-
-_ROW_CACHE: dict[float, ca.Function] = {}
 
 
 def _trapezoid(mesh: Mesh) -> ca.DM:

@@ -13,6 +13,7 @@ unpacked coordinates ``sol``.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -48,6 +49,10 @@ class Session:
     tol: float = 1e-9
     max_iter: int = 3000
     cache: dict[tuple[Pairs, bool], ElasticNLP] = field(default_factory=dict)
+    #: running totals: IPOPT solves, their iterations and seconds; problems and IPOPT
+    #: solvers built, and the seconds spent building them (model, derivatives, nlpsol)
+    counters: dict[str, float] = field(default_factory=lambda: dict.fromkeys(
+        ("solves", "iterations", "solve_s", "problems", "solvers", "build_s"), 0))
 
     def __post_init__(self) -> None:
         p = self.params
@@ -66,10 +71,13 @@ class Session:
         ``False``: all rows on the polyline, the cold start)."""
         key = (pairs, smooth)
         if key not in self.cache:
+            t0 = time.perf_counter()
             if len(self.cache) > 6:
                 self.cache.pop(next(iter(self.cache)))
             self.cache[key] = ElasticNLP(self.terms, self.mesh_A, self.mesh_B, pairs,
                                          self.tol, self.max_iter, smooth)
+            self.counters["problems"] += 1
+            self.counters["build_s"] += time.perf_counter() - t0
         return self.cache[key]
 
     def parameters(self, f_z: float) -> list[float]:
@@ -153,7 +161,18 @@ class Session:
         args = self._args(nlp, state, f_z, h)
         what = (f"elastic_clasp/nlp at f_z = {f_z:g}" if h is None
                 else f"elastic_clasp/nlp at h = {h:g}")
-        sol, stats = solve_checked(nlp.solver("lam_g0" in args), args, what)
+        t0, built = time.perf_counter(), nlp.n_solvers
+        solver = nlp.solver("lam_g0" in args)
+        c = self.counters
+        c["solvers"] += nlp.n_solvers - built
+        c["build_s"] += time.perf_counter() - t0
+        c["solves"] += 1
+        t0 = time.perf_counter()
+        try:
+            sol, stats = solve_checked(solver, args, what)
+        finally:
+            c["iterations"] += int(solver.stats().get("iter_count", 0))
+            c["solve_s"] += time.perf_counter() - t0
         return {"x": sol["x"], "lam_x": sol["lam_x"], "lam_g": sol["lam_g"], "g": sol["g"],
                 "pairs": pairs, "smooth": smooth, "sol": nlp.unpack(sol["x"]),
                 "f": float(sol["f"][0])}, stats

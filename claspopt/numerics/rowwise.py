@@ -11,11 +11,14 @@ constant 0/1 matrix (duplicates summed). The NLP is otherwise unchanged: the sam
 ``g``, with ``jac_g`` and ``hess_lag`` passed to ``nlpsol`` as its options of those names.
 
 A :class:`RowFamily` is ``fun(a[k], p) -> scalar`` with ``idx`` an ``(n, k)`` integer array of
-decision-vector positions and ``positions`` the rows of ``g`` it fills: row ``positions[m]``
-of ``g`` is ``fun(x[idx[m]], p)`` (:func:`rows` gives those expressions, so that ``g`` is
-built from the very functions that are differentiated). The other rows of ``g`` are
-differentiated by CasADi. Exactness is tested against CasADi's own derivatives
-(tests/unit/test_rowwise.py).
+decision-vector positions and ``positions`` the rows of ``g`` it adds to: row ``positions[m]``
+of ``g`` gets ``fun(x[idx[of[m]]], p)`` (``of`` the identity by default). ``of`` lets many rows
+share one evaluation (a term of a segment that every row against that segment contains: its
+Hessian is evaluated once, weighted by the sum of those rows' multipliers), and several
+families may add to one row (a row is the sum of its families' terms and has no other part).
+:func:`rows` gives those expressions, so that ``g`` is built from the very functions that are
+differentiated. The other rows of ``g`` are differentiated by CasADi. Exactness is tested
+against CasADi's own derivatives (tests/unit/test_rowwise.py).
 """
 
 from __future__ import annotations
@@ -31,12 +34,15 @@ __all__ = ["RowFamily", "rows", "derivative_functions"]
 
 @dataclass(frozen=True)
 class RowFamily:
-    """Rows ``g[positions[m]] = fun(x[idx[m]], p)``, ``m = 0 .. n - 1`` (``fun``: SX function
-    of ``(a, p)`` with ``a`` of length ``idx.shape[1]`` and a scalar output)."""
+    """Terms ``g[positions[m]] += fun(x[idx[of[m]]], p)``, ``m = 0 .. len(positions) - 1``
+    (``fun``: SX function of ``(a, p)`` with ``a`` of length ``idx.shape[1]`` and a scalar
+    output; ``of``: which of the ``idx.shape[0]`` evaluations a row takes, default
+    ``m``)."""
 
     fun: ca.Function
     idx: np.ndarray
     positions: np.ndarray
+    of: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         idx = np.asarray(self.idx, dtype=np.int64)
@@ -44,28 +50,41 @@ class RowFamily:
         if idx.ndim != 2 or idx.shape[1] != self.fun.size1_in(0):
             raise ValueError(f"idx: expected shape (n, {self.fun.size1_in(0)}), got "
                              f"{idx.shape}")
-        if pos.shape != (idx.shape[0],):
+        of = np.arange(idx.shape[0]) if self.of is None else np.asarray(self.of,
+                                                                          dtype=np.int64)
+        if of.shape != pos.shape or (of.size and (of.min() < 0 or of.max() >= idx.shape[0])):
+            raise ValueError(f"positions/of: expected {pos.size} rows taking evaluations in "
+                             f"[0, {idx.shape[0]}), got of of shape {of.shape}")
+        if self.of is None and pos.shape != (idx.shape[0],):
             raise ValueError(f"positions: expected {idx.shape[0]} rows, got {pos.shape}")
         object.__setattr__(self, "idx", idx)
         object.__setattr__(self, "positions", pos)
+        object.__setattr__(self, "of", of)
 
     @property
     def n(self) -> int:
-        """Number of rows."""
+        """Number of evaluations."""
         return int(self.idx.shape[0])
 
+    @property
+    def shared(self) -> bool:
+        """Whether rows share evaluations (``of`` is not the identity)."""
+        return not np.array_equal(self.of, np.arange(self.n))
+
     def arguments(self, x: ca.SX) -> ca.SX:
-        """The ``k x n`` matrix of the rows' arguments."""
+        """The ``k x n`` matrix of the evaluations' arguments."""
         k = self.idx.shape[1]
         return ca.reshape(x[self.idx.ravel().tolist()], k, self.n)
 
 
 def rows(x: ca.SX, p: ca.SX, families: Sequence[RowFamily]) -> list[ca.SX]:
-    """The rows of each family as column vectors (the ``map`` of its function)."""
+    """The terms of each family, one per row of its ``positions``, as column vectors (the
+    ``map`` of its function)."""
     out = []
     for fam in families:
         if fam.n:
-            out.append(ca.transpose(fam.fun.map(fam.n)(fam.arguments(x), p)))
+            vals = ca.transpose(fam.fun.map(fam.n)(fam.arguments(x), p))
+            out.append(ca.vec(vals[fam.of.tolist()]) if fam.shared else vals)
     return out
 
 
@@ -86,23 +105,32 @@ def _one_row(fam: RowFamily) -> tuple[ca.Function, ca.Function, np.ndarray, np.n
 
 
 def _scatter_mx(values: ca.MX, r: np.ndarray, c: np.ndarray, shape: tuple[int, int],
-                weight: np.ndarray | None = None) -> ca.MX:
-    """The sparse matrix with ``weight[i] * values[i]`` added at ``(r[i], c[i])``
-    (duplicates summed; weight 1 by default): one constant sparse product."""
+                weight: np.ndarray | None = None, src: np.ndarray | None = None) -> ca.MX:
+    """The sparse matrix with ``weight[i] * values[src[i]]`` added at ``(r[i], c[i])``
+    (duplicates summed; weight 1 and ``src[i] = i`` by default): one constant sparse
+    product."""
     key = c.astype(np.int64) * shape[0] + r.astype(np.int64)  # column-major = CCS order
     uniq, slot = np.unique(key, return_inverse=True)
     sp = ca.Sparsity.triplet(shape[0], shape[1], (uniq % shape[0]).tolist(),
                              (uniq // shape[0]).tolist())
     w = np.ones(len(slot)) if weight is None else np.asarray(weight, dtype=float)
-    add = ca.DM(ca.Sparsity.triplet(len(uniq), len(slot), slot.tolist(),
-                                    list(range(len(slot)))), w)
+    src = np.arange(len(slot)) if src is None else np.asarray(src, dtype=np.int64)
+    n_val = int(values.numel())
+    # (slot, src) pairs may repeat: sum their weights first (entries in column-major order,
+    # the order of the DM's nonzeros)
+    pair, at = np.unique(src * len(uniq) + slot.astype(np.int64), return_inverse=True)
+    wsum = np.zeros(len(pair))
+    np.add.at(wsum, at, w)
+    add = ca.DM(ca.Sparsity.triplet(len(uniq), n_val, (pair % len(uniq)).tolist(),
+                                    (pair // len(uniq)).tolist()), wsum)
     return ca.MX(sp, ca.mtimes(add, values))
 
 
 def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
                          families: Sequence[RowFamily]) -> dict[str, ca.Function]:
     """``{"jac_g": ..., "hess_lag": ...}`` for ``nlpsol`` of ``f`` subject to ``g`` whose rows
-    ``family.positions`` are the families' rows (:func:`rows`), in CasADi's signatures
+    ``family.positions`` are the sums of the families' terms (:func:`rows`), in CasADi's
+    signatures
     (``(x, p) -> (g, jac_g_x)`` and ``(x, p, lam_f, lam_g) -> triu_hess_gamma_x_x``).
 
     The other rows and ``f`` are differentiated by CasADi (SX); each family enters as a
@@ -112,8 +140,6 @@ def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
     fams = [fam for fam in families if fam.n]
     taken = np.zeros(n_g, dtype=bool)
     for fam in fams:
-        if np.any(taken[fam.positions]):
-            raise ValueError("positions: two families claim one row of g")
         taken[fam.positions] = True
     plain = np.nonzero(~taken)[0]
     g_plain = g[plain.tolist()] if plain.size else ca.SX(0, 1)
@@ -129,10 +155,13 @@ def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
     blocks, order = [jac_plain], [plain]
     for fam in fams:
         grad, tri, ti, tj = _one_row(fam)
-        k = fam.idx.shape[1]
+        k, n_rows = fam.idx.shape[1], len(fam.positions)
         args = ca.reshape(X[fam.idx.ravel().tolist()], k, fam.n)
-        lam = ca.transpose(LG[fam.positions.tolist()])
-        vals = ca.vec(tri.map(fam.n)(args, Pm, lam))
+        lam = LG[fam.positions.tolist()]
+        if fam.shared:  # an evaluation's weight: the sum of its rows' multipliers
+            lam = ca.mtimes(ca.DM(ca.Sparsity.triplet(fam.n, n_rows, fam.of.tolist(),
+                                                      list(range(n_rows))), 1.0), lam)
+        vals = ca.vec(tri.map(fam.n)(args, Pm, ca.transpose(lam)))
         r, c = fam.idx[:, ti], fam.idx[:, tj]
         # a local off-diagonal pair on one variable (a repeated index) is both (i, j) and
         # (j, i) of the local Hessian on the global diagonal: it counts twice there
@@ -140,13 +169,16 @@ def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
         hess = hess + _scatter_mx(vals, np.minimum(r, c).ravel(), np.maximum(r, c).ravel(),
                                   (nx, nx), twice.ravel())
         gvals = ca.vec(grad.map(fam.n)(args, Pm))
-        blocks.append(_scatter_mx(gvals, np.repeat(np.arange(fam.n), k), fam.idx.ravel(),
-                                  (fam.n, nx)))
+        src = (fam.of[:, None] * k + np.arange(k)[None, :]).ravel()
+        blocks.append(_scatter_mx(gvals, np.repeat(np.arange(n_rows), k),
+                                  fam.idx[fam.of].ravel(), (n_rows, nx), src=src))
         order.append(fam.positions)
-    # rows of the stacked blocks back to their places in g (a constant permutation)
+    # rows of the stacked blocks back to their places in g, summed where families share a
+    # row (a constant 0/1 matrix)
     stacked = np.concatenate(order)
-    perm = ca.DM(ca.Sparsity.triplet(n_g, n_g, stacked.tolist(), list(range(n_g))), 1.0)
-    jac = ca.mtimes(perm, ca.vertcat(*blocks))
+    put = ca.DM(ca.Sparsity.triplet(n_g, len(stacked), stacked.tolist(),
+                                    list(range(len(stacked)))), 1.0)
+    jac = ca.mtimes(put, ca.vertcat(*blocks))
     return {"jac_g": ca.Function("jac_g", [X, Pm], [g_all, jac], ["x", "p"],
                                  ["g", "jac_g_x"]),
             "hess_lag": ca.Function("hess_lag", [X, Pm, LF, LG], [hess],

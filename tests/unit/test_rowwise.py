@@ -82,3 +82,38 @@ def test_bad_index_shape_is_refused():
         RowFamily(fun, np.zeros((4, 2), dtype=int), np.arange(4))
     with pytest.raises(ValueError, match="positions"):
         RowFamily(fun, np.zeros((4, 3), dtype=int), np.arange(3))
+
+
+def test_shared_evaluations_and_rows_summed_from_two_families():
+    """Rows that share one evaluation (``of``) and rows that are the sum of two families'
+    terms (a distance plus a term of its segment) against CasADi's automatic derivatives of
+    the same g."""
+    rng = np.random.default_rng(4)
+    n = 10
+    x, p = ca.SX.sym("x", n), ca.SX.sym("p", 2)
+    f = ca.sumsqr(x) * p[0]
+    a, q = ca.SX.sym("a", 3), ca.SX.sym("q", 2)
+    dist = ca.Function("dist", [a, q], [ca.sqrt(a[0] ** 2 + (a[1] - a[2]) ** 2) * q[1]])
+    b = ca.SX.sym("b", 2)
+    seg = ca.Function("seg", [b, q], [ca.sin(b[0]) * b[1] ** 2 + q[0] * b[0] * b[1]])
+    # rows 1..12: dist terms; rows 1..12 also get one of four segment terms (shared)
+    seg_idx = np.array([[0, 1], [2, 3], [4, 4], [8, 9]])  # a repeated index too
+    of = rng.integers(0, 4, size=12)
+    fams = [RowFamily(dist, rng.integers(0, n, size=(12, 3)), np.arange(1, 13)),
+            RowFamily(seg, seg_idx, np.arange(1, 13), of)]
+    d_rows, s_rows = rows(x, p, fams)
+    g = ca.vertcat(x[0] * x[5], d_rows + s_rows, x[2] - x[7] ** 3)
+    with pytest.raises(ValueError, match="of"):
+        RowFamily(seg, seg_idx, np.arange(1, 13), np.full(12, 4))
+    d = derivative_functions(x, p, f, g, fams)
+    lam_f, lam_g = ca.SX.sym("lf"), ca.SX.sym("lg", g.numel())
+    ref_h = ca.Function("h", [x, p, lam_f, lam_g],
+                        [ca.triu(ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0])])
+    ref_j = ca.Function("j", [x, p], [ca.jacobian(g, x)])
+    for _ in range(3):
+        xv, pv = rng.standard_normal(n) + 2.0, np.array([0.7, 1.3])
+        lg = rng.standard_normal(g.numel())
+        dh = ca.densify(ref_h(xv, pv, 0.8, lg) - d["hess_lag"](xv, pv, 0.8, lg))
+        assert np.max(np.abs(np.array(dh))) < 1e-12
+        dj = ca.densify(ref_j(xv, pv) - d["jac_g"](xv, pv)[1])
+        assert np.max(np.abs(np.array(dj))) < 1e-13

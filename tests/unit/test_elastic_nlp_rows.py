@@ -1,0 +1,98 @@
+"""The contact rows of method nlp as row families (claspopt.elastic.nlp_rows): the rows equal
+the NumPy expressions on the whole rods (not the local pieces the families use), and the
+row-by-row derivatives equal CasADi's automatic ones of the same NLP."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from claspopt.elastic.nlp_curve import apex_and_safeguard_rows
+from claspopt.elastic.nlp_mesh import graded_mesh
+from claspopt.elastic.nlp_model import COMPLIANT_FLOOR, ElasticNLP
+from claspopt.elastic.nlp_pairs import Pairs
+from claspopt.elastic.terms import ElasticTerms, point_segment
+
+MA, MB = graded_mesh(1.2, 0.1, 0.6), graded_mesh(0.9, 0.1, 0.6)
+# every kind and local piece: apex and other nodes against the first, interior and last
+# segments of the other rod, in both directions, in no particular order
+PAIRS = Pairs(a_nodes=((0, 0), (0, 3), (3, 0), (2, 4), (0, MB.n - 1), (5, MB.n - 1), (0, 1)),
+              b_nodes=((0, 0), (4, 2), (0, MA.n - 1), (1, MA.n - 1), (0, 5), (3, 3)),
+              nodes=((0, 0), (1, 2)))
+CASES = [((), True), (("extensible",), True), (("extensible", "thinning"), True),
+         (("extensible", "thinning"), False), ((), False),
+         (("extensible", "thinning", "compliant_contact"), True)]
+
+
+def _state(rng):
+    """A perturbed pair of arcs (positions off any solution, stretches off 1)."""
+    out = {}
+    for name, m, sgn in (("A", MA, 1.0), ("B", MB, -1.0)):
+        s = m.nodes
+        out[name] = {"u": 0.8 * np.sin(s) + 0.02 * rng.standard_normal(len(s)),
+                     "z": sgn * (0.6 * (1 - np.cos(s)) + 0.02 * rng.standard_normal(len(s)))
+                     + (0.5 if name == "A" else -0.5),
+                     "phi": rng.uniform(0, 1, m.n), "stretch": rng.uniform(0.9, 1.2, m.n)}
+        out[name]["u"][0] = 0.03 * rng.standard_normal()
+    out["h"] = 2.0
+    return out
+
+
+def _node_stretch(lam):
+    return np.concatenate([lam[:1], (lam[:-1] + lam[1:]) / 2, lam[-1:]])
+
+
+def _expected(terms, st, smooth, scale):
+    """The contact rows by NumPy on the whole rods, in the problem's order."""
+    out = []
+    for p, q, pairs in (("A", "B", PAIRS.a_nodes), ("B", "A", PAIRS.b_nodes)):
+        i, j = (np.asarray(v) for v in zip(*pairs, strict=True))
+        P, Q = st[p], st[q]
+        if smooth:
+            d, relax = apex_and_safeguard_rows(P["u"], P["z"], Q["u"], Q["z"], i, j)
+        else:
+            d2, _ = point_segment(0.0, P["z"][i], Q["u"][j], Q["z"][j], Q["u"][j + 1],
+                                  Q["z"][j + 1])
+            d, relax = np.sqrt(P["u"][i] ** 2 + d2), 0.0
+        dc = 1.0
+        if terms.has("thinning"):
+            dc = (terms.diameter(_node_stretch(P["stretch"])[i])
+                  + terms.diameter(Q["stretch"][j])) / 2
+        out.append(d - scale * dc + relax)
+    return np.concatenate(out)
+
+
+@pytest.mark.parametrize(("effects", "smooth"), CASES)
+def test_family_rows_equal_the_whole_rod_expressions(effects, smooth):
+    terms = ElasticTerms(["bending", *effects])
+    nlp = ElasticNLP(terms, MA, MB, PAIRS, smooth=smooth)
+    compliant = terms.has("compliant_contact")
+    # every contact row is in a family (nothing of them left to CasADi's coloured Hessian)
+    covered = np.unique(np.concatenate([f.positions for f in nlp.families]))
+    assert np.array_equal(covered, np.arange(nlp.i_contact, nlp.n_g))
+    rng = np.random.default_rng(5)
+    g = ca.Function("g", [nlp.nlp["x"], nlp.nlp["p"]], [nlp.nlp["g"]])
+    for _ in range(3):
+        st = _state(rng)
+        got = np.asarray(g(nlp.pack(st), np.ones(7))).ravel()[nlp.i_contact:]
+        want = _expected(terms, st, smooth and not compliant,
+                         COMPLIANT_FLOOR if compliant else 1.0)
+        assert np.max(np.abs(got - want)) < 1e-12
+
+
+@pytest.mark.parametrize(("effects", "smooth"), CASES[2:4] + CASES[5:])
+def test_family_derivatives_equal_casadi_automatic_ones(effects, smooth):
+    nlp = ElasticNLP(ElasticTerms(["bending", *effects]), MA, MB, PAIRS, smooth=smooth)
+    x, p, f, g = (nlp.nlp[k] for k in "xpfg")
+    solver = nlp.solver(False)
+    hess, jac = solver.get_function("nlp_hess_l"), solver.get_function("nlp_jac_g")
+    lf, lg = ca.SX.sym("lf"), ca.SX.sym("lg", g.numel())
+    ref_h = ca.Function("h", [x, p, lf, lg], [ca.triu(ca.hessian(lf * f + ca.dot(lg, g), x)[0])])
+    ref_j = ca.Function("j", [x, p], [ca.jacobian(g, x)])
+    rng = np.random.default_rng(2)
+    for _ in range(2):
+        xv, pv = nlp.pack(_state(rng)), rng.uniform(0.5, 1.5, 7)
+        lam = rng.standard_normal(int(g.numel()))
+        dh = ca.densify(hess(xv, pv, 0.7, lam) - ref_h(xv, pv, 0.7, lam))
+        assert np.max(np.abs(np.asarray(dh))) < 1e-9
+        dj = ca.densify(jac(xv, pv)[1] - ref_j(xv, pv))
+        assert np.max(np.abs(np.asarray(dj))) < 1e-11
