@@ -85,7 +85,8 @@ def _hard(session: Session) -> Session:
     """The same scene with hard contact (the start of a ``compliant_contact`` solve)."""
     return Session(session.params, tuple(e for e in session.effects
                                          if e != "compliant_contact"),
-                   session.clamps_deg, session.mesh, session.tol, session.max_iter)
+                   session.clamps_deg, session.mesh, session.tol, session.max_iter,
+                   counters=session.counters)
 
 
 def _reach(session: Session, scene: Scene, start: Any = None) -> Any:

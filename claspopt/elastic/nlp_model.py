@@ -34,10 +34,9 @@ import numpy as np
 from ..numerics.ipopt import ipopt_options, warm_start_options
 from ..numerics.rowwise import RowFamily, derivative_functions
 from ..numerics.rowwise import rows as rowwise_rows
-from .contact_law import HERTZ_K
 from .nlp_mesh import Mesh
 from .nlp_pairs import Pairs
-from .nlp_rows import families_of, row_layout
+from .nlp_rows import families_of, pair_families, row_layout
 from .terms import ElasticTerms, RodView
 
 __all__ = ["ElasticNLP", "RodSlices", "N_PARAMS"]
@@ -97,18 +96,22 @@ class ElasticNLP:
         self.i_contact = sum(int(gi.numel()) for gi in g)
         self.x_sym, self.p_sym, self.i_contact_start = x, p, self.i_contact
         self.families: list[RowFamily] = []
+        self.objective: list[RowFamily] = []
         self._row_counts: list[int] = []
         energy = self.terms.rod_energy(rods["A"][2]) + self.terms.rod_energy(rods["B"][2])
         contact = self._contact(rods)
         g += contact["rows"]
         self.n_contact = len(contact["rows"])
-        f = energy - p[4] * wall
+        # the objective families' terms (the compliant pair energy, both quarters) are
+        # differentiated row by row, the rest of f by CasADi
+        self._f_rest = energy - p[4] * wall
+        f = self._f_rest
         if contact["energy"] is not None:
-            f = f + 2 * contact["energy"]
+            f = f + contact["energy"]
         self.nlp = {"x": x, "p": p, "f": f, "g": ca.vertcat(*g)}
         self.n_x, self.n_g = int(x.numel()), int(self.nlp["g"].numel())
         self._energy = ca.Function("energy", [x, p], [energy + (
-            0 if contact["energy"] is None else 2 * contact["energy"])])
+            0 if contact["energy"] is None else contact["energy"])])
         self._solvers: dict[bool, Any] = {}
         self._derivatives: dict[str, Any] | None = None
 
@@ -140,21 +143,15 @@ class ElasticNLP:
     def _contact(self, rods: dict) -> dict[str, Any]:
         """Hard rows (node-to-segment, both directions) or the compliant pair energy."""
         terms = self.terms
-        (uA, zA, vA), (uB, zB, vB) = rods["A"], rods["B"]
-        lamA, lamB = vA.node_stretch(), vB.node_stretch()
         if terms.has("compliant_contact"):
             rows = self._segment_rows(rods, COMPLIANT_FLOOR, smooth=False)
-            if not self.pairs.nodes:
-                return {"rows": rows, "energy": ca.SX(0.0)}
-            i, j = (np.asarray(v, dtype=int) for v in zip(*self.pairs.nodes, strict=True))
-            wA = _trapezoid(self.mesh_A) * (1.0 if lamA is None else lamA[: self.mesh_A.n + 1])
-            wB = _trapezoid(self.mesh_B) * (1.0 if lamB is None else lamB[: self.mesh_B.n + 1])
-            d = ca.sqrt(uA[i] ** 2 + uB[j] ** 2 + (zA[i] - zB[j]) ** 2)
-            dc = _mean_diameter(terms, lamA, i, lamB, j)
-            r = vB.stiffness  # Hertz's E* of the pair (contact_law.pair_prefactor)
-            e = terms.get("compliant_contact").contact_energy(
-                d, dc, wA[i] * wB[j], ca, HERTZ_K * 2 * r / (1 + r))
-            return {"rows": rows, "energy": e}
+            self.objective = pair_families(
+                self.pairs.nodes, (_trapezoid(self.mesh_A), _trapezoid(self.mesh_B)),
+                (self.mesh_A.n, self.mesh_B.n), (self.slices["A"], self.slices["B"]),
+                terms, N_PARAMS)
+            terms_f = rowwise_rows(self.x_sym, self.p_sym, self.objective)
+            return {"rows": rows, "energy": ca.sum1(ca.vertcat(*terms_f)) if terms_f
+                    else ca.SX(0.0)}
         return {"rows": self._segment_rows(rods, 1.0, self.smooth), "energy": None}
 
     def _segment_rows(self, rods: dict, scale: float, smooth: bool = True) -> list:
@@ -208,11 +205,11 @@ class ElasticNLP:
         if warm not in self._solvers:
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter,
                                  **(warm_start_options() if warm else {}))
-            if self.families:
+            if self.families or self.objective:
                 if self._derivatives is None:  # shared by the cold and the warm solver
                     self._derivatives = derivative_functions(
                         self.nlp["x"], self.nlp["p"], self.nlp["f"], self.nlp["g"],
-                        self.families)
+                        self.families, self.objective, self._f_rest)
                 opts.update(self._derivatives)
             self._solvers[warm] = ca.nlpsol("elastic_clasp", "ipopt", self.nlp, opts)
         return self._solvers[warm]
@@ -259,16 +256,7 @@ class ElasticNLP:
         return x
 
 
-def _trapezoid(mesh: Mesh) -> ca.DM:
+def _trapezoid(mesh: Mesh) -> np.ndarray:
     """Trapezoid weights (reference length) of the nodes, half weight at the apex."""
     h = np.asarray(mesh.h)
-    return ca.DM(np.concatenate([[h[0] / 2], (h[:-1] + h[1:]) / 2, [h[-1] / 2]]))
-
-
-def _mean_diameter(terms: ElasticTerms, lam_p: Any, i: np.ndarray, lam_q: Any,
-                   j: np.ndarray) -> Any:
-    """Contact distance of pairs: the mean of the two local diameters (1 without
-    ``thinning``)."""
-    if not terms.has("thinning"):
-        return 1.0
-    return (terms.diameter(lam_p[i]) + terms.diameter(lam_q[j])) / 2
+    return np.concatenate([[h[0] / 2], (h[:-1] + h[1:]) / 2, [h[-1] / 2]])

@@ -40,10 +40,11 @@ import casadi as ca
 import numpy as np
 
 from ..numerics.rowwise import RowFamily
+from .contact_law import HERTZ_K
 from .nlp_curve import apex_and_safeguard_rows, node_tangents, sagitta
 from .terms import ElasticTerms, point_segment
 
-__all__ = ["row_function", "row_layout", "row_indices", "families_of", "KINDS"]
+__all__ = ["row_function", "row_layout", "row_indices", "families_of", "pair_families", "KINDS"]
 
 KINDS = ("curve", "safe", "poly", "dist", "sag")
 _LOCAL_J = {"first": 0, "mid": 1, "last": 1}
@@ -148,3 +149,52 @@ def families_of(kind: str, where: str, i: np.ndarray, j: np.ndarray, positions: 
     sag = RowFamily(row_function("sag", where, scale, terms, n_params), nodes, positions,
                     of.ravel())
     return [dist, sag]
+
+
+def pair_families(nodes: tuple[tuple[int, int], ...], weights: tuple[np.ndarray, np.ndarray],
+                  n: tuple[int, int], slices: tuple[Any, Any], terms: ElasticTerms,
+                  n_params: int) -> list[RowFamily]:
+    """The compliant pair energy of the node pairs ``(i, j)`` (node of A, node of B) as
+    objective families: one term per pair, twice the quarter clasp's
+    :meth:`~claspopt.elastic.terms.CompliantContact.contact_energy` with the trapezoid
+    weights (``weights``: reference weights of A's and B's nodes) times the node stretches,
+    the contact distance of :func:`row_function` and Hertz's prefactor of the pair
+    (``p[6]`` = EA_B/EA_A). One family per distinct pair of reference weights (a constant
+    of the function); ``a = (u_A, z_A, u_B, z_B (, lam_A[i-1], lam_A[i], lam_B[j-1],
+    lam_B[j]))``."""
+    if not nodes:
+        return []
+    i, j = (np.asarray(v, dtype=np.int64) for v in zip(*nodes, strict=True))
+    ext = "stretch" in slices[0].seg
+    wA, wB = np.asarray(weights[0])[i], np.asarray(weights[1])[j]
+    out = []
+    for w0, w1 in sorted(set(zip(wA.tolist(), wB.tolist(), strict=True))):
+        at = np.nonzero((wA == w0) & (wB == w1))[0]
+        cols = [slices[0].u.start + i[at], slices[0].z.start + i[at],
+                slices[1].u.start + j[at], slices[1].z.start + j[at]]
+        if ext:
+            for (k, m), sl in ((i[at], n[0]), slices[0]), ((j[at], n[1]), slices[1]):
+                s0 = sl.seg["stretch"].start
+                cols += [s0 + np.maximum(k - 1, 0), s0 + np.minimum(k, m - 1)]
+        out.append(RowFamily(_pair_function(w0, w1, ext, terms, n_params),
+                             np.stack(cols, axis=1), at))
+    return out
+
+
+def _pair_function(w0: float, w1: float, ext: bool, terms: ElasticTerms, n_params: int
+                   ) -> ca.Function:
+    thin = terms.has("thinning")
+    key = ("pair", w0, w1, ext, thin, n_params)
+    if key in _CACHE:
+        return _CACHE[key]
+    a, p = ca.SX.sym("a", 8 if ext else 4), ca.SX.sym("p", n_params)
+    d = ca.sqrt(a[0] ** 2 + a[2] ** 2 + (a[1] - a[3]) ** 2)
+    lA, lB = ((a[4] + a[5]) / 2, (a[6] + a[7]) / 2) if ext else (1.0, 1.0)
+    dc: Any = 1.0
+    if thin:
+        dc = (terms.diameter(lA) + terms.diameter(lB)) / 2
+    r = p[6]  # Hertz's E* of the pair (contact_law.pair_prefactor)
+    e = terms.get("compliant_contact").contact_energy(d, dc, (w0 * lA) * (w1 * lB), ca,
+                                                      HERTZ_K * 2 * r / (1 + r))
+    _CACHE[key] = ca.Function("pair_energy", [a, p], [2 * e])
+    return _CACHE[key]

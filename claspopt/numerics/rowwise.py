@@ -126,8 +126,24 @@ def _scatter_mx(values: ca.MX, r: np.ndarray, c: np.ndarray, shape: tuple[int, i
     return ca.MX(sp, ca.mtimes(add, values))
 
 
+def _family_hessian(fam: RowFamily, tri: ca.Function, ti: np.ndarray, tj: np.ndarray,
+                    X: ca.MX, Pm: ca.MX, weights: ca.MX, nx: int) -> ca.MX:
+    """The family's Hessians (one per evaluation, times its weight) summed into the upper
+    triangle of the ``nx x nx`` matrix."""
+    k = fam.idx.shape[1]
+    args = ca.reshape(X[fam.idx.ravel().tolist()], k, fam.n)
+    vals = ca.vec(tri.map(fam.n)(args, Pm, weights))
+    r, c = fam.idx[:, ti], fam.idx[:, tj]
+    # a local off-diagonal pair on one variable (a repeated index) is both (i, j) and (j, i)
+    # of the local Hessian on the global diagonal: it counts twice there
+    twice = np.where((r == c) & (ti != tj)[None, :], 2.0, 1.0)
+    return _scatter_mx(vals, np.minimum(r, c).ravel(), np.maximum(r, c).ravel(), (nx, nx),
+                       twice.ravel())
+
+
 def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
-                         families: Sequence[RowFamily]) -> dict[str, ca.Function]:
+                         families: Sequence[RowFamily], objective: Sequence[RowFamily] = (),
+                         f_rest: ca.SX | None = None) -> dict[str, ca.Function]:
     """``{"jac_g": ..., "hess_lag": ...}`` for ``nlpsol`` of ``f`` subject to ``g`` whose rows
     ``family.positions`` are the sums of the families' terms (:func:`rows`), in CasADi's
     signatures
@@ -135,7 +151,11 @@ def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
 
     The other rows and ``f`` are differentiated by CasADi (SX); each family enters as a
     ``map`` node of its one-row derivative functions in an MX graph, so that nothing of size
-    (rows x one row's derivative) is ever expanded symbolically."""
+    (rows x one row's derivative) is ever expanded symbolically. ``objective``: families of
+    terms of ``f`` (their ``positions`` unused), ``f = f_rest + sum of their terms``; their
+    Hessians are weighted by ``lam_f``."""
+    if objective and f_rest is None:
+        raise ValueError("f_rest: required with objective families (f without their terms)")
     nx, n_g = int(x.numel()), int(g.numel())
     fams = [fam for fam in families if fam.n]
     taken = np.zeros(n_g, dtype=bool)
@@ -146,13 +166,17 @@ def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
     lam_f_s, lam_plain = ca.SX.sym("lam_f"), ca.SX.sym("lam_plain", plain.size)
     plain_hess = ca.Function(
         "plain_hess", [x, p, lam_f_s, lam_plain],
-        [ca.triu(ca.hessian(lam_f_s * f + ca.dot(lam_plain, g_plain), x)[0])])
+        [ca.triu(ca.hessian(lam_f_s * (f if f_rest is None else f_rest)
+                            + ca.dot(lam_plain, g_plain), x)[0])])
     plain_jac = ca.Function("plain_jac", [x, p], [ca.jacobian(g_plain, x), g])
     X, Pm = ca.MX.sym("x", nx), ca.MX.sym("p", p.sparsity())
     LF, LG = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", n_g)
     hess = plain_hess(X, Pm, LF, LG[plain.tolist()] if plain.size else ca.MX(0, 1))
     jac_plain, g_all = plain_jac(X, Pm)
     blocks, order = [jac_plain], [plain]
+    for fam in (ob for ob in objective if ob.n):
+        _, tri, ti, tj = _one_row(fam)
+        hess = hess + _family_hessian(fam, tri, ti, tj, X, Pm, ca.repmat(LF, 1, fam.n), nx)
     for fam in fams:
         grad, tri, ti, tj = _one_row(fam)
         k, n_rows = fam.idx.shape[1], len(fam.positions)
@@ -161,13 +185,7 @@ def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
         if fam.shared:  # an evaluation's weight: the sum of its rows' multipliers
             lam = ca.mtimes(ca.DM(ca.Sparsity.triplet(fam.n, n_rows, fam.of.tolist(),
                                                       list(range(n_rows))), 1.0), lam)
-        vals = ca.vec(tri.map(fam.n)(args, Pm, ca.transpose(lam)))
-        r, c = fam.idx[:, ti], fam.idx[:, tj]
-        # a local off-diagonal pair on one variable (a repeated index) is both (i, j) and
-        # (j, i) of the local Hessian on the global diagonal: it counts twice there
-        twice = np.where((r == c) & (ti != tj)[None, :], 2.0, 1.0)
-        hess = hess + _scatter_mx(vals, np.minimum(r, c).ravel(), np.maximum(r, c).ravel(),
-                                  (nx, nx), twice.ravel())
+        hess = hess + _family_hessian(fam, tri, ti, tj, X, Pm, ca.transpose(lam), nx)
         gvals = ca.vec(grad.map(fam.n)(args, Pm))
         src = (fam.of[:, None] * k + np.arange(k)[None, :]).ravel()
         blocks.append(_scatter_mx(gvals, np.repeat(np.arange(n_rows), k),

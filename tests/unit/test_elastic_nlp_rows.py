@@ -18,13 +18,15 @@ MA, MB = graded_mesh(1.2, 0.1, 0.6), graded_mesh(0.9, 0.1, 0.6)
 PAIRS = Pairs(a_nodes=((0, 0), (0, 3), (3, 0), (2, 4), (0, MB.n - 1), (5, MB.n - 1), (0, 1)),
               b_nodes=((0, 0), (4, 2), (0, MA.n - 1), (1, MA.n - 1), (0, 5), (3, 3)),
               nodes=((0, 0), (1, 2)))
+OVERLAP = tuple((a, b) for a in range(0, 6) for b in range(0, 5))
 CASES = [((), True), (("extensible",), True), (("extensible", "thinning"), True),
          (("extensible", "thinning"), False), ((), False),
          (("extensible", "thinning", "compliant_contact"), True)]
 
 
-def _state(rng):
-    """A perturbed pair of arcs (positions off any solution, stretches off 1)."""
+def _state(rng, squeeze=1.0):
+    """A perturbed pair of arcs (positions off any solution, stretches off 1; ``squeeze`` <
+    1 pushes them into overlap, where the compliant law is active)."""
     out = {}
     for name, m, sgn in (("A", MA, 1.0), ("B", MB, -1.0)):
         s = m.nodes
@@ -33,6 +35,7 @@ def _state(rng):
                      + (0.5 if name == "A" else -0.5),
                      "phi": rng.uniform(0, 1, m.n), "stretch": rng.uniform(0.9, 1.2, m.n)}
         out[name]["u"][0] = 0.03 * rng.standard_normal()
+        out[name]["z"] = out[name]["z"] * squeeze
     out["h"] = 2.0
     return out
 
@@ -81,7 +84,9 @@ def test_family_rows_equal_the_whole_rod_expressions(effects, smooth):
 
 @pytest.mark.parametrize(("effects", "smooth"), CASES[2:4] + CASES[5:])
 def test_family_derivatives_equal_casadi_automatic_ones(effects, smooth):
-    nlp = ElasticNLP(ElasticTerms(["bending", *effects]), MA, MB, PAIRS, smooth=smooth)
+    compliant = "compliant_contact" in effects
+    pairs = Pairs(PAIRS.a_nodes, PAIRS.b_nodes, OVERLAP) if compliant else PAIRS
+    nlp = ElasticNLP(ElasticTerms(["bending", *effects]), MA, MB, pairs, smooth=smooth)
     x, p, f, g = (nlp.nlp[k] for k in "xpfg")
     solver = nlp.solver(False)
     hess, jac = solver.get_function("nlp_hess_l"), solver.get_function("nlp_jac_g")
@@ -90,9 +95,37 @@ def test_family_derivatives_equal_casadi_automatic_ones(effects, smooth):
     ref_j = ca.Function("j", [x, p], [ca.jacobian(g, x)])
     rng = np.random.default_rng(2)
     for _ in range(2):
-        xv, pv = nlp.pack(_state(rng)), rng.uniform(0.5, 1.5, 7)
+        xv, pv = nlp.pack(_state(rng, 0.2 if compliant else 1.0)), rng.uniform(0.5, 1.5, 7)
         lam = rng.standard_normal(int(g.numel()))
         dh = ca.densify(hess(xv, pv, 0.7, lam) - ref_h(xv, pv, 0.7, lam))
         assert np.max(np.abs(np.asarray(dh))) < 1e-9
         dj = ca.densify(jac(xv, pv)[1] - ref_j(xv, pv))
         assert np.max(np.abs(np.asarray(dj))) < 1e-11
+
+
+def test_compliant_pair_energy_equals_the_whole_rod_expression():
+    from claspopt.elastic.contact_law import HERTZ_K, pair_energy
+
+    terms = ElasticTerms(["bending", "extensible", "thinning", "compliant_contact"])
+    nodes = OVERLAP
+    pairs = Pairs(a_nodes=PAIRS.a_nodes, b_nodes=PAIRS.b_nodes, nodes=nodes)
+    nlp = ElasticNLP(terms, MA, MB, pairs)
+    assert nlp.objective and sum(f.n for f in nlp.objective) == len(nodes)
+    rng = np.random.default_rng(8)
+    st = _state(rng, 0.2)  # in overlap: the law is active
+    pv = np.array([1.0, 1.0, 0.3, 0.2, 0.05, 1 / 16, 1.7])
+    got = float(nlp.energy(nlp.pack(st), pv))
+    x = nlp.pack({**st, "A": {**st["A"], "u": 0 * st["A"]["u"] + 5.0},
+                  "B": {**st["B"], "u": 0 * st["B"]["u"] + 5.0}})
+    rods_only = float(nlp.energy(x, pv))  # the rods apart: no pair energy (same strains)
+    i, j = (np.asarray(v) for v in zip(*nodes, strict=True))
+    lamA, lamB = _node_stretch(st["A"]["stretch"]), _node_stretch(st["B"]["stretch"])
+    wA = np.concatenate([[MA.h[0] / 2], (np.asarray(MA.h[:-1]) + MA.h[1:]) / 2]) * lamA[:-1]
+    wB = np.concatenate([[MB.h[0] / 2], (np.asarray(MB.h[:-1]) + MB.h[1:]) / 2]) * lamB[:-1]
+    d = np.sqrt(st["A"]["u"][i] ** 2 + st["B"]["u"][j] ** 2
+                + (st["A"]["z"][i] - st["B"]["z"][j]) ** 2)
+    dc = (terms.diameter(lamA[i]) + terms.diameter(lamB[j])) / 2
+    k = HERTZ_K * 2 * 1.7 / 2.7
+    want = 2 * np.sum(wA[i] * wB[j] * pair_energy(d, dc, np, k))
+    assert want > 1e-4  # the test sees the law
+    assert abs((got - rods_only) - want) < 1e-12
