@@ -15,8 +15,9 @@ solve builds its own problem, as a user's ``solve()`` does).
 Curve: ``nlp.curve`` of configuration 3 over geometric loads 0.002 ... 0.2 (40 points, 8 in the
 quick run) with every effect set of :data:`claspopt.elastic.curves.EFFECT_SETS` that method
 ``bvp`` supports too, and the same curve by ``bvp.curve`` (the baseline in the same process,
+the ratio printed), and the same nlp curve with CasADi's own derivatives (``rowwise=False``,
 the ratio printed); the all-effects curve (``compliant_contact``, ``thinning``: nlp only) is
-timed without a baseline. Exposes :data:`BENCHES` for ``claspopt bench``.
+timed against the goal only. Exposes :data:`BENCHES` for ``claspopt bench``.
 """
 
 from __future__ import annotations
@@ -82,26 +83,41 @@ def measure(quick: bool = False) -> Measured:
                            "ref_h": ref.h, "ref_tol": REF_TOL})
 
 
-def _timed_curve(method: str, effects: tuple[str, ...], loads: np.ndarray) -> dict[str, Any]:
+def _timed_curve(method: str, effects: tuple[str, ...], loads: np.ndarray,
+                 rowwise: bool = True) -> dict[str, Any]:
     from . import bvp, nlp
 
     sc = _scene(method, effects, **({"check_mesh": False} if method == "nlp" else {}))
-    t = median_time(lambda: (nlp.curve(sc, list(loads), check_mesh=False) if method == "nlp"
-                             else bvp.curve(sc, loads)), repeat=1, warmup=False)
+    t = median_time(lambda: (nlp.curve(sc, list(loads), check_mesh=False, rowwise=rowwise)
+                             if method == "nlp" else bvp.curve(sc, loads)),
+                    repeat=1, warmup=False)
     res, seconds = t.value, t.seconds
-    return {"method": method, "effects": "+".join(e for e in effects if e != "bending")
+    cost = {k: sum(r.stats.get(f"cost_{k}", 0) for r in res)
+            for k in ("iterations", "solve_s", "solvers", "build_s")}
+    name = method if rowwise else f"{method} (CasADi derivatives)"
+    return {"method": name, "effects": "+".join(e for e in effects if e != "bending")
             or "Kirchhoff", "points": len(loads), "converged": sum(r.success for r in res),
-            "t": seconds, "per_point": seconds / len(loads)}
+            "t": seconds, "per_point": seconds / len(loads),
+            "iterations": cost["iterations"] if method == "nlp" else None,
+            "per_iteration_ms": (1e3 * cost["solve_s"] / cost["iterations"]
+                                 if method == "nlp" and cost["iterations"] else None),
+            "builds": cost["solvers"] if method == "nlp" else None,
+            "per_build_s": (cost["build_s"] / cost["solvers"]
+                            if method == "nlp" and cost["solvers"] else None)}
 
 
 def measure_curve(quick: bool = False) -> Measured:
-    """The curve timings (module docstring); one call each (a curve is minutes, not ms)."""
+    """The curve timings (module docstring); one call each (a curve is minutes, not ms).
+    Baselines in the same run: the same nlp curve with CasADi's own derivatives of the same
+    NLP (``rowwise=False``: the contact rows' Hessian by CasADi, as before issue 13's
+    performance work) and method ``bvp``."""
     loads = np.geomspace(0.002, 0.2, 8 if quick else 40)
-    rows = [_timed_curve("nlp", BVP_EFFECTS, loads), _timed_curve("bvp", BVP_EFFECTS, loads),
-            _timed_curve("nlp", ALL_EFFECTS, loads)]
-    base = rows[1]["t"]
+    rows = [_timed_curve("nlp", BVP_EFFECTS, loads),
+            _timed_curve("nlp", BVP_EFFECTS, loads, rowwise=False),
+            _timed_curve("bvp", BVP_EFFECTS, loads), _timed_curve("nlp", ALL_EFFECTS, loads)]
     for r in rows:
-        r["ratio"] = base / r["t"] if r["method"] == "nlp" and r is rows[0] else None
+        r["ratio"] = rows[2]["t"] / r["t"] if r["method"] == "nlp" and r is rows[0] else None
+        r["ratio_auto"] = rows[1]["t"] / r["t"] if r is rows[0] else None
         r["goal_ratio"] = r["t"] / CURVE_GOAL_S * 40 / r["points"]
     return Measured(rows, {"points": len(loads), "goal": CURVE_GOAL_S})
 
@@ -129,12 +145,19 @@ BENCHES: dict[str, BenchSection] = {
         title="## elastic_clasp: cost of a theta(f_z) curve",
         measure=measure_curve,
         intro="Configuration 3, {points} geometric loads 0.002 ... 0.2, one call each; "
-              "ratio = bvp's time / nlp's for the same effects (the baseline in this run); "
-              "goal: 40 points with all effects in {goal:g} s (goal ratio: time scaled to 40 "
-              "points over the goal).",
+              "speed vs CasADi derivatives = the time of the same nlp curve with CasADi's "
+              "own Hessian and Jacobian of the same NLP / the row-by-row one's; speed vs bvp "
+              "= bvp's time / nlp's for the same effects (both baselines in this run); per "
+              "iteration: IPOPT's wall time over its iterations; per build: one IPOPT solver "
+              "(model, derivatives, nlpsol); goal: 40 points with all effects in {goal:g} s "
+              "(goal ratio: time scaled to 40 points over the goal).",
         columns=(Column("method", "method"), Column("effects", "effects"),
                  Column("points", "points", "d"), Column("converged", "converged", "d"),
                  Column("time (s)", "t", ".3g"), Column("per point (s)", "per_point", ".3g"),
+                 Column("iterations", "iterations", "d"),
+                 Column("per iteration (ms)", "per_iteration_ms", ".3g"),
+                 Column("builds", "builds", "d"), Column("per build (s)", "per_build_s", ".3g"),
+                 Column("speed vs CasADi derivatives", "ratio_auto", ".3g"),
                  Column("speed vs bvp", "ratio", ".3g"),
                  Column("time / goal", "goal_ratio", ".3g")),
     ),

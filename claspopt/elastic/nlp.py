@@ -59,11 +59,14 @@ BRANCH_STEPS = 4
 _MONOTONE_TOL_DEG = 1e-6
 
 
-def session_of(scene: Scene, mesh: float | None = None) -> Session:
-    """The :class:`Session` of a scene (``mesh``: override the option)."""
+def session_of(scene: Scene, mesh: float | None = None, rowwise: bool = True) -> Session:
+    """The :class:`Session` of a scene (``mesh``: override the option; ``rowwise``: the
+    contact rows' derivatives assembled row by row, ``False``: CasADi's own of the same NLP,
+    the baseline of :mod:`claspopt.elastic.bench`)."""
     o = scene.method_options("nlp")
     return Session(dict(scene.params), tuple(scene.effects), clamp_angles(scene.params),
-                   o["mesh"] if mesh is None else mesh, o["tol"], o["max_iter"])
+                   o["mesh"] if mesh is None else mesh, o["tol"], o["max_iter"],
+                   rowwise=rowwise)
 
 
 def refined_start(coarse: Session, state: dict[str, Any], fine: Session) -> dict[str, Any]:
@@ -86,7 +89,7 @@ def _hard(session: Session) -> Session:
     return Session(session.params, tuple(e for e in session.effects
                                          if e != "compliant_contact"),
                    session.clamps_deg, session.mesh, session.tol, session.max_iter,
-                   counters=session.counters)
+                   counters=session.counters, rowwise=session.rowwise)
 
 
 def _reach(session: Session, scene: Scene, start: Any = None) -> Any:
@@ -208,17 +211,19 @@ def solve(scene: Scene) -> Result:
     return assess(scene, coarse, state, fine, fine_state, scene.params["f_z"], stats)
 
 
-def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = None
-          ) -> list[Result]:
+def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = None,
+          rowwise: bool = True) -> list[Result]:
     """One result per load of ``f_z_values``, by continuation along the list (from
     ``START_F_Z`` up to its first load). A failed step is a result with ``success=False``
     and its status (the curve goes on from the last good state); opening angles that rise
-    with the load mark the result as ``invariant_violated`` (a branch jump)."""
+    with the load mark the result as ``invariant_violated`` (a branch jump). ``rowwise``:
+    see :func:`session_of`. Every result's stats carry the cost of its point (``cost_*``:
+    IPOPT solves, iterations and seconds, problems and solvers built and their seconds)."""
     o = scene.method_options("nlp")
     check = o["check_mesh"] if check_mesh is None else check_mesh
     first = _at_load(scene, f_z_values[0])
-    coarse = session_of(first)
-    fine = session_of(first, coarse.mesh / 2) if check else None
+    coarse = session_of(first, rowwise=rowwise)
+    fine = session_of(first, coarse.mesh / 2, rowwise) if check else None
     state, fstate, out = None, None, []
     for q in f_z_values:
         t0, before = time.perf_counter(), _cost(coarse, fine)

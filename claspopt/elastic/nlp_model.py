@@ -21,6 +21,15 @@ before the curve rows. The mirror halves need no rows: a point on the other rod'
 axis is as far from a segment as from its mirror image.
 
 Objective (half of the clasp's potential): ``U_A + U_B (+ 2 C_quarter) - f_z h``.
+
+Derivatives: every contact row, and every term of the compliant pair energy, is a row family
+of :mod:`claspopt.elastic.nlp_rows` whose gradient and Hessian are assembled row by row
+(:mod:`claspopt.numerics.rowwise`); CasADi differentiates the rest (kinematics, ends, rod
+energies). Measured at configuration 3 (extensible, f_z = 0.05, mesh 0.05, 673 variables,
+1,942 rows): CasADi's own Hessian of the same NLP was 3.8 million instructions per
+evaluation, the assembled one 1.7 million (14 instead of 41 ms per call), and a compliant
+problem's build 33 s of CasADi Hessian (``rowwise=False`` keeps CasADi's derivatives: the
+baseline of the bench and of the tests).
 """
 
 from __future__ import annotations
@@ -72,6 +81,8 @@ class ElasticNLP:
     max_iter: int = 3000
     #: hard rows against the C^1 curve (False: the plain polyline rows, the cold start)
     smooth: bool = True
+    #: derivatives of the row families row by row (False: CasADi's own of the same f and g)
+    rowwise: bool = True
     nlp: dict = field(init=False)
 
     def __post_init__(self) -> None:
@@ -205,7 +216,7 @@ class ElasticNLP:
         if warm not in self._solvers:
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter,
                                  **(warm_start_options() if warm else {}))
-            if self.families or self.objective:
+            if self.rowwise and (self.families or self.objective):
                 if self._derivatives is None:  # shared by the cold and the warm solver
                     self._derivatives = derivative_functions(
                         self.nlp["x"], self.nlp["p"], self.nlp["f"], self.nlp["g"],

@@ -49,6 +49,8 @@ class Session:
     tol: float = 1e-9
     max_iter: int = 3000
     cache: dict[tuple[Pairs, bool], ElasticNLP] = field(default_factory=dict)
+    #: the contact rows' derivatives row by row (False: CasADi's own, the bench baseline)
+    rowwise: bool = True
     #: running totals: IPOPT solves, their iterations and seconds; problems and IPOPT
     #: solvers built, and the seconds spent building them (model, derivatives, nlpsol)
     counters: dict[str, float] = field(default_factory=lambda: dict.fromkeys(
@@ -75,7 +77,7 @@ class Session:
             if len(self.cache) > 6:
                 self.cache.pop(next(iter(self.cache)))
             self.cache[key] = ElasticNLP(self.terms, self.mesh_A, self.mesh_B, pairs,
-                                         self.tol, self.max_iter, smooth)
+                                         self.tol, self.max_iter, smooth, self.rowwise)
             self.counters["problems"] += 1
             self.counters["build_s"] += time.perf_counter() - t0
         return self.cache[key]

@@ -4,7 +4,9 @@ Contact problems have thousands of rows of one shape: ``row(x[idx_k], p)`` for a
 index tuple ``idx_k`` (a node and the two ends of a segment, say). CasADi's automatic Hessian
 of the Lagrangian differentiates the whole SX graph and colours its sparsity; for the elastic
 clasp's 1,700 node-to-segment rows that took 6-12 s per built problem, more than the solves
-it served (profile in the README, issue 12). Here each row family's gradient and Hessian are
+it served (profile in the README, issue 12), and the coloured Hessian of the rows left to it
+cost 3.8 million instructions per evaluation where the rows' own Hessians, assembled, cost
+1.7 million (issue 13). Here each row family's gradient and Hessian are
 derived once, symbolically, for one row; the family's rows are then ``map`` calls of those
 small functions, and the contributions are scattered into the global sparse matrices by a
 constant 0/1 matrix (duplicates summed). The NLP is otherwise unchanged: the same ``f`` and

@@ -129,3 +129,28 @@ def test_compliant_pair_energy_equals_the_whole_rod_expression():
     want = 2 * np.sum(wA[i] * wB[j] * pair_energy(d, dc, np, k))
     assert want > 1e-4  # the test sees the law
     assert abs((got - rods_only) - want) < 1e-12
+
+
+@pytest.mark.slow
+def test_rowwise_and_casadi_derivatives_give_one_solve():
+    """The same cold solve (configuration 3, extensible, mesh 0.1) with the row-by-row
+    derivatives and with CasADi's own: the same iterates (iterations) and minimum; the
+    session counts what it did (24 s CPU, most of it CasADi's Hessian)."""
+    from claspopt.elastic import nlp
+    from claspopt.scene import load_scene
+
+    sc = load_scene({"model": "elastic_clasp", "method": "nlp",
+                     "effects": ["bending", "extensible"],
+                     "params": {"l_A": 20, "w_A": 2, "l_B": 7.5, "w_B": 2, "f_z": 0.002},
+                     "options": {"nlp": {"mesh": 0.1, "check_mesh": False}}})
+    out = []
+    for rowwise in (True, False):
+        s = nlp.session_of(sc, rowwise=rowwise)
+        state, stats = s.solve_at(0.002, None)
+        out.append((state, stats, s.counters))
+    (a, sa, ca_), (b, sb, cb) = out
+    assert sa["iterations"] == sb["iterations"]
+    assert np.max(np.abs(a["x"] - b["x"])) < 1e-9
+    assert abs(a["f"] - b["f"]) < 1e-12
+    assert ca_["iterations"] == sa["iterations"] and ca_["solves"] >= 1
+    assert ca_["problems"] >= 1 and ca_["solvers"] >= ca_["problems"]
