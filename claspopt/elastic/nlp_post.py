@@ -34,7 +34,7 @@ import numpy as np
 from ..result import Status
 from .geometry import Halves, assemble, gap_at
 from .ideal_reference import diamond_distances
-from .nlp_curve import closest_on_curve, curve_tangent_angle, node_tangents
+from .nlp_curve import closest_on_segments, curve_tangent_angle, node_tangents
 from .nlp_pairs import worst_curve_gap
 from .terms import point_segment
 
@@ -95,19 +95,20 @@ def _row_parameters(session: Any, p: dict, q: dict, i: np.ndarray, j: np.ndarray
     t = np.asarray(t, dtype=float)
     if session.compliant:
         return t
-    for k in np.nonzero(i == 0)[0]:
+    apex = np.nonzero(i == 0)[0]
+    if apex.size:
         # an apex row's contact is the local closest point of the curve: the rows of the
         # neighbour segments, nearly active at a flat (nearly conformal) minimum, name it too
-        lo, hi = max(int(j[k]) - 1, 0), min(int(j[k]) + 2, len(qu) - 1)
-        d2, jc, tc = closest_on_curve(np.array([0.0]), pz[k:k + 1], qu[lo:hi + 1],
-                                      qz[lo:hi + 1], tangents=_tangent_slice(qu, qz, lo, hi))
-        t[k] = jc[0] + lo + tc[0] - j[k]
+        # (segments j - 1, j, j + 1 of q, those that exist; the first nearest one wins)
+        n_q = len(qu) - 1
+        cand = j[apex][:, None] + np.arange(-1, 2)[None, :]
+        valid = (cand >= 0) & (cand <= n_q - 1)
+        d2, tc = closest_on_segments(0.0, pz[apex][:, None], qu, qz, node_tangents(qu, qz),
+                                     np.clip(cand, 0, n_q - 1), newton=8)
+        best = np.argmin(np.where(valid, d2, np.inf), axis=1)
+        rows = np.arange(apex.size)
+        t[apex] = cand[rows, best] + tc[rows, best] - j[apex]
     return t
-
-
-def _tangent_slice(qu: np.ndarray, qz: np.ndarray, lo: int, hi: int) -> tuple:
-    tu, tz = node_tangents(qu, qz)
-    return tu[lo:hi + 1], tz[lo:hi + 1]
 
 
 def refine_end(halves: Halves, rod: str, s0: float, h: float, n: int = 129,

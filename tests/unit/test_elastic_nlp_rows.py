@@ -154,3 +154,27 @@ def test_rowwise_and_casadi_derivatives_give_one_solve():
     assert abs(a["f"] - b["f"]) < 1e-12
     assert ca_["iterations"] == sa["iterations"] and ca_["solves"] >= 1
     assert ca_["problems"] >= 1 and ca_["solvers"] >= ca_["problems"]
+
+
+def test_apex_row_parameters_are_the_local_closest_points_of_the_curve():
+    """nlp_post's vectorised closest-point parameters of the apex rows against the closest
+    point of the curve piece about each row's segment (closest_on_curve, one row at a
+    time), including the rows of the first and the last segment."""
+    from types import SimpleNamespace
+
+    from claspopt.elastic.nlp_curve import closest_on_curve, node_tangents
+    from claspopt.elastic.nlp_post import _row_parameters
+
+    rng = np.random.default_rng(11)
+    st = _state(rng)
+    p, q = st["A"], st["B"]
+    n_q = len(q["u"]) - 1
+    j = np.array([0, 1, 2, 3, 4, n_q - 2, n_q - 1, 2, 5])
+    i = np.array([0, 0, 0, 0, 0, 0, 0, 3, 0])
+    t = _row_parameters(SimpleNamespace(compliant=False), p, q, i, j)
+    tu, tz = node_tangents(q["u"], q["z"])
+    for k in np.nonzero(i == 0)[0]:
+        lo, hi = max(j[k] - 1, 0), min(j[k] + 2, n_q)
+        _, jc, tc = closest_on_curve(np.array([0.0]), p["z"][:1], q["u"][lo:hi + 1],
+                                     q["z"][lo:hi + 1], tangents=(tu[lo:hi + 1], tz[lo:hi + 1]))
+        assert t[k] == jc[0] + lo + tc[0] - j[k]
