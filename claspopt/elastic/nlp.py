@@ -131,7 +131,12 @@ def _branch_check(session: Session, f_z: float, steps: int, trace: Any) -> None:
     reached, from ``f_z = 0.002``, a state of elastic energy 2.284 where the hanging branch has
     0.0178 (README). Records ``branch_potential_gap`` (the other start's potential minus the
     kept one, >= 0) and ``branch_switched`` in the last state; a failed second start is
-    recorded as ``branch_check_failed`` and changes nothing."""
+    recorded as ``branch_check_failed`` and changes nothing.
+
+    Cost and record (kept on by default, issue 13): at configuration 3 (extensible,
+    f_z = 0.05) the check is 7 of 22 IPOPT solves and 11 of 28 s CPU; on the eight bundled
+    elastic scenes and configuration 3's 7- and 40-point curves it never switched (potential
+    gaps <= 2e-13, 3.6e-7 on the nearly degenerate straight rod B)."""
     alt = follow(session.solve_at, load_path(f_z, BRANCH_F_Z, min(steps, BRANCH_STEPS)),
                  stop_on_error=True)
     kept = trace.state
