@@ -59,11 +59,14 @@ BRANCH_STEPS = 4
 _MONOTONE_TOL_DEG = 1e-6
 
 
-def session_of(scene: Scene, mesh: float | None = None) -> Session:
-    """The :class:`Session` of a scene (``mesh``: override the option)."""
+def session_of(scene: Scene, mesh: float | None = None, rowwise: bool = True) -> Session:
+    """The :class:`Session` of a scene (``mesh``: override the option; ``rowwise``: the
+    contact rows' derivatives assembled row by row, ``False``: CasADi's own of the same NLP,
+    the baseline of :mod:`claspopt.elastic.bench`)."""
     o = scene.method_options("nlp")
     return Session(dict(scene.params), tuple(scene.effects), clamp_angles(scene.params),
-                   o["mesh"] if mesh is None else mesh, o["tol"], o["max_iter"])
+                   o["mesh"] if mesh is None else mesh, o["tol"], o["max_iter"],
+                   rowwise=rowwise)
 
 
 def refined_start(coarse: Session, state: dict[str, Any], fine: Session) -> dict[str, Any]:
@@ -85,7 +88,8 @@ def _hard(session: Session) -> Session:
     """The same scene with hard contact (the start of a ``compliant_contact`` solve)."""
     return Session(session.params, tuple(e for e in session.effects
                                          if e != "compliant_contact"),
-                   session.clamps_deg, session.mesh, session.tol, session.max_iter)
+                   session.clamps_deg, session.mesh, session.tol, session.max_iter,
+                   counters=session.counters, rowwise=session.rowwise)
 
 
 def _reach(session: Session, scene: Scene, start: Any = None) -> Any:
@@ -127,7 +131,12 @@ def _branch_check(session: Session, f_z: float, steps: int, trace: Any) -> None:
     reached, from ``f_z = 0.002``, a state of elastic energy 2.284 where the hanging branch has
     0.0178 (README). Records ``branch_potential_gap`` (the other start's potential minus the
     kept one, >= 0) and ``branch_switched`` in the last state; a failed second start is
-    recorded as ``branch_check_failed`` and changes nothing."""
+    recorded as ``branch_check_failed`` and changes nothing.
+
+    Cost and record (kept on by default, issue 13): at configuration 3 (extensible,
+    f_z = 0.05) the check is 7 of 22 IPOPT solves and 11 of 28 s CPU; on the eight bundled
+    elastic scenes and configuration 3's 7- and 40-point curves it never switched (potential
+    gaps <= 2e-13, 3.6e-7 on the nearly degenerate straight rod B)."""
     alt = follow(session.solve_at, load_path(f_z, BRANCH_F_Z, min(steps, BRANCH_STEPS)),
                  stop_on_error=True)
     kept = trace.state
@@ -202,24 +211,27 @@ def solve(scene: Scene) -> Result:
     stats = {"iterations": trace.sum("iterations"), "solves": trace.n_solves,
              "return_status": st["return_status"], "wall_time_s": time.perf_counter() - t0,
              "n_variables": coarse.problem(state["pairs"]).n_x,
-             "n_constraints": coarse.problem(state["pairs"]).n_g}
+             "n_constraints": coarse.problem(state["pairs"]).n_g,
+             **_cost(coarse, fine)}
     return assess(scene, coarse, state, fine, fine_state, scene.params["f_z"], stats)
 
 
-def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = None
-          ) -> list[Result]:
+def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = None,
+          rowwise: bool = True) -> list[Result]:
     """One result per load of ``f_z_values``, by continuation along the list (from
     ``START_F_Z`` up to its first load). A failed step is a result with ``success=False``
     and its status (the curve goes on from the last good state); opening angles that rise
-    with the load mark the result as ``invariant_violated`` (a branch jump)."""
+    with the load mark the result as ``invariant_violated`` (a branch jump). ``rowwise``:
+    see :func:`session_of`. Every result's stats carry the cost of its point (``cost_*``:
+    IPOPT solves, iterations and seconds, problems and solvers built and their seconds)."""
     o = scene.method_options("nlp")
     check = o["check_mesh"] if check_mesh is None else check_mesh
     first = _at_load(scene, f_z_values[0])
-    coarse = session_of(first)
-    fine = session_of(first, coarse.mesh / 2) if check else None
+    coarse = session_of(first, rowwise=rowwise)
+    fine = session_of(first, coarse.mesh / 2, rowwise) if check else None
     state, fstate, out = None, None, []
     for q in f_z_values:
-        t0 = time.perf_counter()
+        t0, before = time.perf_counter(), _cost(coarse, fine)
         sc = _at_load(scene, q)
         try:
             if state is None:
@@ -234,8 +246,20 @@ def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = N
                                       str(exc)))
             continue
         out.append(assess(sc, coarse, state, fine, fstate, float(q),
-                          {"wall_time_s": time.perf_counter() - t0}))
+                          {"wall_time_s": time.perf_counter() - t0,
+                           **_cost(coarse, fine, before)}))
     _monotone(out, f_z_values)
+    return out
+
+
+def _cost(coarse: Session, fine: Session | None, since: dict | None = None
+          ) -> dict[str, float]:
+    """The sessions' running totals (:attr:`Session.counters`) as ``cost_*`` stats, minus
+    ``since`` (the totals at an earlier point)."""
+    out = {f"cost_{k}": v + (fine.counters[k] if fine is not None else 0)
+           for k, v in coarse.counters.items()}
+    if since is not None:
+        out = {k: v - since[k] for k, v in out.items()}
     return out
 
 
