@@ -13,13 +13,15 @@ from .clasp.spec import IDEAL_CLASP
 from .elastic.spec import ELASTIC_CLASP
 from .elastic_capstan.spec import ELASTIC_CAPSTAN
 from .rod.spec import ROD_ON_CYLINDER
+from .sliding_clasp.spec import SLIDING_CLASP
 from .spec import ModelSpec, SceneError, close_match
 
 __all__ = ["MODELS", "get_model"]
 
 #: every model, in the order of the reports
 MODELS: dict[str, ModelSpec] = {s.name: s for s in (IDEAL_CLASP, CAPSTAN, ROD_ON_CYLINDER,
-                                                   ELASTIC_CLASP, ELASTIC_CAPSTAN)}
+                                                   ELASTIC_CLASP, ELASTIC_CAPSTAN,
+                                                   SLIDING_CLASP)}
 
 
 def get_model(name: object) -> ModelSpec:

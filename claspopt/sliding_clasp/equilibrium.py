@@ -1,0 +1,129 @@
+r"""The NLP of method ``max_tension``: maximise ``K = T1/T0`` over the static equilibria of
+both discrete rods (:mod:`claspopt.sliding_clasp.discrete`) with friction in the cone.
+
+Decision vector: the node positions of A and B (node by node), A's material length ``L``,
+``K``, per contact row a normal force ``t0 p_i`` and a friction force ``t0 f_i`` (scaled by
+the dead load), then the rows' point copies ``Z`` (9 per row) and A's segment lengths. NLP parameters: ``t0``,
+``mu``, the penalty weight ``rho``.
+
+Constraints, in order:
+
+* ``Z = gather(A, B)`` (the copies) and ``ell = L f`` (A's reference segment lengths,
+  copies of ``L``: :class:`claspopt.sliding_clasp.discrete.Symbols`);
+* equilibrium of every interior node of A and B, divided by ``t0``:
+  ``grad_x E(A, B, L) - t0 (J_gap^T p + friction(f)) = 0`` (the row forces of
+  :func:`claspopt.sliding_clasp.discrete.row_forces`);
+* the axial forces at the guides: the guide's force on A's end node ``R = grad E - row
+  forces`` there, along the outward guide direction, is ``t0`` at the low end and ``K t0`` at
+  the high end (the guide takes the transverse force and the moment, no axial force);
+* gaps ``>= 0``; the cone ``mu p - f >= 0``, ``mu p + f >= 0`` (with ``mu = 0`` the friction
+  variables are fixed at 0 and the cone rows freed).
+
+Objective ``-K + rho sum_i p_i gap_i``: the exact complementarity penalty (both factors
+nonnegative, zero exactly when complementarity holds), as in the ``elastic_capstan``.
+Positions move inside a trust box of 0.5 D about the start, ``L`` within a factor 2.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from ..elastic.nlp3d_model import Pairs3D
+from ..numerics.ipopt import ipopt_options, warm_start_options
+from .discrete import Geometry, Symbols, energy, gather, gather_numeric, row_forces, row_gaps
+
+__all__ = ["MaxTension"]
+
+
+class MaxTension:
+    """The built NLP of one row set (module docstring)."""
+
+    def __init__(self, geo: Geometry, pairs: Pairs3D, tol: float, max_iter: int) -> None:
+        self.geo, self.pairs = geo, pairs
+        self.tol, self.max_iter = tol, max_iter
+        nA, nB = geo.n
+        self.rows = m = len(pairs.a_nodes) + len(pairs.b_nodes)
+        sym = Symbols.make(geo)
+        K = ca.SX.sym("K")
+        p, f = ca.SX.sym("p", m), ca.SX.sym("f", m)
+        Z = ca.SX.sym("Z", 9, m)
+        t0, mu, rho = ca.SX.sym("t0"), ca.SX.sym("mu"), ca.SX.sym("rho")
+        x = ca.vertcat(sym.x, sym.L, K, p, f, ca.vec(Z), sym.ell)
+        self.n_pos = 3 * (nA + nB + 2)
+        stored = energy(geo, sym)
+        resid = (ca.gradient(stored, sym.x)
+                 - t0 * row_forces(geo, sym, Z, pairs, p, f)) / t0
+        interior = [3 * k + c for k in range(1, nA) for c in range(3)]
+        interior += [3 * (nA + 1 + k) + c for k in range(1, nB) for c in range(3)]
+        up0 = -np.asarray(geo.tangents_A[0], dtype=float)
+        up1 = np.asarray(geo.tangents_A[1], dtype=float)
+        axial = ca.vertcat(ca.dot(resid[0:3], ca.DM(up0)) - 1.0,
+                           ca.dot(resid[3 * nA:3 * nA + 3], ca.DM(up1)) - K)
+        gap, tpar = row_gaps(Z)
+        g = ca.vertcat(ca.vec(Z - gather(sym.A, sym.B, pairs)), sym.length_rows(geo),
+                       resid[interior], axial, gap, mu * p - f, mu * p + f)
+        self.n_eq = 9 * m + nA + len(interior) + 2
+        self.nlp = {"x": x, "p": ca.vertcat(t0, mu, rho), "f": -K + rho * ca.dot(p, gap),
+                    "g": g}
+        self.n_x, self.n_g = int(x.numel()), int(g.numel())
+        self._parts = ca.Function("parts", [x, self.nlp["p"]], [gap, tpar, resid[interior], stored])
+        self._solvers: dict[bool, Any] = {}
+
+    def solver(self, warm: bool) -> Any:
+        """The IPOPT ``nlpsol`` with cold or warm-start options (built on first use)."""
+        if warm not in self._solvers:
+            extra = warm_start_options(1e-8) if warm else {}
+            self._solvers[warm] = ca.nlpsol(
+                "sliding_clasp", "ipopt", self.nlp,
+                ipopt_options(tol=self.tol, max_iter=self.max_iter, **extra))
+        return self._solvers[warm]
+
+    # -- layout ----------------------------------------------------------------------------
+    def pack(self, state: dict[str, Any], K: float, p: np.ndarray, f: np.ndarray
+             ) -> np.ndarray:
+        """The decision vector of a state (``A``, ``B``, ``L``), ``K`` and the row forces."""
+        Z = gather_numeric(state["A"], state["B"], self.pairs)
+        return np.concatenate([np.asarray(state["A"]).ravel(), np.asarray(state["B"]).ravel(),
+                               [state["L"], K], p, f, Z.ravel(order="F"),
+                               state["L"] * self.geo.frac_A])
+
+    def unpack(self, x: np.ndarray) -> dict[str, Any]:
+        """Positions (``A``, ``B``: nodes x 3), ``L``, ``K``, ``p``, ``f`` (scaled by t0)."""
+        nA, nB = self.geo.n
+        k, m = self.n_pos, self.rows
+        return {"A": np.asarray(x[:3 * (nA + 1)]).reshape(nA + 1, 3),
+                "B": np.asarray(x[3 * (nA + 1):k]).reshape(nB + 1, 3),
+                "L": float(x[k]), "K": float(x[k + 1]),
+                "p": np.asarray(x[k + 2:k + 2 + m]), "f": np.asarray(x[k + 2 + m:k + 2 + 2 * m])}
+
+    def bounds(self, x0: np.ndarray, trust: float, frictionless: bool
+               ) -> tuple[np.ndarray, ...]:
+        """``lbx, ubx, lbg, ubg`` (module docstring)."""
+        geo = self.geo
+        nA, nB = geo.n
+        k, m = self.n_pos, self.rows
+        lbx, ubx = np.full(self.n_x, -np.inf), np.full(self.n_x, np.inf)
+        lbx[:k], ubx[:k] = x0[:k] - trust, x0[:k] + trust
+        for off, n, ends in ((0, nA, geo.ends_A), (3 * (nA + 1), nB, geo.ends_B)):
+            for node, pos in ((0, ends[0]), (n, ends[1])):
+                j = off + 3 * node
+                lbx[j:j + 3] = ubx[j:j + 3] = pos
+        lbx[k], ubx[k] = 0.5 * x0[k], 2.0 * x0[k]
+        lbx[k + 1] = 0.0
+        lbx[k + 2:k + 2 + m] = 0.0
+        if frictionless:
+            lbx[k + 2 + m:k + 2 + 2 * m] = ubx[k + 2 + m:k + 2 + 2 * m] = 0.0
+        lbg, ubg = np.zeros(self.n_g), np.zeros(self.n_g)
+        ubg[self.n_eq:] = np.inf
+        if frictionless:
+            lbg[self.n_eq + m:] = -np.inf
+        return lbx, ubx, lbg, ubg
+
+    def parts(self, x: np.ndarray, par: list[float]) -> dict[str, np.ndarray]:
+        """The rows' gaps ``gap`` and projection parameters ``t``, and the interior nodes'
+        force residual over t0 ``resid``, the stored ``energy`` at ``x``."""
+        return {k: np.asarray(v).ravel() for k, v in zip(("gap", "t", "resid", "energy"),
+                                                          self._parts(x, par), strict=True)}

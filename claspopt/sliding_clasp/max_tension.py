@@ -1,0 +1,186 @@
+"""Method ``max_tension`` of the ``sliding_clasp``: maximise T1 over the static equilibria of
+both rods in 3D with Coulomb friction in the cone (CasADi + IPOPT; the NLP in
+:mod:`claspopt.sliding_clasp.equilibrium`, the discretisation in
+:mod:`claspopt.sliding_clasp.discrete`).
+
+Procedure: the frictionless start (:mod:`claspopt.sliding_clasp.start`); then the NLP at
+``mu_k = mu k / mu_steps`` (k = 0..mu_steps, warm-started; with ``mu = 0`` or without effect
+``friction`` only k = 0), each solve followed by the row and trust-box loop (rows the solution
+needs but the NLP lacks, or a node on the box: rebuild with the union and re-solve from the
+solution) and the penalty loop (weight x10, at most 3 times, while complementarity is
+violated). :func:`curve` continues in ``t0`` (warm-started from the previous point).
+
+Success requires the checks of :mod:`claspopt.sliding_clasp.outputs` and, with
+``mesh_check``, K on the mesh twice as coarse within ``mesh_rtol``. Twist and the surface
+moment of the friction (effect ``surface_moment`` of issue 14) are not modelled: friction
+acts on the centrelines.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+
+from ..elastic.nlp3d_model import Pairs3D
+from ..elastic.nlp3d_solver import select_pairs_3d
+from ..numerics.ipopt import solve_checked
+from ..result import Result, SolverError, Status
+from ..scene import Scene
+from .discrete import Geometry
+from .equilibrium import MaxTension
+from .outputs import COMPLEMENTARITY_TOL, checks, outputs
+from .spec import clamp_angle_B
+from .start import BUILD, NEED, TRUST, frictionless, interior_pairs, planar_start, resample
+
+__all__ = ["solve", "curve", "run"]
+
+_ROUNDS = 6
+_RAISES = 3
+
+
+def geometry(scene: Scene, mesh: float, L: float) -> Geometry:
+    """Uniform meshes of segment length ~``mesh`` for A of length ``L`` and for B."""
+    p = scene.params
+    return Geometry.build(p["w_A"], p["h"], p["guide_angle_A_deg"], p["l_B"], p["w_B"],
+                          clamp_angle_B(p), p["bending_ratio"], max(int(round(L / mesh)), 8),
+                          max(int(round(p["l_B"] / mesh)), 8))
+
+
+def _mapped(old: Pairs3D, new: Pairs3D, values: np.ndarray) -> np.ndarray:
+    """Row values of ``old`` carried to the rows of ``new`` (0 for new rows)."""
+    index = {r: i for i, r in enumerate(old.a_nodes + old.b_nodes)}
+    return np.array([values[index[r]] if r in index else 0.0 for r in new.a_nodes + new.b_nodes])
+
+
+def _on_box(x: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, k: int) -> bool:
+    free = (ubx > lbx)[:k]
+    return bool(np.any(free & ((x[:k] - lbx[:k] < 1e-6 * TRUST)
+                               | (ubx[:k] - x[:k] < 1e-6 * TRUST))))
+
+
+def _solve_mu(geo: Geometry, start: dict[str, Any], o: dict[str, Any], t0: float,
+              mu: float, cache: dict) -> dict[str, Any]:
+    """One maximal-tension solve at ``mu`` from ``start`` (``state``, ``pairs``, ``K``,
+    ``p``, ``f`` and, for a warm start, ``x``/``lam_x``/``lam_g`` of the same row set)."""
+    pairs, rho, iters = start["pairs"], float(o["penalty"]), 0
+    state, K, p, f = start["state"], start["K"], start["p"], start["f"]
+    warm = start.get("x") is not None
+    for _ in range(_ROUNDS + _RAISES):
+        if pairs not in cache:
+            cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"])
+        nlp: MaxTension = cache[pairs]
+        x0 = start["x"] if warm else nlp.pack(state, K, p, f)
+        lbx, ubx, lbg, ubg = nlp.bounds(x0, TRUST, mu == 0.0)
+        args = {"x0": np.clip(x0, lbx, ubx), "p": [t0, mu, rho], "lbx": lbx, "ubx": ubx,
+                "lbg": lbg, "ubg": ubg}
+        if warm:
+            args.update(lam_x0=start["lam_x"], lam_g0=start["lam_g"])
+        sol, st = solve_checked(nlp.solver(warm), args,
+                                f"sliding_clasp/max_tension at t0 = {t0:g}, mu = {mu:g}")
+        iters += st["iterations"]
+        u = nlp.unpack(sol["x"])
+        rows = nlp.parts(sol["x"], args["p"])
+        need = interior_pairs(select_pairs_3d(u, **NEED), geo)
+        boxed = _on_box(sol["x"], lbx, ubx, nlp.n_pos)
+        comp = float(np.max(np.abs(u["p"] * rows["gap"]), initial=0.0))
+        out = {"state": u, "pairs": pairs, "K": u["K"], "p": u["p"], "f": u["f"],
+               "x": sol["x"], "lam_x": sol["lam_x"], "lam_g": sol["lam_g"], "rows": rows,
+               "nlp": nlp, "iterations": iters, "rho": rho, "energy": float(rows["energy"][0])}
+        if not pairs.covers(need) or boxed:
+            new = pairs.union(interior_pairs(select_pairs_3d(u, **BUILD), geo))
+            state, K, p, f = u, u["K"], _mapped(pairs, new, u["p"]), _mapped(pairs, new, u["f"])
+            pairs, warm = new, False
+            start = {"x": None}
+            continue
+        if comp <= COMPLEMENTARITY_TOL or rho >= o["penalty"] * 10 ** _RAISES:
+            return out
+        rho *= 10.0
+        start, warm = out, True
+    raise SolverError(f"sliding_clasp/max_tension at t0 = {t0:g}, mu = {mu:g}: the rows, the "
+                      "trust box or the penalty did not settle", Status.ACTIVE_SET_NOT_CONVERGED)
+
+
+def run(scene: Scene, mesh: float, t0s: Iterable[float] | None = None
+        ) -> list[tuple[Geometry, dict[str, Any]]]:
+    """Solve the scene on ``mesh`` at each dead load of ``t0s`` (default: the scene's t0),
+    continued in t0 from the first; returns ``(geometry, solution)`` per load."""
+    p, o = scene.params, scene.method_options("max_tension")
+    mu = float(p["mu"]) if "friction" in scene.effects else 0.0
+    loads = [float(p["t0"])] if t0s is None else [float(t) for t in t0s]
+    planar = planar_start(scene, mesh)
+    geo = geometry(scene, mesh, planar["L"])
+    cache: dict = {}
+    state = resample(planar, geo, planar["L"])
+    out: list[tuple[Geometry, dict[str, Any]]] = []
+    prev: dict[str, Any] | None = None
+    for t0 in loads:
+        if prev is None:
+            state, pairs, lam = frictionless(geo, state, t0, o["tol"], o["max_iter"], cache)
+            cur: dict[str, Any] = {"state": state, "pairs": pairs, "K": 1.0, "p": lam / t0,
+                                   "f": np.zeros_like(lam), "x": None}
+            steps = [0.0] + ([mu * k / o["mu_steps"] for k in range(1, o["mu_steps"] + 1)]
+                             if mu > 0 else [])
+        else:
+            cur, steps = {**prev, "x": None, "p": prev["p"] * prev_t0 / t0,
+                          "f": prev["f"] * prev_t0 / t0}, [mu]
+        for m in steps:
+            cur = _solve_mu(geo, cur, o, t0, m, cache)
+        out.append((geo, cur))
+        prev, prev_t0 = cur, t0
+    return out
+
+
+def _result(scene: Scene, geo: Geometry, sol: dict[str, Any], mesh: float) -> tuple:
+    p = scene.params
+    mu = float(p["mu"]) if "friction" in scene.effects else 0.0
+    u, rows = sol["state"], sol["rows"]
+    s = {"A": geo.s_A(u["L"]), "B": geo.s_B()}
+    values, arrays = outputs(u, rows, sol["pairs"], s, float(p["t0"]), mu, sol["energy"])
+    bad = checks(u, rows, values, mu, mesh)
+    return values, arrays, bad
+
+
+def solve(scene: Scene) -> Result:
+    """Solve a ``sliding_clasp`` scene (module docstring); a failed solve raises
+    :class:`SolverError`, a failed check gives ``success=False`` with its status."""
+    t_start = time.perf_counter()
+    o = scene.method_options("max_tension")
+    geo, sol = run(scene, o["mesh"])[0]
+    values, arrays, bad = _result(scene, geo, sol, o["mesh"])
+    if o["mesh_check"]:
+        _, coarse = run(scene, 2 * o["mesh"])[0]
+        values["tension_ratio_coarse"] = k2 = coarse["K"]
+        values["mesh_error"] = err = abs(values["tension_ratio"] - k2) / values["tension_ratio"]
+        if err > o["mesh_rtol"]:
+            bad.append((Status.MESH_NOT_CONVERGED, f"K = {values['tension_ratio']:.6g} on mesh "
+                        f"{o['mesh']:g} and {k2:.6g} on {2 * o['mesh']:g}: relative difference "
+                        f"{err:.2e} > mesh_rtol = {o['mesh_rtol']:g}"))
+    status, msg = ((Status.SUCCESS, f"K = {values['tension_ratio']:.6g} at t0 = "
+                    f"{values['t0']:g}, mu = {values['mu']:g}") if not bad
+                   else (bad[0][0], "; ".join(m for _, m in bad)))
+    res = Result(model=scene.model, method="max_tension", effects=tuple(scene.effects),
+                 params=dict(scene.params), success=not bad, status=status, message=msg,
+                 values=values, arrays=arrays)
+    res.stats.update(iterations=sol["iterations"], penalty_final=sol["rho"],
+                     n_variables=sol["nlp"].n_x, n_constraints=sol["nlp"].n_g,
+                     wall_time_s=time.perf_counter() - t_start)
+    return res
+
+
+def curve(scene: Scene, t0s: Iterable[float]) -> list[Result]:
+    """K(t0) by continuation in t0 on the scene's mesh (no mesh check), one result per load
+    (``success=False`` with the status of a failed check; a failed solve raises)."""
+    o = scene.method_options("max_tension")
+    out = []
+    for t0, (geo, sol) in zip(list(t0s), run(scene, o["mesh"], t0s), strict=True):
+        sc = scene.with_params(t0=t0)
+        values, arrays, bad = _result(sc, geo, sol, o["mesh"])
+        status, msg = (Status.SUCCESS, "") if not bad else (bad[0][0],
+                                                            "; ".join(m for _, m in bad))
+        out.append(Result(model=scene.model, method="max_tension", effects=tuple(sc.effects),
+                          params=dict(sc.params), success=not bad, status=status, message=msg,
+                          values=values, arrays=arrays))
+    return out

@@ -1,0 +1,102 @@
+"""Scene specification of the ``sliding_clasp`` model (issue 14, section 2).
+
+Rod B is clamped as in configurations 1-4 of the ``elastic_clasp`` (``l_B``, ``w_B``,
+``clamp_angle_B_deg``; clamps at ``(0, -+w_B/2, 0)``). Rod A passes two frictionless pulleys
+modelled as *guides*: at ``(-+w_A/2, 0, h)`` its centreline passes a fixed point in the fixed
+direction ``guide_angle_A_deg`` (90: vertical, the strands leave upward as from the clamps of
+the ``elastic_clasp``); a guide supplies any force across the rod and any moment, and no axial
+force: the rod's axial force there is the dead load beyond the pulley, ``t0`` at the low end
+(x < 0) and ``T1`` at the high end. The material length of A between the guides is an
+unknown (A slides through them).
+
+Outputs (``Result.values``): ``tension_ratio`` K = T1/T0, ``t0``, ``t1``, ``length_A`` (the
+reference length of A between the guides), ``theta_A_deg``, ``theta_B_deg`` (180 deg minus
+the angle between the tangents at the extreme contact points), ``contact_halflength_A/B``,
+``out_of_plane_B`` (max |x| of B: friction along A's tangent pushes B out of its plane),
+``pressure_touchdown``, ``pressure_liftoff``, ``pressure_peak`` (line pressure along A, per
+EA/D), ``s_pressure_peak``, ``total_normal_force``, ``total_friction``,
+``complementarity_residual``, ``saturation_residual``, ``equilibrium_residual``, ``energy``,
+``n_contacts``. Arrays: ``s_A``, ``r_A``, ``s_B``, ``r_B`` (nodes), ``contact_s_A``,
+``contact_s_B``, ``contact_force``, ``contact_friction`` (rows in contact), ``line_pressure_s``,
+``line_pressure_A`` (pressure binned per segment of A).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from ..spec import ModelSpec, Param, SceneError
+
+if TYPE_CHECKING:
+    from ..scene import Scene
+
+__all__ = ["SLIDING_CLASP", "clamp_angle_B"]
+
+
+def clamp_angle_B(params: dict) -> float:
+    """Rod B's clamp angle (degrees from the wall): the scene's value, or 90 for a rod longer
+    than its clamp distance and 0 for a straight one (as in ``elastic_clasp``)."""
+    given = params["clamp_angle_B_deg"]
+    if given is not None:
+        return float(given)
+    return 0.0 if params["l_B"] == params["w_B"] else 90.0
+
+
+def _check(scene: Scene) -> None:
+    p, fx = scene.params, scene.effects
+    if p["w_B"] > p["l_B"]:
+        raise SceneError(f"params: w_B = {p['w_B']!r} > l_B = {p['l_B']!r}: rod B is shorter "
+                         "than the distance of its clamps; expected w_B <= l_B")
+    if scene.method == "max_tension" and "extensible" not in fx:
+        raise SceneError(f"effects: {list(fx)!r} is not allowed with method 'max_tension': it "
+                         "needs 'extensible' (the axial forces are the stretch's; the "
+                         "inextensible limit is not implemented)")
+    if p["h"] <= 1.0:
+        raise SceneError(f"params: h = {p['h']!r} is not allowed; expected h > 1 (the pulleys "
+                         "above rod B's clamps by more than one diameter)")
+
+
+SLIDING_CLASP = ModelSpec(
+    name="sliding_clasp",
+    doc="rod A sliding over two frictionless pulleys around the clamped elastic rod B with "
+        "Coulomb friction: maximal tension ratio K = T1/T0 (lengths in D, forces in EA)",
+    params=(
+        Param("l_B", float, doc="rod B length L_B/D", low=0.0, high=1e3, low_open=True),
+        Param("w_B", float, doc="distance of rod B's clamps W_B/D", low=1.0, high=1e3),
+        Param("w_A", float, 2.0, doc="separation of rod A's pulleys W_A/D (> 1: pulleys "
+              "farther apart than one diameter)", low=1.0, low_open=True, high=1e3),
+        Param("h", float, 9.0, doc="height of the pulleys above rod B's clamps H/D",
+              low=-1e3, high=1e3),
+        Param("t0", float, 0.05, doc="dead load T0/EA on the low strand (x < 0)", low=0.0,
+              low_open=True, high=1.0),
+        Param("mu", float, 0.32, doc="Amontons-Coulomb friction coefficient (effect "
+              "friction; without it the contact is frictionless)", low=0.0, high=5.0),
+        Param("bending_ratio", float, 1.0 / 16.0, doc="EI/(EA D^2) (1/16: solid section)",
+              low=0.0, low_open=True, high=1e3),
+        Param("clamp_angle_B_deg", float, None, doc="tangent angle of rod B's clamped ends "
+              "from the wall (default 90, or 0 if l_B = w_B)", low=0.0, high=90.0),
+        Param("guide_angle_A_deg", float, 90.0, doc="direction of rod A at its pulleys, from "
+              "the horizontal (90: the strands leave vertically)", low=0.0, high=90.0),
+    ),
+    effects=("friction", "bending", "extensible"),
+    required_effects=("bending",),
+    methods={"max_tension": "claspopt.sliding_clasp.max_tension:solve"},
+    default_method="max_tension",
+    options={"max_tension": (
+        Param("mesh", float, 0.1, doc="segment length of both rods / D", low=0.01, high=0.5),
+        Param("tol", float, 1e-9, doc="IPOPT tolerance", low=1e-14, high=1e-3),
+        Param("max_iter", int, 3000, doc="IPOPT iterations per solve", low=1, high=100000),
+        Param("penalty", float, 1000.0, doc="weight of the exact complementarity penalty "
+              "rho sum p_k gap_k / T0 (raised x10, at most 3 times, while violated)",
+              low=0.0, low_open=True),
+        Param("mu_steps", int, 4, doc="continuation steps in mu from the frictionless "
+              "equilibrium to the scene's mu", low=1, high=1000),
+        Param("mesh_check", bool, True, doc="solve again on the mesh twice as coarse and "
+              "fail with mesh_not_converged if K differs by more than mesh_rtol"),
+        Param("mesh_rtol", float, 0.02, doc="relative tolerance of the two-mesh check of K",
+              low=0.0, low_open=True),
+        Param("l_A_start", float, None, doc="rod A's length in the planar start (default "
+              "2 sqrt(h^2 + w_A^2/4), the guides' distance to B's middle twice)", low=1.0, high=1e4),
+    )},
+    check=_check,
+)
