@@ -3,7 +3,8 @@
 Rod A: ``n_A + 1`` nodes from the low pulley's guide point ``(-w_A/2, 0, h)`` to the high
 one's ``(w_A/2, 0, h)``, reference segment lengths ``L f_k`` with fixed fractions ``f_k`` and
 the unknown material length ``L`` between the guides. Rod B: ``n_B + 1`` nodes clamp to clamp
-with fixed reference lengths. Energy (units EA, D), via :func:`claspopt.elastic.nlp3d_model.rod_energy`
+with fixed reference lengths. Energy (units EA, D), via
+:func:`claspopt.elastic.nlp3d_model.rod_energy`
 (the turning-angle bending energy, the guide/clamp tangent as a ghost edge):
 
 * A: the same bending energy (its vertex terms, ``_psi2``/``_kb2`` of

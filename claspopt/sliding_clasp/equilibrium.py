@@ -3,8 +3,8 @@ both discrete rods (:mod:`claspopt.sliding_clasp.discrete`) with friction in the
 
 Decision vector: the node positions of A and B (node by node), A's material length ``L``,
 ``K``, per contact row a normal force ``t0 p_i`` and a friction force ``t0 f_i`` (scaled by
-the dead load), then the rows' point copies ``Z`` (9 per row) and A's segment lengths. NLP parameters: ``t0``,
-``mu``, the penalty weight ``rho``.
+the dead load), then the rows' point copies ``Z`` (9 per row) and A's segment lengths.
+NLP parameters: ``t0``, ``mu``, the penalty weight ``rho``.
 
 Constraints, in order:
 

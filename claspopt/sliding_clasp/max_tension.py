@@ -116,6 +116,7 @@ def run(scene: Scene, mesh: float, t0s: Iterable[float] | None = None
     state = resample(planar, geo, planar["L"])
     out: list[tuple[Geometry, dict[str, Any]]] = []
     prev: dict[str, Any] | None = None
+    prev_t0 = loads[0]
     for t0 in loads:
         if prev is None:
             state, pairs, lam = frictionless(geo, state, t0, o["tol"], o["max_iter"], cache)

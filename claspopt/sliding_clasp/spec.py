@@ -95,8 +95,8 @@ SLIDING_CLASP = ModelSpec(
               "fail with mesh_not_converged if K differs by more than mesh_rtol"),
         Param("mesh_rtol", float, 0.02, doc="relative tolerance of the two-mesh check of K",
               low=0.0, low_open=True),
-        Param("l_A_start", float, None, doc="rod A's length in the planar start (default "
-              "2 sqrt(h^2 + w_A^2/4), the guides' distance to B's middle twice)", low=1.0, high=1e4),
+        Param("l_A_start", float, 20.0, doc="rod A's length in the planar start (the "
+              "elastic_clasp at the pulleys' h; 20: the paper's l_A)", low=1.0, high=1e4),
     )},
     check=_check,
 )

@@ -3,8 +3,9 @@
 1. A planar interlocked state: the ``elastic_clasp`` (method ``nlp`` through
    :func:`claspopt.api.solve`, another model's public entry point) with rod A clamped at the
    pulleys' guide points in the guides' direction, the wall distance ``h`` prescribed and a
-   trial length ``l_A_start`` (default ``2 sqrt(h^2 + w_A^2/4)``). Its half-rods are mirrored to whole rods
-   (:func:`claspopt.elastic.nlp3d_start.mirror_planar`) and resampled on the uniform meshes.
+   trial length ``l_A_start`` (default 20, the paper's l_A). Its half-rods are mirrored to
+   whole rods (:func:`claspopt.elastic.nlp3d_start.mirror_planar`) and resampled on the
+   uniform meshes.
 2. The frictionless equilibrium at the dead load ``t0`` by minimising the potential
    ``E(A, B, L) + c(t0) L`` (:mod:`claspopt.sliding_clasp.discrete`; ``c = t0 + t0^2/2`` is
    the work of the dead loads and the stored energy of the strands beyond the guides per
@@ -18,7 +19,6 @@ The minimiser is a start, not an answer: method ``max_tension`` re-imposes the a
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import casadi as ca
@@ -31,7 +31,6 @@ from ..elastic.nlp3d_start import mirror_planar
 from ..numerics.ipopt import ipopt_options, solve_checked
 from ..result import SolverError, Status
 from ..scene import Scene, load_scene
-from .spec import clamp_angle_B
 from .discrete import (
     Geometry,
     Symbols,
@@ -41,6 +40,7 @@ from .discrete import (
     guide_potential,
     row_gaps,
 )
+from .spec import clamp_angle_B
 
 __all__ = ["planar_start", "frictionless", "interior_pairs", "BUILD", "NEED", "TRUST"]
 
@@ -62,8 +62,7 @@ def planar_start(scene: Scene, mesh: float) -> dict[str, Any]:
     samples, ``s_A``, ``s_B``, ``L``)."""
     p = scene.params
     o = scene.method_options("max_tension")
-    l_A = (o["l_A_start"] if o["l_A_start"] is not None
-           else 2.0 * math.hypot(p["h"], p["w_A"] / 2))
+    l_A = float(o["l_A_start"])
     d = {"model": "elastic_clasp", "method": "nlp", "effects": ["bending", "extensible"],
          "params": {"l_A": l_A, "w_A": p["w_A"], "l_B": p["l_B"], "w_B": p["w_B"],
                     "h": p["h"], "bending_ratio": p["bending_ratio"],
@@ -108,18 +107,18 @@ class _Potential:
         self.geo = geo
 
 
-def bounds(geo: Geometry, x0: np.ndarray, n_free: int = 0) -> tuple[np.ndarray, np.ndarray]:
-    """The trust box about ``x0`` (positions), the held ends, ``L`` within a factor 2;
-    ``n_free`` trailing entries unbounded."""
+def bounds(geo: Geometry, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The trust box about ``x0`` (positions), the held ends, ``L`` within a factor 2, the
+    copies unbounded."""
     nA, nB = geo.n
     lbx, ubx = x0 - TRUST, x0 + TRUST
     k = 3 * (nA + nB + 2)
     lbx[k + 1:], ubx[k + 1:] = -np.inf, np.inf
+    lbx[k], ubx[k] = 0.5 * x0[k], 2.0 * x0[k]
     for off, n, ends in ((0, nA, geo.ends_A), (3 * (nA + 1), nB, geo.ends_B)):
         for node, pos in ((0, ends[0]), (n, ends[1])):
-            k = off + 3 * node
-            lbx[k:k + 3] = ubx[k:k + 3] = pos
-    lbx[k], ubx[k] = 0.5 * x0[k], 2.0 * x0[k]
+            j = off + 3 * node
+            lbx[j:j + 3] = ubx[j:j + 3] = pos
     return lbx, ubx
 
 
