@@ -10,7 +10,8 @@ with fixed reference lengths. Energy (units EA, D), via
 * A: the same bending energy (its vertex terms, ``_psi2``/``_kb2`` of
   :mod:`claspopt.elastic.nlp3d_model`) with the reference lengths ``ell_k = L f_k``, plus the
   linear stretching energy ``sum_k W(|e_k| / ell_k) ell_k``;
-* B: ``rod_energy(B, h_B, clamps, Bbar, extensible=True)``.
+* B: ``stiffness_ratio_B rod_energy(B, h_B, clamps, Bbar, extensible=True)`` (EA_B/EA_A; a
+  large ratio makes B rigid, the ``elastic_capstan``'s cylinder when B is straight).
 
 Contact rows (:class:`claspopt.elastic.nlp3d_model.Pairs3D`): a node of one rod against a
 segment of the other, surface gap ``|p - q(t)| - 1`` with the clamped projection ``t``
@@ -50,6 +51,7 @@ class Geometry:
     tangents_A: tuple[np.ndarray, np.ndarray]
     tangents_B: tuple[np.ndarray, np.ndarray]
     bending: float
+    ratio_B: float = 1.0
 
     @property
     def n(self) -> tuple[int, int]:
@@ -58,13 +60,15 @@ class Geometry:
 
     @classmethod
     def build(cls, w_A: float, h: float, guide_deg: float, l_B: float, w_B: float,
-              clamp_B_deg: float, bending: float, n_A: int, n_B: int) -> Geometry:
-        """Uniform meshes of ``n_A`` and ``n_B`` segments."""
+              clamp_B_deg: float, bending: float, n_A: int, n_B: int, ratio_B: float = 1.0
+              ) -> Geometry:
+        """Uniform meshes of ``n_A`` and ``n_B`` segments (``ratio_B``: EA_B/EA_A)."""
         return cls(frac_A=np.full(n_A, 1.0 / n_A), h_B=np.full(n_B, l_B / n_B),
                    ends_A=(np.array([-w_A / 2, 0.0, h]), np.array([w_A / 2, 0.0, h])),
                    ends_B=(np.array([0.0, -w_B / 2, 0.0]), np.array([0.0, w_B / 2, 0.0])),
                    tangents_A=clamp_tangents("A", guide_deg),
-                   tangents_B=clamp_tangents("B", clamp_B_deg), bending=bending)
+                   tangents_B=clamp_tangents("B", clamp_B_deg), bending=bending,
+                   ratio_B=ratio_B)
 
     def s_A(self, L: float) -> np.ndarray:
         """Reference arc length of A's nodes from its middle, for the length ``L``."""
@@ -116,7 +120,8 @@ def energy(geo: Geometry, sym: Symbols) -> Any:
     inner = _psi2(_kb2(e[:, :n - 1], e[:, 1:])) / (ell[:n - 1] + ell[1:])
     ends = _psi2(_kb2(t0, e[:, 0])) / ell[0] + _psi2(_kb2(e[:, n - 1], t1)) / ell[n - 1]
     bend = geo.bending * (ca.sum2(inner) + ends)
-    return bend + stretch + rod_energy(sym.B, geo.h_B, geo.tangents_B, geo.bending, True)
+    return bend + stretch + geo.ratio_B * rod_energy(sym.B, geo.h_B, geo.tangents_B,
+                                                     geo.bending, True)
 
 
 def gather(A: Any, B: Any, pairs: Pairs3D) -> Any:

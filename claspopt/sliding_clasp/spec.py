@@ -75,6 +75,8 @@ SLIDING_CLASP = ModelSpec(
               low=0.0, low_open=True, high=1e3),
         Param("clamp_angle_B_deg", float, None, doc="tangent angle of rod B's clamped ends "
               "from the wall (default 90, or 0 if l_B = w_B)", low=0.0, high=90.0),
+        Param("stiffness_ratio_B", float, 1.0, doc="EA_B/EA_A (rod B's axial and bending "
+              "stiffness over rod A's; large: a rigid B)", low=0.0, low_open=True, high=1e12),
         Param("guide_angle_A_deg", float, 90.0, doc="direction of rod A at its pulleys, from "
               "the horizontal (90: the strands leave vertically)", low=0.0, high=90.0),
     ),
@@ -99,4 +101,5 @@ SLIDING_CLASP = ModelSpec(
               "elastic_clasp at the pulleys' h; 20: the paper's l_A)", low=1.0, high=1e4),
     )},
     check=_check,
+    benches=("claspopt.sliding_clasp.bench",),
 )

@@ -67,7 +67,8 @@ def planar_start(scene: Scene, mesh: float) -> dict[str, Any]:
          "params": {"l_A": l_A, "w_A": p["w_A"], "l_B": p["l_B"], "w_B": p["w_B"],
                     "h": p["h"], "bending_ratio": p["bending_ratio"],
                     "clamp_angle_A_deg": p["guide_angle_A_deg"],
-                    "clamp_angle_B_deg": clamp_angle_B(p)},
+                    "clamp_angle_B_deg": clamp_angle_B(p),
+                    "stiffness_ratio_B": p["stiffness_ratio_B"]},
          "options": {"nlp": {"mesh": mesh, "check_mesh": False, "branch_check": False}}}
     res = api_solve(load_scene(d))
     if not res.success:

@@ -1,0 +1,66 @@
+"""sliding_clasp method max_tension against its oracles (issue 14, section 2). Slow: each
+solve builds and solves 3D NLPs of ~1000 node coordinates (minutes on 2 shared cores)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from claspopt.api import solve
+from claspopt.scene import bundled_scenes, load_scene
+
+pytestmark = pytest.mark.slow
+
+MESH = 0.2
+
+
+def _sliding(h: float, effects, mesh: float = MESH, **params):
+    return load_scene({"model": "sliding_clasp", "method": "max_tension",
+                       "effects": list(effects),
+                       "params": {"l_B": 7.5, "w_B": 7.5, "w_A": 2.0, "h": h, "t0": 0.05,
+                                  **params},
+                       "options": {"max_tension": {"mesh": mesh, "mesh_check": False}}})
+
+
+@pytest.fixture(scope="module")
+def clasp_conf1():
+    """The elastic_clasp's configuration 1 (method nlp): rod A clamped vertically at the
+    walls, l_A = 20, f_z = 0.05 per clamp."""
+    res = solve(load_scene(bundled_scenes()["elastic_conf1"]))
+    assert res.success
+    return res
+
+
+def test_frictionless_sliding_clasp_is_the_elastic_clasp(clasp_conf1):
+    """mu = 0: with the pulleys' guides at the elastic_clasp's clamps (h of configuration 1
+    at f_z = 0.05), the dead load t0 = f_z gives K = 1 (N + B kappa^2/2 is conserved along a
+    frictionless rod; the strands are mirror images) and the elastic_clasp's equilibrium:
+    the material length between the guides is the clasp's l_A = 20 (measured 20.0022 on
+    mesh 0.2, 20.0016 on 0.1: the two discretisations' O(h^2) difference plus the planar
+    method's own error; tolerance 0.01 D), and theta_A agrees within the turning of the
+    tangent over one segment (the extreme contact point is read at node resolution here;
+    measured 3.6 deg at mesh 0.2)."""
+    ref = clasp_conf1.values
+    res = solve(_sliding(ref["h"], ("bending", "extensible")))
+    v = res.values
+    assert res.success, res.message
+    assert v["tension_ratio"] == pytest.approx(1.0, abs=1e-6)
+    assert v["length_A"] == pytest.approx(20.0, abs=0.01)
+    node = math.degrees(MESH * v["max_curvature_A"])
+    assert abs(v["theta_A_deg"] - ref["theta_A_deg"]) <= node
+    assert v["out_of_plane_A"] < 1e-6 and v["out_of_plane_B"] < 1e-6
+
+
+def test_friction_raises_the_tension_and_pushes_rod_B_out_of_plane(clasp_conf1):
+    """mu = 0.32, configuration 1 at t0 = 0.05: the solve's own checks pass (complementarity,
+    saturated friction at maximal tension, nodal equilibrium, no overlap), K > 1, friction
+    along A's tangent deflects rod B out of its plane, and the pressure along A is higher at
+    lift-off than at touch-down."""
+    res = solve(_sliding(clasp_conf1.values["h"], ("friction", "bending", "extensible")))
+    v = res.values
+    assert res.success, res.message
+    assert v["tension_ratio"] > 1.2
+    assert v["saturation_residual"] < 1e-5
+    assert v["out_of_plane_B"] > 1e-5
+    assert v["pressure_liftoff"] > v["pressure_touchdown"]
