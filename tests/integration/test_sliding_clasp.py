@@ -38,16 +38,18 @@ def test_frictionless_sliding_clasp_is_the_elastic_clasp(clasp_conf1):
     frictionless rod; the strands are mirror images) and the elastic_clasp's equilibrium:
     the material length between the guides is the clasp's l_A = 20 (measured 20.0022 on
     mesh 0.2, 20.0016 on 0.1: the two discretisations' O(h^2) difference plus the planar
-    method's own error; tolerance 0.01 D), and theta_A agrees within the turning of the
+    method's own error; tolerance 0.01 D), theta_A agrees within the turning of the
     tangent over one segment (the extreme contact point is read at node resolution here;
-    measured 3.6 deg at mesh 0.2)."""
+    measured 3.6 deg at mesh 0.2, 3.0 deg at 0.1) and the solution is planar (on mesh 0.1;
+    on mesh 0.2 rod A leaves its plane by 0.065 D, a coarse-mesh artefact of the polyline
+    contact, with K = 1 still to 3e-9)."""
     ref = clasp_conf1.values
-    res = solve(_sliding(ref["h"], ("bending", "extensible")))
+    res = solve(_sliding(ref["h"], ("bending", "extensible"), mesh=0.1))
     v = res.values
     assert res.success, res.message
     assert v["tension_ratio"] == pytest.approx(1.0, abs=1e-6)
     assert v["length_A"] == pytest.approx(20.0, abs=0.01)
-    node = math.degrees(MESH * v["max_curvature_A"])
+    node = math.degrees(0.1 * v["max_curvature_A"])
     assert abs(v["theta_A_deg"] - ref["theta_A_deg"]) <= node
     assert v["out_of_plane_A"] < 1e-6 and v["out_of_plane_B"] < 1e-6
 
