@@ -66,3 +66,22 @@ def test_friction_raises_the_tension_and_pushes_rod_B_out_of_plane(clasp_conf1):
     assert v["saturation_residual"] < 1e-5
     assert v["out_of_plane_B"] > 1e-5
     assert v["pressure_liftoff"] > v["pressure_touchdown"]
+
+
+@pytest.mark.xfail(strict=True, reason="measured: rod B rigid (stiffness_ratio_B = 1e4) and "
+                   "straight gives K = 2.05848 on mesh 0.2 and 2.05739 on mesh 0.1 against "
+                   "elastic_capstan's 2.01422 (n_intervals 32 and 64 agree to 1.5e-6): 2.1 % "
+                   "high, not closing with the mesh; the cause is not found")
+def test_rigid_straight_B_is_the_elastic_capstan(clasp_conf1):
+    """Rod B rigid and straight, rod A over vertical guides at x = +-1 (strands tangent to
+    the contact circle, wrap 180 deg): the elastic_capstan's rod over a rigid cylinder of
+    the same diameter with the same bending, stretching, mu and t0 (semi-infinite strands;
+    here ~10 D of strand, 9 boundary-layer lengths sqrt(B/T0)). Expected within 0.5 %."""
+    cap = solve(load_scene({"model": "elastic_capstan", "method": "max_tension",
+                            "effects": ["bending", "extensible"],
+                            "params": {"t0": 0.05, "wrap_deg": 180.0, "mu": 0.32}}))
+    res = solve(_sliding(clasp_conf1.values["h"], ("friction", "bending", "extensible"),
+                         mesh=0.1, stiffness_ratio_B=1e4))
+    assert res.success, res.message
+    assert res.values["tension_ratio"] == pytest.approx(cap.values["tension_ratio"],
+                                                        rel=5e-3)
