@@ -1,0 +1,87 @@
+"""sliding_clasp method max_tension against its oracles (issue 14, section 2). Slow: each
+solve builds and solves 3D NLPs of ~1000 node coordinates (minutes on 2 shared cores)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from claspopt.api import solve
+from claspopt.scene import bundled_scenes, load_scene
+
+pytestmark = pytest.mark.slow
+
+MESH = 0.2
+
+
+def _sliding(h: float, effects, mesh: float = MESH, **params):
+    return load_scene({"model": "sliding_clasp", "method": "max_tension",
+                       "effects": list(effects),
+                       "params": {"l_B": 7.5, "w_B": 7.5, "w_A": 2.0, "h": h, "t0": 0.05,
+                                  **params},
+                       "options": {"max_tension": {"mesh": mesh, "mesh_check": False}}})
+
+
+@pytest.fixture(scope="module")
+def clasp_conf1():
+    """The elastic_clasp's configuration 1 (method nlp): rod A clamped vertically at the
+    walls, l_A = 20, f_z = 0.05 per clamp."""
+    res = solve(load_scene(bundled_scenes()["elastic_conf1"]))
+    assert res.success
+    return res
+
+
+def test_frictionless_sliding_clasp_is_the_elastic_clasp(clasp_conf1):
+    """mu = 0: with the pulleys' guides at the elastic_clasp's clamps (h of configuration 1
+    at f_z = 0.05), the dead load t0 = f_z gives K = 1 (N + B kappa^2/2 is conserved along a
+    frictionless rod; the strands are mirror images) and the elastic_clasp's equilibrium:
+    the material length between the guides is the clasp's l_A = 20 (measured 20.0022 on
+    mesh 0.2, 20.0016 on 0.1: the two discretisations' O(h^2) difference plus the planar
+    method's own error; tolerance 0.01 D), theta_A agrees within the turning of the
+    tangent over one segment (the extreme contact point is read at node resolution here;
+    measured 3.6 deg at mesh 0.2, 3.0 deg at 0.1) and the solution is planar (on mesh 0.1;
+    on mesh 0.2 rod A leaves its plane by 0.065 D, a coarse-mesh artefact of the polyline
+    contact, with K = 1 still to 3e-9)."""
+    ref = clasp_conf1.values
+    res = solve(_sliding(ref["h"], ("bending", "extensible"), mesh=0.1))
+    v = res.values
+    assert res.success, res.message
+    assert v["tension_ratio"] == pytest.approx(1.0, abs=1e-6)
+    assert v["length_A"] == pytest.approx(20.0, abs=0.01)
+    node = math.degrees(0.1 * v["max_curvature_A"])
+    assert abs(v["theta_A_deg"] - ref["theta_A_deg"]) <= node
+    assert v["out_of_plane_A"] < 1e-6 and v["out_of_plane_B"] < 1e-6
+
+
+def test_friction_raises_the_tension_and_pushes_rod_B_out_of_plane(clasp_conf1):
+    """mu = 0.32, configuration 1 at t0 = 0.05: the solve's own checks pass (complementarity,
+    saturated friction at maximal tension, nodal equilibrium, no overlap), K > 1, friction
+    along A's tangent deflects rod B out of its plane, and the pressure along A is higher at
+    lift-off than at touch-down."""
+    res = solve(_sliding(clasp_conf1.values["h"], ("friction", "bending", "extensible")))
+    v = res.values
+    assert res.success, res.message
+    assert v["tension_ratio"] > 1.2
+    assert v["saturation_residual"] < 1e-5
+    assert v["out_of_plane_B"] > 1e-5
+    assert v["pressure_liftoff"] > v["pressure_touchdown"]
+
+
+@pytest.mark.xfail(strict=True, reason="measured: rod B rigid (stiffness_ratio_B = 1e4) and "
+                   "straight gives K = 2.05848 on mesh 0.2 and 2.05739 on mesh 0.1 against "
+                   "elastic_capstan's 2.01422 (n_intervals 32 and 64 agree to 1.5e-6): 2.1 % "
+                   "high, not closing with the mesh; the cause is not found")
+def test_rigid_straight_B_is_the_elastic_capstan(clasp_conf1):
+    """Rod B rigid and straight, rod A over vertical guides at x = +-1 (strands tangent to
+    the contact circle, wrap 180 deg): the elastic_capstan's rod over a rigid cylinder of
+    the same diameter with the same bending, stretching, mu and t0 (semi-infinite strands;
+    here ~10 D of strand, 9 boundary-layer lengths sqrt(B/T0)). Expected within 0.5 %."""
+    cap = solve(load_scene({"model": "elastic_capstan", "method": "max_tension",
+                            "effects": ["bending", "extensible"],
+                            "params": {"t0": 0.05, "wrap_deg": 180.0, "mu": 0.32}}))
+    res = solve(_sliding(clasp_conf1.values["h"], ("friction", "bending", "extensible"),
+                         mesh=0.1, stiffness_ratio_B=1e4))
+    assert res.success, res.message
+    assert res.values["tension_ratio"] == pytest.approx(cap.values["tension_ratio"],
+                                                        rel=5e-3)
