@@ -115,6 +115,9 @@ class BenchSection:
         ``time_s``: the points of this section in the accuracy-versus-time figure.
     save
         ``save(measured) -> JSON-able data`` written to ``<name>.json``.
+    in_reproduce
+        ``False``: ``claspopt reproduce`` leaves the section to ``claspopt bench`` even if it
+        has figures or accuracy rows (a section of minutes per solve).
     """
 
     title: str
@@ -127,6 +130,7 @@ class BenchSection:
     figures: tuple[Figure, ...] = ()
     accuracy: Callable[[Measured], Iterable[Row]] | None = None
     save: Callable[[Measured], Any] | None = None
+    in_reproduce: bool = True
 
 
 def fastest(rows: Iterable[Row], target: float, error: str = "error", time: str = "time_s",

@@ -255,12 +255,13 @@ REPRODUCE_BENCHES: tuple[str, ...] | None = None
 
 def reproduce_benches() -> list[str]:
     """The sections of :data:`REPRODUCE_BENCHES` (default: every section with a figure or
-    accuracy rows), in registry order."""
+    accuracy rows that does not opt out with ``in_reproduce = False``), in registry order."""
     from .bench import collect_benches
 
     if REPRODUCE_BENCHES is not None:
         return list(REPRODUCE_BENCHES)
-    return [k for k, (_, s) in collect_benches().items() if s.figures or s.accuracy]
+    return [k for k, (_, s) in collect_benches().items()
+            if s.in_reproduce and (s.figures or s.accuracy)]
 
 
 def _plan_bench(run: Run) -> list[Task]:

@@ -62,4 +62,5 @@ BENCHES: dict[str, BenchSection] = {"sliding_clasp_max_tension": BenchSection(
              Column("error", "error", ".1e"), Column("time (s)", "time_s", ".1f"),
              Column("status", "status")),
     accuracy=_accuracy,
+    in_reproduce=False,  # minutes per solve: claspopt bench --only sliding_clasp_max_tension
 )}

@@ -25,7 +25,7 @@ MAX_MODULE = 400
 #: the model packages (each one room: it may import numerics/, the leaf modules and another
 #: model's physics modules, never another model's method modules)
 MODEL_PACKAGES = ("claspopt.clasp", "claspopt.capstan", "claspopt.rod", "claspopt.elastic",
-                  "claspopt.elastic_capstan")
+                  "claspopt.elastic_capstan", "claspopt.sliding_clasp")
 
 
 def _modules() -> dict[str, Path]:

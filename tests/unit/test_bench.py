@@ -139,7 +139,7 @@ def test_registry_lists_every_bench_of_every_model_spec():
              "clasp_nlp_convergence", "clasp_nlp_scaling", "clasp_nlp_corners",
              "capstan_shooting", "capstan_shooting_batch", "capstan_ocp", "rod_on_cylinder",
              "elastic_clasp_accuracy", "elastic_clasp_curve", "elastic_capstan_max_tension",
-             "cost_growth"}
+             "cost_growth", "sliding_clasp_max_tension"}
     benches = collect_benches()
     assert set(benches) == names
     assert {model for model, _ in benches.values()} == set(MODELS)

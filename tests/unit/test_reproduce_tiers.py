@@ -64,3 +64,13 @@ def test_quick_and_full_exclude_each_other(tmp_path: Path, capsys) -> None:
     assert "not allowed with argument" in capsys.readouterr().err
     with pytest.raises(ValueError, match="exclude each other"):
         reproduce(tmp_path / "r", quick=True, full=True)
+
+
+def test_reproduce_leaves_sections_that_opt_out_to_bench() -> None:
+    from claspopt.reporting.bench import collect_benches
+    from claspopt.reporting.steps import reproduce_benches
+
+    names = reproduce_benches()
+    assert "sliding_clasp_max_tension" in collect_benches()
+    assert "sliding_clasp_max_tension" not in names
+    assert "clasp_shooting" in names  # a section with accuracy rows stays
