@@ -54,7 +54,7 @@ import numpy as np
 from ..numerics.ipopt import ipopt_options
 from .constitutive import linear_energy
 
-__all__ = ["Rods3D", "Problem3D", "Pairs3D"]
+__all__ = ["Rods3D", "Problem3D", "Pairs3D", "kb2", "psi2"]
 
 
 @dataclass(frozen=True)
@@ -102,7 +102,7 @@ def _edges(P: Any) -> Any:
     return P[:, 1:] - P[:, :-1]
 
 
-def _kb2(e1: Any, e2: Any) -> Any:
+def kb2(e1: Any, e2: Any) -> Any:
     """``|kb|^2 = 4 |e1 x e2|^2 / (|e1| |e2| + e1.e2)^2`` column by column."""
     c = ca.vertcat(e1[1, :] * e2[2, :] - e1[2, :] * e2[1, :],
                    e1[2, :] * e2[0, :] - e1[0, :] * e2[2, :],
@@ -111,7 +111,7 @@ def _kb2(e1: Any, e2: Any) -> Any:
     return 4 * ca.sum1(c ** 2) / (n1 * n2 + ca.sum1(e1 * e2)) ** 2
 
 
-def _psi2(q: Any) -> Any:
+def psi2(q: Any) -> Any:
     """The squared turning angle from ``q = (2 tan(psi/2))^2`` (module docstring)."""
     small = q < 1e-6
     safe = ca.if_else(small, 1.0, q)
@@ -125,8 +125,8 @@ def rod_energy(P: Any, h: np.ndarray, tangents: tuple[np.ndarray, np.ndarray],
     e = _edges(P)
     n = len(h)
     t0, t1 = (ca.DM(np.asarray(t, dtype=float).reshape(3, 1)) for t in tangents)
-    inner = _psi2(_kb2(e[:, :n - 1], e[:, 1:])) / ca.DM(h[:-1] + h[1:]).T
-    ends = _psi2(_kb2(t0, e[:, 0])) / h[0] + _psi2(_kb2(e[:, n - 1], t1)) / h[-1]
+    inner = psi2(kb2(e[:, :n - 1], e[:, 1:])) / ca.DM(h[:-1] + h[1:]).T
+    ends = psi2(kb2(t0, e[:, 0])) / h[0] + psi2(kb2(e[:, n - 1], t1)) / h[-1]
     out = bending * (ca.sum2(inner) + ends)
     if extensible:
         lam = ca.sqrt(ca.sum1(e ** 2)) / ca.DM(h).T

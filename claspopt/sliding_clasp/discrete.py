@@ -7,7 +7,7 @@ with fixed reference lengths. Energy (units EA, D), via
 :func:`claspopt.elastic.nlp3d_model.rod_energy`
 (the turning-angle bending energy, the guide/clamp tangent as a ghost edge):
 
-* A: the same bending energy (its vertex terms, ``_psi2``/``_kb2`` of
+* A: the same bending energy (its vertex terms, ``psi2``/``kb2`` of
   :mod:`claspopt.elastic.nlp3d_model`) with the reference lengths ``ell_k = L f_k``, plus the
   linear stretching energy ``sum_k W(|e_k| / ell_k) ell_k``;
 * B: ``stiffness_ratio_B rod_energy(B, h_B, clamps, Bbar, extensible=True)`` (EA_B/EA_A; a
@@ -32,7 +32,7 @@ import casadi as ca
 import numpy as np
 
 from ..elastic.constitutive import linear_energy
-from ..elastic.nlp3d_model import Pairs3D, _kb2, _psi2, point_segment_3d, rod_energy
+from ..elastic.nlp3d_model import Pairs3D, kb2, point_segment_3d, psi2, rod_energy
 from ..elastic.nlp3d_start import clamp_tangents
 
 __all__ = ["Geometry", "Symbols", "energy", "gather", "gather_numeric", "row_gaps", "row_forces",
@@ -117,8 +117,8 @@ def energy(geo: Geometry, sym: Symbols) -> Any:
     lam = ca.sqrt(ca.sum1(e ** 2)) / ell
     stretch = ca.sum2(linear_energy(lam) * ell)
     t0, t1 = (ca.DM(np.asarray(t, dtype=float).reshape(3, 1)) for t in geo.tangents_A)
-    inner = _psi2(_kb2(e[:, :n - 1], e[:, 1:])) / (ell[:n - 1] + ell[1:])
-    ends = _psi2(_kb2(t0, e[:, 0])) / ell[0] + _psi2(_kb2(e[:, n - 1], t1)) / ell[n - 1]
+    inner = psi2(kb2(e[:, :n - 1], e[:, 1:])) / (ell[:n - 1] + ell[1:])
+    ends = psi2(kb2(t0, e[:, 0])) / ell[0] + psi2(kb2(e[:, n - 1], t1)) / ell[n - 1]
     bend = geo.bending * (ca.sum2(inner) + ends)
     return bend + stretch + geo.ratio_B * rod_energy(sym.B, geo.h_B, geo.tangents_B,
                                                      geo.bending, True)
