@@ -109,11 +109,11 @@ def measure_profiles(quick: bool) -> Measured:
 
 def _draw_pressures(ax: Any, ref: Any, res: Any, h: float, t: str) -> None:
     ax.plot(ref[f"s_{t}"], ref[f"line_pressure_{t}"], "k-", lw=1.5, label="shooting")
-    F = res[f"nodal_force_{t}"]
-    w = np.ones(len(F))
-    w[0] = 0.5  # the apex node carries half a cell
-    ax.plot(h * np.arange(len(F)), F / (h * w), "-", color="0.7", lw=0.6,
-            label="NLP raw nodal force / h")
+    # each node's force over its own dual cell (graded meshes: cells differ), at the cell's
+    # centre: the cumulative force's increments over the cell boundaries
+    s_cum, cum = res[f"cumulative_s_{t}"], res[f"cumulative_force_{t}"]
+    ax.plot((s_cum[1:] + s_cum[:-1]) / 2, np.diff(cum) / np.diff(s_cum), "-", color="0.7",
+            lw=0.6, label="NLP raw: nodal force / its cell")
     ax.plot(res[f"s_{t}"], res[f"line_pressure_{t}"], "r--", lw=1.2, label="NLP smoothed")
     ax.set_xlim(0, 1.1 * res.values[f"contact_halflength_{t}"])
     ax.set_ylim(0, 1.15 * ref.values[f"max_line_pressure_{t}"])
