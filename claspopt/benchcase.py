@@ -118,6 +118,11 @@ class BenchSection:
     in_reproduce
         ``False``: ``claspopt reproduce`` leaves the section to ``claspopt bench`` even if it
         has figures or accuracy rows (a section of minutes per solve).
+    reproduce
+        ``reproduce() -> Measured``: the reproduce-sized measurement, the rows the report's
+        figures need (typically one setting per method and a cheaper reference, the same row
+        keys as ``measure``); ``None``: ``reproduce`` runs ``measure(True)``. The full study
+        stays in ``claspopt bench``.
     """
 
     title: str
@@ -131,6 +136,7 @@ class BenchSection:
     accuracy: Callable[[Measured], Iterable[Row]] | None = None
     save: Callable[[Measured], Any] | None = None
     in_reproduce: bool = True
+    reproduce: Callable[[], Measured] | None = None
 
 
 def fastest(rows: Iterable[Row], target: float, error: str = "error", time: str = "time_s",

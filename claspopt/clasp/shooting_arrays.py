@@ -53,24 +53,33 @@ def split(n_points: int) -> tuple[int, int]:
     return nb, n_points - nb + 1
 
 
+#: above this many points the grid function keeps the map over the points as a map (an MX
+#: graph built in milliseconds) instead of expanding it into one flat SX function, whose
+#: construction grows with the points (n_points = 20001: ~20-60 s of CasADi, stop 12)
+EXPAND_MAX = 1001
+
+
 @functools.lru_cache(maxsize=16)
 def grid_function(n_points: int) -> ca.Function:
     """``F(t_B, t_A[1:], p, q) -> GRID_ROWS`` on the whole grid, row-major (rows contiguous):
-    one flat SX function (the map over the points expanded)."""
+    one flat SX function (the map over the points expanded) up to :data:`EXPAND_MAX` points,
+    the map itself above."""
     nb, na = split(n_points)
     ts, ps, qs = ca.SX.sym("t"), ca.SX.sym("p"), ca.SX.sym("q")
-    p, q = ca.SX.sym("p"), ca.SX.sym("q")
+    sym = ca.SX if n_points <= EXPAND_MAX else ca.MX
+    p, q = sym.sym("p"), sym.sym("q")
     idx = [G.OUTPUTS.index(r) for r in GRID_ROWS]
     inputs, blocks = [], []
     for half, n in (("B", nb), ("A", na - 1)):
-        t = ca.SX.sym(f"t_{half}", n)
+        t = sym.sym(f"t_{half}", n)
         rows = ca.Function(f"grid_rows_{half}", [ts, ps, qs],
                            [G.half_functions()[half](ts, ps, qs)[idx]])
         inputs.append(t)
         blocks.append(rows.map(n)(t.T, p, q))  # (len(GRID_ROWS), n)
     out = ca.vec(ca.horzcat(*blocks).T)  # row after row
     return ca.Function(f"eqt_grid_{n_points}", [*inputs, p, q], [out],
-                       ["t_B", "t_A", "p", "q"], ["rows"], G._CSE)
+                       ["t_B", "t_A", "p", "q"], ["rows"],
+                       G._CSE if sym is ca.SX else {})
 
 
 @functools.lru_cache(maxsize=16)

@@ -116,6 +116,7 @@ IDEAL_CLASP = ModelSpec(
         ),
     },
     claims="claspopt.clasp.claims",
-    benches=("claspopt.clasp.bench", "claspopt.clasp.bench_nlp"),
+    benches=("claspopt.clasp.bench", "claspopt.clasp.bench_nlp",
+             "claspopt.clasp.bench_nlp_speed"),
 )
 

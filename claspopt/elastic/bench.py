@@ -62,15 +62,27 @@ def _row(method: str, setting: str, key: float, r: Any, seconds: float) -> dict[
             "h": r.h, "t": seconds, "time_s": seconds}
 
 
-def measure(quick: bool = False) -> Measured:
-    """One row per nlp mesh and per bvp tolerance, errors against bvp at ``REF_TOL``."""
-    ref = _solve("bvp", tol=REF_TOL)
+#: ``claspopt reproduce``'s size of the study: one row per method, against bvp at 1e-8
+#: (measured at stop 12: tol = 1e-8 within 5.3e-10 deg and 1e-12 D in h of tol = 1e-10, at a
+#: fifth of its cost)
+REPRODUCE = {"meshes": MESHES[:1], "tols": BVP_TOLS[:1], "ref_tol": 1e-8}
+
+
+def measure(quick: bool = False, meshes: tuple[float, ...] | None = None,
+            tols: tuple[float, ...] | None = None, ref_tol: float = REF_TOL) -> Measured:
+    """One row per nlp mesh and per bvp tolerance, errors against bvp at ``ref_tol``;
+    ``meshes``, ``tols`` override ``quick``'s choice (:data:`REPRODUCE`)."""
+    ref = _solve("bvp", tol=ref_tol)
     rows = []
-    for m in (MESHES[:2] if quick else MESHES):
+    if meshes is None:
+        meshes = MESHES[:2] if quick else MESHES
+    if tols is None:
+        tols = BVP_TOLS[:2] if quick else BVP_TOLS
+    for m in meshes:
         t = median_time(lambda m=m: _solve("nlp", mesh=m, check_mesh=False), repeat=1,
                         warmup=False)
         rows.append(_row("nlp", f"mesh={m:g}", m, t.value, t.seconds))
-    for tol in (BVP_TOLS[:2] if quick else BVP_TOLS):
+    for tol in tols:
         t = median_time(lambda tol=tol: _solve("bvp", tol=tol), repeat=1, warmup=False)
         rows.append(_row("bvp", f"tol={tol:g}", tol, t.value, t.seconds))
     for row in rows:
@@ -80,7 +92,7 @@ def measure(quick: bool = False) -> Measured:
                                  abs(row["eps_B"] - ref.values["theta_B_eps01_deg"]))
         row["error_h"] = abs(row["h"] - ref.h)
     return Measured(rows, {"ref_theta_A": ref.theta_A_deg, "ref_theta_B": ref.theta_B_deg,
-                           "ref_h": ref.h, "ref_tol": REF_TOL})
+                           "ref_h": ref.h, "ref_tol": ref_tol})
 
 
 def _timed_curve(method: str, effects: tuple[str, ...], loads: np.ndarray,
@@ -130,6 +142,7 @@ BENCHES: dict[str, BenchSection] = {
     "elastic_clasp_accuracy": BenchSection(
         title="## elastic_clasp: accuracy versus time (nlp per mesh, bvp per tolerance)",
         measure=measure,
+        reproduce=lambda: measure(**REPRODUCE),
         intro="Configuration 3 with extensible rods at f_z = 0.05, cold start and default "
               "continuation per row; reference: method bvp at tol = {ref_tol:g} (theta_A = "
               "{ref_theta_A:.6f}, theta_B = {ref_theta_B:.6f} deg, h = {ref_h:.8f}).",

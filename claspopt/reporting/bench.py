@@ -81,15 +81,18 @@ def write_section(name: str, measured: Measured, out: Path) -> str:
     return section_markdown(section, measured)
 
 
-def _run(name: str, model: str, section: BenchSection, out: Path, quick: bool) -> str:
-    """Measure one section, write its files into ``out`` and return its Markdown."""
-    return write_section(name, section.measure(quick), out)
+def run_section(name: str, out: Path, quick: bool = False, reproduce: bool = False) -> str:
+    """Run the benchmark ``name`` alone, write its files into ``out``, return its Markdown.
 
-
-def run_section(name: str, out: Path, quick: bool = False) -> str:
-    """Run the benchmark ``name`` alone, write its files into ``out``, return its Markdown."""
-    model, section = collect_benches()[name]
-    return _run(name, model, section, out, quick)
+    ``reproduce``: the section's reproduce-sized measurement
+    (:attr:`~claspopt.benchcase.BenchSection.reproduce`) where it has one, else the quick one.
+    """
+    _, section = collect_benches()[name]
+    if reproduce and section.reproduce is not None:
+        measured = section.reproduce()
+    else:
+        measured = section.measure(quick or reproduce)
+    return write_section(name, measured, out)
 
 
 def select(only: Iterable[str] = ()) -> list[str]:

@@ -267,7 +267,8 @@ def reproduce_benches() -> list[str]:
 def _plan_bench(run: Run) -> list[Task]:
     # each unit measures a section and writes its files (figures, rows) where it ran: a
     # section's measured data may hold solver results that do not pickle
-    return [Task("claspopt.reporting.bench:run_section", (name, run.out, True), 10.0, key=name)
+    return [Task("claspopt.reporting.bench:run_section", (name, run.out, True, True), 10.0,
+                 key=name)
             for name in reproduce_benches()]
 
 

@@ -140,26 +140,37 @@ def _row(method: str, setting: str, ref: dict, phis: np.ndarray, tc: float,
             "errc": float(np.max(np.abs(phis - ref["curve"]))), "tc": tc, "build": build}
 
 
-def _colloc_rows(quick: bool, reps: int, ref: dict) -> list[Row]:
-    settings = [(30, 4), (10, 6), (12, 6)] if quick else [
-        (10, 4), (20, 4), (30, 4), (40, 4), (40, 3), (80, 3), (10, 6), (12, 6), (15, 6)]
+#: the settings of each size of the study: collocation (N, d) rows (single solve, Newton and
+#: IPOPT curves), collocation rows in blocks of loads, solve_bvp tolerances, complementarity
+#: meshes; ``reproduce``: one setting per method, the rows the report's figures draw
+LEVELS: dict[str, dict[str, list]] = {
+    "full": {"colloc": [(10, 4), (20, 4), (30, 4), (40, 4), (40, 3), (80, 3), (10, 6), (12, 6),
+                        (15, 6)], "blocks": [(10, 6), (12, 6), (30, 4)],
+             "tols": [1e-6, 1e-8, 1e-9, 1e-10], "comp": [200, 400]},
+    "quick": {"colloc": [(30, 4), (10, 6), (12, 6)], "blocks": [(10, 6)], "tols": [1e-8, 1e-9],
+              "comp": [200]},
+    "reproduce": {"colloc": [(10, 6)], "blocks": [], "tols": [1e-8], "comp": [100]},
+}
+
+
+def _colloc_rows(level: dict[str, list], reps: int, ref: dict) -> list[Row]:
     rows = []
-    for n, d in settings:
+    for n, d in level["colloc"]:
         single = _single("collocation", reps, n_intervals=n, degree=d)
         for newton, label in ((True, "collocation (Newton continuation)"),
                               (False, "collocation (IPOPT)")):
             phis, tc, tb = _colloc_curve(n, d, reps, newton=newton)
             rows.append(_row(label, f"N={n}, d={d}", ref, phis, tc,
                              single if newton else None, tb) | {"n": n, "d": d})
-    for n, d in [(10, 6)] if quick else [(10, 6), (12, 6), (30, 4)]:
+    for n, d in level["blocks"]:
         phis, tc, tb = _colloc_curve(n, d, reps, BLOCK, newton=False)
         rows.append(_row("collocation (IPOPT)", f"N={n}, d={d}, blocks of {BLOCK}", ref,
                          phis, tc, build=tb))
     return rows
 
 
-def _baseline_rows(quick: bool, reps: int, ref: dict) -> list[Row]:
-    tols = [1e-8, 1e-9] if quick else [1e-6, 1e-8, 1e-9, 1e-10]
+def _baseline_rows(level: dict[str, list], reps: int, ref: dict) -> list[Row]:
+    tols = level["tols"]
     rows = []
     for tol in tols:
         single = _single("shooting", reps, tol=tol)
@@ -169,7 +180,7 @@ def _baseline_rows(quick: bool, reps: int, ref: dict) -> list[Row]:
         phis, tc = _bvp_curve(tol, reps, predictor=False)
         rows.append(_row("solve_bvp (SciPy)", f"tol={tol:g}, previous solution as start",
                          ref, phis, tc))
-    for n in [200] if quick else [200, 400]:
+    for n in level["comp"]:
         single = _single("complementarity", 1, n_intervals=n)
         phis, tc = _comp_curve(n, 1)
         rows.append(_row("complementarity (IPOPT)", f"N={n}, d=2", ref, phis, tc, single))
@@ -187,11 +198,13 @@ def cost_exponent(rows: list[Row], degree: int = 4) -> float | None:
     return float(np.polyfit(n, t, 1)[0])
 
 
-def measure(quick: bool = False) -> Measured:
-    """Errors and median times of every method and setting, single solve and curve."""
-    reps = 1 if quick else 3
+def measure(quick: bool = False, level: str | None = None) -> Measured:
+    """Errors and median times of every method and setting, single solve and curve;
+    ``level`` (a key of :data:`LEVELS`) overrides ``quick``'s choice of settings."""
+    reps = 1 if quick or level else 3
+    sizes = LEVELS[level or ("quick" if quick else "full")]
     ref = _references()
-    rows = _colloc_rows(quick, reps, ref) + _baseline_rows(quick, reps, ref)
+    rows = _colloc_rows(sizes, reps, ref) + _baseline_rows(sizes, reps, ref)
     base = next(r["tc"] for r in rows if r["setting"] == BASELINE)
     for r in rows:  # the baseline was timed in this run, interleaved with the others
         r["ratio"] = base / r["tc"]
@@ -205,6 +218,13 @@ def _best(rows: list[Row], prefix: str, err: str, t: str, flag: str = "blocks",
     whose setting does (True) or does not (False) contain ``flag``."""
     return fastest(rows, TARGET, err, t, where=lambda r: r["method"].startswith(prefix) and (
         has_flag is None or (flag in r["setting"]) == has_flag))
+
+
+def _measured(rows: list[Row], prefix: str, has_flag: bool | None,
+              flag: str = "blocks") -> bool:
+    """Whether the study measured a row of this family (with or without ``flag``)."""
+    return any(r["method"].startswith(prefix)
+               and (has_flag is None or (flag in r["setting"]) == has_flag) for r in rows)
 
 
 #: (what, error key, time key, collocation with blocks?, solve_bvp with secant predictor?)
@@ -224,6 +244,10 @@ def _notes(rows: list[Row], info: dict) -> list[str]:
         a = _best(rows, "collocation", ke, kt, has_flag=blocks)
         b = _best(rows, "solve_bvp", ke, kt, "previous",
                   None if predictor is None else not predictor)
+        if not (_measured(rows, "collocation", blocks)
+                and _measured(rows, "solve_bvp", None if predictor is None else not predictor,
+                              "previous")):
+            continue  # a reduced study (reproduce) without these rows
         if a and b:
             lines.append(f"* {what} at {TARGET:g} deg: collocation {a['setting']} "
                          f"{a[kt]:.3f} s vs solve_bvp {b['setting']} {b[kt]:.3f} s: "
@@ -264,6 +288,7 @@ def _accuracy(m: Measured) -> list[Row]:
 BENCHES: dict[str, BenchSection] = {"rod_on_cylinder": BenchSection(
     title="## rod_on_cylinder: arc BVP, accuracy versus wall time",
     measure=measure,
+    reproduce=lambda: measure(level="reproduce"),
     # constants filled in here; {ref_check} and {reps} are filled from Measured.info
     intro=f"Rod A of Fig. 2 (l = {GEOM.length:g}, w = {GEOM.width:g}). Single solve: f_z = "
           f"{SINGLE_LOAD} from the string guess at 0.2 (12-step continuation, warm starts). "

@@ -74,3 +74,47 @@ def test_reproduce_leaves_sections_that_opt_out_to_bench() -> None:
     assert "sliding_clasp_max_tension" in collect_benches()
     assert "sliding_clasp_max_tension" not in names
     assert "clasp_shooting" in names  # a section with accuracy rows stays
+
+
+def test_reproduce_runs_a_sections_reproduce_sized_measurement(monkeypatch, tmp_path) -> None:
+    """``run_section(..., reproduce=True)`` measures with the section's ``reproduce`` where it
+    has one (the rows the figures need) and with ``measure(True)`` where it has none; the
+    plain ``claspopt bench`` path never calls ``reproduce``."""
+    from claspopt.benchcase import BenchSection, Column, Measured
+    from claspopt.reporting import bench
+
+    calls: list[str] = []
+
+    def measure(quick: bool) -> Measured:
+        calls.append(f"measure({quick})")
+        return Measured([{"x": 1}])
+
+    def small() -> Measured:
+        calls.append("reproduce")
+        return Measured([{"x": 2}])
+
+    cols = (Column("x", "x"),)
+    fake = {"sized": ("m", BenchSection("## sized", measure, columns=cols, reproduce=small)),
+            "plain": ("m", BenchSection("## plain", measure, columns=cols))}
+    monkeypatch.setattr(bench, "collect_benches", lambda: fake)
+    assert "| 2 |" in bench.run_section("sized", tmp_path, True, reproduce=True)
+    assert "| 1 |" in bench.run_section("plain", tmp_path, False, reproduce=True)
+    assert "| 1 |" in bench.run_section("sized", tmp_path, False)
+    assert calls == ["reproduce", "measure(True)", "measure(False)"]
+
+
+def test_reproduce_plans_the_reproduce_sized_benches() -> None:
+    from claspopt.reporting.bench import collect_benches
+    from claspopt.reporting.steps import _plan_bench
+    from claspopt.rod.bench import LEVELS
+
+    tasks = _plan_bench(Run(None, False, bundled_problems(), False))
+    assert all(t.args[2:] == (True, True) for t in tasks)
+    benches = collect_benches()
+    assert benches["rod_on_cylinder"][1].reproduce is not None
+    assert benches["elastic_clasp_accuracy"][1].reproduce is not None
+    # one setting per method family in reproduce, a strict subset of the quick study's
+    small, quick = LEVELS["reproduce"], LEVELS["quick"]
+    assert all(len(small[k]) <= 1 for k in small)
+    assert all(set(small[k]) <= set(LEVELS["full"][k]) for k in ("colloc", "tols"))
+    assert sum(map(len, small.values())) < sum(map(len, quick.values()))

@@ -138,3 +138,23 @@ def test_single_point_profile_maxima_are_the_batch_ones(angles):
         assert np.all(one >= ends)
         if shift:  # refined: above the lowered ends (an interior value of the profile)
             assert np.any(one > ends)
+
+
+def test_many_points_keep_the_map_and_the_bits(monkeypatch):
+    """Above ``EXPAND_MAX`` points the grid function is the map itself (an MX graph built in
+    milliseconds, stop 12: n_points = 20001 took 20-60 s to expand); its values are the same
+    SX operations point by point, so the arrays are bit-identical to the expanded function's."""
+    import claspopt.clasp.shooting_arrays as sa
+
+    sc = {"model": "ideal_clasp", "params": {"theta_A_deg": 100.0, "theta_B_deg": 15.0},
+          "options": {"shooting": {"n_points": 301}}}
+    expanded = solve(sc)
+    assert sa.grid_function(301).is_a("SXFunction")
+    monkeypatch.setattr(sa, "EXPAND_MAX", 300)
+    sa.grid_function.cache_clear()
+    monkeypatch.setattr(G._LOCAL, "buffers", {})
+    mapped = solve(sc)
+    assert not sa.grid_function(301).is_a("SXFunction")
+    sa.grid_function.cache_clear()
+    for key, value in expanded.arrays.items():
+        assert np.array_equal(np.asarray(value), np.asarray(mapped.arrays[key])), key
