@@ -153,7 +153,8 @@ def _list() -> int:
     width = max(map(len, scenes))
     for name, path in scenes.items():
         data = read_scene_file(path)
-        tier = "[tier full: reproduce --full] " if data.get("tier") == "full" else ""
+        tier = {"full": "[tier full: reproduce --full] ",
+                "default": "[tier default: not in --quick] "}.get(data.get("tier"), "")
         print(f"{name:<{width}}  {tier}{data.get('description', '')}")
     return 0
 

@@ -199,12 +199,15 @@ class ModelSpec:
 #: the values of a scene file's ``tier``: ``"default"`` (solved by every ``claspopt
 #: reproduce``) or ``"full"`` (a scene of a minute or more, a hard case beyond the paper: solved
 #: by ``claspopt reproduce --full`` only; ``claspopt solve`` solves any scene)
-TIERS = ("default", "full")
+#: the runs of ``claspopt reproduce``, cheapest first; a scene's ``tier`` is the cheapest run
+#: that solves it: ``quick`` (the default: every run), ``default`` (``reproduce`` and
+#: ``--full``, left out of ``--quick``), ``full`` (only ``--full``)
+TIERS = ("quick", "default", "full")
 
 
 def scene_tier(data: Mapping[str, Any]) -> str:
-    """The ``tier`` of a scene file's data (:data:`TIERS`; default ``"default"``), checked."""
-    tier = data.get("tier", "default")
+    """The ``tier`` of a scene file's data (:data:`TIERS`; default ``"quick"``), checked."""
+    tier = data.get("tier", "quick")
     if tier not in TIERS:
         raise SceneError(f"tier: got {show(tier)}, expected one of {', '.join(TIERS)}")
     return str(tier)

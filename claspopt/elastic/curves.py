@@ -47,6 +47,9 @@ DEFAULT_LOADS = np.array([0.002, 0.005, 0.01, 0.05, 0.1, 0.15, 0.2])
 QUICK_LOADS = np.array([0.01, 0.05, 0.2])
 #: the effect sets of the quick run
 QUICK_SETS = 2
+#: the nlp's mesh in the quick run (D; the default 0.05 elsewhere): at configuration 3,
+#: f_z = 0.05 its theta(0.01 D) is 0.04 deg from the bvp reference (the bench's row)
+QUICK_MESH = 0.1
 
 #: the scalar outputs a curve's rows keep
 ROWS_KEYS = ("theta_A_deg", "theta_B_deg", "theta_A_eps01_deg", "theta_B_eps01_deg",
@@ -109,8 +112,10 @@ def _loads(quick: bool) -> list[float]:
 
 
 def one_curve(config: int, effect_set: int, quick: bool) -> list[dict[str, Any]]:
-    """The rows of one curve (see :func:`claspopt.elastic.curves.angle_curves`)."""
-    return angle_curves(_loads(quick), [config], [EFFECT_SETS[effect_set]])
+    """The rows of one curve (see :func:`claspopt.elastic.curves.angle_curves`); ``quick``:
+    :data:`QUICK_LOADS` on the mesh :data:`QUICK_MESH`."""
+    return angle_curves(_loads(quick), [config], [EFFECT_SETS[effect_set]],
+                        **({"mesh": QUICK_MESH} if quick else {}))
 
 
 def cylinder_curve(w_A: float, quick: bool) -> dict[str, Any]:

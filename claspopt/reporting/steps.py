@@ -76,14 +76,20 @@ def solve_scene(path: str) -> dict[str, Any]:
     return {"scene": Path(path).stem, **res.to_dict()}
 
 
+def run_tier(run: Run) -> str:
+    """The tier of this run (:data:`claspopt.spec.TIERS`)."""
+    return "quick" if run.quick else "full" if run.full else "default"
+
+
 def _tier_scenes(run: Run) -> tuple[list[Path], list[Path]]:
-    """The scene files this run solves, and those of tier ``full`` it leaves to ``--full``."""
-    from ..scene import read_scene_file, scene_tier
+    """The scene files this run solves, and those of a higher tier it leaves out."""
+    from ..scene import TIERS, read_scene_file, scene_tier
 
     files = sorted(run.problems.glob("*.toml"))
     if not files:
         raise SceneError(f"no scenes (*.toml) found in {str(run.problems)!r}")
-    left = [f for f in files if not run.full and scene_tier(read_scene_file(f)) == "full"]
+    top = TIERS.index(run_tier(run))
+    left = [f for f in files if TIERS.index(scene_tier(read_scene_file(f))) > top]
     return [f for f in files if f not in left], left
 
 
@@ -114,7 +120,7 @@ def _finish_scenes(run: Run, done: list[Done]) -> str:
     left = _tier_scenes(run)[1]
     return (f"{len(rows)} bundled scenes solved, {len(failed)} failed"
             + (f": {', '.join(failed)}" if failed else "")
-            + (f"; {len(left)} of tier full left to --full" if left else ""))
+            + (f"; {len(left)} of a higher tier than {run_tier(run)} left out" if left else ""))
 
 
 # ----------------------------------------------------------------------- figures

@@ -18,22 +18,27 @@ SCENE = {"model": "ideal_clasp", "params": {"theta_A_deg": 40.0, "theta_B_deg": 
 
 def test_tier_is_checked() -> None:
     assert load_scene({**SCENE, "tier": "full"}).method == "shooting"
-    with pytest.raises(SceneError, match="tier: got 'fast', expected one of default, full"):
+    with pytest.raises(SceneError, match="tier: got 'fast', expected one of quick, default, full"):
         load_scene({**SCENE, "tier": "fast"})
     with pytest.raises(SceneError, match="tier"):
         load_scene({**SCENE, "tier": 3})
 
 
-def _scene_names(full: bool) -> set[str]:
-    return {Path(t.args[0]).stem for t in _plan_scenes(Run(None, False, bundled_problems(), full))}
+def _scene_names(full: bool, quick: bool = False) -> set[str]:
+    run = Run(None, quick, bundled_problems(), full)
+    return {Path(t.args[0]).stem for t in _plan_scenes(run)}
 
 
-def test_full_scenes_are_left_to_full() -> None:
+def test_each_run_solves_the_scenes_of_its_tier_and_below() -> None:
     files = sorted(bundled_problems().glob("*.toml"))
-    full_tier = {f.stem for f in files if read_scene_file(f).get("tier") == "full"}
+    tier = {f.stem: read_scene_file(f).get("tier", "quick") for f in files}
+    full_tier = {k for k, v in tier.items() if v == "full"}
+    default_tier = {k for k, v in tier.items() if v == "default"}
     assert full_tier, "the bundled hard elastic cases are of tier full"
-    assert _scene_names(True) == {f.stem for f in files}
-    assert _scene_names(False) == {f.stem for f in files} - full_tier
+    assert {"elastic_conf3", "rod_hard_two_points"} <= default_tier
+    assert _scene_names(True) == set(tier)
+    assert _scene_names(False) == set(tier) - full_tier
+    assert _scene_names(False, quick=True) == set(tier) - full_tier - default_tier
 
 
 def test_elastic_grid_by_level() -> None:
