@@ -140,9 +140,11 @@ def _ocp_sweep(geom: Any, model: Any, quick: bool, reps: int) -> dict[str, float
             "sweep_iterations": statistics.mean(its)}
 
 
-def measure_ocp(quick: bool) -> Measured:
+def measure_ocp(quick: bool, warm: bool = True) -> Measured:
     """Error of ``tension_liftoff`` versus solve time over mesh size and collocation degree,
-    and a warm-started parameter sweep."""
+    and (``warm``) a warm-started parameter sweep and the warm re-solve table; ``reproduce``
+    draws the first only, up to 32 intervals (``warm = False``: the rows its figure needs;
+    one build at 64 intervals takes seconds)."""
     from .geometry import capstan_geometry
     from .terms import build_terms
 
@@ -155,16 +157,18 @@ def measure_ocp(quick: bool) -> Measured:
     rows = []
     for scheme, d in configs:
         prev = None
-        for N in (8, 16, 32, 64) if quick else (8, 16, 32, 64, 128):
+        for N in (8, 16, 32) + ((64,) if warm else ()) if quick else (8, 16, 32, 64, 128):
             row = _ocp_row(geom, model, scheme, d, N, reps, refs)
             err = row["error"]
             row["order"] = float(np.log2(prev / err)) if prev and err > 0 else None
             prev = err
             rows.append(row)
-    warm = measure_ocp_warm(quick)
+    if not warm:
+        return Measured(rows, {"ref": refs[0], "reps": reps})
+    table = measure_ocp_warm(quick)
     return Measured(rows, {"ref": refs[0], "reps": reps,
                            **_ocp_sweep(geom, model, quick, reps),
-                           "warm_rows": warm.rows, "warm_info": warm.info})
+                           "warm_rows": table.rows, "warm_info": table.info})
 
 
 def _ocp_notes(rows: list[Row], info: dict) -> list[str]:
@@ -177,6 +181,8 @@ def _ocp_notes(rows: list[Row], info: dict) -> list[str]:
                 f"{best['scheme']} degree {best['degree']}, {best['intervals']} intervals: "
                 f"error {best['error']:.1e} in {best['cold_s']:.3f} s per cold solve "
                 f"(goal <= 0.2 s: {met}).")
+    if "sweep_n" not in info:  # reproduce's size: the cold rows only
+        return [head, "", "(The warm-started sweep and re-solve table: `claspopt bench`.)"]
     sweep = (f"Sweep of {info['sweep_n']} warm-started re-solves (mu in [0.1, 1], alpha in "
              "{0.2, 0.5, 0.8}) of one built problem (Gauss-Legendre, 32 intervals, degree 3): "
              f"median {info['sweep_median_s']:.4f} s, max {info['sweep_max_s']:.4f} s per "
@@ -297,6 +303,7 @@ BENCHES: dict[str, BenchSection] = {
         title="### capstan: `ocp` (paper example, theta_A = 46.5, theta_B = 27, mu = 0.32, "
               "alpha = 1/2)",
         measure=measure_ocp,
+        reproduce=lambda: measure_ocp(True, warm=False),
         intro="Reference: spectral shooting T(L) = {ref:.12f} (rtol 1e-15). Collocation, "
               "l1-penalty MPCC, IPOPT tol 1e-10, cold start from T = 1, S = 0 (median of "
               "{reps} after a warm-up solve; build: one after a warm-up build). Warm "
