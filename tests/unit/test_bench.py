@@ -136,7 +136,7 @@ def test_figure_writer_draws_panels_and_floors_zero_errors(tmp_path: Path):
 
 def test_registry_lists_every_bench_of_every_model_spec():
     names = {"clasp_shooting", "clasp_shooting_speed", "clasp_nlp_profiles",
-             "clasp_nlp_convergence", "clasp_nlp_scaling", "clasp_nlp_corners",
+             "clasp_nlp_convergence", "clasp_nlp_scaling", "clasp_nlp_corners", "clasp_nlp_speed",
              "capstan_shooting", "capstan_shooting_batch", "capstan_ocp", "rod_on_cylinder",
              "elastic_clasp_accuracy", "elastic_clasp_curve", "elastic_capstan_max_tension",
              "cost_growth", "sliding_clasp_max_tension"}
