@@ -34,6 +34,7 @@ import numpy as np
 from ..result import Status
 from .geometry import Halves, assemble, gap_at
 from .ideal_reference import diamond_distances
+from .nlp_arc import arc_end
 from .nlp_curve import closest_on_segments, curve_tangent_angle, node_tangents
 from .nlp_pairs import worst_curve_gap
 from .terms import point_segment
@@ -191,7 +192,7 @@ def outputs(session: Any, state: dict[str, Any], f_z: float) -> tuple[dict, dict
     values, arrays = assemble(halves, cs_A, cs_B, c["force"][on],
                               compliant=session.compliant)
     if not session.compliant:
-        _curve_angles(session, sol, values, cs_A, cs_B)
+        _curve_angles(session, state, values, (cs_A, cs_B), (c, on, f_z))
     apex_force = _apex_resultants(session, sol, c, on)
     nlp = session.problem(state["pairs"])
     p = session.parameters(f_z)
@@ -227,14 +228,27 @@ def curve_theta(session: Any, sol: dict[str, Any], rod: str, s_c: float) -> floa
     return float(180.0 - 2.0 * np.degrees(turn))
 
 
-def _curve_angles(session: Any, sol: dict[str, Any], values: dict[str, Any],
-                  cs_A: np.ndarray, cs_B: np.ndarray) -> None:
+def _curve_angles(session: Any, state: dict[str, Any], values: dict[str, Any],
+                  cs: tuple[np.ndarray, np.ndarray], rows: tuple) -> None:
     """theta at the extreme contact points from the contact rows' curve (replacing the
-    spline's), and the distance to the ideal clasp's diamond at these angles."""
+    spline's), at the end of a wrapped arc from the rod's first integral
+    (:func:`claspopt.elastic.nlp_arc.arc_end`; the extreme row's angle and half-length are
+    kept as ``*_extreme_row``), and the distance to the ideal clasp's diamond."""
+    c, on, f_z = rows
     for rod in ("A", "B"):
-        values[f"theta_{rod}_deg"] = curve_theta(session, sol, rod,
-                                                 values[f"contact_halflength_{rod}"])
-    d = diamond_distances(values["theta_A_deg"], values["theta_B_deg"], cs_A, cs_B)
+        s_c = values[f"contact_halflength_{rod}"]
+        theta = curve_theta(session, state["sol"], rod, s_c)
+        values[f"theta_{rod}_deg"] = theta
+        end = arc_end(session, state, c, on, rod, s_c, f_z, theta)
+        values[f"arc_end_{rod}"] = end is not None
+        if end is not None:
+            values[f"theta_{rod}_extreme_row_deg"] = theta
+            values[f"contact_halflength_{rod}_extreme_row"] = s_c
+            values[f"theta_{rod}_deg"] = end["theta_deg"]
+            values[f"contact_halflength_{rod}"] = end["phi"] / end["stretch"]
+            values[f"arc_end_fit_residual_{rod}"] = end["residual"]
+            values[f"arc_end_point_force_{rod}"] = end["point_force"]
+    d = diamond_distances(values["theta_A_deg"], values["theta_B_deg"], *cs)
     values["ideal_clasp_distance"] = d["distance"]
     values["ideal_clasp_pair_distance"] = d["pair"]
     values["ideal_clasp_corner_distance"] = max(d["corner_A"], d["corner_B"])
