@@ -57,9 +57,11 @@ MIN_FREE_NODES = 8
 #: discrete point force there is spread over the rows beside the end)
 _END_MARGIN = 3
 _APEX_S = 1e-9
-#: a contact point this close to the other rod's apex, in segments, is at the apex (the
-#: clamped projection on a straight rod B leaves parameters of 1e-7 there)
-_AT_APEX = 1e-3
+#: a node's contact point on the other rod this close to that rod's apex, in segments, is
+#: the apex: the node's row projects on the other rod's first chord, which slopes by half
+#: its turning, so a node on the circle about the apex projects ``d0 sin(beta) < h/2`` off
+#: it where the apex is the closest point of the smooth rod (curvature radius > D)
+_AT_APEX = 0.5
 
 
 def _on_arc(session: Any, c: dict[str, Any], rod: str, s_end: float) -> bool:

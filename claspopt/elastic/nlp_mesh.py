@@ -95,10 +95,15 @@ def graded_mesh(half: float, fine: float, window: float, growth: float = 1.15,
     n_fine = max(1, min(int(math.ceil(window / fine - 1e-9)), int(math.floor(half / fine))))
     rest = half - n_fine * fine
     n_clamp = int(math.ceil(clamp_window / fine - 1e-9)) if clamp_window > 0 else 0
-    if rest - n_clamp * fine < 2.0 * fine:
+    uniform = n_clamp > 0 and rest - n_clamp * fine < 2.0 * fine
+    if uniform:
+        # the windows overlap: the rest of the rod in segments of about ``fine``
         n_clamp = 0
     rest -= n_clamp * fine
-    if rest > 1e-12 * half and n_clamp:
+    if rest > 1e-12 * half and uniform:
+        n_rest = max(1, int(round(rest / fine)))
+        coarse = [rest / n_rest] * n_rest
+    elif rest > 1e-12 * half and n_clamp:
         coarse = _coarse(rest, fine, growth, max_ratio, True)
     elif rest > 1e-12 * half:
         coarse = _one_sided(rest, fine, growth, max_ratio, half)

@@ -27,11 +27,16 @@ from .nlp_model import ElasticNLP
 from .nlp_pairs import Pairs, select_pairs
 from .terms import ElasticTerms
 
-__all__ = ["Session", "WINDOW"]
+__all__ = ["Session", "WINDOW", "CLAMP_WINDOW"]
 
 #: reference arc length of the contact window from each apex (D): the contact of the
 #: frictionless clasp ends within a quarter turn of the partner (<= pi/2 D) plus a margin
 WINDOW = 3.0
+#: reference arc length at each clamp cut into fine segments too (D): the clamp's bending
+#: layer, ``sqrt(Bbar/N)`` = 0.66 D at configuration 4's f_z = 0.1, on the graded mesh's
+#: coarse segments (4 ``mesh``) carried most of the wall distance's error there (h 4.5e-3 off
+#: ``rod_on_cylinder`` at mesh 0.05, 3.8e-4 with this window; :mod:`.nlp_mesh`)
+CLAMP_WINDOW = 1.5
 #: pairs kept in a problem (wide) and pairs a solution needs (narrow)
 _BUILD = {"cutoff": 0.6, "band": 10}
 _NEED = {"cutoff": 0.3, "band": 4}
@@ -59,8 +64,10 @@ class Session:
     def __post_init__(self) -> None:
         p = self.params
         self.terms = ElasticTerms(self.effects)
-        self.mesh_A: Mesh = graded_mesh(p["l_A"] / 2, self.mesh, WINDOW)
-        self.mesh_B: Mesh = graded_mesh(p["l_B"] / 2, self.mesh, WINDOW)
+        self.mesh_A: Mesh = graded_mesh(p["l_A"] / 2, self.mesh, WINDOW,
+                                        clamp_window=CLAMP_WINDOW)
+        self.mesh_B: Mesh = graded_mesh(p["l_B"] / 2, self.mesh, WINDOW,
+                                        clamp_window=CLAMP_WINDOW)
         self.compliant = self.terms.has("compliant_contact")
 
     @property
