@@ -24,12 +24,18 @@ theta_A is 107.057/107.109/107.177 and theta_B 81.307/81.587/81.511 against bvp'
 and 81.485 (errors -0.124/-0.072/-0.005 and -0.178/+0.102/+0.026 deg: B's fall by 3.9 from
 0.05 to 0.025, O(h^2); A's successive changes 0.052/0.067 show no clean order yet), and the
 halved-mesh change at mesh 0.05 (0.067, 0.075 deg) is within ``theta_tol_deg``; ``h``
-12.11852/12.11770/12.11745 against 12.11737. Where a rod leaves the other with a continuous
-curvature (the end of a wrapped arc, rod A on a rigid B or configuration 4's Kirchhoff rods)
-the lift-off point is ill-conditioned (the gap grows like the cube of the distance from it)
-and theta there is still 0.5-2 deg off at mesh 0.05; a two-point contact near the arc's
-onset agrees at mesh 0.05 (0.05 deg) but not at 0.1 (11 deg)
-(tests/integration/test_elastic_nlp.py). The theta(eps) angles (where the surface gap first
+12.11852/12.11770/12.11745 against 12.11737 (measured before the clamp windows below). Where
+a rod leaves the other with a continuous curvature (the end of a wrapped arc: rod A on a
+rigid B, configuration 4's Kirchhoff rods, configuration 1) the gap grows like the cube of
+the distance from the lift-off point and the extreme contact row does not converge (rod A on
+a rigid B, f_z = 0.05, meshes 0.1/0.05/0.025: 126.11/125.19/124.72 deg against 125.719); there
+theta is read from the rod's first integral and curvature continuity at the arc's end
+(:mod:`claspopt.elastic.nlp_arc`: 125.835/125.744/125.727, errors 0.116/0.025/0.0076 deg,
+order 2.1 then 1.7), the extreme row kept as ``theta_*_extreme_row_deg``. The half-rods'
+meshes are fine over ``WINDOW`` from the apex and ``CLAMP_WINDOW`` at the clamp (the clamp's
+bending layer on coarse segments carried most of the wall distance's error: configuration 4,
+f_z = 0.1, mesh 0.05: h 4.5e-3 off rod_on_cylinder's c_z, 3.8e-4 with the clamp window).
+The theta(eps) angles (where the surface gap first
 exceeds eps) are what an image of the rods shows as touching and are the better-conditioned
 comparison with the paper's measured angles.
 """

@@ -33,10 +33,22 @@ number is ``1 / (n . nu)`` at the end, the inverse of the point force there.
 
 Assumptions, each checked before the read-out is used (otherwise ``None``: the caller keeps
 the extreme row): hard contact, no ``thinning`` (R would follow the stretch) and no
-``shearable`` (phi would not be the tangent angle); X has at least ``MIN_ARC_NODES`` nodes
-off its apex in contact with the other rod's apex point (an arc, not a point contact); the
-free strand has at least ``MIN_FREE_NODES`` interior nodes beyond the arc and carries no
-contact. The fit's largest residual is reported (``arc_end_fit_residual_*``).
+``shearable`` (phi would not be the tangent angle); X's apex node and every node up to the
+extreme contact, at least ``MIN_ARC_NODES`` off the apex, lie on the circle (gap below h^3,
+:func:`_on_arc`); the free strand has at least ``MIN_FREE_NODES`` interior nodes beyond the
+arc and every contact of X. A contact whose nodes all sit within h^3 of the circle is read as
+an arc: rod A on a rigid B at f_z = 0.0305, two points 0.136 D from the apex just before the
+arc forms (rod_on_cylinder), passes that test at mesh 0.05 and reads 164.396 against 164.405
+deg (the extreme row 164.346). The fit's largest residual is reported
+(``arc_end_fit_residual_*``), and so is the free strand's shear at the end, the point force
+(``arc_end_point_force_*``).
+
+Measured (mesh 0.1 / 0.05 / 0.025 D, on 2 loaded cores): rod A on a rigid B, f_z = 0.05:
+125.835 / 125.744 / 125.727 against 125.719 (errors 0.116 / 0.025 / 0.0076 deg; point force
+0.046476 / 0.046479 / 0.046479 against 0.046479); configuration 4, Kirchhoff, f_z = 0.1:
+168.495 at 0.05 and 168.504 at 0.025 against 168.506 (at 0.1 the arc is shorter than a segment
+and the extreme row is kept). The same read-out on rod_on_cylinder's own solution sampled
+at h: errors 0.050 / 0.014 / 0.0047 deg (tests/unit/test_elastic_nlp_arc.py).
 """
 
 from __future__ import annotations
@@ -47,7 +59,8 @@ from typing import Any
 import numpy as np
 from scipy.optimize import brentq
 
-__all__ = ["arc_end", "MIN_ARC_NODES", "MIN_FREE_NODES"]
+__all__ = ["arc_end", "end_from_first_integral", "MIN_ARC_NODES", "MIN_FREE_NODES",
+           "END_MARGIN"]
 
 #: nodes of the wrapping rod (off its apex) in contact with the other rod's apex point
 MIN_ARC_NODES = 1
@@ -55,7 +68,7 @@ MIN_ARC_NODES = 1
 MIN_FREE_NODES = 8
 #: free-strand nodes closer than this many fine segments to the arc's end are left out (the
 #: discrete point force there is spread over the rows beside the end)
-_END_MARGIN = 3
+END_MARGIN = 3
 _APEX_S = 1e-9
 #: a node's contact point on the other rod this close to that rod's apex, in segments, is
 #: the apex: the node's row projects on the other rod's first chord, which slopes by half
@@ -137,22 +150,35 @@ def arc_end(session: Any, state: dict[str, Any], c: dict[str, Any], on: np.ndarr
     nod = _nodal(session, state["sol"], rod)
     # free strand: beyond the arc's end (and beyond every contact of this rod), off the clamp
     s_last = float(np.max(c[f"s_{rod}"][on], initial=0.0))
-    start = max(s_end, s_last) + _END_MARGIN * session.mesh
+    start = max(s_end, s_last) + END_MARGIN * session.mesh
     free = nod["s"] > start
     if int(np.sum(free)) < MIN_FREE_NODES:
         return None
     ei, energy, force = _laws(session, rod)
-    lam, ph, dphi = nod["lam"][free], nod["phi"][free], nod["dphi"][free]
+    return end_from_first_integral({k: v[free] for k, v in nod.items()}, ei, f_z, theta_raw,
+                                   energy, force)
+
+
+def end_from_first_integral(free: dict[str, np.ndarray], ei: float, f_z: float,
+                            theta_raw: float, energy: Any = None, force: Any = None,
+                            radius: float = 1.0) -> dict[str, float] | None:
+    """theta at the end of an arc of radius ``radius`` from the free strand's nodal values
+    ``free`` (``phi`` tangent angle, ``dphi`` its rate per reference length, ``lam``
+    stretch; own frame, vertical internal force ``f_z``): fit ``n_u`` and ``H``, solve the
+    matching condition (module docstring) for the root nearest ``theta_raw``. ``energy``,
+    ``force``: the stretching law ``W(lambda)``, ``N(lambda)`` (``None``: inextensible).
+    ``None`` if the condition has no root in [0, 90] deg of turning."""
+    lam, ph, dphi = free["lam"], free["phi"], free["dphi"]
     w = 0.0 if energy is None else np.array([energy(v) for v in lam])
     # H - lam (n_u cos phi) = EI phi'^2/2 - W + lam f_z sin phi, unknowns (n_u, H)
     M = np.column_stack([-lam * np.cos(ph), np.ones_like(ph)])
     rhs = ei * dphi ** 2 / 2 - w + lam * f_z * np.sin(ph)
     (n_u, H), *_ = np.linalg.lstsq(M, rhs, rcond=None)
     resid = float(np.max(np.abs(M @ np.array([n_u, H]) - rhs)))
-    lam_e = _end_stretch(ei, 1.0, energy, force, float(H))
+    lam_e = _end_stretch(ei, radius, energy, force, float(H))
     if lam_e is None:
         return None
-    n_e = float(H) - ei / 2.0 if force is None else force(lam_e)
+    n_e = float(H) - ei / (2.0 * radius ** 2) if force is None else force(lam_e)
     norm = math.hypot(n_u, f_z)
     if norm <= 0.0 or abs(n_e) > norm:
         return None
@@ -163,6 +189,5 @@ def arc_end(session: Any, state: dict[str, Any], c: dict[str, Any], on: np.ndarr
         return None
     phi_e = min(roots, key=lambda r: abs(r - phi_raw))
     return {"theta_deg": 180.0 - 2.0 * math.degrees(phi_e), "residual": resid,
-            "hamiltonian": float(H), "n_u": float(n_u),
-            "stretch": lam_e, "phi": phi_e,
+            "hamiltonian": float(H), "n_u": float(n_u), "stretch": lam_e, "phi": phi_e,
             "point_force": float(-n_u * math.sin(phi_e) + f_z * math.cos(phi_e))}

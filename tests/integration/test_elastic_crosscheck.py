@@ -18,6 +18,9 @@ Branch smooth (issue 13: the nlp's apex rows on the other rod's C^1 curve): conf
 f_z = 0.01 and 0.1, strict xfails before (theta_B(0.01 D) 0.59 deg, theta_A(0.01 D) 0.71 deg
 apart), now pass; the two left are unchanged (run of 51 min on a loaded machine).
 The apex force resultants are compared in ``test_elastic_crosscheck_effects.py``.
+Branch el13b: configuration 1 at 0.05 (A wraps B's apex), a strict xfail with h off by 1.49e-3,
+passes: with fine segments at the clamps (B's half-rod uniform) h is 10.21620 against bvp's
+10.21565 (5.5e-4), a 0.46028 against 0.46048 (arc end from the first integral).
 """
 
 import pytest
@@ -34,10 +37,7 @@ TOL = {"theta_A_eps01_deg": 0.5, "theta_B_eps01_deg": 0.5, "contact_halflength_A
 
 #: the disagreements measured (issue 13 note), kept visible as strict xfails:
 #: each turns into a failure the day it is mended, so the tolerance never moves
-KNOWN = {
-    (1, 0.05): "h differs by 1.49e-3 (stop 10; 1.02e-3 before the nlp's curve rows): A wraps "
-               "B's apex along an arc, whose end the nlp's rows do not resolve",
-}
+KNOWN: dict[tuple[int, float], str] = {}
 
 
 def _cases():

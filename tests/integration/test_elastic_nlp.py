@@ -16,7 +16,15 @@ cases: the rigid-B arc is 0.53 deg off (125.19 against 125.72, from 0.85) and co
 There the rod leaves the cylinder at the end of a wrapped arc with a continuous curvature,
 where the gap grows like the cube of the distance from the lift-off point: the discrete
 minimum floats 2e-7 D off the arc and carries the whole arc's load at its end row, whose
-location is ill-conditioned. They stay strict expected failures carrying these numbers.
+location is ill-conditioned. They stayed strict expected failures carrying these numbers.
+
+Branch el13b (issue 13): at the end of a wrapped arc theta is read from the rod's first
+integral with curvature continuity there (claspopt.elastic.nlp_arc; the extreme row diverged:
+126.11/125.19/124.72 on meshes 0.1/0.05/0.025): rigid-B arc 125.744 against 125.719 at mesh
+0.05 (0.025 deg; 0.0076 at 0.025), configuration 4 168.495 against 168.506 (0.011 deg; the
+two-point case 164.396 against 164.405, 0.009 deg, its apex gap below h^3 so read as an arc);
+and the meshes are fine over 1.5 D at the clamps (configuration 4's h 5.85469 against c_z
+5.85431, 3.8e-4 against 4.5e-3 on the old mesh). The two xfails pass.
 """
 
 import pytest
@@ -80,9 +88,9 @@ def test_rigid_B_wall_distance_matches_rod_on_cylinder(f_z, kind):
     # (175.54: the contact 0.039 D from the apex instead of 0.136): no order, so the bound is
     # the original test's 0.5 deg, not one set from a convergence rate
     (0.0305, 0.5),
-    pytest.param(0.05, 0.5, marks=pytest.mark.xfail(
-        reason="measured 0.53 deg at mesh 0.05 (125.19 against 125.72): the arc's end is "
-               "ill-conditioned (the gap grows like the cube of the distance)", strict=True)),
+    # arc: theta from the rod's first integral at the arc's end (claspopt.elastic.nlp_arc);
+    # measured 125.744 against 125.719 at mesh 0.05 (the extreme row: 125.184)
+    (0.05, 0.5),
 ])
 def test_rigid_B_opening_angle_matches_rod_on_cylinder(f_z, tol):
     r = solve(scene({**RIGID_B, "f_z": f_z}, mesh=0.05))
@@ -93,9 +101,6 @@ CONF4 = {"l_A": 20.0, "w_A": 14.0, "l_B": 7.5, "w_B": 7.5}
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="measured at mesh 0.05: theta_A 170.50 against rod_on_cylinder's "
-                          "168.51 (arc), h 5.8588 against c_z 5.8543: the arc's end is "
-                          "ill-conditioned", strict=True)
 def test_conf4_kirchhoff_is_rod_A_on_a_rigid_cylinder():
     # inextensible straight rod B (l_B = w_B) cannot deflect: the clasp IS rod A on a rigid
     # cylinder of diameter D (B's axis at z = 0, so h is the cylinder's c_z)
