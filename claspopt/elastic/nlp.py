@@ -30,11 +30,13 @@ rigid B, configuration 4's Kirchhoff rods, configuration 1) the gap grows like t
 the distance from the lift-off point and the extreme contact row does not converge (rod A on
 a rigid B, f_z = 0.05, meshes 0.1/0.05/0.025: 126.11/125.19/124.72 deg against 125.719); there
 theta is read from the rod's first integral and curvature continuity at the arc's end
-(:mod:`claspopt.elastic.nlp_arc`: 125.835/125.744/125.727, errors 0.116/0.025/0.0076 deg,
-order 2.1 then 1.7), the extreme row kept as ``theta_*_extreme_row_deg``. The half-rods'
+(:mod:`claspopt.elastic.nlp_arc`: 125.813/125.744/125.727, errors 0.094/0.025/0.0076 deg,
+order 1.9 then 1.7), the extreme row kept as ``theta_*_extreme_row_deg``. The half-rods'
 meshes are fine over ``WINDOW`` from the apex and ``CLAMP_WINDOW`` at the clamp (the clamp's
 bending layer on coarse segments carried most of the wall distance's error: configuration 4,
-f_z = 0.1, mesh 0.05: h 4.5e-3 off rod_on_cylinder's c_z, 3.8e-4 with the clamp window).
+f_z = 0.1, mesh 0.05: h 4.5e-3 off rod_on_cylinder's c_z, 3.8e-4 with the clamp window; at
+mesh 0.025 it stays at 4.0e-4, where a uniform mesh gives 1.4e-4: the coarse middle segments
+then limit h, not the clamp).
 The theta(eps) angles (where the surface gap first
 exceeds eps) are what an image of the rods shows as touching and are the better-conditioned
 comparison with the paper's measured angles.

@@ -44,7 +44,7 @@ deg (the extreme row 164.346). The fit's largest residual is reported
 (``arc_end_point_force_*``).
 
 Measured (mesh 0.1 / 0.05 / 0.025 D, on 2 loaded cores): rod A on a rigid B, f_z = 0.05:
-125.835 / 125.744 / 125.727 against 125.719 (errors 0.116 / 0.025 / 0.0076 deg; point force
+125.813 / 125.744 / 125.727 against 125.719 (errors 0.094 / 0.025 / 0.0076 deg; point force
 0.046476 / 0.046479 / 0.046479 against 0.046479); configuration 4, Kirchhoff, f_z = 0.1:
 168.495 at 0.05 and 168.504 at 0.025 against 168.506 (at 0.1 the arc is shorter than a segment
 and the extreme row is kept). The same read-out on rod_on_cylinder's own solution sampled
