@@ -97,6 +97,21 @@ def test_rigid_B_opening_angle_matches_rod_on_cylinder(f_z, tol):
     assert abs(r.theta_A_deg - rod(f_z).phi_deg) <= tol
 
 
+@pytest.mark.slow
+def test_rigid_B_arc_end_converges_at_second_order():
+    # theta at the arc's end from the rod's first integral (claspopt.elastic.nlp_arc): errors
+    # measured 0.094 and 0.025 deg at meshes 0.1 and 0.05 (0.0076 at 0.025); O(h^2) divides
+    # by 4, the bound 3 leaves room for the fit's mixing (the extreme row diverged instead:
+    # 126.10, 125.18, 124.63)
+    ref = rod(0.05).phi_deg
+    errs = []
+    for mesh in (0.1, 0.05):
+        r = solve(scene({**RIGID_B, "f_z": 0.05}, mesh=mesh))
+        assert r.values["arc_end_A"] is True
+        errs.append(abs(r.theta_A_deg - ref))
+    assert errs[1] < errs[0] / 3.0, errs
+
+
 CONF4 = {"l_A": 20.0, "w_A": 14.0, "l_B": 7.5, "w_B": 7.5}
 
 
