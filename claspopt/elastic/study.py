@@ -42,16 +42,19 @@ def units(quick: bool, full: bool = False) -> list[tuple[str, tuple, float]]:
     out: list[tuple[str, tuple, float]] = [
         ("claspopt.reporting.claims:grid_point", ("claspopt.elastic.claims", "curve_point", p),
          3.0 if p[0] == "cylinder" else 20.0) for p in reproduce_points(quick, full)]
-    out.append(("contact_set", (), 5.0))
+    out.append(("contact_set", (quick,), 5.0))
     return out
 
 
-def contact_set() -> dict[str, Any]:
-    """Configuration 3 at f_z = 0.05 with ``extensible``: values and arrays."""
+def contact_set(quick: bool = False) -> dict[str, Any]:
+    """Configuration 3 at f_z = 0.05 with ``extensible``: values and arrays (``quick``: on the
+    quick curves' mesh)."""
     from ..api import solve
-    from .curves import scene
+    from .curves import QUICK_MESH, scene
 
-    res = solve(scene(3, ("bending", "extensible"), 0.05, check_mesh=False), throw=False)
+    mesh = {"mesh": QUICK_MESH} if quick else {}
+    res = solve(scene(3, ("bending", "extensible"), 0.05, check_mesh=False, **mesh),
+                throw=False)
     return {"success": res.success, "status": str(res.status), "values": dict(res.values),
             "arrays": {k: v for k, v in res.arrays.items()}}
 
