@@ -1,9 +1,9 @@
 """The discrete sliding clasp shared by its solvers: both whole rods as 3D polylines.
 
-Rod A: ``n_A + 1`` nodes from the low pulley's guide point ``(-w_A/2, 0, h)`` to the high
-one's ``(w_A/2, 0, h)``, reference segment lengths ``L f_k`` with fixed fractions ``f_k`` and
-the unknown material length ``L`` between the guides. Rod B: ``n_B + 1`` nodes clamp to clamp
-with fixed reference lengths. Energy (units EA, D), via
+Rod A: ``n_A + 1`` nodes from the low pulley's guide point ``(x_A - w_A/2, 0, h)`` to the
+high one's ``(x_A + w_A/2, 0, h)``, reference segment lengths ``L f_k`` with fixed fractions
+``f_k`` and the unknown material length ``L`` between the guides. Rod B: ``n_B + 1`` nodes
+clamp to clamp with fixed reference lengths. Energy (units EA, D), via
 :func:`claspopt.elastic.nlp3d_model.rod_energy`
 (the turning-angle bending energy, the guide/clamp tangent as a ghost edge):
 
@@ -60,11 +60,12 @@ class Geometry:
 
     @classmethod
     def build(cls, w_A: float, h: float, guide_deg: float, l_B: float, w_B: float,
-              clamp_B_deg: float, bending: float, n_A: int, n_B: int, ratio_B: float = 1.0
-              ) -> Geometry:
-        """Uniform meshes of ``n_A`` and ``n_B`` segments (``ratio_B``: EA_B/EA_A)."""
+              clamp_B_deg: float, bending: float, n_A: int, n_B: int, ratio_B: float = 1.0,
+              x_A: float = 0.0) -> Geometry:
+        """Uniform meshes of ``n_A`` and ``n_B`` segments (``ratio_B``: EA_B/EA_A; ``x_A``:
+        the guides' midpoint)."""
         return cls(frac_A=np.full(n_A, 1.0 / n_A), h_B=np.full(n_B, l_B / n_B),
-                   ends_A=(np.array([-w_A / 2, 0.0, h]), np.array([w_A / 2, 0.0, h])),
+                   ends_A=(np.array([x_A - w_A / 2, 0.0, h]), np.array([x_A + w_A / 2, 0.0, h])),
                    ends_B=(np.array([0.0, -w_B / 2, 0.0]), np.array([0.0, w_B / 2, 0.0])),
                    tangents_A=clamp_tangents("A", guide_deg),
                    tangents_B=clamp_tangents("B", clamp_B_deg), bending=bending,

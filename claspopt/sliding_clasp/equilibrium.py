@@ -33,7 +33,9 @@ import numpy as np
 
 from ..elastic.nlp3d_model import Pairs3D
 from ..numerics.ipopt import ipopt_options, warm_start_options
-from .discrete import Geometry, Symbols, energy, gather, gather_numeric, row_forces, row_gaps
+from .discrete import Geometry, Symbols, energy, gather, gather_numeric, row_gaps
+from .families import equilibrium_families
+from .vector_rows import derivative_functions, summed_rows
 
 __all__ = ["MaxTension"]
 
@@ -50,35 +52,43 @@ class MaxTension:
         K = ca.SX.sym("K")
         p, f = ca.SX.sym("p", m), ca.SX.sym("f", m)
         Z = ca.SX.sym("Z", 9, m)
+        R, ell_B = ca.SX.sym("R", 6), ca.SX.sym("ell_B", nB)
         t0, mu, rho = ca.SX.sym("t0"), ca.SX.sym("mu"), ca.SX.sym("rho")
-        x = ca.vertcat(sym.x, sym.L, K, p, f, ca.vec(Z), sym.ell)
+        x = ca.vertcat(sym.x, sym.L, K, p, f, ca.vec(Z), sym.ell, R, ell_B)
+        par = ca.vertcat(t0, mu, rho)
         self.n_pos = 3 * (nA + nB + 2)
-        stored = energy(geo, sym)
-        resid = (ca.gradient(stored, sym.x)
-                 - t0 * row_forces(geo, sym, Z, pairs, p, f)) / t0
-        interior = [3 * k + c for k in range(1, nA) for c in range(3)]
-        interior += [3 * (nA + 1 + k) + c for k in range(1, nB) for c in range(3)]
+        self.i_R = self.n_pos + 2 + 11 * m + nA
+        self.i_ell_B = self.i_R + 6
+        self.i_eq = 9 * m + nA
+        self.n_eq = self.i_eq + 3 * (nA + 1) + 3 * (nB - 1) + 2
+        self.families = equilibrium_families(geo, pairs, self.i_eq, self.i_R)
+        eq = summed_rows(x, par, self.families, self.i_eq, 3 * (nA + nB))
         up0 = -np.asarray(geo.tangents_A[0], dtype=float)
         up1 = np.asarray(geo.tangents_A[1], dtype=float)
-        axial = ca.vertcat(ca.dot(resid[0:3], ca.DM(up0)) - 1.0,
-                           ca.dot(resid[3 * nA:3 * nA + 3], ca.DM(up1)) - K)
+        axial = ca.vertcat(ca.dot(R[0:3], ca.DM(up0)) - 1.0, ca.dot(R[3:6], ca.DM(up1)) - K)
         gap, tpar = row_gaps(Z)
-        g = ca.vertcat(ca.vec(Z - gather(sym.A, sym.B, pairs)), sym.length_rows(geo),
-                       resid[interior], axial, gap, mu * p - f, mu * p + f)
-        self.n_eq = 9 * m + nA + len(interior) + 2
-        self.nlp = {"x": x, "p": ca.vertcat(t0, mu, rho), "f": -K + rho * ca.dot(p, gap),
-                    "g": g}
+        g = ca.vertcat(ca.vec(Z - gather(sym.A, sym.B, pairs)), sym.length_rows(geo), eq,
+                       axial, gap, mu * p - f, mu * p + f)
+        self.nlp = {"x": x, "p": par, "f": -K + rho * ca.dot(p, gap), "g": g}
         self.n_x, self.n_g = int(x.numel()), int(g.numel())
-        self._parts = ca.Function("parts", [x, self.nlp["p"]], [gap, tpar, resid[interior], stored])
+        interior = np.r_[3:3 * nA, 3 * (nA + 1):3 * (nA + nB)]
+        stored = energy(geo, sym)
+        self._parts = ca.Function("parts", [x, par], [gap, tpar, eq[interior.tolist()],
+                                                      stored])
         self._solvers: dict[bool, Any] = {}
+        self._derivatives: dict[str, Any] | None = None
 
     def solver(self, warm: bool) -> Any:
         """The IPOPT ``nlpsol`` with cold or warm-start options (built on first use)."""
         if warm not in self._solvers:
             extra = warm_start_options(1e-8) if warm else {}
-            self._solvers[warm] = ca.nlpsol(
-                "sliding_clasp", "ipopt", self.nlp,
-                ipopt_options(tol=self.tol, max_iter=self.max_iter, **extra))
+            opts = ipopt_options(tol=self.tol, max_iter=self.max_iter, **extra)
+            if self._derivatives is None:  # shared by the cold and the warm solver
+                self._derivatives = derivative_functions(
+                    self.nlp["x"], self.nlp["p"], self.nlp["f"], self.nlp["g"],
+                    self.families)
+            opts.update(self._derivatives)
+            self._solvers[warm] = ca.nlpsol("sliding_clasp", "ipopt", self.nlp, opts)
         return self._solvers[warm]
 
     # -- layout ----------------------------------------------------------------------------
@@ -86,9 +96,11 @@ class MaxTension:
              ) -> np.ndarray:
         """The decision vector of a state (``A``, ``B``, ``L``), ``K`` and the row forces."""
         Z = gather_numeric(state["A"], state["B"], self.pairs)
+        up0 = -np.asarray(self.geo.tangents_A[0], dtype=float)
+        up1 = np.asarray(self.geo.tangents_A[1], dtype=float)
         return np.concatenate([np.asarray(state["A"]).ravel(), np.asarray(state["B"]).ravel(),
                                [state["L"], K], p, f, Z.ravel(order="F"),
-                               state["L"] * self.geo.frac_A])
+                               state["L"] * self.geo.frac_A, up0, K * up1, self.geo.h_B])
 
     def unpack(self, x: np.ndarray) -> dict[str, Any]:
         """Positions (``A``, ``B``: nodes x 3), ``L``, ``K``, ``p``, ``f`` (scaled by t0)."""
@@ -114,6 +126,7 @@ class MaxTension:
         lbx[k], ubx[k] = 0.5 * x0[k], 2.0 * x0[k]
         lbx[k + 1] = 0.0
         lbx[k + 2:k + 2 + m] = 0.0
+        lbx[self.i_ell_B:] = ubx[self.i_ell_B:] = geo.h_B
         if frictionless:
             lbx[k + 2 + m:k + 2 + 2 * m] = ubx[k + 2 + m:k + 2 + 2 * m] = 0.0
         lbg, ubg = np.zeros(self.n_g), np.zeros(self.n_g)

@@ -46,7 +46,8 @@ def geometry(scene: Scene, mesh: float, L: float) -> Geometry:
     p = scene.params
     return Geometry.build(p["w_A"], p["h"], p["guide_angle_A_deg"], p["l_B"], p["w_B"],
                           clamp_angle_B(p), p["bending_ratio"], max(int(round(L / mesh)), 8),
-                          max(int(round(p["l_B"] / mesh)), 8), p["stiffness_ratio_B"])
+                          max(int(round(p["l_B"] / mesh)), 8), p["stiffness_ratio_B"],
+                          p["x_A"])
 
 
 def _mapped(old: Pairs3D, new: Pairs3D, values: np.ndarray) -> np.ndarray:

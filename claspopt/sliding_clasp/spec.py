@@ -2,7 +2,7 @@
 
 Rod B is clamped as in configurations 1-4 of the ``elastic_clasp`` (``l_B``, ``w_B``,
 ``clamp_angle_B_deg``; clamps at ``(0, -+w_B/2, 0)``). Rod A passes two frictionless pulleys
-modelled as *guides*: at ``(-+w_A/2, 0, h)`` its centreline passes a fixed point in the fixed
+modelled as *guides*: at ``(x_A -+ w_A/2, 0, h)`` its centreline passes a fixed point in the fixed
 direction ``guide_angle_A_deg`` (90: vertical, the strands leave upward as from the clamps of
 the ``elastic_clasp``); a guide supplies any force across the rod and any moment, and no axial
 force: the rod's axial force there is the dead load beyond the pulley, ``t0`` at the low end
@@ -65,6 +65,8 @@ SLIDING_CLASP = ModelSpec(
         Param("w_B", float, doc="distance of rod B's clamps W_B/D", low=1.0, high=1e3),
         Param("w_A", float, 2.0, doc="separation of rod A's pulleys W_A/D (> 1: pulleys "
               "farther apart than one diameter)", low=1.0, low_open=True, high=1e3),
+        Param("x_A", float, 0.0, doc="x of the midpoint of rod A's pulleys / D (0: centred "
+              "above rod B; the guides sit at x_A -+ w_A/2)", low=-1e3, high=1e3),
         Param("h", float, 9.0, doc="height of the pulleys above rod B's clamps H/D",
               low=-1e3, high=1e3),
         Param("t0", float, 0.05, doc="dead load T0/EA on the low strand (x < 0)", low=0.0,

@@ -4,8 +4,8 @@
    :func:`claspopt.api.solve`, another model's public entry point) with rod A clamped at the
    pulleys' guide points in the guides' direction, the wall distance ``h`` prescribed and a
    trial length ``l_A_start`` (default 20, the paper's l_A). Its half-rods are mirrored to
-   whole rods (:func:`claspopt.elastic.nlp3d_start.mirror_planar`) and resampled on the
-   uniform meshes.
+   whole rods (:func:`claspopt.elastic.nlp3d_start.mirror_planar`), A's strands shifted by
+   ``x_A z / h`` (guides off centre), and resampled on the uniform meshes.
 2. The frictionless equilibrium at the dead load ``t0`` by minimising the potential
    ``E(A, B, L) + c(t0) L`` (:mod:`claspopt.sliding_clasp.discrete`; ``c = t0 + t0^2/2`` is
    the work of the dead loads and the stored energy of the strands beyond the guides per
@@ -75,6 +75,8 @@ def planar_start(scene: Scene, mesh: float) -> dict[str, Any]:
         raise SolverError(f"sliding_clasp: the planar start (elastic_clasp at h = {p['h']:g}, "
                           f"l_A = {l_A:g}) failed: {res.message}", res.status)
     out = mirror_planar(res.arrays, res.values["h"])
+    A = out["A"]  # guides off centre: shift the strands, not the contact (z <= 0)
+    A[:, 0] += p["x_A"] * np.clip(A[:, 2] / p["h"], 0.0, 1.0)
     out["L"] = float(l_A)
     return out
 

@@ -1,0 +1,176 @@
+"""The equilibrium rows of method ``max_tension`` as vector row families
+(:mod:`claspopt.sliding_clasp.vector_rows`): their Jacobian and Hessian assembled term by term.
+
+The equilibrium of a node is a sum of local terms: the partial derivatives of the energy
+terms of :mod:`claspopt.sliding_clasp.discrete` (a vertex's bending, a segment's stretch)
+that contain the node, and the contact rows' forces on it. CasADi's own Hessian of the same
+rows (``gradient`` of the whole energy, then the Hessian of the Lagrangian: third
+derivatives coloured over the whole graph) took 15-40 s to build per row set and 1.5 million
+instructions per evaluation (profile in the README). Here each term kind is one small SX
+function of its local arguments whose outputs, the components of its gradient (or of a row's
+force on its three nodes), add to the equilibrium rows of those nodes and coordinates: one
+:class:`~claspopt.sliding_clasp.vector_rows.VectorFamily` per term kind.
+
+Term kinds (``a`` the local argument vector; positions first, 3 per node):
+
+``inner``  vertex bending ``c Bbar psi^2(e0, e1) / (l0 + l1)``, ``a = (P0, P1, P2, l0, l1)``;
+``first``  ``c Bbar psi^2(t_start, e) / l``, ``a = (P0, P1, l)``;
+``last``   ``c Bbar psi^2(e, t_end) / l``, ``a = (P0, P1, l)``;
+``stretch`` ``c W(|P1 - P0| / l) l`` (linear law), ``a = (P0, P1, l)``;
+``contact`` the force ``V = p n + s f tau`` of a row on its node, ``-(1 - t) V`` and ``-t V``
+on its segment's nodes (:func:`claspopt.sliding_clasp.discrete.row_forces`),
+``a = (Z (9), p, f, T0, T1)`` with A's tangent ``tau = unit(T1 - T0)``.
+
+``c`` is 1 for A and ``stiffness_ratio_B`` for B; B's reference lengths are decision
+variables fixed by their bounds so that both rods share the functions. Energy partials are
+divided by ``t0`` (NLP parameter 0): the rows are the nodal force residuals over ``t0``, as in
+:mod:`claspopt.sliding_clasp.equilibrium`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from ..elastic.constitutive import linear_energy
+from ..elastic.nlp3d_model import kb2, point_segment_3d, psi2
+from .vector_rows import VectorFamily
+
+__all__ = ["term_function", "energy_families", "contact_families", "equilibrium_families",
+           "N_PAR"]
+
+N_PAR = 3  # NLP parameters (t0, mu, rho)
+_CACHE: dict[tuple, ca.Function] = {}
+
+
+def _col(v: Any) -> Any:
+    return ca.reshape(v, 3, 1)
+
+
+def _term(kind: str, a: Any, bending: float, tangents: tuple[np.ndarray, np.ndarray]) -> Any:
+    """The energy term of one kind (module docstring), without the factor ``c``."""
+    t_start, t_end = (ca.DM(np.asarray(t, dtype=float).reshape(3, 1)) for t in tangents)
+    if kind == "inner":
+        e0, e1 = _col(a[3:6] - a[0:3]), _col(a[6:9] - a[3:6])
+        return bending * psi2(kb2(e0, e1)) / (a[9] + a[10])
+    e = _col(a[3:6] - a[0:3])
+    if kind == "first":
+        return bending * psi2(kb2(t_start, e)) / a[6]
+    if kind == "last":
+        return bending * psi2(kb2(e, t_end)) / a[6]
+    return linear_energy(ca.norm_2(e) / a[6]) * a[6]
+
+
+def _contact_force(a: Any, sign: float) -> list[Any]:
+    """The nine force components (node, segment start, segment end) of one row."""
+    d2, t = point_segment_3d(_col(a[0:3]), _col(a[3:6]), _col(a[6:9]))
+    r = a[0:3] - a[3:6] - t * (a[6:9] - a[3:6])
+    n = r / ca.norm_2(r)
+    tau = a[14:17] - a[11:14]
+    V = a[9] * n + sign * a[10] * tau / ca.norm_2(tau)
+    return [V[c] for c in range(3)] + [-(1 - t) * V[c] for c in range(3)] + \
+        [-t * V[c] for c in range(3)]
+
+
+def term_function(kind: str, factor: float = 1.0, bending: float = 0.0,
+                  tangents: tuple[np.ndarray, np.ndarray] | None = None,
+                  sign: float = 1.0) -> ca.Function:
+    """The SX function ``(a, par) -> v`` of a term kind: the energy partials ``factor
+    d(term)/d a_c / t0`` over its position components, or minus a row's nine force
+    components (node, segment start, segment end)."""
+    tg = tuple(np.zeros(3) for _ in range(2)) if tangents is None else tangents
+    key = (kind, float(factor), float(bending), tuple(np.ravel(tg).tolist()), float(sign))
+    if key in _CACHE:
+        return _CACHE[key]
+    size = {"inner": 11, "contact": 17}.get(kind, 7)
+    a, par = ca.SX.sym("a", size), ca.SX.sym("par", N_PAR)
+    if kind == "contact":
+        v = -ca.vertcat(*_contact_force(a, sign))
+    else:
+        grad = ca.gradient(factor * _term(kind, a, bending, tg), a)
+        v = grad[:size - (2 if kind == "inner" else 1)] / par[0]
+    _CACHE[key] = ca.Function(kind, [a, par], [v])
+    return _CACHE[key]
+
+
+def _family(fun: ca.Function, idx: np.ndarray, nodes: np.ndarray,
+            row_of: Callable[[np.ndarray, int], np.ndarray]) -> VectorFamily:
+    """Output ``c`` of evaluation ``k`` adds to the row ``row_of(nodes[k, c // 3], c % 3)``
+    (``-1``: the node has no row)."""
+    k_out = fun.size1_out(0)
+    rows = np.stack([row_of(nodes[:, c // 3], c % 3) for c in range(k_out)], axis=1)
+    return VectorFamily(fun, idx, rows)
+
+
+def energy_families(pos: np.ndarray, ell: np.ndarray, factor: float, bending: float,
+                    tangents: tuple[np.ndarray, np.ndarray],
+                    row_of: Callable[[np.ndarray, int], np.ndarray]) -> list[VectorFamily]:
+    """The families of one rod's energy: ``pos`` (nodes x 3) and ``ell`` (segments) are the
+    decision-vector positions of its node coordinates and reference lengths, ``row_of`` maps
+    (node indices, coordinate) to equilibrium rows (``-1``: none, a clamped node)."""
+    n = len(ell)
+    k = np.arange(n)
+    seg = np.hstack([pos[:-1], pos[1:], ell[:, None]])
+    inner = np.hstack([pos[:-2], pos[1:-1], pos[2:], ell[:-1, None], ell[1:, None]])
+    out: list[VectorFamily] = []
+    for kind, idx, nodes in (
+            ("inner", inner, np.stack([k[:-1], k[:-1] + 1, k[:-1] + 2], axis=1)),
+            ("first", seg[:1], np.array([[0, 1]])),
+            ("last", seg[-1:], np.array([[n - 1, n]])),
+            ("stretch", seg, np.stack([k, k + 1], axis=1))):
+        out.append(_family(term_function(kind, factor, bending, tangents), idx, nodes,
+                           row_of))
+    return out
+
+
+def contact_families(idx: np.ndarray, nodes: np.ndarray, sign: float,
+                     row_of: Callable[[np.ndarray, int], np.ndarray]) -> list[VectorFamily]:
+    """The family of the rows of one side: ``idx`` (rows x 17, the arguments ``a`` of the
+    module docstring), ``nodes`` (rows x 3: the global node numbers, A's nodes first, of the
+    node and the segment's two nodes) and ``sign`` (+1: the node is A's)."""
+    return [_family(term_function("contact", sign=sign), idx, nodes, row_of)]
+
+
+def equilibrium_families(geo: Any, pairs: Any, i_eq: int, i_R: int) -> list[VectorFamily]:
+    """All families of the equilibrium rows of :class:`~claspopt.sliding_clasp.equilibrium.
+    MaxTension` (its decision-vector layout): rows ``i_eq + 3 k + c`` for A's nodes
+    ``k = 0 .. n_A``, then B's interior nodes; A's end rows also take ``-R`` (the guides'
+    forces, variables at ``i_R``)."""
+    nA, nB = geo.n
+    m = len(pairs.a_nodes) + len(pairs.b_nodes)
+    n_pos = 3 * (nA + nB + 2)
+
+    def row_of(nodes: np.ndarray, c: int) -> np.ndarray:
+        b = nodes - (nA + 1)
+        return np.where(nodes <= nA, i_eq + 3 * nodes + c,
+                        np.where((b >= 1) & (b < nB), i_eq + 3 * (nA + 1) + 3 * (b - 1) + c,
+                                 -1))
+
+    glob = 3 * np.arange(nA + nB + 2)[:, None] + np.arange(3)[None, :]
+    ell_A = n_pos + 2 + 11 * m + np.arange(nA)
+    out = energy_families(glob[:nA + 1], ell_A, 1.0, geo.bending, geo.tangents_A,
+                          lambda k, c: row_of(k, c))
+    out += energy_families(glob[nA + 1:], i_R + 6 + np.arange(nB), geo.ratio_B, geo.bending,
+                           geo.tangents_B, lambda k, c: row_of(k + nA + 1, c))
+    for side, rows, sign in ((0, pairs.a_nodes, 1.0), (1, pairs.b_nodes, -1.0)):
+        if not rows:
+            continue
+        r = np.arange(len(rows)) + (0 if side == 0 else len(pairs.a_nodes))
+        i, j = (np.asarray(v, dtype=np.int64) for v in zip(*rows, strict=True))
+        z = n_pos + 2 + 2 * m + 9 * r[:, None] + np.arange(9)[None, :]
+        pf = np.stack([n_pos + 2 + r, n_pos + 2 + m + r], axis=1)
+        if side == 0:  # node i of A, segment j of B; A's tangent from nodes i -+ 1
+            nodes = np.stack([i, nA + 1 + j, nA + 2 + j], axis=1)
+            tau = np.hstack([glob[i - 1], glob[i + 1]])
+        else:  # node i of B, segment j of A
+            nodes = np.stack([nA + 1 + i, j, j + 1], axis=1)
+            tau = np.hstack([glob[j], glob[j + 1]])
+        out += contact_families(np.hstack([z, pf, tau]), nodes, sign, row_of)
+    a = ca.SX.sym("a", 1)
+    minus = ca.Function("minus_R", [a, ca.SX.sym("par", N_PAR)], [-a])
+    ends = np.r_[i_eq + np.arange(3), i_eq + 3 * nA + np.arange(3)]
+    out.append(VectorFamily(minus, (i_R + np.arange(6))[:, None], ends[:, None]))
+    return out
