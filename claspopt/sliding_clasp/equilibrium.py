@@ -3,19 +3,21 @@ both discrete rods (:mod:`claspopt.sliding_clasp.discrete`) with friction in the
 
 Decision vector: the node positions of A and B (node by node), A's material length ``L``,
 ``K``, per contact row a normal force ``t0 p_i`` and a friction force ``t0 f_i`` (scaled by
-the dead load), then the rows' point copies ``Z`` (9 per row) and A's segment lengths.
-NLP parameters: ``t0``, ``mu``, the penalty weight ``rho``.
+the dead load), A's segment lengths, the guides' forces ``R`` (3 per end, over t0) and B's
+reference lengths (fixed by bounds). NLP parameters: ``t0``, ``mu``, the penalty weight
+``rho``.
 
 Constraints, in order:
 
-* ``Z = gather(A, B)`` (the copies) and ``ell = L f`` (A's reference segment lengths,
-  copies of ``L``: :class:`claspopt.sliding_clasp.discrete.Symbols`);
-* equilibrium of every interior node of A and B, divided by ``t0``:
-  ``grad_x E(A, B, L) - t0 (J_gap^T p + friction(f)) = 0`` (the row forces of
-  :func:`claspopt.sliding_clasp.discrete.row_forces`);
-* the axial forces at the guides: the guide's force on A's end node ``R = grad E - row
-  forces`` there, along the outward guide direction, is ``t0`` at the low end and ``K t0`` at
-  the high end (the guide takes the transverse force and the moment, no axial force);
+* ``ell = L f`` (A's reference segment lengths, copies of ``L``:
+  :class:`claspopt.sliding_clasp.discrete.Symbols`);
+* equilibrium of every node of A and every interior node of B, divided by ``t0``:
+  ``grad_x E(A, B, L) - t0 (J_gap^T p + friction(f)) - R = 0`` (``R`` only at A's ends; the
+  row forces of :func:`claspopt.sliding_clasp.discrete.row_forces`), as sums of local terms
+  whose derivatives are assembled term by term (:mod:`claspopt.sliding_clasp.families`);
+* the axial forces at the guides: the guide's force ``R`` on A's end node along the outward
+  guide direction is ``1`` (``t0``) at the low end and ``K`` at the high end (the guide takes
+  the transverse force and the moment, no axial force);
 * gaps ``>= 0``; the cone ``mu p - f >= 0``, ``mu p + f >= 0`` (with ``mu = 0`` the friction
   variables are fixed at 0 and the cone rows freed).
 
@@ -33,7 +35,7 @@ import numpy as np
 
 from ..elastic.nlp3d_model import Pairs3D
 from ..numerics.ipopt import ipopt_options, warm_start_options
-from .discrete import Geometry, Symbols, energy, gather, gather_numeric, row_gaps
+from .discrete import Geometry, Symbols, energy, gather, row_gaps
 from .families import equilibrium_families
 from .vector_rows import derivative_functions, summed_rows
 
@@ -51,28 +53,31 @@ class MaxTension:
         sym = Symbols.make(geo)
         K = ca.SX.sym("K")
         p, f = ca.SX.sym("p", m), ca.SX.sym("f", m)
-        Z = ca.SX.sym("Z", 9, m)
         R, ell_B = ca.SX.sym("R", 6), ca.SX.sym("ell_B", nB)
         t0, mu, rho = ca.SX.sym("t0"), ca.SX.sym("mu"), ca.SX.sym("rho")
-        x = ca.vertcat(sym.x, sym.L, K, p, f, ca.vec(Z), sym.ell, R, ell_B)
+        x = ca.vertcat(sym.x, sym.L, K, p, f, sym.ell, R, ell_B)
         par = ca.vertcat(t0, mu, rho)
-        self.n_pos = 3 * (nA + nB + 2)
-        self.i_R = self.n_pos + 2 + 11 * m + nA
-        self.i_ell_B = self.i_R + 6
-        self.i_eq = 9 * m + nA
-        self.n_eq = self.i_eq + 3 * (nA + 1) + 3 * (nB - 1) + 2
-        self.families = equilibrium_families(geo, pairs, self.i_eq, self.i_R)
-        eq = summed_rows(x, par, self.families, self.i_eq, 3 * (nA + nB))
+        self.n_pos = k = 3 * (nA + nB + 2)
+        n_rows = 3 * (nA + nB)
+        self.lay = lay = {"p": k + 2, "f": k + 2 + m, "ell_A": k + 2 + 2 * m,
+                          "R": k + 2 + 2 * m + nA, "ell_B": k + 8 + 2 * m + nA,
+                          "eq": nA, "gap": nA + n_rows + 2}
+        self.i_ell_B = lay["ell_B"]
+        self.n_eq = lay["gap"]
+        self.families, objective = equilibrium_families(geo, pairs, lay)
+        eq = summed_rows(x, par, self.families, nA, n_rows)
+        gap = summed_rows(x, par, self.families, lay["gap"], m)
+        penalty = summed_rows(x, par, objective, 0, 1) if m else 0
         up0 = -np.asarray(geo.tangents_A[0], dtype=float)
         up1 = np.asarray(geo.tangents_A[1], dtype=float)
         axial = ca.vertcat(ca.dot(R[0:3], ca.DM(up0)) - 1.0, ca.dot(R[3:6], ca.DM(up1)) - K)
-        gap, tpar = row_gaps(Z)
-        g = ca.vertcat(ca.vec(Z - gather(sym.A, sym.B, pairs)), sym.length_rows(geo), eq,
-                       axial, gap, mu * p - f, mu * p + f)
-        self.nlp = {"x": x, "p": par, "f": -K + rho * ca.dot(p, gap), "g": g}
+        g = ca.vertcat(sym.length_rows(geo), eq, axial, gap, mu * p - f, mu * p + f)
+        self.nlp = {"x": x, "p": par, "f": -K + penalty, "g": g}
+        self._objective, self._f_rest = objective, -K
         self.n_x, self.n_g = int(x.numel()), int(g.numel())
         interior = np.r_[3:3 * nA, 3 * (nA + 1):3 * (nA + nB)]
         stored = energy(geo, sym)
+        _, tpar = row_gaps(gather(sym.A, sym.B, pairs)) if m else (None, ca.SX(0, 1))
         self._parts = ca.Function("parts", [x, par], [gap, tpar, eq[interior.tolist()],
                                                       stored])
         self._solvers: dict[bool, Any] = {}
@@ -86,7 +91,7 @@ class MaxTension:
             if self._derivatives is None:  # shared by the cold and the warm solver
                 self._derivatives = derivative_functions(
                     self.nlp["x"], self.nlp["p"], self.nlp["f"], self.nlp["g"],
-                    self.families)
+                    self.families, self._objective, self._f_rest)
             opts.update(self._derivatives)
             self._solvers[warm] = ca.nlpsol("sliding_clasp", "ipopt", self.nlp, opts)
         return self._solvers[warm]
@@ -95,12 +100,11 @@ class MaxTension:
     def pack(self, state: dict[str, Any], K: float, p: np.ndarray, f: np.ndarray
              ) -> np.ndarray:
         """The decision vector of a state (``A``, ``B``, ``L``), ``K`` and the row forces."""
-        Z = gather_numeric(state["A"], state["B"], self.pairs)
         up0 = -np.asarray(self.geo.tangents_A[0], dtype=float)
         up1 = np.asarray(self.geo.tangents_A[1], dtype=float)
         return np.concatenate([np.asarray(state["A"]).ravel(), np.asarray(state["B"]).ravel(),
-                               [state["L"], K], p, f, Z.ravel(order="F"),
-                               state["L"] * self.geo.frac_A, up0, K * up1, self.geo.h_B])
+                               [state["L"], K], p, f, state["L"] * self.geo.frac_A, up0,
+                               K * up1, self.geo.h_B])
 
     def unpack(self, x: np.ndarray) -> dict[str, Any]:
         """Positions (``A``, ``B``: nodes x 3), ``L``, ``K``, ``p``, ``f`` (scaled by t0)."""

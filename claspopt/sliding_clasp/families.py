@@ -134,14 +134,46 @@ def contact_families(idx: np.ndarray, nodes: np.ndarray, sign: float,
     return [_family(term_function("contact", sign=sign), idx, nodes, row_of)]
 
 
-def equilibrium_families(geo: Any, pairs: Any, i_eq: int, i_R: int) -> list[VectorFamily]:
-    """All families of the equilibrium rows of :class:`~claspopt.sliding_clasp.equilibrium.
-    MaxTension` (its decision-vector layout): rows ``i_eq + 3 k + c`` for A's nodes
-    ``k = 0 .. n_A``, then B's interior nodes; A's end rows also take ``-R`` (the guides'
-    forces, variables at ``i_R``)."""
+def _gap_functions() -> tuple[ca.Function, ca.Function]:
+    """``(P, Q0, Q1) -> gap`` and ``(P, Q0, Q1, p) -> rho p gap`` (the penalty term)."""
+    if "gap" not in _CACHE:
+        b, q, par = ca.SX.sym("b", 9), ca.SX.sym("q"), ca.SX.sym("par", N_PAR)
+        d2, _ = point_segment_3d(_col(b[0:3]), _col(b[3:6]), _col(b[6:9]))
+        gap = ca.sqrt(d2) - 1.0
+        _CACHE["gap"] = ca.Function("gap", [b, par], [gap])
+        _CACHE["penalty"] = ca.Function("penalty", [ca.vertcat(b, q), par],
+                                        [par[2] * q * gap])
+    return _CACHE["gap"], _CACHE["penalty"]
+
+
+def row_nodes(geo: Any, pairs: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Per contact row (A's nodes first): the global node numbers (A ``0..n_A``, B after)
+    of its node and its segment's two nodes, and of A's two nodes that give its tangent."""
+    nA = geo.n[0]
+    nodes, tau = [], []
+    if pairs.a_nodes:  # node i of A, segment j of B; A's tangent from nodes i -+ 1
+        i, j = (np.asarray(v, dtype=np.int64) for v in zip(*pairs.a_nodes, strict=True))
+        nodes.append(np.stack([i, nA + 1 + j, nA + 2 + j], axis=1))
+        tau.append(np.stack([i - 1, i + 1], axis=1))
+    if pairs.b_nodes:  # node i of B, segment j of A
+        i, j = (np.asarray(v, dtype=np.int64) for v in zip(*pairs.b_nodes, strict=True))
+        nodes.append(np.stack([nA + 1 + i, j, j + 1], axis=1))
+        tau.append(np.stack([j, j + 1], axis=1))
+    if not nodes:
+        return np.zeros((0, 3), dtype=np.int64), np.zeros((0, 2), dtype=np.int64)
+    return np.vstack(nodes), np.vstack(tau)
+
+
+def equilibrium_families(geo: Any, pairs: Any, lay: dict[str, int]
+                         ) -> tuple[list[VectorFamily], list[VectorFamily]]:
+    """The row families of :class:`~claspopt.sliding_clasp.equilibrium.MaxTension` (its
+    layout ``lay``: first positions of ``p``, ``f``, ``ell_A``, ``R``, ``ell_B`` in ``x`` and
+    of the rows ``eq``, ``gap`` in ``g``) and its objective's penalty family. Equilibrium rows
+    ``eq + 3 k + c`` for A's nodes ``k = 0 .. n_A``, then B's interior nodes; A's end rows also
+    take ``-R`` (the guides' forces)."""
     nA, nB = geo.n
-    m = len(pairs.a_nodes) + len(pairs.b_nodes)
-    n_pos = 3 * (nA + nB + 2)
+    na = len(pairs.a_nodes)
+    i_eq = lay["eq"]
 
     def row_of(nodes: np.ndarray, c: int) -> np.ndarray:
         b = nodes - (nA + 1)
@@ -150,27 +182,27 @@ def equilibrium_families(geo: Any, pairs: Any, i_eq: int, i_R: int) -> list[Vect
                                  -1))
 
     glob = 3 * np.arange(nA + nB + 2)[:, None] + np.arange(3)[None, :]
-    ell_A = n_pos + 2 + 11 * m + np.arange(nA)
-    out = energy_families(glob[:nA + 1], ell_A, 1.0, geo.bending, geo.tangents_A,
-                          lambda k, c: row_of(k, c))
-    out += energy_families(glob[nA + 1:], i_R + 6 + np.arange(nB), geo.ratio_B, geo.bending,
-                           geo.tangents_B, lambda k, c: row_of(k + nA + 1, c))
-    for side, rows, sign in ((0, pairs.a_nodes, 1.0), (1, pairs.b_nodes, -1.0)):
-        if not rows:
-            continue
-        r = np.arange(len(rows)) + (0 if side == 0 else len(pairs.a_nodes))
-        i, j = (np.asarray(v, dtype=np.int64) for v in zip(*rows, strict=True))
-        z = n_pos + 2 + 2 * m + 9 * r[:, None] + np.arange(9)[None, :]
-        pf = np.stack([n_pos + 2 + r, n_pos + 2 + m + r], axis=1)
-        if side == 0:  # node i of A, segment j of B; A's tangent from nodes i -+ 1
-            nodes = np.stack([i, nA + 1 + j, nA + 2 + j], axis=1)
-            tau = np.hstack([glob[i - 1], glob[i + 1]])
-        else:  # node i of B, segment j of A
-            nodes = np.stack([nA + 1 + i, j, j + 1], axis=1)
-            tau = np.hstack([glob[j], glob[j + 1]])
-        out += contact_families(np.hstack([z, pf, tau]), nodes, sign, row_of)
+    out = energy_families(glob[:nA + 1], lay["ell_A"] + np.arange(nA), 1.0, geo.bending,
+                          geo.tangents_A, lambda k, c: row_of(k, c))
+    out += energy_families(glob[nA + 1:], lay["ell_B"] + np.arange(nB), geo.ratio_B,
+                           geo.bending, geo.tangents_B, lambda k, c: row_of(k + nA + 1, c))
+    nodes, tau = row_nodes(geo, pairs)
+    m = len(nodes)
+    pts = glob[nodes].reshape(m, 9)
+    r = np.arange(m)
+    pf = np.stack([lay["p"] + r, lay["f"] + r], axis=1)
+    args = np.hstack([pts, pf, glob[tau].reshape(m, 6)])
+    for sel, sign in ((r < na, 1.0), (r >= na, -1.0)):
+        if np.any(sel):
+            out += contact_families(args[sel], nodes[sel], sign, row_of)
     a = ca.SX.sym("a", 1)
     minus = ca.Function("minus_R", [a, ca.SX.sym("par", N_PAR)], [-a])
     ends = np.r_[i_eq + np.arange(3), i_eq + 3 * nA + np.arange(3)]
-    out.append(VectorFamily(minus, (i_R + np.arange(6))[:, None], ends[:, None]))
-    return out
+    out.append(VectorFamily(minus, (lay["R"] + np.arange(6))[:, None], ends[:, None]))
+    gap, penalty = _gap_functions()
+    objective = []
+    if m:
+        out.append(VectorFamily(gap, pts, (lay["gap"] + r)[:, None]))
+        objective.append(VectorFamily(penalty, np.hstack([pts, pf[:, :1]]),
+                                      np.zeros((m, 1), dtype=np.int64)))
+    return out, objective

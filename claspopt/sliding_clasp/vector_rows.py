@@ -65,7 +65,7 @@ def summed_rows(x: ca.SX, p: ca.SX, families: Sequence[VectorFamily], first: int
             continue
         vals = ca.vec(fam.values(x, p))
         r = fam.rows.ravel()  # vec of the k_out x n values: e * k_out + o
-        keep = np.nonzero(r >= 0)[0]
+        keep = np.nonzero((r >= first) & (r < first + n_rows))[0]
         S = ca.DM(ca.Sparsity.triplet(n_rows, int(vals.numel()), (r[keep] - first).tolist(),
                                       keep.tolist()), 1.0)
         total = total + ca.mtimes(S, vals)
@@ -86,10 +86,31 @@ def _one(fam: VectorFamily) -> tuple[ca.Function, ca.Function, np.ndarray, np.nd
             ti, tj)
 
 
+def _family_hessian(fam: VectorFamily, X: ca.MX, Pm: ca.MX, W: ca.MX, nx: int) -> ca.MX:
+    """The Hessians of ``w_e . v_e`` (``W``: k_out x n weights) summed into the upper
+    triangle of the ``nx x nx`` matrix."""
+    _, fh, ti, tj = _one(fam)
+    k = fam.idx.shape[1]
+    args = ca.reshape(X[fam.idx.ravel().tolist()], k, fam.n)
+    vals = ca.vec(fh.map(fam.n)(args, Pm, W))
+    r, c = fam.idx[:, ti], fam.idx[:, tj]
+    # a local off-diagonal pair on one variable (a repeated index) is both (i, j) and (j, i)
+    # of the local Hessian on the global diagonal: it counts twice there
+    twice = np.where((r == c) & (ti != tj)[None, :], 2.0, 1.0)
+    return _scatter_mx(vals, np.minimum(r, c).ravel(), np.maximum(r, c).ravel(), (nx, nx),
+                       twice.ravel())
+
+
 def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
-                         families: Sequence[VectorFamily]) -> dict[str, ca.Function]:
+                         families: Sequence[VectorFamily],
+                         objective: Sequence[VectorFamily] = (), f_rest: ca.SX | None = None
+                         ) -> dict[str, ca.Function]:
     """``{"jac_g": ..., "hess_lag": ...}`` for ``nlpsol`` (CasADi's signatures
-    ``(x, p) -> (g, jac_g_x)`` and ``(x, p, lam_f, lam_g) -> triu_hess_gamma_x_x``)."""
+    ``(x, p) -> (g, jac_g_x)`` and ``(x, p, lam_f, lam_g) -> triu_hess_gamma_x_x``).
+    ``objective``: scalar families whose terms sum with ``f_rest`` to ``f`` (their ``rows``
+    unused; Hessians weighted by ``lam_f``)."""
+    if objective and f_rest is None:
+        raise ValueError("f_rest: required with objective families (f without their terms)")
     nx, n_g = int(x.numel()), int(g.numel())
     fams = [fam for fam in families if fam.n]
     taken = np.zeros(n_g, dtype=bool)
@@ -99,8 +120,8 @@ def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
     g_plain = g[plain.tolist()]
     lam_f_s, lam_plain = ca.SX.sym("lam_f"), ca.SX.sym("lam_plain", plain.size)
     plain_hess = ca.Function("plain_hess", [x, p, lam_f_s, lam_plain],
-                             [ca.triu(ca.hessian(lam_f_s * f + ca.dot(lam_plain, g_plain),
-                                                 x)[0])])
+                             [ca.triu(ca.hessian(lam_f_s * (f if f_rest is None else f_rest)
+                                                 + ca.dot(lam_plain, g_plain), x)[0])])
     plain_jac = ca.Function("plain_jac", [x, p], [ca.jacobian(g_plain, x), g])
     X, Pm = ca.MX.sym("x", nx), ca.MX.sym("p", p.sparsity())
     LF, LG = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", n_g)
@@ -110,17 +131,15 @@ def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
                 1.0)
     jac = ca.mtimes(put, jac_plain)
     LGz = ca.vertcat(LG, 0.0)  # row -1: weight 0
+    for fam in (ob for ob in objective if ob.n):
+        hess = hess + _family_hessian(fam, X, Pm, ca.repmat(LF, 1, fam.n), nx)
     for fam in fams:
-        fj, fh, ti, tj = _one(fam)
+        fj = _one(fam)[0]
         k, k_out = fam.idx.shape[1], fam.rows.shape[1]
         args = ca.reshape(X[fam.idx.ravel().tolist()], k, fam.n)
         rows = np.where(fam.rows >= 0, fam.rows, n_g)
         W = ca.reshape(LGz[rows.ravel().tolist()], k_out, fam.n)
-        vals = ca.vec(fh.map(fam.n)(args, Pm, W))
-        r, c = fam.idx[:, ti], fam.idx[:, tj]
-        twice = np.where((r == c) & (ti != tj)[None, :], 2.0, 1.0)
-        hess = hess + _scatter_mx(vals, np.minimum(r, c).ravel(), np.maximum(r, c).ravel(),
-                                  (nx, nx), twice.ravel())
+        hess = hess + _family_hessian(fam, X, Pm, W, nx)
         jv = ca.vec(fj.map(fam.n)(args, Pm))
         e, cc, o = np.meshgrid(np.arange(fam.n), np.arange(k), np.arange(k_out), indexing="ij")
         src = (e * k * k_out + cc * k_out + o).ravel()
