@@ -45,8 +45,9 @@ __all__ = ["MaxTension"]
 class MaxTension:
     """The built NLP of one row set (module docstring)."""
 
-    def __init__(self, geo: Geometry, pairs: Pairs3D, tol: float, max_iter: int) -> None:
-        self.geo, self.pairs = geo, pairs
+    def __init__(self, geo: Geometry, pairs: Pairs3D, tol: float, max_iter: int,
+                 rowwise: bool = True) -> None:
+        self.geo, self.pairs, self.rowwise = geo, pairs, rowwise
         self.tol, self.max_iter = tol, max_iter
         nA, nB = geo.n
         self.rows = m = len(pairs.a_nodes) + len(pairs.b_nodes)
@@ -88,11 +89,12 @@ class MaxTension:
         if warm not in self._solvers:
             extra = warm_start_options(1e-8) if warm else {}
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter, **extra)
-            if self._derivatives is None:  # shared by the cold and the warm solver
+            if self.rowwise and self._derivatives is None:  # shared: cold and warm solver
                 self._derivatives = derivative_functions(
                     self.nlp["x"], self.nlp["p"], self.nlp["f"], self.nlp["g"],
                     self.families, self._objective, self._f_rest)
-            opts.update(self._derivatives)
+            if self.rowwise:  # else CasADi's own derivatives of the same f and g (bench)
+                opts.update(self._derivatives)
             self._solvers[warm] = ca.nlpsol("sliding_clasp", "ipopt", self.nlp, opts)
         return self._solvers[warm]
 
@@ -105,6 +107,31 @@ class MaxTension:
         return np.concatenate([np.asarray(state["A"]).ravel(), np.asarray(state["B"]).ravel(),
                                [state["L"], K], p, f, state["L"] * self.geo.frac_A, up0,
                                K * up1, self.geo.h_B])
+
+    def carry(self, old: MaxTension, x: np.ndarray, lam_x: np.ndarray, lam_g: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A primal-dual point of ``old`` (another row set of the same geometry) carried to
+        this NLP's rows: shared rows keep their values, new rows start at ``p = f = 0`` with
+        zero multipliers (a warm start after the rows grew)."""
+        index = {r: i for i, r in enumerate(old.pairs.a_nodes + old.pairs.b_nodes)}
+        take = np.array([index.get(r, -1) for r in self.pairs.a_nodes + self.pairs.b_nodes],
+                        dtype=np.int64)
+
+        def rows(v: np.ndarray, first: int, count: int) -> list[np.ndarray]:
+            out = []
+            for b in range(count):
+                block = v[first + b * old.rows:first + (b + 1) * old.rows]
+                out.append(np.where(take >= 0, block[np.maximum(take, 0)], 0.0))
+            return out
+
+        k = self.n_pos + 2
+        tail = old.lay["ell_A"]
+
+        def primal(v: np.ndarray) -> np.ndarray:
+            return np.concatenate([v[:k], *rows(v, k, 2), v[tail:]])
+
+        g0 = old.lay["gap"]
+        return primal(x), primal(lam_x), np.concatenate([lam_g[:g0], *rows(lam_g, g0, 3)])
 
     def unpack(self, x: np.ndarray) -> dict[str, Any]:
         """Positions (``A``, ``B``: nodes x 3), ``L``, ``K``, ``p``, ``f`` (scaled by t0)."""

@@ -24,7 +24,6 @@ from typing import Any
 
 import numpy as np
 
-from ..elastic.nlp3d_model import Pairs3D
 from ..elastic.nlp3d_solver import select_pairs_3d
 from ..numerics.ipopt import solve_checked
 from ..result import Result, SolverError, Status
@@ -50,12 +49,6 @@ def geometry(scene: Scene, mesh: float, L: float) -> Geometry:
                           p["x_A"])
 
 
-def _mapped(old: Pairs3D, new: Pairs3D, values: np.ndarray) -> np.ndarray:
-    """Row values of ``old`` carried to the rows of ``new`` (0 for new rows)."""
-    index = {r: i for i, r in enumerate(old.a_nodes + old.b_nodes)}
-    return np.array([values[index[r]] if r in index else 0.0 for r in new.a_nodes + new.b_nodes])
-
-
 def _on_box(x: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, k: int) -> bool:
     free = (ubx > lbx)[:k]
     return bool(np.any(free & ((x[:k] - lbx[:k] < 1e-6 * TRUST)
@@ -71,7 +64,7 @@ def _solve_mu(geo: Geometry, start: dict[str, Any], o: dict[str, Any], t0: float
     warm = start.get("x") is not None
     for _ in range(_ROUNDS + _RAISES):
         if pairs not in cache:
-            cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"])
+            cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"], o["rowwise"])
         nlp: MaxTension = cache[pairs]
         x0 = start["x"] if warm else nlp.pack(state, K, p, f)
         lbx, ubx, lbg, ubg = nlp.bounds(x0, TRUST, mu == 0.0)
@@ -91,10 +84,11 @@ def _solve_mu(geo: Geometry, start: dict[str, Any], o: dict[str, Any], t0: float
                "x": sol["x"], "lam_x": sol["lam_x"], "lam_g": sol["lam_g"], "rows": rows,
                "nlp": nlp, "iterations": iters, "rho": rho, "energy": float(rows["energy"][0])}
         if not pairs.covers(need) or boxed:
-            new = pairs.union(interior_pairs(select_pairs_3d(u, **BUILD), geo))
-            state, K, p, f = u, u["K"], _mapped(pairs, new, u["p"]), _mapped(pairs, new, u["f"])
-            pairs, warm = new, False
-            start = {"x": None}
+            pairs = pairs.union(interior_pairs(select_pairs_3d(u, **BUILD), geo))
+            if pairs not in cache:
+                cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"], o["rowwise"])
+            x, lam_x, lam_g = cache[pairs].carry(nlp, sol["x"], sol["lam_x"], sol["lam_g"])
+            start, warm = {"x": x, "lam_x": lam_x, "lam_g": lam_g}, True
             continue
         if comp <= COMPLEMENTARITY_TOL or rho >= o["penalty"] * 10 ** _RAISES:
             return out
@@ -126,6 +120,8 @@ def run(scene: Scene, mesh: float, t0s: Iterable[float] | None = None
             steps = [0.0] + ([mu * k / o["mu_steps"] for k in range(1, o["mu_steps"] + 1)]
                              if mu > 0 else [])
         else:
+            # cold from the previous load's state (a primal-dual warm start across loads
+            # measured worse: 60-200 iterations and at t0 = 0.06 a worse local maximum)
             cur, steps = {**prev, "x": None, "p": prev["p"] * prev_t0 / t0,
                           "f": prev["f"] * prev_t0 / t0}, [mu]
         for m in steps:

@@ -99,6 +99,9 @@ SLIDING_CLASP = ModelSpec(
               "fail with mesh_not_converged if K differs by more than mesh_rtol"),
         Param("mesh_rtol", float, 0.02, doc="relative tolerance of the two-mesh check of K",
               low=0.0, low_open=True),
+        Param("rowwise", bool, True, doc="derivatives of the equilibrium rows assembled term "
+              "by term (claspopt.sliding_clasp.vector_rows); false: CasADi's own derivatives "
+              "of the same NLP (the bench's baseline: 15-40 s per build)"),
         Param("l_A_start", float, 20.0, doc="rod A's length in the planar start (the "
               "elastic_clasp at the pulleys' h; 20: the paper's l_A)", low=1.0, high=1e4),
     )},
