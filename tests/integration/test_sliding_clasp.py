@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import pytest
+from scipy.integrate import quad
 
 from claspopt.api import solve
 from claspopt.scene import bundled_scenes, load_scene
@@ -68,20 +69,41 @@ def test_friction_raises_the_tension_and_pushes_rod_B_out_of_plane(clasp_conf1):
     assert v["pressure_liftoff"] > v["pressure_touchdown"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured: rod B rigid (stiffness_ratio_B = 1e4) and "
-                   "straight gives K = 2.05848 on mesh 0.2 and 2.05739 on mesh 0.1 against "
-                   "elastic_capstan's 2.01422 (n_intervals 32 and 64 agree to 1.5e-6): 2.1 % "
-                   "high, not closing with the mesh; the cause is not found")
-def test_rigid_straight_B_is_the_elastic_capstan(clasp_conf1):
-    """Rod B rigid and straight, rod A over vertical guides at x = +-1 (strands tangent to
-    the contact circle, wrap 180 deg): the elastic_capstan's rod over a rigid cylinder of
-    the same diameter with the same bending, stretching, mu and t0 (semi-infinite strands;
-    here ~10 D of strand, 9 boundary-layer lengths sqrt(B/T0)). Expected within 0.5 %."""
+def _tail_offset(phi: float, t: float, bending: float) -> float:
+    """Lateral distance from a free strand's end (tangent at ``phi`` from its load direction)
+    to its straight asymptote: the homoclinic tail of the extensible rod under the dead
+    load ``t`` (Hamiltonian ``B kappa^2/2 = t (1 - cos phi) + t^2 sin^2(phi)/2``, stretch
+    ``1 + t cos phi``), ``int (1 + t cos phi) sin phi / kappa dphi`` by quadrature (the
+    inextensible closed form is ``2 sqrt(B/t) sin(phi/2)``)."""
+    def kappa(a: float) -> float:
+        return math.sqrt(2 * (t * (1 - math.cos(a)) + t * t * math.sin(a) ** 2 / 2) / bending)
+    small = math.sqrt(bending / (t + t * t))  # the integrand's limit at phi = 0
+    return quad(lambda a: (1 + t * math.cos(a)) * math.sin(a) / kappa(a) if a > 0 else small,
+                0.0, abs(phi))[0]
+
+
+def test_rigid_straight_B_is_the_elastic_capstan():
+    """Rod B rigid (stiffness_ratio_B = 1e4) and straight, rod A over vertical guides: the
+    elastic_capstan's rod over a rigid cylinder of the same diameter (same bending,
+    stretching, mu, t0; semi-infinite strands). Like with like: the capstan's strands end on
+    straight asymptotes that are *not* tangent to the cylinder (the elastica's tails carry
+    them out by B/(T R) ~ 0.65 D at T0 and 0.33 D at T1), so the guides are put on those
+    asymptotes (w_A, x_A from the capstan's own solution and the tails' closed quadrature).
+    With the guides at x = -+1 instead (w_A = 2: strands tangent to B), the strands tilt
+    inwards over their 10 D, the wrap grows, and K was 2.1 % high (2.05848 on mesh 0.2,
+    2.05739 on 0.1; the old strict xfail). Measured with the guides on the asymptotes:
+    K = 2.011454 (mesh 0.2), 2.011445 (0.1) against 2.014220 / 2.015456 from two runs of the
+    capstan (its two local maxima of the penalised NLP: threaded or single-threaded BLAS;
+    its own two-mesh difference 5.5e-4): -0.14 % / -0.20 %, the mesh part 5e-6. Tolerance
+    0.5 %: the original one, a few times the capstan's own run-to-run spread."""
     cap = solve(load_scene({"model": "elastic_capstan", "method": "max_tension",
                             "effects": ["bending", "extensible"],
                             "params": {"t0": 0.05, "wrap_deg": 180.0, "mu": 0.32}}))
-    res = solve(_sliding(clasp_conf1.values["h"], ("friction", "bending", "extensible"),
-                         mesh=0.1, stiffness_ratio_B=1e4))
+    assert cap.success, cap.message
+    a, v, bbar = cap.arrays, cap.values, 1.0 / 16.0
+    low = a["y"][0] - _tail_offset(a["theta"][0], v["t0"], bbar)
+    high = a["y"][-1] + _tail_offset(a["theta"][-1] - math.pi, v["t1"], bbar)
+    res = solve(_sliding(10.217, ("friction", "bending", "extensible"),
+                         stiffness_ratio_B=1e4, w_A=high - low, x_A=(high + low) / 2))
     assert res.success, res.message
-    assert res.values["tension_ratio"] == pytest.approx(cap.values["tension_ratio"],
-                                                        rel=5e-3)
+    assert res.values["tension_ratio"] == pytest.approx(v["tension_ratio"], rel=5e-3)
