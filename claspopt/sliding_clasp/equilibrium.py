@@ -87,7 +87,9 @@ class MaxTension:
     def solver(self, warm: bool) -> Any:
         """The IPOPT ``nlpsol`` with cold or warm-start options (built on first use)."""
         if warm not in self._solvers:
-            extra = warm_start_options(1e-8) if warm else {}
+            # mu_init 1e-3: the warm starts (mu steps, penalty raises, grown rows) are not
+            # near the new optimum; 1e-8 took 2.2x the iterations (439 against 201, mesh 0.2)
+            extra = warm_start_options(1e-3) if warm else {}
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter, **extra)
             if self.rowwise and self._derivatives is None:  # shared: cold and warm solver
                 self._derivatives = derivative_functions(
