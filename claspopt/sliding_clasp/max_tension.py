@@ -6,9 +6,12 @@ both rods in 3D with Coulomb friction in the cone (CasADi + IPOPT; the NLP in
 Procedure: the frictionless start (:mod:`claspopt.sliding_clasp.start`); then the NLP at
 ``mu_k = mu k / mu_steps`` (k = 0..mu_steps, warm-started; with ``mu = 0`` or without effect
 ``friction`` only k = 0), each solve followed by the row and trust-box loop (rows the solution
-needs but the NLP lacks, or a node on the box: rebuild with the union and re-solve from the
-solution) and the penalty loop (weight x10, at most 3 times, while complementarity is
-violated). :func:`curve` continues in ``t0`` (warm-started from the previous point).
+needs but the NLP lacks, or a node on the box: rebuild with the union and re-solve, warm,
+from the solution carried to the new rows) and the penalty loop (weight x10, at most 3 times,
+while complementarity is violated). :func:`curve` continues in ``t0``: each load is a cold
+solve from the previous load's state (a primal-dual warm start across loads was measured
+worse). The NLP of one row set is built once (its derivatives term by term,
+:mod:`claspopt.sliding_clasp.families`) and cached for the whole run.
 
 Success requires the checks of :mod:`claspopt.sliding_clasp.outputs` and, with
 ``mesh_check``, K on the mesh twice as coarse within ``mesh_rtol``. Twist and the surface
