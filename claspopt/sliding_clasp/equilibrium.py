@@ -3,19 +3,21 @@ both discrete rods (:mod:`claspopt.sliding_clasp.discrete`) with friction in the
 
 Decision vector: the node positions of A and B (node by node), A's material length ``L``,
 ``K``, per contact row a normal force ``t0 p_i`` and a friction force ``t0 f_i`` (scaled by
-the dead load), then the rows' point copies ``Z`` (9 per row) and A's segment lengths.
-NLP parameters: ``t0``, ``mu``, the penalty weight ``rho``.
+the dead load), A's segment lengths, the guides' forces ``R`` (3 per end, over t0) and B's
+reference lengths (fixed by bounds). NLP parameters: ``t0``, ``mu``, the penalty weight
+``rho``.
 
 Constraints, in order:
 
-* ``Z = gather(A, B)`` (the copies) and ``ell = L f`` (A's reference segment lengths,
-  copies of ``L``: :class:`claspopt.sliding_clasp.discrete.Symbols`);
-* equilibrium of every interior node of A and B, divided by ``t0``:
-  ``grad_x E(A, B, L) - t0 (J_gap^T p + friction(f)) = 0`` (the row forces of
-  :func:`claspopt.sliding_clasp.discrete.row_forces`);
-* the axial forces at the guides: the guide's force on A's end node ``R = grad E - row
-  forces`` there, along the outward guide direction, is ``t0`` at the low end and ``K t0`` at
-  the high end (the guide takes the transverse force and the moment, no axial force);
+* ``ell = L f`` (A's reference segment lengths, copies of ``L``:
+  :class:`claspopt.sliding_clasp.discrete.Symbols`);
+* equilibrium of every node of A and every interior node of B, divided by ``t0``:
+  ``grad_x E(A, B, L) - t0 (J_gap^T p + friction(f)) - R = 0`` (``R`` only at A's ends; the
+  row forces of :func:`claspopt.sliding_clasp.discrete.row_forces`), as sums of local terms
+  whose derivatives are assembled term by term (:mod:`claspopt.sliding_clasp.families`);
+* the axial forces at the guides: the guide's force ``R`` on A's end node along the outward
+  guide direction is ``1`` (``t0``) at the low end and ``K`` at the high end (the guide takes
+  the transverse force and the moment, no axial force);
 * gaps ``>= 0``; the cone ``mu p - f >= 0``, ``mu p + f >= 0`` (with ``mu = 0`` the friction
   variables are fixed at 0 and the cone rows freed).
 
@@ -33,7 +35,9 @@ import numpy as np
 
 from ..elastic.nlp3d_model import Pairs3D
 from ..numerics.ipopt import ipopt_options, warm_start_options
-from .discrete import Geometry, Symbols, energy, gather, gather_numeric, row_forces, row_gaps
+from .discrete import Geometry, Symbols, energy, gather, row_gaps
+from .families import equilibrium_families
+from .vector_rows import derivative_functions, summed_rows
 
 __all__ = ["MaxTension"]
 
@@ -41,54 +45,95 @@ __all__ = ["MaxTension"]
 class MaxTension:
     """The built NLP of one row set (module docstring)."""
 
-    def __init__(self, geo: Geometry, pairs: Pairs3D, tol: float, max_iter: int) -> None:
-        self.geo, self.pairs = geo, pairs
+    def __init__(self, geo: Geometry, pairs: Pairs3D, tol: float, max_iter: int,
+                 rowwise: bool = True) -> None:
+        self.geo, self.pairs, self.rowwise = geo, pairs, rowwise
         self.tol, self.max_iter = tol, max_iter
         nA, nB = geo.n
         self.rows = m = len(pairs.a_nodes) + len(pairs.b_nodes)
         sym = Symbols.make(geo)
         K = ca.SX.sym("K")
         p, f = ca.SX.sym("p", m), ca.SX.sym("f", m)
-        Z = ca.SX.sym("Z", 9, m)
+        R, ell_B = ca.SX.sym("R", 6), ca.SX.sym("ell_B", nB)
         t0, mu, rho = ca.SX.sym("t0"), ca.SX.sym("mu"), ca.SX.sym("rho")
-        x = ca.vertcat(sym.x, sym.L, K, p, f, ca.vec(Z), sym.ell)
-        self.n_pos = 3 * (nA + nB + 2)
-        stored = energy(geo, sym)
-        resid = (ca.gradient(stored, sym.x)
-                 - t0 * row_forces(geo, sym, Z, pairs, p, f)) / t0
-        interior = [3 * k + c for k in range(1, nA) for c in range(3)]
-        interior += [3 * (nA + 1 + k) + c for k in range(1, nB) for c in range(3)]
+        x = ca.vertcat(sym.x, sym.L, K, p, f, sym.ell, R, ell_B)
+        par = ca.vertcat(t0, mu, rho)
+        self.n_pos = k = 3 * (nA + nB + 2)
+        n_rows = 3 * (nA + nB)
+        self.lay = lay = {"p": k + 2, "f": k + 2 + m, "ell_A": k + 2 + 2 * m,
+                          "R": k + 2 + 2 * m + nA, "ell_B": k + 8 + 2 * m + nA,
+                          "eq": nA, "gap": nA + n_rows + 2}
+        self.i_ell_B = lay["ell_B"]
+        self.n_eq = lay["gap"]
+        self.families, objective = equilibrium_families(geo, pairs, lay)
+        eq = summed_rows(x, par, self.families, nA, n_rows)
+        gap = summed_rows(x, par, self.families, lay["gap"], m)
+        penalty = summed_rows(x, par, objective, 0, 1) if m else 0
         up0 = -np.asarray(geo.tangents_A[0], dtype=float)
         up1 = np.asarray(geo.tangents_A[1], dtype=float)
-        axial = ca.vertcat(ca.dot(resid[0:3], ca.DM(up0)) - 1.0,
-                           ca.dot(resid[3 * nA:3 * nA + 3], ca.DM(up1)) - K)
-        gap, tpar = row_gaps(Z)
-        g = ca.vertcat(ca.vec(Z - gather(sym.A, sym.B, pairs)), sym.length_rows(geo),
-                       resid[interior], axial, gap, mu * p - f, mu * p + f)
-        self.n_eq = 9 * m + nA + len(interior) + 2
-        self.nlp = {"x": x, "p": ca.vertcat(t0, mu, rho), "f": -K + rho * ca.dot(p, gap),
-                    "g": g}
+        axial = ca.vertcat(ca.dot(R[0:3], ca.DM(up0)) - 1.0, ca.dot(R[3:6], ca.DM(up1)) - K)
+        g = ca.vertcat(sym.length_rows(geo), eq, axial, gap, mu * p - f, mu * p + f)
+        self.nlp = {"x": x, "p": par, "f": -K + penalty, "g": g}
+        self._objective, self._f_rest = objective, -K
         self.n_x, self.n_g = int(x.numel()), int(g.numel())
-        self._parts = ca.Function("parts", [x, self.nlp["p"]], [gap, tpar, resid[interior], stored])
+        interior = np.r_[3:3 * nA, 3 * (nA + 1):3 * (nA + nB)]
+        stored = energy(geo, sym)
+        _, tpar = row_gaps(gather(sym.A, sym.B, pairs)) if m else (None, ca.SX(0, 1))
+        self._parts = ca.Function("parts", [x, par], [gap, tpar, eq[interior.tolist()],
+                                                      stored])
         self._solvers: dict[bool, Any] = {}
+        self._derivatives: dict[str, Any] | None = None
 
     def solver(self, warm: bool) -> Any:
         """The IPOPT ``nlpsol`` with cold or warm-start options (built on first use)."""
         if warm not in self._solvers:
-            extra = warm_start_options(1e-8) if warm else {}
-            self._solvers[warm] = ca.nlpsol(
-                "sliding_clasp", "ipopt", self.nlp,
-                ipopt_options(tol=self.tol, max_iter=self.max_iter, **extra))
+            # mu_init 1e-3: the warm starts (mu steps, penalty raises, grown rows) are not
+            # near the new optimum; 1e-8 took 2.2x the iterations (439 against 201, mesh 0.2)
+            extra = warm_start_options(1e-3) if warm else {}
+            opts = ipopt_options(tol=self.tol, max_iter=self.max_iter, **extra)
+            if self.rowwise and self._derivatives is None:  # shared: cold and warm solver
+                self._derivatives = derivative_functions(
+                    self.nlp["x"], self.nlp["p"], self.nlp["f"], self.nlp["g"],
+                    self.families, self._objective, self._f_rest)
+            if self.rowwise:  # else CasADi's own derivatives of the same f and g (bench)
+                opts.update(self._derivatives)
+            self._solvers[warm] = ca.nlpsol("sliding_clasp", "ipopt", self.nlp, opts)
         return self._solvers[warm]
 
     # -- layout ----------------------------------------------------------------------------
     def pack(self, state: dict[str, Any], K: float, p: np.ndarray, f: np.ndarray
              ) -> np.ndarray:
         """The decision vector of a state (``A``, ``B``, ``L``), ``K`` and the row forces."""
-        Z = gather_numeric(state["A"], state["B"], self.pairs)
+        up0 = -np.asarray(self.geo.tangents_A[0], dtype=float)
+        up1 = np.asarray(self.geo.tangents_A[1], dtype=float)
         return np.concatenate([np.asarray(state["A"]).ravel(), np.asarray(state["B"]).ravel(),
-                               [state["L"], K], p, f, Z.ravel(order="F"),
-                               state["L"] * self.geo.frac_A])
+                               [state["L"], K], p, f, state["L"] * self.geo.frac_A, up0,
+                               K * up1, self.geo.h_B])
+
+    def carry(self, old: MaxTension, x: np.ndarray, lam_x: np.ndarray, lam_g: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A primal-dual point of ``old`` (another row set of the same geometry) carried to
+        this NLP's rows: shared rows keep their values, new rows start at ``p = f = 0`` with
+        zero multipliers (a warm start after the rows grew)."""
+        index = {r: i for i, r in enumerate(old.pairs.a_nodes + old.pairs.b_nodes)}
+        take = np.array([index.get(r, -1) for r in self.pairs.a_nodes + self.pairs.b_nodes],
+                        dtype=np.int64)
+
+        def rows(v: np.ndarray, first: int, count: int) -> list[np.ndarray]:
+            out = []
+            for b in range(count):
+                block = v[first + b * old.rows:first + (b + 1) * old.rows]
+                out.append(np.where(take >= 0, block[np.maximum(take, 0)], 0.0))
+            return out
+
+        k = self.n_pos + 2
+        tail = old.lay["ell_A"]
+
+        def primal(v: np.ndarray) -> np.ndarray:
+            return np.concatenate([v[:k], *rows(v, k, 2), v[tail:]])
+
+        g0 = old.lay["gap"]
+        return primal(x), primal(lam_x), np.concatenate([lam_g[:g0], *rows(lam_g, g0, 3)])
 
     def unpack(self, x: np.ndarray) -> dict[str, Any]:
         """Positions (``A``, ``B``: nodes x 3), ``L``, ``K``, ``p``, ``f`` (scaled by t0)."""
@@ -114,6 +159,7 @@ class MaxTension:
         lbx[k], ubx[k] = 0.5 * x0[k], 2.0 * x0[k]
         lbx[k + 1] = 0.0
         lbx[k + 2:k + 2 + m] = 0.0
+        lbx[self.i_ell_B:] = ubx[self.i_ell_B:] = geo.h_B
         if frictionless:
             lbx[k + 2 + m:k + 2 + 2 * m] = ubx[k + 2 + m:k + 2 + 2 * m] = 0.0
         lbg, ubg = np.zeros(self.n_g), np.zeros(self.n_g)
