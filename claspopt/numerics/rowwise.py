@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-__all__ = ["RowFamily", "rows", "derivative_functions"]
+__all__ = ["RowFamily", "rows", "derivative_functions", "scatter_mx"]
 
 
 @dataclass(frozen=True)
@@ -106,8 +106,8 @@ def _one_row(fam: RowFamily) -> tuple[ca.Function, ca.Function, np.ndarray, np.n
             ca.Function("row_hess", [a, p, lam], [lam * tri]), ti, tj)
 
 
-def _scatter_mx(values: ca.MX, r: np.ndarray, c: np.ndarray, shape: tuple[int, int],
-                weight: np.ndarray | None = None, src: np.ndarray | None = None) -> ca.MX:
+def scatter_mx(values: ca.MX, r: np.ndarray, c: np.ndarray, shape: tuple[int, int],
+               weight: np.ndarray | None = None, src: np.ndarray | None = None) -> ca.MX:
     """The sparse matrix with ``weight[i] * values[src[i]]`` added at ``(r[i], c[i])``
     (duplicates summed; weight 1 and ``src[i] = i`` by default): one constant sparse
     product."""
@@ -139,7 +139,7 @@ def _family_hessian(fam: RowFamily, tri: ca.Function, ti: np.ndarray, tj: np.nda
     # a local off-diagonal pair on one variable (a repeated index) is both (i, j) and (j, i)
     # of the local Hessian on the global diagonal: it counts twice there
     twice = np.where((r == c) & (ti != tj)[None, :], 2.0, 1.0)
-    return _scatter_mx(vals, np.minimum(r, c).ravel(), np.maximum(r, c).ravel(), (nx, nx),
+    return scatter_mx(vals, np.minimum(r, c).ravel(), np.maximum(r, c).ravel(), (nx, nx),
                        twice.ravel())
 
 
@@ -190,7 +190,7 @@ def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
         hess = hess + _family_hessian(fam, tri, ti, tj, X, Pm, ca.transpose(lam), nx)
         gvals = ca.vec(grad.map(fam.n)(args, Pm))
         src = (fam.of[:, None] * k + np.arange(k)[None, :]).ravel()
-        blocks.append(_scatter_mx(gvals, np.repeat(np.arange(n_rows), k),
+        blocks.append(scatter_mx(gvals, np.repeat(np.arange(n_rows), k),
                                   fam.idx[fam.of].ravel(), (n_rows, nx), src=src))
         order.append(fam.positions)
     # rows of the stacked blocks back to their places in g, summed where families share a

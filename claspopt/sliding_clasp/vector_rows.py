@@ -8,7 +8,7 @@ taken by families are the sums of their terms and have no other part. Per family
 evaluation's Jacobian ``dv/da`` and the Hessian of ``w . v`` (``w``: the multipliers of its
 rows) are derived once symbolically; the family's evaluations are ``map`` calls of these
 small functions, scattered into the global sparse matrices by constant matrices
-(:func:`claspopt.numerics.rowwise._scatter_mx`). With the scalar families of ``rowwise`` a
+(:func:`claspopt.numerics.rowwise.scatter_mx`). With the scalar families of ``rowwise`` a
 term with nine outputs (a vertex's bending force on its three nodes) needs nine Hessians of
 nine functions that share most of their work: 14 million instructions per Hessian
 evaluation for the sliding clasp at mesh 0.1 (here: one Hessian per term).
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..numerics.rowwise import _scatter_mx
+from ..numerics.rowwise import scatter_mx
 
 __all__ = ["VectorFamily", "summed_rows", "derivative_functions"]
 
@@ -97,7 +97,7 @@ def _family_hessian(fam: VectorFamily, X: ca.MX, Pm: ca.MX, W: ca.MX, nx: int) -
     # a local off-diagonal pair on one variable (a repeated index) is both (i, j) and (j, i)
     # of the local Hessian on the global diagonal: it counts twice there
     twice = np.where((r == c) & (ti != tj)[None, :], 2.0, 1.0)
-    return _scatter_mx(vals, np.minimum(r, c).ravel(), np.maximum(r, c).ravel(), (nx, nx),
+    return scatter_mx(vals, np.minimum(r, c).ravel(), np.maximum(r, c).ravel(), (nx, nx),
                        twice.ravel())
 
 
@@ -145,7 +145,7 @@ def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
         src = (e * k * k_out + cc * k_out + o).ravel()
         row = fam.rows[e.ravel(), o.ravel()]
         keep = row >= 0
-        jac = jac + _scatter_mx(jv, row[keep], fam.idx[e.ravel(), cc.ravel()][keep],
+        jac = jac + scatter_mx(jv, row[keep], fam.idx[e.ravel(), cc.ravel()][keep],
                                 (n_g, nx), src=src[keep])
     return {"jac_g": ca.Function("jac_g", [X, Pm], [g_all, jac], ["x", "p"],
                                  ["g", "jac_g_x"]),
