@@ -14,7 +14,7 @@ from ..benchcase import BenchSection, Column, Figure, Measured, Row
 from ..numerics.timing import median_time
 
 __all__ = ["BENCHES", "CASE", "CORNER_PAIRS", "closed_corners", "measure_convergence",
-           "measure_scaling", "measure_profiles", "measure_corners"]
+           "measure_scaling", "measure_profiles", "measure_corners", "CURVE_PAIRS"]
 
 CASE = (46.5, 27.0)
 BASE = {"model": "ideal_clasp", "params": {"theta_A_deg": CASE[0], "theta_B_deg": CASE[1]}}
@@ -163,35 +163,48 @@ def closed_corners(a: float, b: float) -> dict[str, float]:
     return out
 
 
+#: the hard pairs of issue 10 item 1, also measured with ``distance = "node_curve"``
+CURVE_PAIRS = ((100.0, 15.0), (46.5, 27.0), (10.0, 90.0), (20.0, 20.0))
+
+
+def _corner_series(a: float, b: float, mesh: str, distance: str, hs) -> list[Row]:
+    """The corner errors of one pair on one mesh kind and distance model over the meshes hs."""
+    import claspopt
+
+    exact = closed_corners(a, b)
+    rows, prev = [], None
+    for h in hs:
+        scene = {"model": "ideal_clasp", "method": "nlp",
+                 "params": {"theta_A_deg": a, "theta_B_deg": b},
+                 "options": {"nlp": {"mesh_size": h, "mesh": mesh, "distance": distance}}}
+        t = median_time(lambda sc=scene: claspopt.solve(sc, throw=False), repeat=1)
+        v = t.value.values
+        err = {k: abs(v[k] - x) / x for k, x in exact.items()}
+        worst = max(err, key=err.get)
+        rows.append({"pair": f"({a:g}, {b:g})", "mesh": mesh, "distance": distance,
+                     "mesh_size": h, "nodes": t.value.stats["levels"][-1]["nodes"],
+                     "worst": worst, "error": err[worst], "indicator": v["mesh_indicator"],
+                     "order": float(np.log2(prev / err[worst])) if prev else float("nan"),
+                     "status": str(t.value.status), "success": t.value.success,
+                     "errors": err, "wall_s": t.seconds})
+        prev = err[worst]
+    return rows
+
+
 def measure_corners(quick: bool) -> Measured:
     """Worst relative error of the eight corner values against the closed forms, its observed
     order between successive meshes, the two-mesh indicator, the status and the wall time, on
-    the graded (default) and the uniform mesh."""
-    import claspopt
-
+    the graded (default) and the uniform mesh with ``node_node``, and (full run) on the
+    graded mesh with ``node_curve`` for :data:`CURVE_PAIRS` up to h = 0.00625 (its build is
+    5-30x slower)."""
     pairs = CORNER_PAIRS[:2] if quick else CORNER_PAIRS
     hs = (0.0125, 0.00625) if quick else (0.0125, 0.00625, 0.003125)
     rows = []
     for a, b in pairs:
-        exact = closed_corners(a, b)
         for mesh in ("graded",) if quick else ("graded", "uniform"):
-            prev = None
-            for h in hs:
-                scene = {"model": "ideal_clasp", "method": "nlp",
-                         "params": {"theta_A_deg": a, "theta_B_deg": b},
-                         "options": {"nlp": {"mesh_size": h, "mesh": mesh}}}
-                t = median_time(lambda sc=scene: claspopt.solve(sc, throw=False), repeat=1)
-                v = t.value.values
-                err = {k: abs(v[k] - x) / x for k, x in exact.items()}
-                worst = max(err, key=err.get)
-                rows.append({"pair": f"({a:g}, {b:g})", "mesh": mesh, "mesh_size": h,
-                             "nodes": t.value.stats["levels"][-1]["nodes"], "worst": worst,
-                             "error": err[worst], "indicator": v["mesh_indicator"],
-                             "order": (float(np.log2(prev / err[worst])) if prev
-                                       else float("nan")),
-                             "status": str(t.value.status), "success": t.value.success,
-                             "errors": err, "wall_s": t.seconds})
-                prev = err[worst]
+            rows += _corner_series(a, b, mesh, "node_node", hs)
+    for a, b in () if quick else CURVE_PAIRS:
+        rows += _corner_series(a, b, "graded", "node_curve", (0.0125, 0.00625))
     return Measured(rows)
 
 
@@ -252,6 +265,7 @@ CORNERS = BenchSection(
           "the wall time of the whole coarse-to-fine solve; h/D is the largest segment, "
           "nodes the variables of the finest level.",
     columns=(Column("pair (deg)", "pair"), Column("mesh", "mesh"),
+             Column("distance", "distance"),
              Column("h/D", "mesh_size", "g"), Column("variables", "nodes"),
              Column("worst value", "worst"), Column("rel. error", "error", ".2e"),
              Column("order", "order", ".2f"), Column("indicator", "indicator", ".2e"),

@@ -35,6 +35,7 @@ from ..result import Result, SolverError, Status
 from ..scene import Scene
 from ..spec import SceneError
 from . import nlp_post as post
+from .nlp_curve import curve_feet
 from .nlp_mesh import corner_ratios, graded_segments
 from .nlp_model import Layout2D, Layout3D, Loads
 from .nlp_post import local_slope
@@ -69,6 +70,10 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict,
         loop did not settle the list ends with it (``settled = False``).
     """
     loads = Loads(theta_A, theta_B)
+    if opts["distance"] == "node_curve" and opts["variant"] == "3d":
+        raise SceneError("options.nlp.distance: got 'node_curve' with variant '3d', expected "
+                         "'node_node' or 'node_segment' (the C^1 curve rows are written for "
+                         "the planar half tubes)")
     graded = mesh_kind(opts) == "graded"
     Lay = Layout3D if opts["variant"] == "3d" else Layout2D
     h_fine = opts["mesh_size"]
@@ -82,14 +87,18 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict,
     x0 = initial_guess(lay, loads, perturb=opts["perturbation"], seed=opts["seed"])
     common = dict(distance=opts["distance"], window=opts["window"], effects=tuple(effects),
                   tol=opts["tol"])
-    level = solve_level(lay, loads, x0, band=0.5, **common)
+    # the coarse level from the hooked hairpins moves far: node-node rows there (the curve
+    # rows' closest points are re-solved to a fixed point, which needs a close start)
+    level = solve_level(lay, loads, x0, band=0.5, **{**common, "distance": (
+        "node_node" if common["distance"] == "node_curve" else common["distance"])})
     levels = [level]
     if k == 0 or not level.settled:
         return levels
     # trim the chains to the contact plus a margin: the strands beyond carry no information
     LA, LB = _touchdowns(level)
     nA, nB = (int(np.ceil((L + opts["strand_margin"]) / h0)) for L in (LA, LB))
-    ratios = corner_ratios(theta_A, theta_B, opts["grading_width"])
+    ratios = corner_ratios(theta_A, theta_B, opts["grading_width"],
+                           curve=opts["distance"] == "node_curve")
     for m in range(1, k + 1):
         h = h0 / 2**m
         if graded:  # corners at the apex and at the previous level's touch-down
@@ -157,15 +166,23 @@ def _halves(level: Level):
             np.add.at(FB, j, w)
         elif kind == "ab":
             i, j = arr[:, 0], arr[:, 1]
-            t = projection(arr, rA, rB)
-            pA, pB = rA[i], rB[j] + t[:, None] * (rB[j + 1] - rB[j])
+            if pr.curve:
+                _, t, pB = curve_feet(lay, x, arr, True)
+            else:
+                t = projection(arr, rA, rB)
+                pB = rB[j] + t[:, None] * (rB[j + 1] - rB[j])
+            pA = rA[i]
             np.add.at(FA, i, w)
             np.add.at(FB, j, w * (1 - t))
             np.add.at(FB, j + 1, w * t)
         else:
             j, i = arr[:, 0], arr[:, 1]
-            t = projection(arr, rB, rA)
-            pB, pA = rB[j], rA[i] + t[:, None] * (rA[i + 1] - rA[i])
+            if pr.curve:
+                _, t, pA = curve_feet(lay, x, arr, False)
+            else:
+                t = projection(arr, rB, rA)
+                pA = rA[i] + t[:, None] * (rA[i + 1] - rA[i])
+            pB = rB[j]
             np.add.at(FA, i, w * (1 - t))
             np.add.at(FA, i + 1, w * t)
             np.add.at(FB, j, w)
@@ -237,7 +254,7 @@ def level_values(level: Level, loads: Loads, rho: float, smoothing: float,
     SA, SB = (post.dual_cells(hh, len(r) - 1)[0] for hh, r in ((hA_, hA), (hB_, hB)))
     nodes = np.flatnonzero((F > 1e-4 * F.max()) & (SA <= LA + 1e-12))
     pA = np.abs(hA[nodes])
-    sB_raw = _nearest_on_polygon(pA, np.abs(hB), SB)
+    sB_raw = post.nearest_on_polygon(pA, np.abs(hB), SB)
     # the nearest point is ill-conditioned where the contact is conformal (the distance varies
     # only at second order along the partner): smooth the chord map like the profiles
     sB = local_slope(SA[nodes], sB_raw, SA[nodes], w, 0.0, LA, cusp_at_lo=True, value=True)
@@ -285,24 +302,6 @@ def _tube_values(tube: str, half: np.ndarray, hh, F: np.ndarray, L: float,
         f"_cum_s_{tube}": prof["cumulative_s"], f"_cum_{tube}": prof["cumulative_force"],
         f"_nodal_{tube}": F, f"_half_{tube}": half,
     }
-
-
-def _nearest_on_polygon(p: np.ndarray, r: np.ndarray, S: np.ndarray) -> np.ndarray:
-    """Arc length (node arc lengths S from r[0]) of the point of polygon r nearest to each p."""
-    from scipy.spatial import cKDTree
-
-    _, k = cKDTree(r).query(p)
-    best = np.full(len(p), np.inf)
-    s_out = np.zeros(len(p))
-    for j in (k - 1, k):
-        j = np.clip(j, 0, len(r) - 2)
-        a, e = r[j], r[j + 1] - r[j]
-        t = np.clip(np.sum((p - a) * e, 1) / np.sum(e * e, 1), 0, 1)
-        d = np.linalg.norm(p - a - t[:, None] * e, axis=1)
-        better = d < best
-        best = np.where(better, d, best)
-        s_out = np.where(better, S[j] + t * (S[j + 1] - S[j]), s_out)
-    return s_out
 
 
 def _stats(levels: list[Level], t0: float) -> dict:

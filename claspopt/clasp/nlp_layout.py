@@ -40,19 +40,22 @@ class Loads:
 @dataclass
 class Pairs:
     """Candidate contact pairs: ``nn`` (A node, B node), ``a_on_b`` (A node, B segment),
-    ``b_on_a`` (B node, A segment); each an integer array of shape (k, 2)."""
+    ``b_on_a`` (B node, A segment); each an integer array of shape (k, 2). ``curve``: the
+    segment pairs are against sample points of the other tube's C^1 curve, a third column
+    holding the sample (:mod:`claspopt.clasp.nlp_curve`), not the line of the segment."""
 
     nn: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), int))
     a_on_b: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), int))
     b_on_a: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), int))
+    curve: bool = False
 
     @property
     def count(self) -> int:
         return len(self.nn) + len(self.a_on_b) + len(self.b_on_a)
 
     def keys(self) -> list[tuple[int, int, int]]:
-        return [(k, int(i), int(j)) for k, arr in enumerate((self.nn, self.a_on_b, self.b_on_a))
-                for i, j in arr]
+        return [(k, *map(int, row)) for k, arr in enumerate((self.nn, self.a_on_b, self.b_on_a))
+                for row in arr]
 
 
 class Row(NamedTuple):

@@ -37,7 +37,8 @@ __all__ = ["corner_ratios", "graded_segments", "RHO_MIN"]
 RHO_MIN = 1e-3
 
 
-def corner_ratios(theta_A: float, theta_B: float, width: float) -> dict[str, tuple[float, float]]:
+def corner_ratios(theta_A: float, theta_B: float, width: float,
+                  curve: bool = False) -> dict[str, tuple[float, float]]:
     """Corner spacings relative to h, (apex, touch-down), of each half tube (angles in rad).
 
     A's apex and B's touch-down share their chords: there a unit of B's arc length carries
@@ -48,8 +49,15 @@ def corner_ratios(theta_A: float, theta_B: float, width: float) -> dict[str, tup
     """
     wa, wb = np.sin(theta_A / 2) ** 2, np.sin(theta_B / 2) ** 2
     tb = np.cos(theta_A / 2) / np.cos(theta_B / 2)
-    return {"A": (float(np.clip(tb * wb / width, RHO_MIN, 1.0)), 1.0),
-            "B": (float(np.clip(wa / tb / width, RHO_MIN, 1.0)), 1.0)}
+    fA, fB = tb * wb, wa / tb
+    rA, rB = (float(np.clip(f / width, RHO_MIN, 1.0)) for f in (fA, fB))
+    if not curve:
+        return {"A": (rA, 1.0), "B": (rB, 1.0)}
+    # node_curve: the partner's apex is held by this tube's touch-down nodes (their rows are
+    # the well-conditioned side), one of ours maps onto f of the partner's arc: two of ours
+    # per partner apex segment
+    return {"A": (rA, float(np.clip(rB / fB / 2, RHO_MIN, 1.0))),
+            "B": (rB, float(np.clip(rA / fA / 2, RHO_MIN, 1.0)))}
 
 
 def graded_segments(length: float, touchdown: float, ratios: tuple[float, float], h: float,

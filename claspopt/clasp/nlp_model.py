@@ -18,7 +18,10 @@ candidate pairs (``distance ** 2 >= 1``), one of
     |r_A,i − r_B,j| ≥ D between nodes (under-constrains: the polygons may overlap between nodes);
 ``node_segment``
     distance from every node to the segments of the other tube ≥ D (over-constrains: the chords
-    of a polygon lie on the concave side of the curve, where the contact is).
+    of a polygon lie on the concave side of the curve, where the contact is);
+``node_curve`` (planar only)
+    distance from a node to sample points of the other tube's C^1 (Hermite) curve ≥ D, on the
+    better-conditioned side of each chord (:mod:`claspopt.clasp.nlp_curve`).
 
 Two variants:
 

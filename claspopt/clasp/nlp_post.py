@@ -25,9 +25,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 __all__ = ["Chords", "segments", "dual_cells", "touchdown_arclength", "local_slope",
-           "half_profiles", "closed_contact"]
+           "half_profiles", "closed_contact", "nearest_on_polygon"]
 
 
 @dataclass
@@ -185,3 +186,19 @@ def closed_contact(s_A: np.ndarray, s_B: np.ndarray, pA: np.ndarray, pB: np.ndar
     pm = pA + rho * (pB * mz - pA)
     line = np.vstack([pp, mp[::-1], mm, pm[::-1], pp[:1]])
     return cs, line
+
+
+def nearest_on_polygon(p: np.ndarray, r: np.ndarray, S: np.ndarray) -> np.ndarray:
+    """Arc length (node arc lengths S from r[0]) of the point of polygon r nearest to each p."""
+    _, k = cKDTree(r).query(p)
+    best = np.full(len(p), np.inf)
+    s_out = np.zeros(len(p))
+    for j in (k - 1, k):
+        j = np.clip(j, 0, len(r) - 2)
+        a, e = r[j], r[j + 1] - r[j]
+        t = np.clip(np.sum((p - a) * e, 1) / np.sum(e * e, 1), 0, 1)
+        d = np.linalg.norm(p - a - t[:, None] * e, axis=1)
+        better = d < best
+        best = np.where(better, d, best)
+        s_out = np.where(better, S[j] + t * (S[j + 1] - S[j]), s_out)
+    return s_out

@@ -29,7 +29,11 @@ What is used instead
     ``1 − κ_B D`` of B's; the node–node lattice errors of B are amplified by about
     ``T_A / (T_B sin²(θ_B/2))`` (87 at (100°, 15°)) and the corner value is wrong on any mesh
     tried. :mod:`claspopt.clasp.nlp` detects that with its two-mesh check instead of reporting
-    it as converged.
+    it as converged. A smooth contact model (``distance = "node_curve"``, nodes against
+    samples of the other tube's C^1 curve, :mod:`claspopt.clasp.nlp_curve`: a lattice ripple
+    16 times smaller) did not help: at h = 0.00625 the worst corner value is 20.2 % off at
+    (100°, 15°) (node–node 10.7 %) and 5.1 % at (46.5°, 27°) (3.9 %), and the apex values stay
+    *low* in both models, so the lattice is not the main error.
 """
 
 from __future__ import annotations

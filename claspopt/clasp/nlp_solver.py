@@ -17,6 +17,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..numerics.ipopt import solve_checked, warm_start_options
+from .nlp_curve import SAMPLES
 from .nlp_model import Built, Layout2D, Layout3D, Loads, Pairs, build, nlp_terms
 
 __all__ = ["Level", "find_pairs", "initial_guess", "solve_level", "refine"]
@@ -76,6 +77,13 @@ def find_pairs(rA: np.ndarray, rB: np.ndarray, distance: str, radius: float, win
     nn = np.unique(nn, axis=0) if len(nn) else np.zeros((0, 2), int)
     if distance == "node_node":
         return Pairs(nn=nn)
+    if distance == "node_curve":  # the curve samples of the segments next to a partner
+        keep_A, keep_B = conditioned_side(rA, rB)
+        nn_rows = np.unique(extra, axis=0) if extra is not None and len(extra) else nn[:0]
+        return Pairs(nn=nn_rows,
+                     a_on_b=_samples(_segments_of(nn[keep_A[nn[:, 0]]], len(rB) - 1)),
+                     b_on_a=_samples(_segments_of(nn[keep_B[nn[:, 1]]][:, ::-1],
+                                                  len(rA) - 1)), curve=True)
     a_on_b = _interior(np.concatenate([nn, nn - [0, 1]]), rA, rB)
     b_on_a = _interior(np.concatenate([nn[:, ::-1], nn[:, ::-1] - [0, 1]]), rB, rA)
     if drop is not None:
@@ -85,6 +93,54 @@ def find_pairs(rA: np.ndarray, rB: np.ndarray, distance: str, radius: float, win
     # projects inside the segments next to its nearest partner, so they are redundant there
     nn_rows = np.unique(extra, axis=0) if extra is not None and len(extra) else nn[:0]
     return Pairs(nn=nn_rows, a_on_b=a_on_b, b_on_a=b_on_a)
+
+
+def _nodal_curvature(r: np.ndarray) -> np.ndarray:
+    """Turning angle over the dual cell at each node of a half tube from its apex (the apex:
+    twice its first segment's angle to the apex tangent, which is normal to x)."""
+    d = np.diff(r, axis=0)
+    seg = np.linalg.norm(d, axis=1)
+    t = d / seg[:, None]
+    turn = np.arccos(np.clip(np.sum(t[1:] * t[:-1], 1), -1, 1))
+    apex = 2 * np.arcsin(np.clip(abs(t[0, 0]), 0.0, 1.0))
+    cell = np.concatenate([[seg[0]], (seg[1:] + seg[:-1]) / 2, [seg[-1] / 2]])
+    return np.concatenate([[apex], turn, [0.0]]) / cell
+
+
+def conditioned_side(rA: np.ndarray, rB: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Which nodes get curve rows: per node the focal ratio ``q = κ_Q d_in`` against its
+    nearest partner node (κ_Q the partner's curvature, ``d_in`` the distance from the node's
+    projection on the partner's plane to the partner: the node is at the partner curve's
+    centre of curvature when q = 1, where its distance to the curve is flat and the rows are
+    degenerate); a node keeps its rows if its q is below its partner's.
+
+    At A's apex q_A → κ_B(L_B) D = 1 (the focal point of B's touch-down arc) while B's
+    touch-down nodes project onto A's apex (q_B → 0): there B's nodes carry the rows; at the
+    other corner the roles swap. The two families meet at the chord where the ratios agree.
+    """
+    kA, kB = _nodal_curvature(rA), _nodal_curvature(rB)
+    jB = cKDTree(rB).query(rA)[1]
+    iA = cKDTree(rA).query(rB)[1]
+    # d_in: A node (x, y, 0) against B (x, 0, z) in B's plane, and the reverse
+    qA = kB[jB] * np.hypot(rA[:, 0] - rB[jB, 0], rB[jB, 2])
+    qB = kA[iA] * np.hypot(rB[:, 0] - rA[iA, 0], rA[iA, 1])
+    return qA <= qB[jB], qB < qA[iA]
+
+
+def _samples(seg_pairs: np.ndarray) -> np.ndarray:
+    """(node, segment, k) for the :data:`~claspopt.clasp.nlp_curve.SAMPLES` sample points
+    t = k/SAMPLES of each (node, segment) pair."""
+    k = np.arange(SAMPLES)
+    out = np.concatenate([np.repeat(seg_pairs, SAMPLES, axis=0),
+                          np.tile(k, len(seg_pairs))[:, None]], 1)
+    return out.reshape(-1, 3)
+
+
+def _segments_of(nn: np.ndarray, n_seg: int) -> np.ndarray:
+    """The segments j − 1 and j of the partner node j of each node pair (i, j), unique."""
+    cand = np.concatenate([nn, nn - [0, 1]])
+    cand = cand[(cand[:, 1] >= 0) & (cand[:, 1] < n_seg)]
+    return np.unique(cand, axis=0) if len(cand) else np.zeros((0, 2), int)
 
 
 def projection(pairs: np.ndarray, rp: np.ndarray, rq: np.ndarray) -> np.ndarray:
@@ -111,14 +167,15 @@ def _without(pairs: np.ndarray, drop: set) -> np.ndarray:
 
 def violations(rA: np.ndarray, rB: np.ndarray, distance: str, h: float,
                tol: float = 1e-7) -> np.ndarray:
-    """All node pairs (i, j) whose node or node-segment distance is below 1 − tol."""
+    """All node pairs (i, j) whose node or node-segment distance is below 1 − tol (the node
+    distance for ``node_curve``: its rows hold the curve's sample points, the nodes too)."""
     tA, tB = cKDTree(rA), cKDTree(rB)
     near = tA.sparse_distance_matrix(tB, 1.0 + h, output_type="ndarray")
     if not len(near):
         return np.zeros((0, 2), int)
     i, j = near["i"].astype(int), near["j"].astype(int)
     bad = near["v"] < 1.0 - tol
-    if distance != "node_node":
+    if distance == "node_segment":
         for p, q, rp, rq in ((i, j, rA, rB), (j, i, rB, rA)):
             for k in (q - 1, q):
                 ok = (k >= 0) & (k < len(rq) - 1)
@@ -274,6 +331,8 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
 
 def _left_segment(pairs: Pairs, built: Built, lam_g: np.ndarray, rA, rB, drop) -> bool:
     """Record active node-line pairs whose projection has left the segment; True if any."""
+    if pairs.curve:  # clamped feet: every curve row is valid, none leaves its segment
+        return False
     c = lam_g[built.rows["contact"]]
     k0 = len(pairs.nn)
     found = False

@@ -16,8 +16,8 @@ absent: no row, no variable.
     the rigid-body modes the zero net load leaves free (the ``pin`` rows) and, for the planar
     half tubes, the mirror symmetry (apices on the axis, as fixed variables).
 ``Contact`` (always)
-    non-penetration ``distance² ≥ 1`` on the candidate pairs: node-node, or node to the line
-    of a segment of the other tube.
+    non-penetration ``distance² ≥ 1`` on the candidate pairs: node-node, node to the line
+    of a segment of the other tube, or (planar) node to the other tube's C^1 curve.
 ``Thickness`` (effect ``thickness``)
     the discrete non-self-intersection condition: the circle through three consecutive nodes
     has radius ``h / (2 sin(α/2)) ≥ D/2``, i.e. the turning angle ``α ≤ 2 arcsin(h/D)``.
@@ -32,6 +32,7 @@ import casadi as ca
 import numpy as np
 
 from ..terms import TermSet
+from .nlp_curve import curve_rows
 from .nlp_layout import (
     Layout2D,
     Layout3D,
@@ -88,7 +89,12 @@ class Contact:
 
     def constraints(self, tubes: Tubes) -> list[Row]:
         lay = tubes.layout
-        rows = contact_rows(tubes.nodes_A, tubes.nodes_B, self.pairs, lay.segA, lay.segB)
+        if self.pairs.curve:  # node against the other tube's C^1 curve (planar only)
+            nn = Pairs(nn=self.pairs.nn)
+            rows = ca.vertcat(contact_rows(tubes.nodes_A, tubes.nodes_B, nn, lay.segA, lay.segB),
+                              curve_rows(tubes, self.pairs))
+        else:
+            rows = contact_rows(tubes.nodes_A, tubes.nodes_B, self.pairs, lay.segA, lay.segB)
         return [Row(self.name, rows, 1.0, np.inf)]
 
     def diagnostic(self, X: ca.SX, g: ca.SX, lo: np.ndarray, hi: np.ndarray) -> ca.Function:

@@ -77,8 +77,9 @@ IDEAL_CLASP = ModelSpec(
                   doc="largest h of the coarse-to-fine sequence (h halves per level)",
                   low=1e-4, high=0.2),
             Param("distance", str, "node_node",
-                  doc="'node_node' (under-constrains) or 'node_segment' (over-constrains)",
-                  choices=("node_node", "node_segment")),
+                  doc="'node_node' (under-constrains), 'node_segment' (over-constrains) or "
+                      "'node_curve' (planar: each node against the other tube's C^1 curve)",
+                  choices=("node_node", "node_segment", "node_curve")),
             Param("variant", str, "planar",
                   doc="'planar': two-fold symmetric half tubes in orthogonal planes; "
                       "'3d': full tubes in space, no planarity or symmetry imposed",

@@ -17,8 +17,10 @@ KEYS = tuple(closed_corners(90.0, 90.0))
 #: the two-mesh check's error estimate is the indicator times this
 GAIN = 1 / (2**MIN_ORDER - 1)
 HARD_PAIRS = ((100.0, 15.0), (46.5, 27.0))
-HARD_REASON = ("measured at h = 0.00625, graded: (100, 15) Lambda_A(apex) 10.7 % off, (46.5, 27) "
-               "Lambda_A(apex) 3.9 % off (1.95 % at h = 0.003125), both mesh_not_converged")
+HARD_REASON = ("measured at h = 0.00625, graded, node_node (the default): (100, 15) Lambda_A(apex) "
+               "10.7 % off, (46.5, 27) Lambda_A(apex) 3.9 % off (1.95 % at h = 0.003125), both "
+               "mesh_not_converged; the smooth contact model distance = 'node_curve' is no "
+               "better: 20.2 % and 5.1 % (also mesh_not_converged)")
 
 
 def _nlp(a, b, h, **opts):
@@ -61,8 +63,10 @@ def test_unresolved_apex_is_reported_not_claimed():
 def test_hard_pairs_corners_within_one_percent():
     """Issue 10's goal at two hard pairs, graded mesh (the default), h = 0.00625: all eight
     corner values within 1 % of the closed forms and success. Not met (measured numbers in
-    HARD_REASON): A's apex sits at the focal point of B's touch-down arc and its values carry
-    the node-node lattice error of B amplified by ~T_A/(T_B sin^2(theta_B/2))."""
+    HARD_REASON). A's apex sits at the focal point of B's touch-down arc; the node-node lattice
+    error of B amplified by ~T_A/(T_B sin^2(theta_B/2)) was the suspected cause, but rows
+    against the other tube's C^1 curve (lattice ripple 16x smaller, node_curve) leave the apex
+    values as far off and as low: the error is not (only) the lattice."""
     for pair in HARD_PAIRS:
         res = _nlp(*pair, 0.00625)
         err = _errors(res, *pair)
