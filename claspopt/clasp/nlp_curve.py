@@ -39,6 +39,22 @@ Which side carries the rows (:func:`~claspopt.clasp.nlp_solver.conditioned_side`
     (q → 0) and are well-conditioned. Each node keeps its rows if its q is below its nearest
     partner's, so the two families meet at the chord where the ratios agree.
 
+Mesh (:func:`~claspopt.clasp.nlp_mesh.corner_ratios` with ``curve``)
+    The partner's apex is then held by this tube's touch-down nodes, one of which maps onto
+    f of the partner's arc; the touch-down gets the spacing that puts two of them on every
+    partner apex segment (ρ_td = ρ_partner apex / (2 f_partner), ≤ 1). Without it, a finer
+    apex (``grading_width = 1.5``) left B's apex nodes between A's contact points free:
+    B's apex values 60–68 % off at (46.5°, 27°), h = 0.0125; with it 3.9 % (h = 0.0125) and
+    3.1 % (h = 0.00625), against node_node's 9.9 % and 3.9 % (default grading).
+
+Measured (worst of the 8 corner values against the closed forms, graded mesh, default
+grading, loaded machine): (46.5°, 27°) 9.3 % / 5.1 % at h = 0.0125 / 0.00625 (node_node
+9.9 % / 3.9 %); (100°, 15°) 22.4 % / 20.2 % (node_node 19.4 % / 10.7 %); (10°, 90°) 32 % at
+h = 0.0125 (27 %); (20°, 20°) 16.6 % at h = 0.0125 (12.6 %). No better at the apices, the
+apex values low in both models (the lattice is not the main error), and the CasADi build of
+the ~8× more rows makes a solve 4–60× slower (wall, machine load 6–9): an option for
+study, not the default.
+
 Tried and discarded (measured at (46.5°, 27°))
     * both families everywhere: κ_A(apex) −0.35 % at h = 0.00625, but the touch-down
       pressures −4.7 % and −1.1 % (the degenerate rows put force anywhere on the arc);
