@@ -46,14 +46,21 @@ def _timed_run(mesh: float, distance: str) -> Row:
             "tip_gap_extrapolated": res.values["tip_gap"]}
 
 
-def measure_convergence(quick: bool) -> Measured:
+#: ``claspopt reproduce``'s size of the convergence study: node_segment (4-10 s per solve) on
+#: its coarsest mesh only
+REPRODUCE_MESHES = {"node_node": [0.025, 0.0125, 0.00625], "node_segment": [0.025]}
+
+
+def measure_convergence(quick: bool, meshes: dict[str, list[float]] | None = None) -> Measured:
     """Errors of ``contact_halflength_A`` and ``tip_gap`` (raw and extrapolated) against
-    shooting, and the cost split, for both distance models over a sequence of meshes."""
+    shooting, and the cost split, for both distance models over a sequence of meshes
+    (``meshes`` overrides ``quick``'s choice, e.g. :data:`REPRODUCE_MESHES`)."""
     import claspopt
 
     ref = claspopt.solve(BASE).values
-    meshes = {"node_node": [0.025, 0.0125, 0.00625] + ([] if quick else [0.003125]),
-              "node_segment": [0.025, 0.0125] + ([] if quick else [0.00625])}
+    if meshes is None:
+        meshes = {"node_node": [0.025, 0.0125, 0.00625] + ([] if quick else [0.003125]),
+                  "node_segment": [0.025, 0.0125] + ([] if quick else [0.00625])}
     rows = []
     for distance, hs in meshes.items():
         for h in hs:
@@ -230,6 +237,7 @@ BENCHES: dict[str, BenchSection] = {
     "clasp_nlp_convergence": BenchSection(
         title=f"### Clasp NLP: error versus mesh and time, ({CASE[0]}°, {CASE[1]}°)",
         measure=measure_convergence,
+        reproduce=lambda: measure_convergence(True, REPRODUCE_MESHES),
         intro="Errors against shooting; *extrap.* = Richardson (4 Q_h − Q_2h)/3 from the last "
               "two levels (same solve). Times in s for the whole coarse-to-fine sequence "
               "(wall: one run after a warm-up run; build and solve: of that run).",
