@@ -20,6 +20,7 @@ the CPU time of all its processes.
 
 from __future__ import annotations
 
+import json
 import resource
 import time
 from pathlib import Path
@@ -157,9 +158,12 @@ def reproduce(out: Path, quick: bool = False, problems: Path | None = None,
     text = table.markdown(time.perf_counter() - t0, _cpu_all() - c0, jobs, run)
     (out / "timings.md").write_text("# Timings of this run\n\n" + text + "\n\n"
                                     "## The units of most CPU time\n\n" + table.longest()
-                                    + "\n")
+                                    + "\n\nEvery unit: `timings.json`.\n")
+    (out / "timings.json").write_text(json.dumps(
+        [{"step": st, "unit": u, "wall_s": w, "cpu_s": c} for st, u, w, c in table.units],
+        indent=1))
     HTML_STEP.finish(run, [])
     print(text)
     print(f"\nreport written to {out}/ (index.html, summary.md, claims.md, bench.md, "
-          "timings.md, *.png)")
+          "timings.md/.json, *.png)")
     return 0

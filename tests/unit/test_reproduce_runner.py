@@ -100,6 +100,12 @@ def test_a_study_plugs_in_through_the_spec(toy_study, tmp_path, monkeypatch):
     assert "| toy study | 3 squares | 3 |" in timings and "| tiny | tiny | 1 |" in timings
     assert "**total**" in timings
     assert "## The units of most CPU time" in timings and "`square(2)`" in timings
+    import json
+
+    units = json.loads((out / "timings.json").read_text())  # every unit, for profiles
+    assert sorted(u["unit"] for u in units if u["step"] == "toy study") == [
+        "square(0)", "square(1)", "square(2)"]
+    assert all(u["cpu_s"] >= 0 and u["wall_s"] >= 0 for u in units)
     page = (out / "index.html").read_text()
     assert "the toy study&#x27;s figure" in page or "the toy study's figure" in page
     assert 'id="timings"' in page
