@@ -71,7 +71,9 @@ def outputs(sol: dict[str, Any], rows: dict[str, np.ndarray], pairs: Any, s: dic
     for rod in ("A", "B"):
         spl = CubicSpline(s[rod], sol[rod], axis=0)
         c = loc[rod][on]
-        lo, hi = float(np.min(c, initial=0.0)), float(np.max(c, initial=0.0))
+        # the extreme contacts themselves (friction slides the contact off s = 0, so no
+        # clamping to 0; no contact: both 0)
+        lo, hi = (float(np.min(c)), float(np.max(c))) if c.size else (0.0, 0.0)
         values[f"theta_{rod}_deg"] = 180.0 - angle_between(spl(lo, 1), spl(hi, 1))
         values[f"contact_halflength_{rod}"] = 0.5 * (hi - lo)
         values[f"contact_start_{rod}"], values[f"contact_end_{rod}"] = lo, hi

@@ -120,3 +120,27 @@ def test_friction_does_the_work_of_the_relative_slip():
         slip = (1 - t[r]) * dA[k] + t[r] * dA[k + 1] - dB[b]
         work += fr[r] * tau[:, r] @ slip
     assert F @ np.concatenate([dA.ravel(), dB.ravel()]) == pytest.approx(work, rel=1e-12)
+
+
+def test_opening_angle_is_read_at_the_extreme_contacts_off_the_middle():
+    """Friction slides A's contact off its middle (conf. 1, t0 = 0.01: every contact at
+    s_A in [0.46, 0.56]); the opening angle and the contact ends are read at the extreme
+    contacts themselves. Rod A a circle arc of radius R = 2 (s in [-3, 3], 25 nodes), contacts at its
+    nodes with s = 1 and 2: the tangent turns by (2 - 1)/R between them, so theta_A =
+    180 - deg(1/2) (reading from s = 0, as a clamped minimum did, gives 180 - deg(1))."""
+    from claspopt.sliding_clasp.outputs import outputs
+
+    R, s_A = 2.0, np.linspace(-3.0, 3.0, 25)
+    A = np.column_stack([R * np.sin(s_A / R), np.zeros(25), -R * np.cos(s_A / R)])
+    s_B = np.linspace(-2.0, 2.0, 5)
+    B = np.column_stack([np.zeros(5), s_B, np.full(5, -R - 1.0)])
+    pairs = Pairs3D(a_nodes=((16, 2), (20, 2)))
+    sol = {"A": A, "B": B, "K": 1.5, "L": 6.0, "p": np.array([1.0, 2.0]),
+           "f": np.array([0.3, 0.6])}
+    values, _ = outputs(sol, {"t": np.array([0.5, 0.5])}, pairs, {"A": s_A, "B": s_B},
+                        0.01, 0.32, 0.0)
+    assert values["contact_start_A"] == pytest.approx(1.0)
+    assert values["contact_end_A"] == pytest.approx(2.0)
+    assert values["contact_halflength_A"] == pytest.approx(0.5)
+    # the cubic spline of the nodes (spacing R/8): its tangent angle to ~1e-3 rad
+    assert values["theta_A_deg"] == pytest.approx(180.0 - np.degrees(0.5), abs=0.1)
