@@ -126,8 +126,8 @@ def test_opening_angle_is_read_at_the_extreme_contacts_off_the_middle():
     """Friction slides A's contact off its middle (conf. 1, t0 = 0.01: every contact at
     s_A in [0.46, 0.56]); the opening angle and the contact ends are read at the extreme
     contacts themselves. Rod A a circle arc of radius R = 2 (s in [-3, 3], 25 nodes),
-    contacts at its nodes with s = 1 and 2: the tangent turns by (2 - 1)/R between them, so theta_A =
-    180 - deg(1/2) (reading from s = 0, as a clamped minimum did, gives 180 - deg(1))."""
+    contacts at its nodes with s = 1 and 2: the tangent turns by (2 - 1)/R between them, so
+    theta_A = 180 - deg(1/2) (reading from s = 0, as a clamped minimum did, gives 180 - deg(1))."""
     from claspopt.sliding_clasp.outputs import outputs
 
     R, s_A = 2.0, np.linspace(-3.0, 3.0, 25)
