@@ -17,6 +17,18 @@ Success requires the checks of :mod:`claspopt.sliding_clasp.outputs` and, with
 ``mesh_check``, K on the mesh twice as coarse within ``mesh_rtol``. Twist and the surface
 moment of the friction (effect ``surface_moment`` of issue 14) are not modelled: friction
 acts on the centrelines.
+
+K(t0) is not monotonic at low loads, and that is the model's physics (task slidet0;
+configuration 1, mu = 0.32, mesh 0.2): K = 1.8743, 1.8500, 1.9121, 1.9971, 2.0718 at
+t0 = 0.01 ... 0.05, a minimum where A's contact switches from a point (rows within
+0.1-0.2 D of A at 0.01, 0.02) to an arc (0.8 D at 0.03, theta_A = 133 deg). It is not the
+mesh (1.8901 / 1.8605 at t0 = 0.01 / 0.02 on mesh 0.1, 1.9265 / 1.8572 on 0.4) nor another
+maximum (t0 = 0.02 cold and continued from 0.01 agree to 7e-9). The ``elastic_capstan``
+with ``extensible`` has the same minimum (point branch 1.8607, 1.8530, 1.8454 at 0.01, 0.015,
+0.02, falling about 0.85 t0 relatively through the stretch; arc 1.8668, 1.9430, 2.0142 at
+0.03, 0.04, 0.05); here, in addition, the fixed pulleys tilt the strands inwards (11.5 + 7.6
+deg at mid-height at 0.01, 7.6 + 4.9 at 0.02, mesh 0.1), a wrap that shrinks as the load
+narrows the strands' elastica tails.
 """
 
 from __future__ import annotations

@@ -107,3 +107,38 @@ def test_rigid_straight_B_is_the_elastic_capstan():
                          stiffness_ratio_B=1e4, w_A=high - low, x_A=(high + low) / 2))
     assert res.success, res.message
     assert res.values["tension_ratio"] == pytest.approx(v["tension_ratio"], rel=5e-3)
+
+
+def test_K_falls_from_t0_001_to_002_on_the_point_contact_branch():
+    """Issue 14's dip (configuration 1, mu = 0.32): K falls from t0 = 0.01 to 0.02, and it
+    is the model's physics, not the mesh or another maximum (the investigation of task
+    slidet0, measured on 2 shared cores):
+
+    * K(0.01), K(0.02) = 1.92650, 1.85717 (mesh 0.4), 1.87432, 1.84996 (0.2), 1.89009,
+      1.86048 (0.1): the fall is 0.069 / 0.024 / 0.030, on mesh 0.1 twice the change of
+      K(0.01) from mesh 0.2 to 0.1 (0.016); the two-mesh check (0.1 against 0.2) passes at
+      both loads (0.84 %, 0.57 % < 2 %).
+    * t0 = 0.02 cold and continued from 0.01 give the same K to 7e-9: one maximum.
+    * Both loads are on the point-contact branch: A's contact rows span 0.05 D on mesh 0.1
+      (half a segment; theta_A = 177.8 / 177.1 deg); rod B's sag grows (0.715 -> 1.064 D).
+    * The oracle shows the same fall on that branch: the elastic_capstan (rigid cylinder,
+      semi-infinite extensible strands, 180 deg) gives 1.8607 / 1.8454 (its inextensible
+      point branch is constant, 1.87677: the stretch makes K fall ~0.85 t0 relatively);
+      the fixed pulleys (w_A = 2) tilt the strands inwards by 11.5 + 7.6 deg at mid-height
+      at 0.01 and 7.6 + 4.9 deg at 0.02 (the tails' width ~ sqrt(Bbar/t0) shrinks), so the
+      global wrap shrinks with the load too.
+
+    Asserted here on mesh 0.2 (K differs from mesh 0.1 by < 0.9 %): both solves checked,
+    the fall larger than 0.01 (measured 0.024), a point contact at both loads (rows within
+    two segments of A), B's sag growing."""
+    from claspopt.sliding_clasp.max_tension import curve
+
+    res = curve(_sliding(10.217, ("friction", "bending", "extensible")), [0.01, 0.02])
+    assert all(r.success for r in res), [r.message for r in res]
+    k1, k2 = (r.values["tension_ratio"] for r in res)
+    assert k1 - k2 > 0.01, (k1, k2)
+    for r in res:
+        extent = r.values["contact_end_A"] - r.values["contact_start_A"]
+        assert extent <= 2 * MESH + 1e-9, extent
+    sag = [float(abs(r.arrays["r_B"][:, 2]).max()) for r in res]
+    assert sag[1] > sag[0], sag
