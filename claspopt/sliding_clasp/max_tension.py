@@ -23,7 +23,7 @@ configuration 1, mu = 0.32, mesh 0.2): K = 1.8743, 1.8500, 1.9121, 1.9971, 2.071
 t0 = 0.01 ... 0.05, a minimum where A's contact switches from a point (rows within
 0.1-0.2 D of A at 0.01, 0.02) to an arc (0.8 D at 0.03, theta_A = 133 deg). It is not the
 mesh (1.8901 / 1.8605 at t0 = 0.01 / 0.02 on mesh 0.1, 1.9265 / 1.8572 on 0.4) nor another
-maximum (t0 = 0.02 cold and continued from 0.01 agree to 7e-9). The ``elastic_capstan``
+maximum (cold and continued starts, 0.01 -> 0.02 and back, agree to 1e-8). The ``elastic_capstan``
 with ``extensible`` has the same minimum (point branch 1.8607, 1.8530, 1.8454 at 0.01, 0.015,
 0.02, falling about 0.85 t0 relatively through the stretch; arc 1.8668, 1.9430, 2.0142 at
 0.03, 0.04, 0.05); here, in addition, the fixed pulleys tilt the strands inwards (11.5 + 7.6

@@ -118,7 +118,8 @@ def test_K_falls_from_t0_001_to_002_on_the_point_contact_branch():
       1.86048 (0.1): the fall is 0.069 / 0.024 / 0.030, on mesh 0.1 twice the change of
       K(0.01) from mesh 0.2 to 0.1 (0.016); the two-mesh check (0.1 against 0.2) passes at
       both loads (0.84 %, 0.57 % < 2 %).
-    * t0 = 0.02 cold and continued from 0.01 give the same K to 7e-9: one maximum.
+    * t0 = 0.02 cold and continued from 0.01 give the same K to 7e-9, t0 = 0.01 cold and
+      continued from 0.02 to 8e-9: one maximum.
     * Both loads are on the point-contact branch: A's contact rows span 0.05 D on mesh 0.1
       (half a segment; theta_A = 177.8 / 177.1 deg); rod B's sag grows (0.715 -> 1.064 D).
     * The oracle shows the same fall on that branch: the elastic_capstan (rigid cylinder,
