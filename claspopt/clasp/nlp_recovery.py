@@ -13,11 +13,11 @@ What is used instead
     corner value is the least-squares fit of exact cell averages of a local basis to the first
     (or last) ``m`` cells:
 
-    * apex: ``1, s, s²`` on the cells ``0 … m−1``. On the apex's side the profiles are smooth
-      in s (the shooting profiles show no square-root branch: e.g. κ_B at (60°, 120°) falls
-      with a nearly constant slope over the first 0.016 D), with a derivative jump at the apex
-      itself; a ``√s`` term (used before) only amplified the nodal noise (κ_B(apex) at
-      (60°, 120°), graded, h = 0.003125: +1.6 % with it, +0.16 % without);
+    * apex: ``1, s, s²`` on the cells ``0 … m−1``. At large partner angles the profiles are
+      smooth in s on the apex's side (κ_B at (60°, 120°) falls with a nearly constant slope
+      over the first 0.016 D), with a derivative jump at the apex itself; a ``√s`` term (used
+      before) only amplified the nodal noise (κ_B(apex) at (60°, 120°), graded, h = 0.003125:
+      +1.6 % with it, +0.16 % without). At small partner angles they are not (last section);
     * touch-down: the line ``c0 + c1 (L − s)`` through the last 8 cells lying wholly inside the
       contact (the cell straddling the touch-down carries an arbitrary share and is left out),
       by the robust Theil–Sen estimator: single cells with a lattice outlier do not move it.
@@ -33,7 +33,23 @@ What is used instead
     samples of the other tube's C^1 curve, :mod:`claspopt.clasp.nlp_curve`: a lattice ripple
     16 times smaller) did not help: at h = 0.00625 the worst corner value is 20.2 % off at
     (100°, 15°) (node–node 10.7 %) and 5.1 % at (46.5°, 27°) (3.9 %), and the apex values stay
-    *low* in both models, so the lattice is not the main error.
+    *low* in both models at that mesh.
+
+Why the levels cannot be extrapolated (measured, graded, node–node)
+    Below h = 0.00625 the apex values do not stay low: they cross the closed form and keep
+    rising, e.g. Λ_A at (46.5°, 27°) −3.9, −1.5, +6.0 % and κ_A at (100°, 15°) +1.0, +14.1,
+    +28.7 % at h = 0.00625, 0.003125, 0.0015625; even (90°, 90°) (uniform there, f ≥ W)
+    goes from +0.03 % to +0.9 % on κ_A. The apex node's own cell mean is the outlier: at
+    (90°, 90°), h = 0.0015625, κ/κ_0 of the first cells reads 1.011, 0.988, 0.990 against
+    the shooting profile's 1.000, 0.994, 0.988 (the cells further in agree to 1e-3), so the
+    nodal lattice noise at the apex (which does not shrink with h) dominates the 6-cell fit
+    before its bias has gone. The last three levels therefore give no observed order (the
+    differences grow) and an Aitken/Richardson extrapolation is refused at all 5 pairs tried
+    (tests/integration/test_clasp_nlp_apex_levels.py). At small partner angles the profile is
+    also far from the fit's basis on the scale of the cells: at (100°, 15°) the shooting
+    profile's 1 − κ_A/κ_A(0) is 0.12, 0.21, 0.29 at the first grid points s ≈ 1.1e-4,
+    2.5e-4, 4.1e-4 D, a local exponent 0.72 → 0.38 (√s-like over 1e-4 … 1e-2 D; linear only
+    below that), while at (60°, 120°) and (90°, 90°) it is 0.94–0.99 (smooth).
 """
 
 from __future__ import annotations

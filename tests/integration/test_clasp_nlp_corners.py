@@ -20,7 +20,11 @@ HARD_PAIRS = ((100.0, 15.0), (46.5, 27.0))
 HARD_REASON = ("measured at h = 0.00625, graded, node_node (the default): (100, 15) Lambda_A(apex) "
                "10.7 % off, (46.5, 27) Lambda_A(apex) 3.9 % off (1.95 % at h = 0.003125), both "
                "mesh_not_converged; the smooth contact model distance = 'node_curve' is no "
-               "better: 20.2 % and 5.1 % (also mesh_not_converged)")
+               "better: 20.2 % and 5.1 % (also mesh_not_converged). Finer meshes do not "
+               "converge either: Lambda_A(apex) at h = 0.003125 / 0.0015625 is -0.1 / +19.1 % "
+               "at (100, 15) and -1.5 / +6.0 % at (46.5, 27) (the values cross the closed form "
+               "and keep rising); extrapolating the last three levels is refused "
+               "(test_clasp_nlp_apex_levels.py)")
 
 
 def _nlp(a, b, h, **opts):
@@ -45,8 +49,9 @@ def test_resolved_corners_within_one_percent():
 
 def test_unresolved_apex_is_reported_not_claimed():
     """(100°, 15°): tube A's apex layer (~sin^2(7.5°) D = 0.017 D) is not resolved at h =
-    0.00625 (Lambda_A apex 39 % low): the method must fail its two-mesh check and say which
-    value (the start commit returned success with Lambda_A 85 % low)."""
+    0.00625 (Lambda_A apex 10.7 % low, kappa_A +1.0 %, measured; 39 % low before the graded
+    mesh): the method must fail its two-mesh check and say which value (the start commit
+    returned success with Lambda_A 85 % low)."""
     res = _nlp(100.0, 15.0, 0.00625)
     err = _errors(res, 100.0, 15.0)
     assert max(err.values()) > 0.01  # the case is genuinely unresolved
