@@ -18,7 +18,8 @@ KEYS = tuple(closed_corners(90.0, 90.0))
 GAIN = 1 / (2**MIN_ORDER - 1)
 HARD_PAIRS = ((100.0, 15.0), (46.5, 27.0))
 HARD_REASON = ("measured at h = 0.00625, graded, node_node (the default): (100, 15) Lambda_A(apex) "
-               "10.7 % off, (46.5, 27) Lambda_A(apex) 3.9 % off (1.95 % at h = 0.003125), both "
+               "10.7 % off, (46.5, 27) Lambda_A(apex) 3.9 % off (at h = 0.003125: -1.5 %, "
+               "worst kappa_A(apex) +1.95 %), both "
                "mesh_not_converged; the smooth contact model distance = 'node_curve' is no "
                "better: 20.2 % and 5.1 % (also mesh_not_converged). Finer meshes do not "
                "converge either: Lambda_A(apex) at h = 0.003125 / 0.0015625 is -0.1 / +19.1 % "
