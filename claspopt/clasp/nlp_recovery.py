@@ -41,7 +41,7 @@ Why the levels cannot be extrapolated (measured, graded, node–node)
     +28.7 % at h = 0.00625, 0.003125, 0.0015625; even (90°, 90°) (uniform there, f ≥ W)
     goes from +0.03 % to +0.9 % on κ_A. The apex node's own cell mean is the outlier: at
     (90°, 90°), h = 0.0015625, κ/κ_0 of the first cells reads 1.011, 0.988, 0.990 against
-    the shooting profile's 1.000, 0.994, 0.988 (the cells further in agree to 1e-3), so the
+    the shooting profile's 1.000, 0.994, 0.988 (further in within 2e-3), so the
     nodal lattice noise at the apex (which does not shrink with h) dominates the 6-cell fit
     before its bias has gone. The last three levels therefore give no observed order (the
     differences grow) and an Aitken/Richardson extrapolation is refused at all 5 pairs tried
