@@ -9,6 +9,12 @@ implementation in the recovery would have to) when the differences change sign o
 shrink, or when p is outside [0.5, 3]. The closed forms (SI Sec. 4.D, D = T_A = 1) are the
 independent reference: kappa_A(apex) = 1/sin(theta_B/2), Lambda_A(apex) =
 1/(2 sin^2(theta_B/2)), A <-> B; the method does not use them.
+
+Other models measured at (46.5, 27), h = 0.0125 ... 0.0015625 (not tested here): graded
+node_segment crosses too (Lambda_A -4.2, -1.8, +22.6 %), graded node_curve creeps (Lambda_A
+-5.1, -4.4, -3.6 %; kappa_A -2.1, +0.2, +8.4 %); the uniform mesh stays low and converges
+monotonically but slowly (Lambda_A -20.8, -11.2, -5.6 %, observed order 0.77, Aitken +2.4 %;
+kappa_A order 0.43, refused): no variant extrapolates to within 1 %.
 """
 
 import numpy as np
@@ -62,7 +68,7 @@ MEASURED = (
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=MEASURED)
 def test_apex_values_extrapolate_to_closed_form():
-    """(46.5°, 27°), h = 0.0015625 (six graded levels; ~16 s on a loaded machine): the
+    """(46.5°, 27°), h = 0.0015625 (six graded levels; 16-45 s on the loaded 2-core machine): the
     extrapolation of each apex value over the last three levels is accepted and within 1 %
     of the closed form."""
     a, b = 46.5, 27.0
