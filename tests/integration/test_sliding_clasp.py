@@ -51,7 +51,11 @@ def test_frictionless_sliding_clasp_is_the_elastic_clasp(clasp_conf1):
     assert v["tension_ratio"] == pytest.approx(1.0, abs=1e-6)
     assert v["length_A"] == pytest.approx(20.0, abs=0.01)
     node = math.degrees(0.1 * v["max_curvature_A"])
-    assert abs(v["theta_A_deg"] - ref["theta_A_deg"]) <= node
+    # like with like: the sliding clasp reads theta at its extreme contact node; where A wraps
+    # B's apex along an arc the elastic clasp reports the arc's end from the first integral
+    # (stop 12) and keeps the extreme row's value as theta_A_extreme_row_deg
+    extreme = ref.get("theta_A_extreme_row_deg", ref["theta_A_deg"])
+    assert abs(v["theta_A_deg"] - extreme) <= node
     assert v["out_of_plane_A"] < 1e-6 and v["out_of_plane_B"] < 1e-6
 
 
