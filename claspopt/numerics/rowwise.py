@@ -31,7 +31,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-__all__ = ["RowFamily", "rows", "derivative_functions", "scatter_mx"]
+__all__ = ["RowFamily", "rows", "derivative_functions", "scatter_mx",
+           "scatter_hessian"]
 
 
 @dataclass(frozen=True)
@@ -128,19 +129,27 @@ def scatter_mx(values: ca.MX, r: np.ndarray, c: np.ndarray, shape: tuple[int, in
     return ca.MX(sp, ca.mtimes(add, values))
 
 
-def _family_hessian(fam: RowFamily, tri: ca.Function, ti: np.ndarray, tj: np.ndarray,
-                    X: ca.MX, Pm: ca.MX, weights: ca.MX, nx: int) -> ca.MX:
-    """The family's Hessians (one per evaluation, times its weight) summed into the upper
-    triangle of the ``nx x nx`` matrix."""
-    k = fam.idx.shape[1]
-    args = ca.reshape(X[fam.idx.ravel().tolist()], k, fam.n)
-    vals = ca.vec(tri.map(fam.n)(args, Pm, weights))
-    r, c = fam.idx[:, ti], fam.idx[:, tj]
+def scatter_hessian(idx: np.ndarray, n: int, tri: ca.Function, ti: np.ndarray,
+                    tj: np.ndarray, X: ca.MX, Pm: ca.MX, weights: ca.MX, nx: int) -> ca.MX:
+    """The local Hessians ``tri(args_e, p, weight_e)`` (upper-triangle entries ``(ti, tj)``
+    of the variables ``idx[e]``, ``n`` evaluations) summed into the upper triangle of the
+    ``nx x nx`` matrix."""
+    k = idx.shape[1]
+    args = ca.reshape(X[idx.ravel().tolist()], k, n)
+    vals = ca.vec(tri.map(n)(args, Pm, weights))
+    r, c = idx[:, ti], idx[:, tj]
     # a local off-diagonal pair on one variable (a repeated index) is both (i, j) and (j, i)
     # of the local Hessian on the global diagonal: it counts twice there
     twice = np.where((r == c) & (ti != tj)[None, :], 2.0, 1.0)
     return scatter_mx(vals, np.minimum(r, c).ravel(), np.maximum(r, c).ravel(), (nx, nx),
-                       twice.ravel())
+                      twice.ravel())
+
+
+def _family_hessian(fam: RowFamily, tri: ca.Function, ti: np.ndarray, tj: np.ndarray,
+                    X: ca.MX, Pm: ca.MX, weights: ca.MX, nx: int) -> ca.MX:
+    """The family's Hessians (one per evaluation, times its weight) summed into the upper
+    triangle of the ``nx x nx`` matrix."""
+    return scatter_hessian(fam.idx, fam.n, tri, ti, tj, X, Pm, weights, nx)
 
 
 def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..numerics.rowwise import scatter_mx
+from ..numerics.rowwise import scatter_hessian, scatter_mx
 
 __all__ = ["VectorFamily", "summed_rows", "derivative_functions"]
 
@@ -90,15 +90,7 @@ def _family_hessian(fam: VectorFamily, X: ca.MX, Pm: ca.MX, W: ca.MX, nx: int) -
     """The Hessians of ``w_e . v_e`` (``W``: k_out x n weights) summed into the upper
     triangle of the ``nx x nx`` matrix."""
     _, fh, ti, tj = _one(fam)
-    k = fam.idx.shape[1]
-    args = ca.reshape(X[fam.idx.ravel().tolist()], k, fam.n)
-    vals = ca.vec(fh.map(fam.n)(args, Pm, W))
-    r, c = fam.idx[:, ti], fam.idx[:, tj]
-    # a local off-diagonal pair on one variable (a repeated index) is both (i, j) and (j, i)
-    # of the local Hessian on the global diagonal: it counts twice there
-    twice = np.where((r == c) & (ti != tj)[None, :], 2.0, 1.0)
-    return scatter_mx(vals, np.minimum(r, c).ravel(), np.maximum(r, c).ravel(), (nx, nx),
-                       twice.ravel())
+    return scatter_hessian(fam.idx, fam.n, fh, ti, tj, X, Pm, W, nx)
 
 
 def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
