@@ -106,5 +106,7 @@ SLIDING_CLASP = ModelSpec(
               "elastic_clasp at the pulleys' h; 20: the paper's l_A)", low=1.0, high=1e4),
     )},
     check=_check,
+    claims="claspopt.sliding_clasp.claims",
     benches=("claspopt.sliding_clasp.bench",),
+    studies=("claspopt.sliding_clasp.study",),
 )
