@@ -94,8 +94,10 @@ def _capstan_K(theta_A: float, theta_B: float, mu: float) -> float:
 
 def _row(config: int, res: Any, mu: float) -> dict[str, Any]:
     v, a = res.values, res.arrays
-    row: dict[str, Any] = {"config": config, "t0": float(v["t0"]), "success": res.success,
-                           "status": str(res.status), "mu": mu}
+    row: dict[str, Any] = {"config": config, "t0": float(res.params["t0"]),
+                           "success": res.success, "status": str(res.status), "mu": mu}
+    if not v:  # the solve failed before it had an equilibrium
+        return {**row, "message": res.message}
     row.update({k: float(v[k]) for k in _VALUES})
     s = np.asarray(a["s_A"], dtype=float)
     ks, ke = (int(np.searchsorted(s, v[k])) for k in ("contact_start_A", "contact_end_A"))

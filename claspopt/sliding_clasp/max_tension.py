@@ -113,10 +113,12 @@ def _solve_mu(geo: Geometry, start: dict[str, Any], o: dict[str, Any], t0: float
                       "trust box or the penalty did not settle", Status.ACTIVE_SET_NOT_CONVERGED)
 
 
-def run(scene: Scene, mesh: float, t0s: Iterable[float] | None = None
-        ) -> list[tuple[Geometry, dict[str, Any]]]:
+def run(scene: Scene, mesh: float, t0s: Iterable[float] | None = None,
+        keep_going: bool = False) -> list[tuple[Geometry, dict[str, Any]]]:
     """Solve the scene on ``mesh`` at each dead load of ``t0s`` (default: the scene's t0),
-    continued in t0 from the first; returns ``(geometry, solution)`` per load."""
+    continued in t0 from the first; returns ``(geometry, solution)`` per load. A failed load
+    raises its :class:`SolverError`; with ``keep_going`` it is ``(geometry, error)`` instead
+    and the continuation goes on from the last solved load."""
     p, o = scene.params, scene.method_options("max_tension")
     mu = float(p["mu"]) if "friction" in scene.effects else 0.0
     loads = [float(p["t0"])] if t0s is None else [float(t) for t in t0s]
@@ -139,8 +141,14 @@ def run(scene: Scene, mesh: float, t0s: Iterable[float] | None = None
             # measured worse: 60-200 iterations and at t0 = 0.06 a worse local maximum)
             cur, steps = {**prev, "x": None, "p": prev["p"] * prev_t0 / t0,
                           "f": prev["f"] * prev_t0 / t0}, [mu]
-        for m in steps:
-            cur = _solve_mu(geo, cur, o, t0, m, cache)
+        try:
+            for m in steps:
+                cur = _solve_mu(geo, cur, o, t0, m, cache)
+        except SolverError as exc:
+            if not keep_going:
+                raise
+            out.append((geo, exc))
+            continue
         out.append((geo, cur))
         prev, prev_t0 = cur, t0
     return out
@@ -185,11 +193,16 @@ def solve(scene: Scene) -> Result:
 
 def curve(scene: Scene, t0s: Iterable[float]) -> list[Result]:
     """K(t0) by continuation in t0 on the scene's mesh (no mesh check), one result per load
-    (``success=False`` with the status of a failed check; a failed solve raises)."""
+    (``success=False`` with the status of a failed check, or of a failed solve: the curve
+    goes on from the last solved load)."""
     o = scene.method_options("max_tension")
     out = []
-    for t0, (geo, sol) in zip(list(t0s), run(scene, o["mesh"], t0s), strict=True):
+    for t0, (geo, sol) in zip(list(t0s), run(scene, o["mesh"], t0s, True), strict=True):
         sc = scene.with_params(t0=t0)
+        if isinstance(sol, SolverError):
+            out.append(Result.failure(sc.model, "max_tension", tuple(sc.effects),
+                                      dict(sc.params), sol.status, str(sol)))
+            continue
         values, arrays, bad = _result(sc, geo, sol, o["mesh"])
         status, msg = (Status.SUCCESS, "") if not bad else (bad[0][0],
                                                             "; ".join(m for _, m in bad))

@@ -94,3 +94,38 @@ def test_study_writes_the_table_and_both_figures(tmp_path: Path):
         assert (tmp_path / name).stat().st_size > 10_000
     lines = (tmp_path / "sliding_clasp_curves.csv").read_text().splitlines()
     assert len(lines) == 13 and lines[0].startswith("config,t0,success")
+
+
+def test_a_failed_load_does_not_end_the_curve(monkeypatch):
+    """``max_tension.curve``: a load whose solve raises is a failed result with its status,
+    and the continuation goes on from the last solved load (stop 13: configuration 2 lost
+    its three good loads when the last one raised)."""
+    from claspopt.result import SolverError, Status
+    from claspopt.scene import bundled_scenes, load_scene
+    from claspopt.sliding_clasp import max_tension as mt
+
+    seen = []
+
+    def fake_mu(geo, start, o, t0, mu, cache):
+        seen.append((t0, start.get("K")))
+        if t0 == 0.02:
+            raise SolverError("no convergence", Status.MAX_ITERATIONS)
+        return {**start, "K": 10 * t0, "p": np.ones(1), "f": np.zeros(1)}
+
+    monkeypatch.setattr(mt, "planar_start", lambda scene, mesh: {"L": 20.0})
+    monkeypatch.setattr(mt, "geometry", lambda scene, mesh, L: "geo")
+    monkeypatch.setattr(mt, "resample", lambda planar, geo, L: "state")
+    monkeypatch.setattr(mt, "frictionless", lambda geo, state, t0, tol, it, cache:
+                        (state, "pairs", np.ones(1) * t0))
+    monkeypatch.setattr(mt, "_solve_mu", fake_mu)
+    monkeypatch.setattr(mt, "_result", lambda sc, geo, sol, mesh: (
+        {"tension_ratio": sol["K"], "t0": sc.params["t0"]}, {}, []))
+    scene = load_scene(bundled_scenes()["sliding_clasp_conf1"])
+    with pytest.raises(SolverError):
+        mt.run(scene, 0.2, [0.01, 0.02, 0.05])
+    seen.clear()
+    res = mt.curve(scene, [0.01, 0.02, 0.05])
+    assert [r.success for r in res] == [True, False, True]
+    assert res[1].status == Status.MAX_ITERATIONS and "no convergence" in res[1].message
+    assert res[2].values["tension_ratio"] == pytest.approx(0.5)
+    assert seen[-1] == (0.05, pytest.approx(0.1))  # continued from t0 = 0.01's state
