@@ -18,8 +18,10 @@ segment of the other, surface gap ``|p - q(t)| - 1`` with the clamped projection
 (:func:`claspopt.elastic.nlp3d_model.point_segment_3d`). Row forces: a normal force
 ``t0 p_i`` along the gradient of the gap, a friction force ``t0 f_i`` along A's unit tangent at
 the contact (at A's node: the chord of its two neighbours; on A's segment: the segment),
-acting on A and, opposite, on B (split ``1 - t``, ``t`` over a segment's nodes). Twist is left
-out (both rods isotropic, no surface moment: the friction acts on the centrelines).
+acting on A and, opposite, on B (split ``1 - t``, ``t`` over a segment's nodes). Without effect
+``surface_moment`` twist is left out (both rods isotropic, the friction acts on the
+centrelines); with it, rod B has one material angle per edge, a twist energy and the friction's
+moment about the centrelines (:mod:`claspopt.sliding_clasp.twist`).
 """
 
 from __future__ import annotations
@@ -52,6 +54,7 @@ class Geometry:
     tangents_B: tuple[np.ndarray, np.ndarray]
     bending: float
     ratio_B: float = 1.0
+    surface_moment: bool = False
 
     @property
     def n(self) -> tuple[int, int]:
@@ -61,15 +64,16 @@ class Geometry:
     @classmethod
     def build(cls, w_A: float, h: float, guide_deg: float, l_B: float, w_B: float,
               clamp_B_deg: float, bending: float, n_A: int, n_B: int, ratio_B: float = 1.0,
-              x_A: float = 0.0) -> Geometry:
+              x_A: float = 0.0, surface_moment: bool = False) -> Geometry:
         """Uniform meshes of ``n_A`` and ``n_B`` segments (``ratio_B``: EA_B/EA_A; ``x_A``:
-        the guides' midpoint)."""
+        the guides' midpoint; ``surface_moment``: B's twist and the friction's surface
+        moment, :mod:`claspopt.sliding_clasp.twist`)."""
         return cls(frac_A=np.full(n_A, 1.0 / n_A), h_B=np.full(n_B, l_B / n_B),
                    ends_A=(np.array([x_A - w_A / 2, 0.0, h]), np.array([x_A + w_A / 2, 0.0, h])),
                    ends_B=(np.array([0.0, -w_B / 2, 0.0]), np.array([0.0, w_B / 2, 0.0])),
                    tangents_A=clamp_tangents("A", guide_deg),
                    tangents_B=clamp_tangents("B", clamp_B_deg), bending=bending,
-                   ratio_B=ratio_B)
+                   ratio_B=ratio_B, surface_moment=surface_moment)
 
     def s_A(self, L: float) -> np.ndarray:
         """Reference arc length of A's nodes from its middle, for the length ``L``."""

@@ -37,6 +37,7 @@ from ..elastic.nlp3d_model import Pairs3D
 from ..numerics.ipopt import ipopt_options, warm_start_options
 from .discrete import Geometry, Symbols, energy, gather, row_gaps
 from .families import equilibrium_families
+from .twist import torsional_stiffness, twist_energy, twist_strains
 from .vector_rows import derivative_functions, summed_rows
 
 __all__ = ["MaxTension"]
@@ -56,13 +57,17 @@ class MaxTension:
         p, f = ca.SX.sym("p", m), ca.SX.sym("f", m)
         R, ell_B = ca.SX.sym("R", 6), ca.SX.sym("ell_B", nB)
         t0, mu, rho = ca.SX.sym("t0"), ca.SX.sym("mu"), ca.SX.sym("rho")
-        x = ca.vertcat(sym.x, sym.L, K, p, f, sym.ell, R, ell_B)
+        self.twist = geo.surface_moment
+        theta = ca.SX.sym("theta_B", nB if self.twist else 0)
+        x = ca.vertcat(sym.x, sym.L, K, p, f, sym.ell, R, ell_B, theta)
         par = ca.vertcat(t0, mu, rho)
         self.n_pos = k = 3 * (nA + nB + 2)
         n_rows = 3 * (nA + nB)
         self.lay = lay = {"p": k + 2, "f": k + 2 + m, "ell_A": k + 2 + 2 * m,
                           "R": k + 2 + 2 * m + nA, "ell_B": k + 8 + 2 * m + nA,
                           "eq": nA, "gap": nA + n_rows + 2}
+        lay["theta"] = lay["ell_B"] + nB  # with surface_moment: B's angles, twist rows last
+        lay["twist"] = lay["gap"] + 3 * m
         self.i_ell_B = lay["ell_B"]
         self.n_eq = lay["gap"]
         self.families, objective = equilibrium_families(geo, pairs, lay)
@@ -72,15 +77,23 @@ class MaxTension:
         up0 = -np.asarray(geo.tangents_A[0], dtype=float)
         up1 = np.asarray(geo.tangents_A[1], dtype=float)
         axial = ca.vertcat(ca.dot(R[0:3], ca.DM(up0)) - 1.0, ca.dot(R[3:6], ca.DM(up1)) - K)
-        g = ca.vertcat(sym.length_rows(geo), eq, axial, gap, mu * p - f, mu * p + f)
+        twist_rows = (summed_rows(x, par, self.families, lay["twist"], nB) if self.twist
+                      else ca.SX(0, 1))
+        g = ca.vertcat(sym.length_rows(geo), eq, axial, gap, mu * p - f, mu * p + f,
+                       twist_rows)
         self.nlp = {"x": x, "p": par, "f": -K + penalty, "g": g}
         self._objective, self._f_rest = objective, -K
         self.n_x, self.n_g = int(x.numel()), int(g.numel())
         interior = np.r_[3:3 * nA, 3 * (nA + 1):3 * (nA + nB)]
         stored = energy(geo, sym)
+        strain = ca.SX(0, 1)
+        if self.twist:
+            gj = torsional_stiffness(geo.bending, geo.ratio_B)
+            stored = stored + twist_energy(sym.B, theta, geo.h_B, geo.tangents_B, gj)
+            strain = twist_strains(sym.B, theta, geo.tangents_B)
         _, tpar = row_gaps(gather(sym.A, sym.B, pairs)) if m else (None, ca.SX(0, 1))
-        self._parts = ca.Function("parts", [x, par], [gap, tpar, eq[interior.tolist()],
-                                                      stored])
+        self._parts = ca.Function("parts", [x, par], [
+            gap, tpar, ca.vertcat(eq[interior.tolist()], twist_rows), stored, strain])
         self._solvers: dict[bool, Any] = {}
         self._derivatives: dict[str, Any] | None = None
 
@@ -106,9 +119,10 @@ class MaxTension:
         """The decision vector of a state (``A``, ``B``, ``L``), ``K`` and the row forces."""
         up0 = -np.asarray(self.geo.tangents_A[0], dtype=float)
         up1 = np.asarray(self.geo.tangents_A[1], dtype=float)
+        theta = np.asarray(state.get("theta_B", np.zeros(self.geo.n[1]))) if self.twist else []
         return np.concatenate([np.asarray(state["A"]).ravel(), np.asarray(state["B"]).ravel(),
                                [state["L"], K], p, f, state["L"] * self.geo.frac_A, up0,
-                               K * up1, self.geo.h_B])
+                               K * up1, self.geo.h_B, theta])
 
     def carry(self, old: MaxTension, x: np.ndarray, lam_x: np.ndarray, lam_g: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -133,16 +147,21 @@ class MaxTension:
             return np.concatenate([v[:k], *rows(v, k, 2), v[tail:]])
 
         g0 = old.lay["gap"]
-        return primal(x), primal(lam_x), np.concatenate([lam_g[:g0], *rows(lam_g, g0, 3)])
+        return primal(x), primal(lam_x), np.concatenate([lam_g[:g0], *rows(lam_g, g0, 3),
+                                                         lam_g[old.lay["twist"]:]])
 
     def unpack(self, x: np.ndarray) -> dict[str, Any]:
-        """Positions (``A``, ``B``: nodes x 3), ``L``, ``K``, ``p``, ``f`` (scaled by t0)."""
+        """Positions (``A``, ``B``: nodes x 3), ``L``, ``K``, ``p``, ``f`` (scaled by t0) and,
+        with ``surface_moment``, B's material angles ``theta_B``."""
         nA, nB = self.geo.n
         k, m = self.n_pos, self.rows
-        return {"A": np.asarray(x[:3 * (nA + 1)]).reshape(nA + 1, 3),
-                "B": np.asarray(x[3 * (nA + 1):k]).reshape(nB + 1, 3),
-                "L": float(x[k]), "K": float(x[k + 1]),
-                "p": np.asarray(x[k + 2:k + 2 + m]), "f": np.asarray(x[k + 2 + m:k + 2 + 2 * m])}
+        out = {"A": np.asarray(x[:3 * (nA + 1)]).reshape(nA + 1, 3),
+               "B": np.asarray(x[3 * (nA + 1):k]).reshape(nB + 1, 3),
+               "L": float(x[k]), "K": float(x[k + 1]),
+               "p": np.asarray(x[k + 2:k + 2 + m]), "f": np.asarray(x[k + 2 + m:k + 2 + 2 * m])}
+        if self.twist:
+            out["theta_B"] = np.asarray(x[self.lay["theta"]:self.lay["theta"] + nB]).ravel()
+        return out
 
     def bounds(self, x0: np.ndarray, trust: float, frictionless: bool
                ) -> tuple[np.ndarray, ...]:
@@ -159,17 +178,20 @@ class MaxTension:
         lbx[k], ubx[k] = 0.5 * x0[k], 2.0 * x0[k]
         lbx[k + 1] = 0.0
         lbx[k + 2:k + 2 + m] = 0.0
-        lbx[self.i_ell_B:] = ubx[self.i_ell_B:] = geo.h_B
+        lbx[self.i_ell_B:self.i_ell_B + nB] = ubx[self.i_ell_B:self.i_ell_B + nB] = geo.h_B
         if frictionless:
             lbx[k + 2 + m:k + 2 + 2 * m] = ubx[k + 2 + m:k + 2 + 2 * m] = 0.0
         lbg, ubg = np.zeros(self.n_g), np.zeros(self.n_g)
-        ubg[self.n_eq:] = np.inf
+        ubg[self.n_eq:self.lay["twist"]] = np.inf
         if frictionless:
-            lbg[self.n_eq + m:] = -np.inf
+            lbg[self.n_eq + m:self.lay["twist"]] = -np.inf
         return lbx, ubx, lbg, ubg
 
     def parts(self, x: np.ndarray, par: list[float]) -> dict[str, np.ndarray]:
         """The rows' gaps ``gap`` and projection parameters ``t``, and the interior nodes'
-        force residual over t0 ``resid``, the stored ``energy`` at ``x``."""
-        return {k: np.asarray(v).ravel() for k, v in zip(("gap", "t", "resid", "energy"),
-                                                          self._parts(x, par), strict=True)}
+        force residual over t0 ``resid`` (and B's twist rows), the stored ``energy`` at ``x``
+        and B's twist strains ``twist_strain`` (vertices 0 .. n_B; empty without
+        surface_moment)."""
+        names = ("gap", "t", "resid", "energy", "twist_strain")
+        return {k: np.asarray(v).ravel() for k, v in zip(names, self._parts(x, par),
+                                                          strict=True)}

@@ -37,10 +37,11 @@ import numpy as np
 
 from ..elastic.constitutive import linear_energy
 from ..elastic.nlp3d_model import kb2, point_segment_3d, psi2
+from .twist import moment_term_function, torsional_stiffness, twist_term_function
 from .vector_rows import VectorFamily
 
 __all__ = ["term_function", "energy_families", "contact_families", "equilibrium_families",
-           "N_PAR"]
+           "twist_families", "moment_families", "N_PAR"]
 
 N_PAR = 3  # NLP parameters (t0, mu, rho)
 _CACHE: dict[tuple, ca.Function] = {}
@@ -195,6 +196,9 @@ def equilibrium_families(geo: Any, pairs: Any, lay: dict[str, int]
     for sel, sign in ((r < na, 1.0), (r >= na, -1.0)):
         if np.any(sel):
             out += contact_families(args[sel], nodes[sel], sign, row_of)
+    if geo.surface_moment:
+        out += twist_families(geo, lay, glob, row_of)
+        out += moment_families(geo, lay, glob, args, nodes, tau, na, row_of)
     a = ca.SX.sym("a", 1)
     minus = ca.Function("minus_R", [a, ca.SX.sym("par", N_PAR)], [-a])
     ends = np.r_[i_eq + np.arange(3), i_eq + 3 * nA + np.arange(3)]
@@ -206,3 +210,59 @@ def equilibrium_families(geo: Any, pairs: Any, lay: dict[str, int]
         objective.append(VectorFamily(penalty, np.hstack([pts, pf[:, :1]]),
                                       np.zeros((m, 1), dtype=np.int64)))
     return out, objective
+
+
+def twist_families(geo: Any, lay: dict[str, int], glob: np.ndarray,
+                   row_of: Callable[[np.ndarray, int], np.ndarray]) -> list[VectorFamily]:
+    """B's twist energy (:mod:`claspopt.sliding_clasp.twist`): one family per vertex kind,
+    outputs to the equilibrium rows of the vertex's nodes and to the twist rows
+    ``lay["twist"] + k`` of its edges' angles ``x[lay["theta"] + k]``."""
+    nA, nB = geo.n
+    gj = torsional_stiffness(geo.bending, geo.ratio_B)
+    pos, th = glob[nA + 1:], lay["theta"] + np.arange(nB)
+    ell, tw = lay["ell_B"] + np.arange(nB), lay["twist"] + np.arange(nB)
+    k = np.arange(1, nB)
+    node = nA + 1 + np.arange(nB + 1)
+
+    def pos_rows(nodes: np.ndarray) -> np.ndarray:
+        return np.stack([row_of(nodes[:, c // 3], c % 3) for c in range(3 * nodes.shape[1])],
+                        axis=1)
+
+    inner = np.hstack([pos[k - 1], pos[k], pos[k + 1], th[k - 1, None], th[k, None],
+                       ell[k - 1, None], ell[k, None]])
+    inner_rows = np.hstack([pos_rows(np.stack([node[k - 1], node[k], node[k + 1]], axis=1)),
+                            tw[k - 1, None], tw[k, None]])
+    out = [VectorFamily(twist_term_function("twist_inner", gj, geo.tangents_B, N_PAR), inner,
+                        inner_rows)]
+    for kind, e in (("twist_first", 0), ("twist_last", nB - 1)):
+        idx = np.r_[pos[e], pos[e + 1], th[e], ell[e]][None, :]
+        rows = np.r_[pos_rows(np.array([[node[e], node[e + 1]]]))[0], tw[e]][None, :]
+        out.append(VectorFamily(twist_term_function(kind, gj, geo.tangents_B, N_PAR), idx,
+                                rows))
+    return out
+
+
+def moment_families(geo: Any, lay: dict[str, int], glob: np.ndarray, args: np.ndarray,
+                    nodes: np.ndarray, tau: np.ndarray, na: int,
+                    row_of: Callable[[np.ndarray, int], np.ndarray]) -> list[VectorFamily]:
+    """The surface moments of the contact rows (``args``, ``nodes``, ``tau`` of
+    :func:`equilibrium_families`; the first ``na`` rows are A's nodes):
+    :func:`claspopt.sliding_clasp.twist.moment_term_function` for each side."""
+    nA = geo.n[0]
+    out = []
+    for sel, sign in ((np.arange(len(nodes)) < na, 1.0), (np.arange(len(nodes)) >= na, -1.0)):
+        if not np.any(sel):
+            continue
+        nd, tn, ar = nodes[sel], tau[sel], args[sel]
+        if sign > 0:  # A_i-1, A_i, A_i+1, B_j, B_j+1; theta_j
+            carried = np.stack([tn[:, 0], nd[:, 0], tn[:, 1], nd[:, 1], nd[:, 2]], axis=1)
+            angles = (nd[:, 1] - nA - 1)[:, None]
+        else:  # B_b-1, B_b, B_b+1, A_j, A_j+1; theta_b-1, theta_b
+            b = nd[:, 0]
+            carried = np.stack([b - 1, b, b + 1, nd[:, 1], nd[:, 2]], axis=1)
+            ar = np.hstack([ar, glob[b - 1], glob[b + 1]])
+            angles = np.stack([b - nA - 2, b - nA - 1], axis=1)
+        rows = np.hstack([np.stack([row_of(carried[:, c // 3], c % 3) for c in range(15)],
+                                   axis=1), lay["twist"] + angles])
+        out.append(VectorFamily(moment_term_function(sign, N_PAR), ar, rows))
+    return out

@@ -14,9 +14,9 @@ worse). The NLP of one row set is built once (its derivatives term by term,
 :mod:`claspopt.sliding_clasp.families`) and cached for the whole run.
 
 Success requires the checks of :mod:`claspopt.sliding_clasp.outputs` and, with
-``mesh_check``, K on the mesh twice as coarse within ``mesh_rtol``. Twist and the surface
-moment of the friction (effect ``surface_moment`` of issue 14) are not modelled: friction
-acts on the centrelines.
+``mesh_check``, K on the mesh twice as coarse within ``mesh_rtol``. Without effect
+``surface_moment`` friction acts on the centrelines and twist is not modelled; with it rod B
+twists under the friction's moment about the centrelines (:mod:`claspopt.sliding_clasp.twist`).
 
 K(t0) is not monotonic at low loads, and that is the model's physics (task slidet0;
 configuration 1, mu = 0.32, mesh 0.2): K = 1.8743, 1.8500, 1.9121, 1.9971, 2.0718 at
@@ -61,7 +61,7 @@ def geometry(scene: Scene, mesh: float, L: float) -> Geometry:
     return Geometry.build(p["w_A"], p["h"], p["guide_angle_A_deg"], p["l_B"], p["w_B"],
                           clamp_angle_B(p), p["bending_ratio"], max(int(round(L / mesh)), 8),
                           max(int(round(p["l_B"] / mesh)), 8), p["stiffness_ratio_B"],
-                          p["x_A"])
+                          p["x_A"], "surface_moment" in scene.effects)
 
 
 def _on_box(x: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, k: int) -> bool:

@@ -12,7 +12,13 @@ residual ``max p_i gap_i / t0 <= COMPLEMENTARITY_TOL``; no negative contact forc
 saturated at maximal tension (``| |f_i| - mu p_i | <= SATURATION_TOL max p`` on every row);
 the equilibrium residual (nodal force over t0) ``<= EQUILIBRIUM_TOL``; the polylines,
 resampled 8 times per segment, overlap by at most ``GAP_TOL_FACTOR mesh^2 kappa_max`` (the
-sagitta of the polygon is ``h^2 kappa / 8``).
+sagitta of the polygon is ``h^2 kappa / 8``); with ``surface_moment``, B's reference frame
+away from its singularity (``frame_tilt_B <= MAX_FRAME_TILT``, :mod:`.twist`).
+
+With ``surface_moment``: ``twist_B_max`` (rad; ``_deg``) the largest material angle of B's
+edges from the reference director, ``total_twist_B`` the sum of the twist strains (rad),
+``twist_rate_B_max`` (rad/D: the twisting moment over GJ), ``frame_tilt_B``; arrays
+``s_theta_B``, ``theta_B`` (edges), ``twist_rate_B`` (vertices, clamps included).
 """
 
 from __future__ import annotations
@@ -25,6 +31,7 @@ from scipy.interpolate import CubicSpline
 from ..elastic.nlp3d_solver import distance_table_3d
 from ..result import Status
 from .discrete import angle_between
+from .twist import MAX_FRAME_TILT
 
 __all__ = ["outputs", "checks", "ACTIVE", "COMPLEMENTARITY_TOL", "SATURATION_TOL",
            "EQUILIBRIUM_TOL", "GAP_TOL_FACTOR"]
@@ -92,7 +99,26 @@ def outputs(sol: dict[str, Any], rows: dict[str, np.ndarray], pairs: Any, s: dic
               "contact_s_A": loc["A"][on], "contact_s_B": loc["B"][on],
               "contact_force": force[on], "contact_friction": fric[on],
               "line_pressure_s": mid, "line_pressure_A": line}
+    if "theta_B" in sol:
+        _twist(sol, rows["twist_strain"], s["B"], values, arrays)
     return values, arrays
+
+
+def _twist(sol: dict[str, Any], strain: np.ndarray, sB: np.ndarray, values: dict[str, Any],
+           arrays: dict[str, Any]) -> None:
+    """B's twist outputs (effect ``surface_moment``, :mod:`claspopt.sliding_clasp.twist`)."""
+    h = np.diff(sB)
+    lbar = np.r_[h[0] / 2, (h[:-1] + h[1:]) / 2, h[-1] / 2]
+    e = np.diff(sol["B"], axis=0)
+    theta = sol["theta_B"]
+    values["twist_B_max"] = float(np.max(np.abs(theta)))
+    values["twist_B_max_deg"] = float(np.degrees(values["twist_B_max"]))
+    values["total_twist_B"] = float(np.sum(strain))
+    values["twist_rate_B_max"] = float(np.max(np.abs(strain / lbar)))
+    values["frame_tilt_B"] = float(np.max(np.abs(e[:, 0]) / np.linalg.norm(e, axis=1)))
+    arrays["s_theta_B"] = 0.5 * (sB[1:] + sB[:-1])
+    arrays["theta_B"] = theta
+    arrays["twist_rate_B"] = strain / lbar
 
 
 def checks(sol: dict[str, Any], rows: dict[str, np.ndarray], values: dict[str, Any],
@@ -116,6 +142,10 @@ def checks(sol: dict[str, Any], rows: dict[str, np.ndarray], values: dict[str, A
     if eq > EQUILIBRIUM_TOL:
         bad.append((Status.INVARIANT_VIOLATED, f"nodal equilibrium residual {eq:.2e} t0 > "
                     f"{EQUILIBRIUM_TOL:g} t0"))
+    if values.get("frame_tilt_B", 0.0) > MAX_FRAME_TILT:
+        bad.append((Status.INVARIANT_VIOLATED, f"rod B's tangent leaves its clamp plane: max "
+                    f"|t . e_x| = {values['frame_tilt_B']:.3f} > {MAX_FRAME_TILT:g}, where the "
+                    "reference frame of the twist is near its singularity"))
     kappa = max(values["max_curvature_A"], values["max_curvature_B"], 1.0)
     tol = GAP_TOL_FACTOR * mesh ** 2 * kappa
     t = np.arange(8) / 8

@@ -82,7 +82,7 @@ SLIDING_CLASP = ModelSpec(
         Param("guide_angle_A_deg", float, 90.0, doc="direction of rod A at its pulleys, from "
               "the horizontal (90: the strands leave vertically)", low=0.0, high=90.0),
     ),
-    effects=("friction", "bending", "extensible"),
+    effects=("friction", "bending", "extensible", "surface_moment"),
     required_effects=("bending",),
     methods={"max_tension": "claspopt.sliding_clasp.max_tension:solve"},
     default_method="max_tension",
