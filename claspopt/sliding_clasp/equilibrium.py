@@ -20,6 +20,11 @@ Constraints, in order:
   the transverse force and the moment, no axial force);
 * gaps ``>= 0``; the cone ``mu p - f >= 0``, ``mu p + f >= 0`` (with ``mu = 0`` the friction
   variables are fixed at 0 and the cone rows freed).
+* with effect ``surface_moment`` (:mod:`claspopt.sliding_clasp.twist`): B's material angles
+  ``theta_B`` (one per edge, free) are appended to the decision vector and their
+  equilibrium rows ``dE/dtheta / t0 - (M . t) = 0`` to the constraints; the equilibrium rows
+  also take the moments' couples. Without the effect neither exists (the layout above is
+  unchanged).
 
 Objective ``-K + rho sum_i p_i gap_i``: the exact complementarity penalty (both factors
 nonnegative, zero exactly when complementarity holds), as in the ``elastic_capstan``.

@@ -141,3 +141,15 @@ def test_assembled_derivatives_are_casadis(problem):
     assert np.max(np.abs(np.asarray(ca.DM(jac)) - jac_ref)) <= 1e-10 * np.max(np.abs(jac_ref))
     assert np.max(np.abs(np.asarray(ca.DM(hess)) - hess_ref)) <= 1e-10 * np.max(
         np.abs(hess_ref))
+
+
+@pytest.mark.parametrize("effects", [("friction", "bending", "extensible"),
+                                     ("friction", "bending", "extensible", "surface_moment")])
+def test_the_scene_effect_reaches_the_geometry(effects):
+    """The effect is in the model's vocabulary and switches the discretisation's flag."""
+    from claspopt.scene import load_scene
+    from claspopt.sliding_clasp.max_tension import geometry
+
+    sc = load_scene({"model": "sliding_clasp", "method": "max_tension",
+                     "effects": list(effects), "params": {"l_B": 7.5, "w_B": 7.5}})
+    assert geometry(sc, 0.2, 20.0).surface_moment is ("surface_moment" in effects)
