@@ -78,8 +78,10 @@ def test_surface_moment_twists_B_as_a_clamped_shaft(with_moment):
     peak = theta[np.argmax(np.abs(theta))]
     shaft = T * s * (L - s) / (gj * L)
     assert np.sign(peak) == np.sign(T)
-    assert shaft * (1 - c / L) * 0.98 <= abs(peak) * np.sign(T) <= shaft * 1.02, (
-        peak, shaft, c)
+    # 2 %: B's out-of-plane bending (reference twist, twist-bend coupling) and the torque's
+    # centre read from the contact rows; measured |peak| / |shaft| = 0.9946 (peak -0.9565
+    # rad, shaft -0.9617, c = 0.05)
+    assert abs(shaft) * (1 - c / L) * 0.98 <= abs(peak) <= abs(shaft) * 1.02, (peak, shaft, c)
 
 
 def test_surface_moment_lowers_K_as_the_tubular_capstans_finite_radius(with_moment):
