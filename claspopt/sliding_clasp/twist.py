@@ -39,9 +39,10 @@ The frictionless start ignores twist, which is exact there: B stays in its plane
 twist is 0.
 
 Measured (configuration 1, t0 = 0.05, mu = 0.32): K = 1.4334 with the surface moment against
-2.0718 without on mesh 0.2 (1.4728 / 2.0988 on mesh 0.4), B twisted by up to 0.957 rad
-(54.8 deg; 0.990 rad on mesh 0.4). The drop is the moment on A: with A's couples alone
-K = 1.4726, with B's moment alone 2.0990 (mesh 0.4). Its sign is the tubular capstan's
+2.0718 without on mesh 0.2 (1.4728 / 2.0988 on mesh 0.4; 1.43316 with it on mesh 0.1), B
+twisted by up to 0.957 rad (54.8 deg; 0.990 rad on mesh 0.4, 0.970 on mesh 0.1). The drop
+is the moment on A: with A's couples alone K = 1.4726, with B's moment alone 2.0990 (mesh
+0.4). Its sign is the tubular capstan's
 finite-radius effect (``capstan`` at this clasp's opening angles: K = 1.208 at alpha = 0.5
 against 1.546 at alpha -> 0): the friction's moment on A is carried by a shear force and
 ``T' = f (1 - kappa alpha D)``; here the total friction is 2.0 (T1 - T0) against 1.03
