@@ -16,8 +16,8 @@ Constraints, in order:
   row forces of :func:`claspopt.sliding_clasp.discrete.row_forces`), as sums of local terms
   whose derivatives are assembled term by term (:mod:`claspopt.sliding_clasp.families`);
 * the axial forces at the guides: the guide's force ``R`` on A's end node along the outward
-  guide direction is ``1`` (``t0``) at the low end and ``K`` at the high end (the guide takes
-  the transverse force and the moment, no axial force);
+  guide direction is ``1`` (``t0``) at the low end and ``K`` at the high end, swapped with
+  param ``reverse`` (the guide takes the transverse force and the moment, no axial force);
 * gaps ``>= 0``; the cone ``mu p - f >= 0``, ``mu p + f >= 0`` (with ``mu = 0`` the friction
   variables are fixed at 0 and the cone rows freed).
 
@@ -46,8 +46,8 @@ class MaxTension:
     """The built NLP of one row set (module docstring)."""
 
     def __init__(self, geo: Geometry, pairs: Pairs3D, tol: float, max_iter: int,
-                 rowwise: bool = True) -> None:
-        self.geo, self.pairs, self.rowwise = geo, pairs, rowwise
+                 rowwise: bool = True, reverse: bool = False) -> None:
+        self.geo, self.pairs, self.rowwise, self.reverse = geo, pairs, rowwise, reverse
         self.tol, self.max_iter = tol, max_iter
         nA, nB = geo.n
         self.rows = m = len(pairs.a_nodes) + len(pairs.b_nodes)
@@ -71,7 +71,9 @@ class MaxTension:
         penalty = summed_rows(x, par, objective, 0, 1) if m else 0
         up0 = -np.asarray(geo.tangents_A[0], dtype=float)
         up1 = np.asarray(geo.tangents_A[1], dtype=float)
-        axial = ca.vertcat(ca.dot(R[0:3], ca.DM(up0)) - 1.0, ca.dot(R[3:6], ca.DM(up1)) - K)
+        loads = (K, 1.0) if reverse else (1.0, K)  # reverse: the dead load at the high guide
+        axial = ca.vertcat(ca.dot(R[0:3], ca.DM(up0)) - loads[0],
+                           ca.dot(R[3:6], ca.DM(up1)) - loads[1])
         g = ca.vertcat(sym.length_rows(geo), eq, axial, gap, mu * p - f, mu * p + f)
         self.nlp = {"x": x, "p": par, "f": -K + penalty, "g": g}
         self._objective, self._f_rest = objective, -K
@@ -106,9 +108,10 @@ class MaxTension:
         """The decision vector of a state (``A``, ``B``, ``L``), ``K`` and the row forces."""
         up0 = -np.asarray(self.geo.tangents_A[0], dtype=float)
         up1 = np.asarray(self.geo.tangents_A[1], dtype=float)
+        l0, l1 = (K, 1.0) if self.reverse else (1.0, K)
         return np.concatenate([np.asarray(state["A"]).ravel(), np.asarray(state["B"]).ravel(),
-                               [state["L"], K], p, f, state["L"] * self.geo.frac_A, up0,
-                               K * up1, self.geo.h_B])
+                               [state["L"], K], p, f, state["L"] * self.geo.frac_A, l0 * up0,
+                               l1 * up1, self.geo.h_B])
 
     def carry(self, old: MaxTension, x: np.ndarray, lam_x: np.ndarray, lam_g: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

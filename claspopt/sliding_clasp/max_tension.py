@@ -14,7 +14,10 @@ worse). The NLP of one row set is built once (its derivatives term by term,
 :mod:`claspopt.sliding_clasp.families`) and cached for the whole run.
 
 Success requires the checks of :mod:`claspopt.sliding_clasp.outputs` and, with
-``mesh_check``, K on the mesh twice as coarse within ``mesh_rtol``. Twist and the surface
+``mesh_check``, K on the mesh twice as coarse within ``mesh_rtol``. Param ``reverse`` puts
+the dead load ``t0`` at the high guide (A's last node) and ``K t0`` at the low one: the
+same NLP with the two axial rows swapped (node numbering, rows and start unchanged), so
+the mirror image of the forward solution is an answer, not an input. Twist and the surface
 moment of the friction (effect ``surface_moment`` of issue 14) are not modelled: friction
 acts on the centrelines.
 
@@ -79,7 +82,8 @@ def _solve_mu(geo: Geometry, start: dict[str, Any], o: dict[str, Any], t0: float
     warm = start.get("x") is not None
     for _ in range(_ROUNDS + _RAISES):
         if pairs not in cache:
-            cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"], o["rowwise"])
+            cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"], o["rowwise"],
+                                        o["reverse"])
         nlp: MaxTension = cache[pairs]
         x0 = start["x"] if warm else nlp.pack(state, K, p, f)
         lbx, ubx, lbg, ubg = nlp.bounds(x0, TRUST, mu == 0.0)
@@ -101,7 +105,8 @@ def _solve_mu(geo: Geometry, start: dict[str, Any], o: dict[str, Any], t0: float
         if not pairs.covers(need) or boxed:
             pairs = pairs.union(interior_pairs(select_pairs_3d(u, **BUILD), geo))
             if pairs not in cache:
-                cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"], o["rowwise"])
+                cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"], o["rowwise"],
+                                        o["reverse"])
             x, lam_x, lam_g = cache[pairs].carry(nlp, sol["x"], sol["lam_x"], sol["lam_g"])
             start, warm = {"x": x, "lam_x": lam_x, "lam_g": lam_g}, True
             continue
@@ -117,7 +122,8 @@ def run(scene: Scene, mesh: float, t0s: Iterable[float] | None = None
         ) -> list[tuple[Geometry, dict[str, Any]]]:
     """Solve the scene on ``mesh`` at each dead load of ``t0s`` (default: the scene's t0),
     continued in t0 from the first; returns ``(geometry, solution)`` per load."""
-    p, o = scene.params, scene.method_options("max_tension")
+    p = scene.params
+    o = {**scene.method_options("max_tension"), "reverse": bool(p["reverse"])}
     mu = float(p["mu"]) if "friction" in scene.effects else 0.0
     loads = [float(p["t0"])] if t0s is None else [float(t) for t in t0s]
     planar = planar_start(scene, mesh)
@@ -152,6 +158,9 @@ def _result(scene: Scene, geo: Geometry, sol: dict[str, Any], mesh: float) -> tu
     u, rows = sol["state"], sol["rows"]
     s = {"A": geo.s_A(u["L"]), "B": geo.s_B()}
     values, arrays = outputs(u, rows, sol["pairs"], s, float(p["t0"]), mu, sol["energy"])
+    if p["reverse"]:  # A's touch-down is at its high node index when it slides backwards
+        values["pressure_touchdown"], values["pressure_liftoff"] = (
+            values["pressure_liftoff"], values["pressure_touchdown"])
     bad = checks(u, rows, values, mu, mesh)
     return values, arrays, bad
 

@@ -47,8 +47,9 @@ def _check(scene: Scene) -> None:
     if p["w_B"] > p["l_B"]:
         raise SceneError(f"params: w_B = {p['w_B']!r} > l_B = {p['l_B']!r}: rod B is shorter "
                          "than the distance of its clamps; expected w_B <= l_B")
-    if scene.method == "max_tension" and "extensible" not in fx:
-        raise SceneError(f"effects: {list(fx)!r} is not allowed with method 'max_tension': it "
+    if scene.method in ("max_tension", "saturated") and "extensible" not in fx:
+        raise SceneError(f"effects: {list(fx)!r} is not allowed with method "
+                         f"{scene.method!r}: it "
                          "needs 'extensible' (the axial forces are the stretch's; the "
                          "inextensible limit is not implemented)")
     if p["h"] <= 1.0:
@@ -81,10 +82,13 @@ SLIDING_CLASP = ModelSpec(
               "stiffness over rod A's; large: a rigid B)", low=0.0, low_open=True, high=1e12),
         Param("guide_angle_A_deg", float, 90.0, doc="direction of rod A at its pulleys, from "
               "the horizontal (90: the strands leave vertically)", low=0.0, high=90.0),
+        Param("reverse", bool, False, doc="false: the dead load t0 on the low strand (x < 0), "
+              "A slides towards x > 0; true: t0 on the x > 0 strand, A slides the other way"),
     ),
     effects=("friction", "bending", "extensible"),
     required_effects=("bending",),
-    methods={"max_tension": "claspopt.sliding_clasp.max_tension:solve"},
+    methods={"max_tension": "claspopt.sliding_clasp.max_tension:solve",
+             "saturated": "claspopt.sliding_clasp.saturated:solve"},
     default_method="max_tension",
     options={"max_tension": (
         Param("mesh", float, 0.1, doc="segment length of both rods / D", low=0.01, high=0.5),
@@ -104,6 +108,18 @@ SLIDING_CLASP = ModelSpec(
               "of the same NLP (the bench's baseline: 15-40 s per build)"),
         Param("l_A_start", float, 20.0, doc="rod A's length in the planar start (the "
               "elastic_clasp at the pulleys' h; 20: the paper's l_A)", low=1.0, high=1e4),
+    ), "saturated": (
+        Param("active", float, 1e-3, doc="rows of the max_tension solution in the contact set: "
+              "normal force above active times the largest", low=0.0, low_open=True, high=1.0),
+        Param("tol", float, 1e-10, doc="Newton's tolerance on the residual (max norm; forces "
+              "over t0, gaps in D)", low=1e-14, high=1e-3),
+        Param("max_iter", int, 50, doc="Newton iterations per continuation step", low=1,
+              high=10000),
+        Param("steps", int, 4, doc="steps of the Newton homotopy from the frictionless start "
+              "(claspopt.sliding_clasp.saturated)", low=1, high=1000),
+        Param("gap_tol", float, 1e-6, doc="the least gap allowed on candidate rows outside "
+              "the contact set (D): below -gap_tol the status is inadmissible_contact",
+              low=0.0, high=1.0),
     )},
     check=_check,
     benches=("claspopt.sliding_clasp.bench",),
