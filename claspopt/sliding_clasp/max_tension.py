@@ -162,6 +162,12 @@ def _result(scene: Scene, geo: Geometry, sol: dict[str, Any], mesh: float) -> tu
         values["pressure_touchdown"], values["pressure_liftoff"] = (
             values["pressure_liftoff"], values["pressure_touchdown"])
     bad = checks(u, rows, values, mu, mesh)
+    # the whole row set (kind 0: A's node against B's segment, 1: B's node against A's
+    # segment; node; segment) and every row's normal force over t0: method saturated's input
+    pr = sol["pairs"]
+    arrays["rows"] = np.array([(0, i, j) for i, j in pr.a_nodes]
+                              + [(1, i, j) for i, j in pr.b_nodes], dtype=np.int64).reshape(-1, 3)
+    arrays["row_force"] = np.asarray(u["p"], dtype=float)
     return values, arrays, bad
 
 

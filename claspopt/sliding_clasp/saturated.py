@@ -19,20 +19,28 @@ outward guide direction) and ``gap_i = 0`` on the active rows: as many equations
 unknowns. No inequality is imposed.
 
 Contact set: the rows of a ``max_tension`` solve of the same scene on the same mesh (run
-inside this method; its options are the scene's ``max_tension`` options) whose normal force
-exceeds ``active`` times the largest. Start: *not* ``max_tension``'s solution but the
+inside this method through :func:`claspopt.api.solve`, with the scene's ``max_tension``
+options and no mesh check; its arrays ``rows`` and ``row_force``) whose normal force exceeds
+``active`` times the largest. Its status is reported (``max_tension_status``); this method's
+success rests on its own checks. Start: *not* ``max_tension``'s solution but the
 frictionless equilibrium of :func:`claspopt.sliding_clasp.start.frictionless` (``K = 1``,
-the start's contact forces on the rows both sets share, zero on the others), then the Newton
-homotopy ``F(z; t0, lam mu) = (1 - lam) F(z_start; t0, 0)`` in ``steps`` equal steps of
-``lam`` from 0 to 1, each a Newton solve (``casadi.rootfinder`` plugin ``newton``: the system
-is square and smooth, its Jacobian exact and sparse; the homotopy keeps each start inside
-Newton's basin, so no globalisation is needed, and a step that does not converge raises
-``newton_failed`` instead of wandering off). The homotopy, not a continuation in ``mu``
-alone: the system has more than one root. Configuration 1, t0 = 0.05, mesh 0.2: continued
-in ``mu`` alone (the contact set's gaps closed at ``mu = 0`` already) Newton reaches
-K = 2.03291 with two normal forces negative (-0.61 and -0.63 t0), an adhesive root the
-``p >= 0`` check rejects; the homotopy, which closes the start's gaps (up to 0.023 D) as it
-raises ``mu``, reaches K = 2.07177471 with all ``p > 0`` (4 and 16 steps alike).
+the start's contact forces on the rows both sets share, zero on the others). Solver (option
+``solver``): ``ipopt`` (default), IPOPT on ``min 0 subject to F(z) = 0`` (``nlpsol`` with a
+zero objective: on a square system its steps are Newton's, globalised by the filter line
+search and the restoration phase), in one solve at the scene's ``mu``; or
+``newton_homotopy``, the Newton homotopy ``F(z; t0, lam mu) = (1 - lam) F(z_start; t0, 0)`` in
+``steps`` equal steps of ``lam`` from 0 to 1, each a ``casadi.rootfinder`` ``newton`` solve.
+
+Why IPOPT: the system has more than one root and plain Newton needs a path into the right
+basin. Configuration 1, mesh 0.2, contact sets of max_tension: at t0 = 0.05 Newton
+continued in ``mu`` alone (the set's gaps closed already at ``mu = 0``) reaches K = 2.03291
+with two normal forces negative (-0.61 and -0.63 t0), an adhesive root the ``p >= 0`` check
+rejects; the homotopy, closing the start's gaps (up to 0.023 D) as it raises ``mu``, reaches
+K = 2.07177471 with every ``p > 0``; at t0 = 0.01 (a point contact, 3 rows) the homotopy's
+Newton steps fail near ``mu = 0.03`` with 4 to 64 steps, and IPOPT through the homotopy's 4
+steps ends on K = -0.27 with negative forces. IPOPT in one solve from the start reaches
+K = 1.8743200 (t0 = 0.01, 52 iterations) and 2.0717747 (t0 = 0.05, 7 iterations), every
+``p > 0``. Which root a solver finds is not guaranteed: the checks below decide.
 
 A-posteriori checks (each failure: ``success=False`` with its status): the full residual
 (equilibrium, axial, gaps) ``<= EQUILIBRIUM_TOL``; the checks of
@@ -51,13 +59,15 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from ..api import solve as api_solve
 from ..elastic.nlp3d_model import Pairs3D
 from ..elastic.nlp3d_solver import select_pairs_3d
+from ..numerics.ipopt import ipopt_options, solve_checked
 from ..result import Result, SolverError, Status
 from ..scene import Scene
-from . import max_tension
 from .discrete import Geometry, Symbols, energy, gather, row_forces, row_gaps
 from .outputs import EQUILIBRIUM_TOL, checks, outputs
+from .spec import clamp_angle_B
 from .start import NEED, frictionless, interior_pairs, planar_start, resample
 
 __all__ = ["solve", "SquareSystem", "active_rows"]
@@ -136,6 +146,15 @@ class SquareSystem:
                                                 "max_iter": max_iter, "error_on_fail": False})
         return self._solvers[key]
 
+    def nlpsol(self, tol: float, max_iter: int) -> Any:
+        """IPOPT on ``min 0 subject to F(z) = 0`` (module docstring), built on first use."""
+        key = ("ipopt", tol, max_iter)
+        if key not in self._solvers:
+            nlp = {"x": self._z, "p": self._par, "f": 0, "g": self._resid}
+            self._solvers[key] = ca.nlpsol("saturated", "ipopt", nlp,
+                                           ipopt_options(tol=tol, max_iter=max_iter))
+        return self._solvers[key]
+
     def pack(self, state: dict[str, Any], K: float, p: np.ndarray) -> np.ndarray:
         """``z`` of a state (``A``, ``B``: nodes x 3, ``L``), ``K`` and the rows' forces."""
         up0 = -np.asarray(self.geo.tangents_A[0], dtype=float)
@@ -160,6 +179,17 @@ class SquareSystem:
         rows = {"gap": gap, "t": tpar, "resid": resid, "energy": float(stored[0]),
                 "residual": np.asarray(self.residual(z, par), dtype=float).ravel()}
         return sol, rows
+
+
+def _ipopt(system: SquareSystem, z0: np.ndarray, t0: float, mu: float, tol: float,
+           max_iter: int) -> tuple[np.ndarray, int]:
+    """One IPOPT solve of ``F(z; t0, mu) = 0`` from ``z0``: the root and the iterations.
+    Raises :class:`SolverError` with IPOPT's status."""
+    n = system.n_z
+    sol, st = solve_checked(system.nlpsol(tol, max_iter),
+                            {"x0": z0, "p": [t0, mu], "lbg": np.zeros(n), "ubg": np.zeros(n)},
+                            f"sliding_clasp/saturated at t0 = {t0:g}, mu = {mu:g}")
+    return sol["x"], int(st["iterations"])
 
 
 def _continue(system: SquareSystem, z0: np.ndarray, t0: float, mu: float, steps: int,
@@ -216,31 +246,57 @@ def _start_forces(active: Pairs3D, start_pairs: Pairs3D, lam: np.ndarray, t0: fl
                      for r in active.a_nodes + active.b_nodes])
 
 
+def _first_method(scene: Scene) -> tuple[Geometry, dict[str, Any], Result]:
+    """``max_tension`` on the scene (through :func:`claspopt.api.solve`, without its mesh
+    check): its geometry (rebuilt from its node counts), its row set with the rows' forces
+    and friction signs, and its result."""
+    p = scene.params
+    d = scene.to_dict(defaults=False)
+    d["method"] = "max_tension"
+    d["options"] = {"max_tension": {**scene.options.get("max_tension", {}),
+                                    "mesh_check": False}}
+    res = api_solve(d, throw=False)
+    if "rows" not in res.arrays:
+        raise SolverError(f"sliding_clasp/saturated: the max_tension solve that gives the "
+                          f"contact set failed: {res.message}", res.status)
+    rows = np.asarray(res.arrays["rows"], dtype=np.int64).reshape(-1, 3)
+    pairs = Pairs3D(tuple((int(i), int(j)) for k, i, j in rows if k == 0),
+                    tuple((int(i), int(j)) for k, i, j in rows if k == 1))
+    geo = Geometry.build(p["w_A"], p["h"], p["guide_angle_A_deg"], p["l_B"], p["w_B"],
+                         clamp_angle_B(p), p["bending_ratio"], len(res.arrays["s_A"]) - 1,
+                         len(res.arrays["s_B"]) - 1, p["stiffness_ratio_B"], p["x_A"])
+    return geo, {"pairs": pairs, "p": np.asarray(res.arrays["row_force"], dtype=float),
+                 "K": float(res.values["tension_ratio"])}, res
+
+
 def _solve_square(scene: Scene) -> dict[str, Any]:
-    """The contact set from ``max_tension``, the frictionless start, the continued Newton
-    solves and the candidate rows' gaps (module docstring)."""
+    """The contact set from ``max_tension``, the frictionless start, the Newton homotopy
+    and the candidate rows' gaps (module docstring)."""
     p, o = scene.params, scene.method_options("saturated")
     om = scene.method_options("max_tension")
     mesh, t0 = float(om["mesh"]), float(p["t0"])
     mu = float(p["mu"]) if "friction" in scene.effects else 0.0
-    geo, msol = max_tension.run(scene, mesh)[0]
+    geo, msol, first = _first_method(scene)
     active, _ = active_rows(msol["pairs"], msol["p"], o["active"])
     planar = planar_start(scene, mesh)
     state = resample(planar, geo, planar["L"])
     state, start_pairs, lam = frictionless(geo, state, t0, om["tol"], om["max_iter"])
     system = SquareSystem(geo, active, bool(p["reverse"]))
     z0 = system.pack(state, 1.0, _start_forces(active, start_pairs, lam, t0))
-    z, iters = _continue(system, z0, t0, mu, int(o["steps"]), float(o["tol"]),
-                         int(o["max_iter"]))
+    if o["solver"] == "ipopt":
+        z, iters = _ipopt(system, z0, t0, mu, float(o["tol"]), int(o["max_iter"]))
+    else:
+        z, iters = _continue(system, z0, t0, mu, int(o["steps"]), float(o["tol"]),
+                             int(o["max_iter"]))
     sol, rows = system.unpack(z, [t0, mu])
     others = _others(geo, sol, msol["pairs"], active)
     slip = -1.0 if p["reverse"] else 1.0
-    on = msol["p"] > o["active"] * max(float(np.max(msol["p"], initial=0.0)), 1e-300)
-    mismatch = int(np.sum(on & (-slip * msol["f"] < 0.0)))
+    fric = np.asarray(first.arrays["contact_friction"], dtype=float)
     return {"geo": geo, "sol": sol, "rows": rows, "active": active, "mesh": mesh, "mu": mu,
-            "K_max_tension": float(msol["K"]), "iterations": iters, "n_z": system.n_z,
-            "other_gaps": _candidate_gaps(geo, sol, others), "n_other": len(others.a_nodes)
-            + len(others.b_nodes), "mismatch": mismatch}
+            "K_max_tension": msol["K"], "first": first, "iterations": iters,
+            "n_z": system.n_z, "other_gaps": _candidate_gaps(geo, sol, others),
+            "n_other": len(others.a_nodes) + len(others.b_nodes),
+            "mismatch": int(np.sum(slip * fric > 0.0))}
 
 
 def _verdict(r: dict[str, Any], values: dict[str, Any], gap_tol: float
@@ -278,7 +334,8 @@ def solve(scene: Scene) -> Result:
     values.update(tension_ratio_max_tension=r["K_max_tension"],
                   max_tension_rdiff=abs(k - r["K_max_tension"]) / r["K_max_tension"],
                   n_active_rows=len(sol["p"]),
-                  n_other_rows=r["n_other"], friction_sign_mismatch=r["mismatch"])
+                  n_other_rows=r["n_other"], friction_sign_mismatch=r["mismatch"],
+                  max_tension_status=str(r["first"].status))
     status, msg = ((Status.SUCCESS, f"K = {k:.8g} at t0 = {values['t0']:g}, mu = "
                     f"{values['mu']:g} (max_tension: {r['K_max_tension']:.8g})") if not bad
                    else (bad[0][0], "; ".join(m for _, m in bad)))

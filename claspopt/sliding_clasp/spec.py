@@ -111,12 +111,16 @@ SLIDING_CLASP = ModelSpec(
     ), "saturated": (
         Param("active", float, 1e-3, doc="rows of the max_tension solution in the contact set: "
               "normal force above active times the largest", low=0.0, low_open=True, high=1.0),
-        Param("tol", float, 1e-10, doc="Newton's tolerance on the residual (max norm; forces "
-              "over t0, gaps in D)", low=1e-14, high=1e-3),
-        Param("max_iter", int, 50, doc="Newton iterations per continuation step", low=1,
-              high=10000),
-        Param("steps", int, 4, doc="steps of the Newton homotopy from the frictionless start "
-              "(claspopt.sliding_clasp.saturated)", low=1, high=1000),
+        Param("tol", float, 1e-10, doc="tolerance of IPOPT or Newton (max norm of the "
+              "residual: forces over t0, gaps in D)", low=1e-14, high=1e-3),
+        Param("max_iter", int, 200, doc="iterations of IPOPT, or of Newton per homotopy step",
+              low=1, high=10000),
+        Param("solver", str, "ipopt", doc="ipopt: IPOPT with a zero objective on the square "
+              "system in one solve; newton_homotopy: Newton along the homotopy from the "
+              "frictionless start (claspopt.sliding_clasp.saturated)",
+              choices=("ipopt", "newton_homotopy")),
+        Param("steps", int, 4, doc="steps of the Newton homotopy (solver newton_homotopy)",
+              low=1, high=1000),
         Param("gap_tol", float, 1e-6, doc="the least gap allowed on candidate rows outside "
               "the contact set (D): below -gap_tol the status is inadmissible_contact",
               low=0.0, high=1.0),
