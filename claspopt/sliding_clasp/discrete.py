@@ -9,7 +9,8 @@ clamp to clamp with fixed reference lengths. Energy (units EA, D), via
 
 * A: the same bending energy (its vertex terms, ``psi2``/``kb2`` of
   :mod:`claspopt.elastic.nlp3d_model`) with the reference lengths ``ell_k = L f_k``, plus the
-  linear stretching energy ``sum_k W(|e_k| / ell_k) ell_k``;
+  stretching energy ``sum_k W(|e_k| / ell_k) ell_k`` (``W``: the linear law, or with
+  ``neo_hookean`` the neo-Hookean one, :mod:`claspopt.elastic.constitutive`, for both rods);
 * B: ``stiffness_ratio_B rod_energy(B, h_B, clamps, Bbar, extensible=True)`` (EA_B/EA_A; a
   large ratio makes B rigid, the ``elastic_capstan``'s cylinder when B is straight).
 
@@ -31,7 +32,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ..elastic.constitutive import linear_energy
+from ..elastic.constitutive import linear_energy, neo_hookean_energy
 from ..elastic.nlp3d_model import Pairs3D, kb2, point_segment_3d, psi2, rod_energy
 from ..elastic.nlp3d_start import clamp_tangents
 
@@ -52,6 +53,7 @@ class Geometry:
     tangents_B: tuple[np.ndarray, np.ndarray]
     bending: float
     ratio_B: float = 1.0
+    neo_hookean: bool = False  # W of both rods: the neo-Hookean law, else the linear one
 
     @property
     def n(self) -> tuple[int, int]:
@@ -61,7 +63,7 @@ class Geometry:
     @classmethod
     def build(cls, w_A: float, h: float, guide_deg: float, l_B: float, w_B: float,
               clamp_B_deg: float, bending: float, n_A: int, n_B: int, ratio_B: float = 1.0,
-              x_A: float = 0.0) -> Geometry:
+              x_A: float = 0.0, neo_hookean: bool = False) -> Geometry:
         """Uniform meshes of ``n_A`` and ``n_B`` segments (``ratio_B``: EA_B/EA_A; ``x_A``:
         the guides' midpoint)."""
         return cls(frac_A=np.full(n_A, 1.0 / n_A), h_B=np.full(n_B, l_B / n_B),
@@ -69,7 +71,7 @@ class Geometry:
                    ends_B=(np.array([0.0, -w_B / 2, 0.0]), np.array([0.0, w_B / 2, 0.0])),
                    tangents_A=clamp_tangents("A", guide_deg),
                    tangents_B=clamp_tangents("B", clamp_B_deg), bending=bending,
-                   ratio_B=ratio_B)
+                   ratio_B=ratio_B, neo_hookean=neo_hookean)
 
     def s_A(self, L: float) -> np.ndarray:
         """Reference arc length of A's nodes from its middle, for the length ``L``."""
@@ -116,13 +118,17 @@ def energy(geo: Geometry, sym: Symbols) -> Any:
     n = geo.n[0]
     e = sym.A[:, 1:] - sym.A[:, :-1]
     lam = ca.sqrt(ca.sum1(e ** 2)) / ell
-    stretch = ca.sum2(linear_energy(lam) * ell)
+    W = neo_hookean_energy if geo.neo_hookean else linear_energy
+    stretch = ca.sum2(W(lam) * ell)
     t0, t1 = (ca.DM(np.asarray(t, dtype=float).reshape(3, 1)) for t in geo.tangents_A)
     inner = psi2(kb2(e[:, :n - 1], e[:, 1:])) / (ell[:n - 1] + ell[1:])
     ends = psi2(kb2(t0, e[:, 0])) / ell[0] + psi2(kb2(e[:, n - 1], t1)) / ell[n - 1]
     bend = geo.bending * (ca.sum2(inner) + ends)
-    return bend + stretch + geo.ratio_B * rod_energy(sym.B, geo.h_B, geo.tangents_B,
-                                                     geo.bending, True)
+    rod_B = rod_energy(sym.B, geo.h_B, geo.tangents_B, geo.bending, not geo.neo_hookean)
+    if geo.neo_hookean:  # rod_energy's stretch is the linear law's
+        h = ca.DM(geo.h_B).T
+        rod_B += ca.sum2(W(ca.sqrt(ca.sum1((sym.B[:, 1:] - sym.B[:, :-1]) ** 2)) / h) * h)
+    return bend + stretch + geo.ratio_B * rod_B
 
 
 def gather(A: Any, B: Any, pairs: Pairs3D) -> Any:

@@ -16,7 +16,8 @@ Term kinds (``a`` the local argument vector; positions first, 3 per node):
 ``inner``  vertex bending ``c Bbar psi^2(e0, e1) / (l0 + l1)``, ``a = (P0, P1, P2, l0, l1)``;
 ``first``  ``c Bbar psi^2(t_start, e) / l``, ``a = (P0, P1, l)``;
 ``last``   ``c Bbar psi^2(e, t_end) / l``, ``a = (P0, P1, l)``;
-``stretch`` ``c W(|P1 - P0| / l) l`` (linear law), ``a = (P0, P1, l)``;
+``stretch`` ``c W(|P1 - P0| / l) l`` (the linear law, or the neo-Hookean one),
+``a = (P0, P1, l)``;
 ``contact`` the force ``V = p n + s f tau`` of a row on its node, ``-(1 - t) V`` and ``-t V``
 on its segment's nodes (:func:`claspopt.sliding_clasp.discrete.row_forces`),
 ``a = (Z (9), p, f, T0, T1)`` with A's tangent ``tau = unit(T1 - T0)``.
@@ -35,7 +36,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ..elastic.constitutive import linear_energy
+from ..elastic.constitutive import linear_energy, neo_hookean_energy
 from ..elastic.nlp3d_model import kb2, point_segment_3d, psi2
 from .vector_rows import VectorFamily
 
@@ -50,7 +51,8 @@ def _col(v: Any) -> Any:
     return ca.reshape(v, 3, 1)
 
 
-def _term(kind: str, a: Any, bending: float, tangents: tuple[np.ndarray, np.ndarray]) -> Any:
+def _term(kind: str, a: Any, bending: float, tangents: tuple[np.ndarray, np.ndarray],
+          neo_hookean: bool = False) -> Any:
     """The energy term of one kind (module docstring), without the factor ``c``."""
     t_start, t_end = (ca.DM(np.asarray(t, dtype=float).reshape(3, 1)) for t in tangents)
     if kind == "inner":
@@ -61,7 +63,8 @@ def _term(kind: str, a: Any, bending: float, tangents: tuple[np.ndarray, np.ndar
         return bending * psi2(kb2(t_start, e)) / a[6]
     if kind == "last":
         return bending * psi2(kb2(e, t_end)) / a[6]
-    return linear_energy(ca.norm_2(e) / a[6]) * a[6]
+    W = neo_hookean_energy if neo_hookean else linear_energy
+    return W(ca.norm_2(e) / a[6]) * a[6]
 
 
 def _contact_force(a: Any, sign: float) -> list[Any]:
@@ -77,12 +80,13 @@ def _contact_force(a: Any, sign: float) -> list[Any]:
 
 def term_function(kind: str, factor: float = 1.0, bending: float = 0.0,
                   tangents: tuple[np.ndarray, np.ndarray] | None = None,
-                  sign: float = 1.0) -> ca.Function:
+                  sign: float = 1.0, neo_hookean: bool = False) -> ca.Function:
     """The SX function ``(a, par) -> v`` of a term kind: the energy partials ``factor
     d(term)/d a_c / t0`` over its position components, or minus a row's nine force
     components (node, segment start, segment end)."""
     tg = tuple(np.zeros(3) for _ in range(2)) if tangents is None else tangents
-    key = (kind, float(factor), float(bending), tuple(np.ravel(tg).tolist()), float(sign))
+    key = (kind, float(factor), float(bending), tuple(np.ravel(tg).tolist()), float(sign),
+           bool(neo_hookean))
     if key in _CACHE:
         return _CACHE[key]
     size = {"inner": 11, "contact": 17}.get(kind, 7)
@@ -90,7 +94,7 @@ def term_function(kind: str, factor: float = 1.0, bending: float = 0.0,
     if kind == "contact":
         v = -ca.vertcat(*_contact_force(a, sign))
     else:
-        grad = ca.gradient(factor * _term(kind, a, bending, tg), a)
+        grad = ca.gradient(factor * _term(kind, a, bending, tg, neo_hookean), a)
         v = grad[:size - (2 if kind == "inner" else 1)] / par[0]
     _CACHE[key] = ca.Function(kind, [a, par], [v])
     return _CACHE[key]
@@ -107,10 +111,12 @@ def _family(fun: ca.Function, idx: np.ndarray, nodes: np.ndarray,
 
 def energy_families(pos: np.ndarray, ell: np.ndarray, factor: float, bending: float,
                     tangents: tuple[np.ndarray, np.ndarray],
-                    row_of: Callable[[np.ndarray, int], np.ndarray]) -> list[VectorFamily]:
+                    row_of: Callable[[np.ndarray, int], np.ndarray], neo_hookean: bool = False
+                    ) -> list[VectorFamily]:
     """The families of one rod's energy: ``pos`` (nodes x 3) and ``ell`` (segments) are the
     decision-vector positions of its node coordinates and reference lengths, ``row_of`` maps
-    (node indices, coordinate) to equilibrium rows (``-1``: none, a clamped node)."""
+    (node indices, coordinate) to equilibrium rows (``-1``: none, a clamped node),
+    ``neo_hookean`` selects the stretch's law."""
     n = len(ell)
     k = np.arange(n)
     seg = np.hstack([pos[:-1], pos[1:], ell[:, None]])
@@ -121,8 +127,8 @@ def energy_families(pos: np.ndarray, ell: np.ndarray, factor: float, bending: fl
             ("first", seg[:1], np.array([[0, 1]])),
             ("last", seg[-1:], np.array([[n - 1, n]])),
             ("stretch", seg, np.stack([k, k + 1], axis=1))):
-        out.append(_family(term_function(kind, factor, bending, tangents), idx, nodes,
-                           row_of))
+        out.append(_family(term_function(kind, factor, bending, tangents,
+                                         neo_hookean=neo_hookean), idx, nodes, row_of))
     return out
 
 
@@ -183,9 +189,10 @@ def equilibrium_families(geo: Any, pairs: Any, lay: dict[str, int]
 
     glob = 3 * np.arange(nA + nB + 2)[:, None] + np.arange(3)[None, :]
     out = energy_families(glob[:nA + 1], lay["ell_A"] + np.arange(nA), 1.0, geo.bending,
-                          geo.tangents_A, lambda k, c: row_of(k, c))
+                          geo.tangents_A, lambda k, c: row_of(k, c), geo.neo_hookean)
     out += energy_families(glob[nA + 1:], lay["ell_B"] + np.arange(nB), geo.ratio_B,
-                           geo.bending, geo.tangents_B, lambda k, c: row_of(k + nA + 1, c))
+                           geo.bending, geo.tangents_B, lambda k, c: row_of(k + nA + 1, c),
+                           geo.neo_hookean)
     nodes, tau = row_nodes(geo, pairs)
     m = len(nodes)
     pts = glob[nodes].reshape(m, 9)

@@ -64,7 +64,7 @@ def geometry(scene: Scene, mesh: float, L: float) -> Geometry:
     return Geometry.build(p["w_A"], p["h"], p["guide_angle_A_deg"], p["l_B"], p["w_B"],
                           clamp_angle_B(p), p["bending_ratio"], max(int(round(L / mesh)), 8),
                           max(int(round(p["l_B"] / mesh)), 8), p["stiffness_ratio_B"],
-                          p["x_A"])
+                          p["x_A"], "neo_hookean" in scene.effects)
 
 
 def _on_box(x: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, k: int) -> bool:

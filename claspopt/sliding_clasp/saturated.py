@@ -264,7 +264,8 @@ def _first_method(scene: Scene) -> tuple[Geometry, dict[str, Any], Result]:
                     tuple((int(i), int(j)) for k, i, j in rows if k == 1))
     geo = Geometry.build(p["w_A"], p["h"], p["guide_angle_A_deg"], p["l_B"], p["w_B"],
                          clamp_angle_B(p), p["bending_ratio"], len(res.arrays["s_A"]) - 1,
-                         len(res.arrays["s_B"]) - 1, p["stiffness_ratio_B"], p["x_A"])
+                         len(res.arrays["s_B"]) - 1, p["stiffness_ratio_B"], p["x_A"],
+                         "neo_hookean" in scene.effects)
     return geo, {"pairs": pairs, "p": np.asarray(res.arrays["row_force"], dtype=float),
                  "K": float(res.values["tension_ratio"])}, res
 

@@ -52,6 +52,9 @@ def _check(scene: Scene) -> None:
                          f"{scene.method!r}: it "
                          "needs 'extensible' (the axial forces are the stretch's; the "
                          "inextensible limit is not implemented)")
+    if "neo_hookean" in fx and "extensible" not in fx:
+        raise SceneError(f"effects: {list(fx)!r}: 'neo_hookean' selects the law of the "
+                         "stretch and requires 'extensible'")
     if p["h"] <= 1.0:
         raise SceneError(f"params: h = {p['h']!r} is not allowed; expected h > 1 (the pulleys "
                          "above rod B's clamps by more than one diameter)")
@@ -85,7 +88,7 @@ SLIDING_CLASP = ModelSpec(
         Param("reverse", bool, False, doc="false: the dead load t0 on the low strand (x < 0), "
               "A slides towards x > 0; true: t0 on the x > 0 strand, A slides the other way"),
     ),
-    effects=("friction", "bending", "extensible"),
+    effects=("friction", "bending", "extensible", "neo_hookean"),
     required_effects=("bending",),
     methods={"max_tension": "claspopt.sliding_clasp.max_tension:solve",
              "saturated": "claspopt.sliding_clasp.saturated:solve"},
