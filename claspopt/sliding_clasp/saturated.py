@@ -344,5 +344,6 @@ def solve(scene: Scene) -> Result:
                  params=dict(scene.params), success=not bad, status=status, message=msg,
                  values=values, arrays=arrays)
     res.stats.update(iterations=r["iterations"], n_unknowns=r["n_z"],
+                     max_tension_wall_time_s=r["first"].stats.get("wall_time_s"),
                      wall_time_s=time.perf_counter() - t_start)
     return res

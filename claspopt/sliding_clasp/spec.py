@@ -7,7 +7,14 @@ direction ``guide_angle_A_deg`` (90: vertical, the strands leave upward as from 
 the ``elastic_clasp``); a guide supplies any force across the rod and any moment, and no axial
 force: the rod's axial force there is the dead load beyond the pulley, ``t0`` at the low end
 (x < 0) and ``T1`` at the high end. The material length of A between the guides is an
-unknown (A slides through them).
+unknown (A slides through them). Param ``reverse`` puts the dead load on the x > 0 strand
+(A slides the other way). Effect ``neo_hookean`` (with ``extensible``) gives both rods the
+neo-Hookean stretch law of :mod:`claspopt.elastic.constitutive`.
+
+Methods: ``max_tension`` (:mod:`claspopt.sliding_clasp.max_tension`) and ``saturated``
+(:mod:`claspopt.sliding_clasp.saturated`: the square system with saturated friction on
+max_tension's contact set; its options ``active``, ``solver``, ``tol``, ``max_iter``,
+``steps``, ``gap_tol``; the mesh is max_tension's).
 
 Outputs (``Result.values``): ``tension_ratio`` K = T1/T0, ``t0``, ``t1``, ``length_A`` (the
 reference length of A between the guides), ``theta_A_deg``, ``theta_B_deg`` (180 deg minus

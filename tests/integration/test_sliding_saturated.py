@@ -24,9 +24,11 @@ MESH = 0.2
 RTOL_K = 1e-6
 
 
-def _scene(t0: float, **saturated):
+def _scene(t0: float, effects=None, **saturated):
     d = load_scene(bundled_scenes()["sliding_clasp_conf1"]).to_dict(defaults=False)
     d["method"] = "saturated"
+    if effects is not None:
+        d["effects"] = list(effects)
     d["params"]["t0"] = t0
     d["options"] = {"max_tension": {"mesh": MESH, "mesh_check": False},
                     "saturated": saturated}
@@ -66,3 +68,11 @@ def test_a_contact_set_missing_rows_fails_its_check():
     res = solve(_scene(0.05, active=0.3), throw=False)
     assert not res.success
     assert res.status in (Status.INADMISSIBLE_CONTACT, Status.MULTIPLIER_SIGN)
+
+
+def test_saturated_agrees_with_max_tension_neo_hookean():
+    """Effect neo_hookean (both rods' stretch with the neo-Hookean law), configuration 1,
+    t0 = 0.05: the two methods agree as with the linear law, and K moves off the linear
+    law's value (the laws differ at second order in the strain, ~t0^2 relative)."""
+    v = _agrees(solve(_scene(0.05, ("friction", "bending", "extensible", "neo_hookean"))))
+    assert v["tension_ratio"] > 2.0
