@@ -7,7 +7,10 @@ Slow: two max_tension solves (about a minute each on 2 shared cores).
 
 Tolerances: both solves stop at IPOPT tol 1e-9 on the same discretisation (mirror-symmetric
 uniform meshes), so K agrees to solver tolerance (1e-6 relative) and the node positions to
-well within 1e-5 D."""
+well within 1e-5 D. Measured (configuration 1, t0 = 0.05, mesh 0.2): max_tension K 3.2e-11
+relative, r_A 3.4e-11 D, r_B 2.0e-11 D, B's largest out-of-plane deflection -0.0014556
+forward, +0.0014556 reversed; saturated (started from the mirror-symmetric frictionless
+state) 2e-15, 7e-15 D, 3e-15 D."""
 
 from __future__ import annotations
 

@@ -56,15 +56,17 @@ def test_saturated_agrees_with_max_tension_on_the_arc():
 
 
 def test_saturated_agrees_with_max_tension_at_a_point_contact():
-    """Configuration 1, t0 = 0.01 (A touches B at a point: contact within about 0.2 D of A)."""
+    """Configuration 1, t0 = 0.01 (A touches B at a point: 3 rows, contact within 0.05 D of
+    A; measured K = 1.87431996 against 1.87431995, 5.5e-9 relative)."""
     v = _agrees(solve(_scene(0.01)))
     assert v["contact_halflength_A"] < 0.2
 
 
 def test_a_contact_set_missing_rows_fails_its_check():
     """The check can fail: keeping only the rows above 0.3 times the largest force (3 of
-    the 8 at t0 = 0.05) the square system still has a root, but the tubes penetrate at the
-    dropped rows or a force turns negative, and the solve says so."""
+    the 8 at t0 = 0.05; measured: 2 rows) the square system still has a root (K = 2.16294,
+    4.4 % above max_tension), but 40 candidate rows penetrate (min gap -0.021 D) and the
+    solve says so."""
     res = solve(_scene(0.05, active=0.3), throw=False)
     assert not res.success
     assert res.status in (Status.INADMISSIBLE_CONTACT, Status.MULTIPLIER_SIGN)
@@ -73,6 +75,7 @@ def test_a_contact_set_missing_rows_fails_its_check():
 def test_saturated_agrees_with_max_tension_neo_hookean():
     """Effect neo_hookean (both rods' stretch with the neo-Hookean law), configuration 1,
     t0 = 0.05: the two methods agree as with the linear law, and K moves off the linear
-    law's value (the laws differ at second order in the strain, ~t0^2 relative)."""
+    law's value (the laws differ at second order in the strain; measured K = 2.0741330
+    against 2.0741329 from max_tension, 2.8e-8 relative; the linear law's K is 2.0717747)."""
     v = _agrees(solve(_scene(0.05, ("friction", "bending", "extensible", "neo_hookean"))))
     assert v["tension_ratio"] > 2.0
