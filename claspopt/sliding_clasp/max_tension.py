@@ -17,6 +17,9 @@ Success requires the checks of :mod:`claspopt.sliding_clasp.outputs` and, with
 ``mesh_check``, K on the mesh twice as coarse within ``mesh_rtol``. Without effect
 ``surface_moment`` friction acts on the centrelines and twist is not modelled; with it rod B
 twists under the friction's moment about the centrelines (:mod:`claspopt.sliding_clasp.twist`).
+Param ``reverse`` puts the dead load ``t0`` at the high guide (A's last node) and ``K t0`` at
+the low one: the same NLP with the two axial rows swapped (node numbering, rows and start
+unchanged), so the mirror image of the forward solution is an answer, not an input.
 
 K(t0) is not monotonic at low loads, and that is the model's physics (task slidet0;
 configuration 1, mu = 0.32, mesh 0.2): K = 1.8743, 1.8500, 1.9121, 1.9971, 2.0718 at
@@ -61,7 +64,8 @@ def geometry(scene: Scene, mesh: float, L: float) -> Geometry:
     return Geometry.build(p["w_A"], p["h"], p["guide_angle_A_deg"], p["l_B"], p["w_B"],
                           clamp_angle_B(p), p["bending_ratio"], max(int(round(L / mesh)), 8),
                           max(int(round(p["l_B"] / mesh)), 8), p["stiffness_ratio_B"],
-                          p["x_A"], "surface_moment" in scene.effects)
+                          p["x_A"], surface_moment="surface_moment" in scene.effects,
+                          neo_hookean="neo_hookean" in scene.effects)
 
 
 def _on_box(x: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, k: int) -> bool:
@@ -79,7 +83,8 @@ def _solve_mu(geo: Geometry, start: dict[str, Any], o: dict[str, Any], t0: float
     warm = start.get("x") is not None
     for _ in range(_ROUNDS + _RAISES):
         if pairs not in cache:
-            cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"], o["rowwise"])
+            cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"], o["rowwise"],
+                                        o["reverse"])
         nlp: MaxTension = cache[pairs]
         x0 = start["x"] if warm else nlp.pack(state, K, p, f)
         lbx, ubx, lbg, ubg = nlp.bounds(x0, TRUST, mu == 0.0)
@@ -101,7 +106,8 @@ def _solve_mu(geo: Geometry, start: dict[str, Any], o: dict[str, Any], t0: float
         if not pairs.covers(need) or boxed:
             pairs = pairs.union(interior_pairs(select_pairs_3d(u, **BUILD), geo))
             if pairs not in cache:
-                cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"], o["rowwise"])
+                cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"], o["rowwise"],
+                                        o["reverse"])
             x, lam_x, lam_g = cache[pairs].carry(nlp, sol["x"], sol["lam_x"], sol["lam_g"])
             start, warm = {"x": x, "lam_x": lam_x, "lam_g": lam_g}, True
             continue
@@ -119,7 +125,8 @@ def run(scene: Scene, mesh: float, t0s: Iterable[float] | None = None,
     continued in t0 from the first; returns ``(geometry, solution)`` per load. A failed load
     raises its :class:`SolverError`; with ``keep_going`` it is ``(geometry, error)`` instead
     and the continuation goes on from the last solved load."""
-    p, o = scene.params, scene.method_options("max_tension")
+    p = scene.params
+    o = {**scene.method_options("max_tension"), "reverse": bool(p["reverse"])}
     mu = float(p["mu"]) if "friction" in scene.effects else 0.0
     loads = [float(p["t0"])] if t0s is None else [float(t) for t in t0s]
     planar = planar_start(scene, mesh)
@@ -160,7 +167,16 @@ def _result(scene: Scene, geo: Geometry, sol: dict[str, Any], mesh: float) -> tu
     u, rows = sol["state"], sol["rows"]
     s = {"A": geo.s_A(u["L"]), "B": geo.s_B()}
     values, arrays = outputs(u, rows, sol["pairs"], s, float(p["t0"]), mu, sol["energy"])
+    if p["reverse"]:  # A's touch-down is at its high node index when it slides backwards
+        values["pressure_touchdown"], values["pressure_liftoff"] = (
+            values["pressure_liftoff"], values["pressure_touchdown"])
     bad = checks(u, rows, values, mu, mesh)
+    # the whole row set (kind 0: A's node against B's segment, 1: B's node against A's
+    # segment; node; segment) and every row's normal force over t0: method saturated's input
+    pr = sol["pairs"]
+    arrays["rows"] = np.array([(0, i, j) for i, j in pr.a_nodes]
+                              + [(1, i, j) for i, j in pr.b_nodes], dtype=np.int64).reshape(-1, 3)
+    arrays["row_force"] = np.asarray(u["p"], dtype=float)
     return values, arrays, bad
 
 

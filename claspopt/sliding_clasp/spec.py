@@ -7,7 +7,14 @@ direction ``guide_angle_A_deg`` (90: vertical, the strands leave upward as from 
 the ``elastic_clasp``); a guide supplies any force across the rod and any moment, and no axial
 force: the rod's axial force there is the dead load beyond the pulley, ``t0`` at the low end
 (x < 0) and ``T1`` at the high end. The material length of A between the guides is an
-unknown (A slides through them).
+unknown (A slides through them). Param ``reverse`` puts the dead load on the x > 0 strand
+(A slides the other way). Effect ``neo_hookean`` (with ``extensible``) gives both rods the
+neo-Hookean stretch law of :mod:`claspopt.elastic.constitutive`.
+
+Methods: ``max_tension`` (:mod:`claspopt.sliding_clasp.max_tension`) and ``saturated``
+(:mod:`claspopt.sliding_clasp.saturated`: the square system with saturated friction on
+max_tension's contact set; its options ``active``, ``solver``, ``tol``, ``max_iter``,
+``steps``, ``gap_tol``; the mesh is max_tension's).
 
 Outputs (``Result.values``): ``tension_ratio`` K = T1/T0, ``t0``, ``t1``, ``length_A`` (the
 reference length of A between the guides), ``theta_A_deg``, ``theta_B_deg`` (180 deg minus
@@ -47,10 +54,18 @@ def _check(scene: Scene) -> None:
     if p["w_B"] > p["l_B"]:
         raise SceneError(f"params: w_B = {p['w_B']!r} > l_B = {p['l_B']!r}: rod B is shorter "
                          "than the distance of its clamps; expected w_B <= l_B")
-    if scene.method == "max_tension" and "extensible" not in fx:
-        raise SceneError(f"effects: {list(fx)!r} is not allowed with method 'max_tension': it "
+    if scene.method in ("max_tension", "saturated") and "extensible" not in fx:
+        raise SceneError(f"effects: {list(fx)!r} is not allowed with method "
+                         f"{scene.method!r}: it "
                          "needs 'extensible' (the axial forces are the stretch's; the "
                          "inextensible limit is not implemented)")
+    if scene.method == "saturated" and "surface_moment" in fx:
+        raise SceneError(f"effects: {list(fx)!r} is not allowed with method 'saturated': its "
+                         "square system has no twist and no surface moment (use "
+                         "'max_tension', or leave out 'surface_moment')")
+    if "neo_hookean" in fx and "extensible" not in fx:
+        raise SceneError(f"effects: {list(fx)!r}: 'neo_hookean' selects the law of the "
+                         "stretch and requires 'extensible'")
     if p["h"] <= 1.0:
         raise SceneError(f"params: h = {p['h']!r} is not allowed; expected h > 1 (the pulleys "
                          "above rod B's clamps by more than one diameter)")
@@ -81,10 +96,13 @@ SLIDING_CLASP = ModelSpec(
               "stiffness over rod A's; large: a rigid B)", low=0.0, low_open=True, high=1e12),
         Param("guide_angle_A_deg", float, 90.0, doc="direction of rod A at its pulleys, from "
               "the horizontal (90: the strands leave vertically)", low=0.0, high=90.0),
+        Param("reverse", bool, False, doc="false: the dead load t0 on the low strand (x < 0), "
+              "A slides towards x > 0; true: t0 on the x > 0 strand, A slides the other way"),
     ),
-    effects=("friction", "bending", "extensible", "surface_moment"),
+    effects=("friction", "bending", "extensible", "neo_hookean", "surface_moment"),
     required_effects=("bending",),
-    methods={"max_tension": "claspopt.sliding_clasp.max_tension:solve"},
+    methods={"max_tension": "claspopt.sliding_clasp.max_tension:solve",
+             "saturated": "claspopt.sliding_clasp.saturated:solve"},
     default_method="max_tension",
     options={"max_tension": (
         Param("mesh", float, 0.1, doc="segment length of both rods / D", low=0.01, high=0.5),
@@ -104,6 +122,22 @@ SLIDING_CLASP = ModelSpec(
               "of the same NLP (the bench's baseline: 15-40 s per build)"),
         Param("l_A_start", float, 20.0, doc="rod A's length in the planar start (the "
               "elastic_clasp at the pulleys' h; 20: the paper's l_A)", low=1.0, high=1e4),
+    ), "saturated": (
+        Param("active", float, 1e-3, doc="rows of the max_tension solution in the contact set: "
+              "normal force above active times the largest", low=0.0, low_open=True, high=1.0),
+        Param("tol", float, 1e-10, doc="tolerance of IPOPT or Newton (max norm of the "
+              "residual: forces over t0, gaps in D)", low=1e-14, high=1e-3),
+        Param("max_iter", int, 200, doc="iterations of IPOPT, or of Newton per homotopy step",
+              low=1, high=10000),
+        Param("solver", str, "ipopt", doc="ipopt: IPOPT with a zero objective on the square "
+              "system in one solve; newton_homotopy: Newton along the homotopy from the "
+              "frictionless start (claspopt.sliding_clasp.saturated)",
+              choices=("ipopt", "newton_homotopy")),
+        Param("steps", int, 4, doc="steps of the Newton homotopy (solver newton_homotopy)",
+              low=1, high=1000),
+        Param("gap_tol", float, 1e-6, doc="the least gap allowed on candidate rows outside "
+              "the contact set (D): below -gap_tol the status is inadmissible_contact",
+              low=0.0, high=1.0),
     )},
     check=_check,
     claims="claspopt.sliding_clasp.claims",
