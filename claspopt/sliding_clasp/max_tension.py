@@ -36,6 +36,7 @@ narrows the strands' elastica tails.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Iterable
 from typing import Any
@@ -207,19 +208,49 @@ def solve(scene: Scene) -> Result:
     return res
 
 
-def curve(scene: Scene, t0s: Iterable[float]) -> list[Result]:
+#: a cold solve beats the continued one when its K is larger by more than this (relative)
+BRANCH_RTOL = 1e-6
+
+
+def _better(cont: tuple, cold: tuple | None) -> tuple[tuple, dict[str, Any]]:
+    """The larger of the continued and the cold maximum (a failed one loses) and the branch
+    check's values."""
+    (_, a), b = cont, (cold[1] if cold is not None else None)
+    ka = None if isinstance(a, SolverError) else float(a["K"])
+    kb = None if b is None or isinstance(b, SolverError) else float(b["K"])
+    info: dict[str, Any] = {"tension_ratio_continued": ka if ka is not None else math.nan,
+                            "tension_ratio_cold": kb if kb is not None else math.nan}
+    use_cold = kb is not None and (ka is None or kb > ka * (1.0 + BRANCH_RTOL))
+    info["branch_switched"] = bool(use_cold)
+    return (cold if use_cold else cont), info
+
+
+def curve(scene: Scene, t0s: Iterable[float], branch_check: bool = True) -> list[Result]:
     """K(t0) by continuation in t0 on the scene's mesh (no mesh check), one result per load
     (``success=False`` with the status of a failed check, or of a failed solve: the curve
-    goes on from the last solved load)."""
+    goes on from the last solved load).
+
+    ``branch_check``: every load after the first is also solved cold (from the frictionless
+    start at that load) and the larger maximum is kept, with ``tension_ratio_continued``,
+    ``tension_ratio_cold`` and ``branch_switched`` in its values. The continuation can end on
+    a lower local maximum that passes every check (configuration 4, mesh 0.2, continued from
+    t0 = 0.02 to 0.05: K = 1.1523 with two contact rows, against 1.6433 cold): a maximum is
+    only as good as the starts it was sought from. Costs one cold solve per load."""
     o = scene.method_options("max_tension")
+    loads = [float(t) for t in t0s]
     out = []
-    for t0, (geo, sol) in zip(list(t0s), run(scene, o["mesh"], t0s, True), strict=True):
+    for k, (t0, cont) in enumerate(zip(loads, run(scene, o["mesh"], loads, True),
+                                       strict=True)):
         sc = scene.with_params(t0=t0)
+        cold = run(sc, o["mesh"], None, True)[0] if branch_check and k > 0 else None
+        (geo, sol), info = _better(cont, cold)
         if isinstance(sol, SolverError):
             out.append(Result.failure(sc.model, "max_tension", tuple(sc.effects),
                                       dict(sc.params), sol.status, str(sol)))
             continue
         values, arrays, bad = _result(sc, geo, sol, o["mesh"])
+        if cold is not None:
+            values.update(info)
         status, msg = (Status.SUCCESS, "") if not bad else (bad[0][0],
                                                             "; ".join(m for _, m in bad))
         out.append(Result(model=scene.model, method="max_tension", effects=tuple(sc.effects),

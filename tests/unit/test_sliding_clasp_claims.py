@@ -124,8 +124,39 @@ def test_a_failed_load_does_not_end_the_curve(monkeypatch):
     with pytest.raises(SolverError):
         mt.run(scene, 0.2, [0.01, 0.02, 0.05])
     seen.clear()
-    res = mt.curve(scene, [0.01, 0.02, 0.05])
+    res = mt.curve(scene, [0.01, 0.02, 0.05], branch_check=False)
     assert [r.success for r in res] == [True, False, True]
     assert res[1].status == Status.MAX_ITERATIONS and "no convergence" in res[1].message
     assert res[2].values["tension_ratio"] == pytest.approx(0.5)
     assert seen[-1] == (0.05, pytest.approx(0.1))  # continued from t0 = 0.01's state
+
+
+def test_the_branch_check_keeps_the_larger_maximum(monkeypatch):
+    """``curve``'s cold solve at each later load replaces a continued maximum that is lower
+    (stop 13: configuration 4 continued to t0 = 0.05 ended at K = 1.15 against 1.64 cold)."""
+    from claspopt.scene import bundled_scenes, load_scene
+    from claspopt.sliding_clasp import max_tension as mt
+
+    def fake_mu(geo, start, o, t0, mu, cache):
+        # a start solved at another load is a continuation: the lower branch
+        continued = start.get("solved_at", t0) != t0 or start.get("continued", False)
+        return {**start, "K": 1.5 if continued else 2.0, "solved_at": t0,
+                "continued": continued, "p": np.ones(1), "f": np.zeros(1)}
+
+    monkeypatch.setattr(mt, "planar_start", lambda scene, mesh: {"L": 20.0})
+    monkeypatch.setattr(mt, "geometry", lambda scene, mesh, L: "geo")
+    monkeypatch.setattr(mt, "resample", lambda planar, geo, L: "state")
+    monkeypatch.setattr(mt, "frictionless", lambda geo, state, t0, tol, it, cache:
+                        (state, "pairs", np.ones(1) * t0))
+    monkeypatch.setattr(mt, "_solve_mu", fake_mu)
+    monkeypatch.setattr(mt, "_result", lambda sc, geo, sol, mesh: (
+        {"tension_ratio": sol["K"], "t0": sc.params["t0"]}, {}, []))
+    scene = load_scene(bundled_scenes()["sliding_clasp_conf1"])
+    res = mt.curve(scene, [0.01, 0.05])
+    assert [r.values["tension_ratio"] for r in res] == [2.0, 2.0]
+    assert "branch_switched" not in res[0].values  # the first load is a cold solve already
+    v = res[1].values
+    assert v["branch_switched"] and v["tension_ratio_continued"] == 1.5
+    assert v["tension_ratio_cold"] == 2.0
+    off = mt.curve(scene, [0.01, 0.05], branch_check=False)
+    assert off[1].values["tension_ratio"] == 1.5
