@@ -105,6 +105,9 @@ def _row(config: int, res: Any, mu: float) -> dict[str, Any]:
     row["winding_deg"] = math.degrees(phi)
     row["capstan_exp"] = math.exp(mu * phi)
     row["capstan_model"] = _capstan_K(row["theta_A_deg"], row["theta_B_deg"], mu)
+    for k in ("tension_ratio_continued", "tension_ratio_cold"):
+        row[k] = float(v.get(k, math.nan))
+    row["branch_switched"] = bool(v.get("branch_switched", False))
     if (config, row["t0"]) == MAP_POINT:
         row["arrays"] = {k: np.asarray(a[k], dtype=float) for k in _ARRAYS}
     return row

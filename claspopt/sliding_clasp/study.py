@@ -36,7 +36,8 @@ CAPTIONS = {
 
 _CSV = ("config", "t0", "success", "status", "tension_ratio", "capstan_exp", "capstan_model",
         "winding_deg", "theta_A_deg", "theta_B_deg", "pressure_touchdown", "pressure_liftoff",
-        "pressure_peak", "s_pressure_peak", "out_of_plane_B", "n_contacts")
+        "pressure_peak", "s_pressure_peak", "out_of_plane_B", "n_contacts",
+        "tension_ratio_continued", "tension_ratio_cold", "branch_switched")
 
 
 def units(quick: bool, full: bool = False) -> list[tuple[str, tuple, float]]:
@@ -44,7 +45,7 @@ def units(quick: bool, full: bool = False) -> list[tuple[str, tuple, float]]:
     from .claims import reproduce_points
 
     return [("claspopt.reporting.claims:grid_point", ("claspopt.sliding_clasp.claims",
-                                                      "curve_point", p), 40.0 * len(p[1]))
+                                                      "curve_point", p), 80.0 * len(p[1]))
             for p in reproduce_points(quick, full)]
 
 
