@@ -50,7 +50,7 @@ from typing import Any
 
 import numpy as np
 
-from ..numerics.continuation import bracket, follow, load_path
+from ..numerics.continuation import bracket, follow, load_path, log_secant_ratio
 from ..result import Result, SolverError, Status
 from ..scene import Scene, load_scene
 from .nlp_post import checks, outputs
@@ -225,39 +225,93 @@ def solve(scene: Scene) -> Result:
 
 
 def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = None,
-          rowwise: bool = True) -> list[Result]:
+          rowwise: bool = True, newton: bool = True) -> list[Result]:
     """One result per load of ``f_z_values``, by continuation along the list (from
     ``START_F_Z`` up to its first load). A failed step is a result with ``success=False``
     and its status (the curve goes on from the last good state); opening angles that rise
     with the load mark the result as ``invariant_violated`` (a branch jump). ``rowwise``:
-    see :func:`session_of`. Every result's stats carry the cost of its point (``cost_*``:
-    IPOPT solves, iterations and seconds, problems and solvers built and their seconds)."""
+    see :func:`session_of`. ``newton``: each later load is first corrected by the
+    active-set Newton step of :mod:`claspopt.elastic.nlp_newton` from the secant predictor
+    (IPOPT's warm-started solve where it refuses, and where its result fails a check of
+    :func:`assess`; ``False``: IPOPT at every load, the baseline). Every result's stats
+    carry the cost of its point (``cost_*``: IPOPT solves, iterations and seconds, problems
+    and solvers built and their seconds, Newton tries, accepted points, steps and
+    seconds) and ``newton`` (whether the coarse point is Newton's)."""
     o = scene.method_options("nlp")
     check = o["check_mesh"] if check_mesh is None else check_mesh
     first = _at_load(scene, f_z_values[0])
     coarse = session_of(first, rowwise=rowwise)
     fine = session_of(first, coarse.mesh / 2, rowwise) if check else None
-    state, fstate, out = None, None, []
+    hist: dict[str, list] = {"coarse": [], "fine": []}
+    out = []
     for q in f_z_values:
         t0, before = time.perf_counter(), _cost(coarse, fine)
         sc = _at_load(scene, q)
         try:
-            if state is None:
-                state = _reach(coarse, sc).state
-            else:
-                state, _ = coarse.solve_at(float(q), state)
-            if fine is not None:
-                start = fstate if fstate is not None else refined_start(coarse, state, fine)
-                fstate, _ = fine.solve_at(float(q), start)
+            res = _point(sc, (coarse, fine), float(q), hist, newton)
         except SolverError as exc:
             out.append(Result.failure(sc.model, "nlp", sc.effects, sc.params, exc.status,
                                       str(exc)))
             continue
-        out.append(assess(sc, coarse, state, fine, fstate, float(q),
-                          {"wall_time_s": time.perf_counter() - t0,
-                           **_cost(coarse, fine, before)}))
+        res.stats.update({"wall_time_s": time.perf_counter() - t0,
+                          **_cost(coarse, fine, before)})
+        out.append(res)
     _monotone(out, f_z_values)
     return out
+
+
+def _point(sc: Scene, sessions: tuple[Session, Session | None], q: float,
+           hist: dict[str, list], newton: bool) -> Result:
+    """The checked result at the load ``q`` of :func:`curve` (``hist``: the latest
+    ``(load, state)`` of each session, updated)."""
+    coarse, fine = sessions
+    took = {"coarse": False, "fine": False}
+    states: dict[str, Any] = {}
+    why = ""
+    for key, session in (("coarse", coarse), ("fine", fine)):
+        if session is None:
+            states[key] = None
+            continue
+        h = hist[key]
+        if not h:
+            start = (_reach(session, sc).state if key == "coarse"
+                     else refined_start(coarse, states["coarse"], session))
+            states[key], _ = (start, None) if key == "coarse" else session.solve_at(q, start)
+        else:
+            states[key], took[key], note = _advance(session, q, h, newton)
+            why = why or note
+    res = assess(sc, coarse, states["coarse"], fine, states["fine"], q, {})
+    if not res.success and (took["coarse"] or took["fine"]):
+        # a check failed on a corrected point: IPOPT's step from the same states decides
+        why = f"a check failed on Newton's point: {res.message}"
+        for key, session in (("coarse", coarse), ("fine", fine)):
+            if took[key]:
+                states[key], _ = session.solve_at(q, hist[key][-1][1])
+        took = dict.fromkeys(took, False)
+        res = assess(sc, coarse, states["coarse"], fine, states["fine"], q, {})
+    for key in hist:
+        if states[key] is not None:
+            hist[key][:] = (hist[key] + [(q, states[key])])[-2:]
+    res.stats["newton"] = took["coarse"]
+    if why:
+        res.stats["newton_refused"] = why
+    return res
+
+
+def _advance(session: Session, q: float, hist: list, newton: bool
+             ) -> tuple[dict[str, Any], bool, str]:
+    """The state at ``q`` from the latest states ``hist`` of a session: Newton's corrector
+    if it accepts, else IPOPT's warm-started solve; whether Newton's was taken, and why
+    not."""
+    (q_old, older), (q_new, state) = ([(None, None)] + hist)[-2:]
+    why = ""
+    if newton:
+        ratio = log_secant_ratio(q_old, q_new, q) if older is not None else 0.0
+        new, st = session.correct_at(q, state, older, ratio)
+        if new is not None:
+            return new, True, ""
+        why = st["newton_why"]
+    return session.solve_at(q, state)[0], False, why
 
 
 def _cost(coarse: Session, fine: Session | None, since: dict | None = None

@@ -24,6 +24,7 @@ from ..result import SolverError, Status
 from .nlp_guess import initial_state
 from .nlp_mesh import Mesh, graded_mesh
 from .nlp_model import ElasticNLP
+from .nlp_newton import active_rows, correct, secant_start
 from .nlp_pairs import Pairs, select_pairs
 from .terms import ElasticTerms
 
@@ -59,7 +60,8 @@ class Session:
     #: running totals: IPOPT solves, their iterations and seconds; problems and IPOPT
     #: solvers built, and the seconds spent building them (model, derivatives, nlpsol)
     counters: dict[str, float] = field(default_factory=lambda: dict.fromkeys(
-        ("solves", "iterations", "solve_s", "problems", "solvers", "build_s"), 0))
+        ("solves", "iterations", "solve_s", "problems", "solvers", "build_s",
+         "newton_tries", "newton_points", "newton_steps", "newton_s"), 0))
 
     def __post_init__(self) -> None:
         p = self.params
@@ -139,6 +141,39 @@ class Session:
         where = f"f_z = {f_z:g}" if h is None else f"h = {h:g}"
         raise SolverError(f"elastic_clasp/nlp at {where}: the contact pairs did not settle in "
                           f"{_MAX_ROUNDS} rounds", Status.ACTIVE_SET_NOT_CONVERGED)
+
+    def correct_at(self, f_z: float, state: dict[str, Any], older: dict[str, Any] | None
+                   = None, ratio: float = 0.0) -> tuple[dict[str, Any] | None, dict[str, Any]]:
+        """The active-set Newton corrector (:mod:`claspopt.elastic.nlp_newton`) at the load
+        ``f_z`` from the solved ``state`` (secant predictor through ``older`` with the step
+        ratio ``ratio``); ``(None, stats)`` when it refuses (``stats["newton_why"]``), then
+        the caller takes :meth:`solve_at`'s IPOPT step. An accepted state also needs no
+        pair outside its problem (the check of :meth:`solve_at`)."""
+        t0, c = time.perf_counter(), self.counters
+        c["newton_tries"] += 1
+        new, why, steps = None, "a polyline-row or unsolved state", 0
+        if state.get("smooth", True) and state.get("lam_g") is not None:
+            nlp = self.problem(state["pairs"])
+            rows = active_rows(nlp, state)
+            why = "a primal bound is active"
+            if rows is not None:
+                new, why, steps = correct(nlp, self._warm_solver(nlp), state,
+                                          self.parameters(f_z), rows,
+                                          secant_start(older, state, ratio))
+        if new is not None and not state["pairs"].covers(self.pairs_for(new["sol"], _NEED)):
+            new, why = None, "the solution needs a contact pair outside the problem"
+        c["newton_steps"] += steps
+        c["newton_points"] += new is not None
+        c["newton_s"] += time.perf_counter() - t0
+        return new, {"newton": new is not None, "newton_why": why, "newton_steps": steps}
+
+    def _warm_solver(self, nlp: ElasticNLP) -> Any:
+        """The problem's warm-start ``nlpsol`` (its derivative functions serve Newton)."""
+        t0, built = time.perf_counter(), nlp.n_solvers
+        solver = nlp.solver(True)
+        self.counters["solvers"] += nlp.n_solvers - built
+        self.counters["build_s"] += time.perf_counter() - t0
+        return solver
 
     def _solve_retry(self, state: dict[str, Any], f_z: float | None, h: float | None
                      ) -> tuple[dict, dict]:

@@ -1,0 +1,232 @@
+"""Active-set Newton corrector of method ``nlp``'s load continuation (issue 13, speed).
+
+Along a theta(f_z) curve the contact set rarely changes between neighbouring loads. From a
+state solved by IPOPT (or by this corrector) on a problem :class:`~.nlp_model.ElasticNLP`,
+the *active set* is kept fixed: the equality rows (kinematics, apex and clamp ends) and the
+contact rows in contact (force ``-lam_g`` above ``ACTIVE`` times the largest force, gap at
+most ``GAP_ON`` times the solver tolerance; with ``compliant_contact`` no row: its
+safeguard rows are inactive and the pair energy is part of the objective). At the next load
+the square KKT system of that active set ``S``
+
+    grad f(x) + J_S(x)^T lam_S = 0,     g_S(x) = lbg_S
+
+(CasADi's sign: a pressed contact row has ``lam < 0``) is solved by Newton's method with
+full steps, the KKT matrix ``[[H, J_S^T], [J_S, 0]]`` (``H`` the Hessian of the Lagrangian,
+``J_S`` the rows' Jacobian: the very functions IPOPT uses, read from its ``nlpsol``)
+factorised by CasADi's sparse LDL^T, from the secant predictor of the two latest states
+(:func:`claspopt.numerics.continuation.secant_primal`, applied to the primal and the
+active multipliers).
+
+A corrected state is accepted only when every a-posteriori check passes (else
+:func:`correct` returns ``None`` and the reason, and the caller takes IPOPT's step):
+
+* the KKT residual (stationarity and the active rows) is at most ``NEWTON_TOL`` (absolute:
+  units D = 1, EA = 1) within ``MAX_STEPS`` steps;
+* every active contact force is positive (``lam_S < 0`` on the contact rows): a contact
+  about to open refuses;
+* every inactive row has a gap ``>= -GAP_TOL``: a contact about to close refuses;
+* the primal bounds hold (stretches in [0.2, 5]) and no bound was active at the start;
+* the KKT matrix has exactly ``|S|`` negative eigenvalues (its inertia, from the LDL^T
+  factors): with ``J_S`` of full rank the Hessian is positive definite on the tangent space
+  of the active rows, a strict local minimum, not a saddle of another branch.
+
+The checks of the IPOPT path (pair coverage in :class:`~.nlp_solver.Session`, the force,
+complementarity and dense-gap checks of :func:`~.nlp_post.checks`, the monotone and branch
+checks of :func:`~.nlp.curve`) run on the corrected state as on any other.
+Assumptions: strict complementarity at the solutions the corrector continues (a row with a
+vanishing force is either refused or inactive), and ``J_S`` of full rank.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse.linalg import splu
+
+__all__ = ["correct", "active_rows", "contact_nodes", "secant_start", "NEWTON_TOL",
+           "MAX_STEPS", "GAP_TOL", "ACTIVE", "GAP_ON", "ROUNDS"]
+
+#: KKT residual (infinity norm) of an accepted step
+NEWTON_TOL = 1e-10
+MAX_STEPS = 8
+#: an inactive row may sit this far below zero (the solver tolerance's scale)
+GAP_TOL = 1e-9
+#: a contact row is active when its force exceeds this fraction of the largest one ...
+ACTIVE = 1e-3
+#: ... and its gap is below this (D; 100 times the default solver tolerance)
+GAP_ON = 1e-7
+#: rounds of re-solves with the rows of the same contact nodes swapped
+ROUNDS = 3
+
+
+def active_rows(nlp: Any, state: dict[str, Any]) -> np.ndarray | None:
+    """The rows of ``state`` held active: the equalities, then the contact rows whose force
+    exceeds ``ACTIVE`` times the largest one at a gap below ``GAP_ON`` (IPOPT's barrier
+    leaves an active row at a gap of ~mu/force); ``None`` when a primal bound is active."""
+    lam_x = np.asarray(state["lam_x"], dtype=float)
+    if lam_x.size and float(np.max(np.abs(lam_x))) > 1e-8:
+        return None
+    lam = np.asarray(state["lam_g"], dtype=float)
+    gap = np.asarray(state["g"], dtype=float)[nlp.i_contact:]
+    force = -lam[nlp.i_contact:]
+    scale = max(float(np.max(force, initial=0.0)), 1e-300)
+    on = nlp.i_contact + np.nonzero((force > ACTIVE * scale) & (gap <= GAP_ON))[0]
+    return np.concatenate([np.arange(nlp.i_contact), one_per_node(nlp, on, -force[
+        on - nlp.i_contact])])
+
+
+def _node_of(nlp: Any, rows: np.ndarray) -> list[tuple[str, int]]:
+    pairs, n_a = nlp.pairs, len(nlp.pairs.a_nodes)
+    return [("A", pairs.a_nodes[k][0]) if k < n_a else ("B", pairs.b_nodes[k - n_a][0])
+            for k in (np.asarray(rows) - nlp.i_contact).tolist()]
+
+
+def one_per_node(nlp: Any, rows: np.ndarray, key: np.ndarray) -> np.ndarray:
+    """Of the contact ``rows``, the one of least ``key`` per contact node: the rows of one
+    node against neighbouring segments of the other rod's curve coincide where the contact
+    point crosses their joint (both active, a singular KKT matrix)."""
+    best: dict[tuple[str, int], tuple[float, int]] = {}
+    for node, k, v in zip(_node_of(nlp, rows), np.asarray(rows).tolist(),
+                          np.asarray(key).tolist(), strict=True):
+        if node not in best or v < best[node][0]:
+            best[node] = (v, k)
+    return np.array(sorted(k for _, k in best.values()), dtype=np.int64)
+
+
+def contact_nodes(nlp: Any, rows: np.ndarray) -> set[tuple[str, int]]:
+    """The nodes in contact of a row set: ``("A", i)`` for a row of A's node ``i`` against a
+    segment of B, ``("B", i)`` the other way."""
+    return set(_node_of(nlp, rows[rows >= nlp.i_contact]))
+
+
+def secant_start(older: dict[str, Any] | None, newer: dict[str, Any], ratio: float
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The primal and the multipliers moved along the last step (``newer`` alone when
+    ``older`` is on another problem)."""
+    x, lam = np.asarray(newer["x"], dtype=float), np.asarray(newer["lam_g"], dtype=float)
+    if older is None or older["pairs"] != newer["pairs"] or len(older["x"]) != len(x):
+        return x.copy(), lam.copy()
+    return (x + ratio * (x - np.asarray(older["x"])),
+            lam + ratio * (lam - np.asarray(older["lam_g"])))
+
+
+def _kkt(hess: Any, jac: Any) -> Any:
+    """The sparse KKT matrix ``[[H, J_S^T], [J_S, 0]]`` (``hess``: CasADi's upper triangle
+    of H; ``jac``: SciPy's rows S of the Jacobian), in SciPy's CSC format."""
+    h = hess.sparse()
+    h = h + sparse.triu(h, 1).T
+    return sparse.bmat([[h, jac.T], [jac, None]], format="csc")
+
+
+def _negative_parity(lu: Any) -> int:
+    """``0`` or ``1``: the parity of the number of negative eigenvalues of the factorised
+    symmetric matrix, from the sign of its determinant (``Pr A Pc = L U``, ``L`` with a
+    unit diagonal)."""
+    sign = np.prod(np.sign(lu.U.diagonal()))
+    for perm in (lu.perm_r, lu.perm_c):
+        sign *= _permutation_sign(perm)
+    return 0 if sign > 0 else 1
+
+
+def _permutation_sign(perm: np.ndarray) -> int:
+    """``+1`` or ``-1``: the sign of a permutation (by its cycles)."""
+    seen = np.zeros(len(perm), dtype=bool)
+    sign = 1
+    for k in range(len(perm)):
+        if not seen[k]:
+            n, j = 0, k
+            while not seen[j]:
+                seen[j] = True
+                j = perm[j]
+                n += 1
+            if n % 2 == 0:
+                sign = -sign
+    return sign
+
+
+def correct(nlp: Any, solver: Any, state: dict[str, Any], p: list[float], rows: np.ndarray,
+            start: tuple[np.ndarray, np.ndarray], rounds: int = ROUNDS
+            ) -> tuple[dict[str, Any] | None, str, int]:
+    """Newton's method on the KKT system of the active ``rows`` at the parameters ``p``
+    from ``start`` (primal, multipliers of all rows); ``(state, why, steps)`` with
+    ``state`` ``None`` when a check failed (``why`` names it). Up to ``rounds`` times a
+    converged point whose rows of the same contact nodes disagree with their signs (a row
+    pulling, a row of another segment overlapping: the contact point slides onto the next
+    segment) is solved again with those rows dropped and added; a node that would enter or
+    leave the contact refuses."""
+    fns = tuple(solver.get_function(f"nlp_{k}") for k in ("grad_f", "jac_g", "hess_l"))
+    bounds = nlp.bounds(None)
+    x, lam = start[0].copy(), np.zeros(nlp.n_g)
+    lam[rows] = start[1][rows]
+    nodes, steps = contact_nodes(nlp, rows), 0
+    for _ in range(rounds + 1):
+        out = _newton(fns, nlp, p, rows, x, lam, bounds[2])
+        steps += out["steps"]
+        if out["why"]:
+            return None, out["why"], steps
+        x, lam, g = out["x"], out["lam"], out["g"]
+        contact = rows[rows >= nlp.i_contact]
+        pulling = contact[lam[contact] >= 0.0]
+        inactive = np.setdiff1d(np.arange(nlp.i_contact, nlp.n_g), contact)
+        closing = inactive[g[inactive] < -GAP_TOL]
+        if not pulling.size and not closing.size:
+            why = _refusal(out["lu"], x, rows, bounds)
+            if why:
+                return None, why, steps
+            return {"x": x, "lam_x": np.zeros(nlp.n_x), "lam_g": lam, "g": g,
+                    "pairs": state["pairs"], "smooth": state.get("smooth", True),
+                    "sol": nlp.unpack(x), "f": out["f"]}, "", steps
+        kept = np.union1d(np.setdiff1d(contact, pulling), closing)
+        new = np.concatenate([rows[rows < nlp.i_contact], one_per_node(nlp, kept, g[kept])])
+        if contact_nodes(nlp, new) != nodes:
+            k = int((pulling if pulling.size else closing)[0])
+            return None, (f"the contact set changes (row {k - nlp.i_contact}: force "
+                          f"{-lam[k]:.2e}, gap {g[k]:.2e})"), steps
+        lam[np.setdiff1d(rows, new)] = 0.0
+        rows = new
+    return None, f"the active rows did not settle in {rounds} rounds", steps
+
+
+def _newton(fns: tuple, nlp: Any, p: list[float], rows: np.ndarray, x: np.ndarray,
+            lam: np.ndarray, lbg: np.ndarray) -> dict[str, Any]:
+    """Full Newton steps on the KKT system of ``rows`` from ``(x, lam)`` (copied)."""
+    grad_f, jac_g, hess_l = fns
+    x, lam = x.copy(), lam.copy()
+    out: dict[str, Any] = {"why": ""}
+    last = np.inf
+    for step in range(MAX_STEPS + 1):
+        f, gf = grad_f(x, p)
+        g, jac = jac_g(x, p)
+        g, jac = np.asarray(g).ravel(), jac.sparse()[rows, :]
+        stat = np.asarray(gf).ravel() + jac.T @ lam[rows]
+        prim = g[rows] - lbg[rows]
+        res = max(float(np.max(np.abs(stat))), float(np.max(np.abs(prim), initial=0.0)))
+        out.update(steps=step, residual=res)
+        if not np.isfinite(res):
+            return {**out, "why": "a non-finite KKT residual"}
+        try:
+            lu = splu(_kkt(hess_l(x, p, 1.0, lam), jac))
+        except RuntimeError as exc:  # SuperLU: an exactly singular KKT matrix
+            return {**out, "why": f"a singular KKT matrix ({exc})"}
+        if res <= NEWTON_TOL:
+            return {**out, "x": x, "lam": lam, "g": g, "f": float(f), "lu": lu}
+        if step == MAX_STEPS or (step >= 2 and res > 0.5 * last):
+            break
+        last = res
+        d = lu.solve(-np.concatenate([stat, prim]))
+        x += d[:nlp.n_x]
+        lam[rows] += d[nlp.n_x:]
+    return {**out, "why": f"KKT residual {out['residual']:.2e} after {out['steps']} Newton "
+                          "steps (not converging)"}
+
+
+def _refusal(lu: Any, x: np.ndarray, rows: np.ndarray, bounds: tuple) -> str:
+    """The failed bound or second-order check of a converged Newton state ('' if none)."""
+    if np.any(x < bounds[0]) or np.any(x > bounds[1]):
+        return "a primal bound is violated"
+    if _negative_parity(lu) != rows.size % 2:
+        return ("the KKT matrix's determinant has the wrong sign for a strict minimum on "
+                f"the active set ({rows.size} rows): an eigenvalue crossed zero")
+    return ""
