@@ -15,13 +15,16 @@ solve builds its own problem, as a user's ``solve()`` does).
 Curve: ``nlp.curve`` of configuration 3 over geometric loads 0.002 ... 0.2 (40 points, 8 in the
 quick run) with every effect set of :data:`claspopt.elastic.curves.EFFECT_SETS` that method
 ``bvp`` supports too, and the same curve by ``bvp.curve`` (the baseline in the same process,
-the ratio printed), and the same nlp curve with CasADi's own derivatives (``rowwise=False``,
-the ratio printed); the all-effects curve (``compliant_contact``, ``thinning``: nlp only) is
-timed against the goal only. Exposes :data:`BENCHES` for ``claspopt bench``.
+the ratio printed), the same nlp curve with IPOPT at every load (``newton=False``: before the
+active-set Newton corrector of :mod:`claspopt.elastic.nlp_newton`) and with CasADi's own
+derivatives (``rowwise=False``, the ratios printed); the all-effects curve
+(``compliant_contact``, ``thinning``: nlp only) with and without the corrector, against the
+goal. Exposes :data:`BENCHES` for ``claspopt bench``.
 """
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 import numpy as np
@@ -96,41 +99,71 @@ def measure(quick: bool = False, meshes: tuple[float, ...] | None = None,
 
 
 def _timed_curve(method: str, effects: tuple[str, ...], loads: np.ndarray,
-                 rowwise: bool = True) -> dict[str, Any]:
+                 rowwise: bool = True, newton: bool = True) -> dict[str, Any]:
     from . import bvp, nlp
 
     sc = _scene(method, effects, **({"check_mesh": False} if method == "nlp" else {}))
-    t = median_time(lambda: (nlp.curve(sc, list(loads), check_mesh=False, rowwise=rowwise)
+    cpu0 = time.process_time()
+    t = median_time(lambda: (nlp.curve(sc, list(loads), check_mesh=False, rowwise=rowwise,
+                                       newton=newton)
                              if method == "nlp" else bvp.curve(sc, loads)),
                     repeat=1, warmup=False)
+    cpu = time.process_time() - cpu0
     res, seconds = t.value, t.seconds
     cost = {k: sum(r.stats.get(f"cost_{k}", 0) for r in res)
-            for k in ("iterations", "solve_s", "solvers", "build_s")}
-    name = method if rowwise else f"{method} (CasADi derivatives)"
-    return {"method": name, "effects": "+".join(e for e in effects if e != "bending")
-            or "Kirchhoff", "points": len(loads), "converged": sum(r.success for r in res),
-            "t": seconds, "per_point": seconds / len(loads),
-            "iterations": cost["iterations"] if method == "nlp" else None,
+            for k in ("iterations", "solve_s", "solvers", "build_s", "newton_s")}
+    name = {(True, True): "nlp", (True, False): "nlp (IPOPT at every load)",
+            (False, False): "nlp (CasADi derivatives, IPOPT)"}.get((rowwise, newton), "nlp")
+    nlp_ = method == "nlp"
+    first = res[0].stats.get("wall_time_s") if nlp_ and res[0].stats else None
+    return {"method": name if nlp_ else method, "newton": newton and nlp_,
+            "effects": "+".join(e for e in effects if e != "bending") or "Kirchhoff",
+            "points": len(loads), "converged": sum(r.success for r in res),
+            "t": seconds, "cpu": cpu, "per_point": seconds / len(loads),
+            "first_s": first,
+            "newton_share": (sum(bool(r.stats.get("newton")) for r in res[1:])
+                             / max(len(res) - 1, 1) if nlp_ else None),
+            "newton_s": cost["newton_s"] if nlp_ else None,
+            "iterations": cost["iterations"] if nlp_ else None,
             "per_iteration_ms": (1e3 * cost["solve_s"] / cost["iterations"]
-                                 if method == "nlp" and cost["iterations"] else None),
-            "builds": cost["solvers"] if method == "nlp" else None,
+                                 if nlp_ and cost["iterations"] else None),
+            "builds": cost["solvers"] if nlp_ else None,
             "per_build_s": (cost["build_s"] / cost["solvers"]
-                            if method == "nlp" and cost["solvers"] else None)}
+                            if nlp_ and cost["solvers"] else None),
+            "results": res}
+
+
+def _curve_differences(a: list, b: list) -> float:
+    """Largest difference of theta_A, theta_B (deg) between two curves' converged points."""
+    d = [abs(x.values[k] - y.values[k]) for x, y in zip(a, b, strict=True)
+         if x.values and y.values for k in ("theta_A_deg", "theta_B_deg")]
+    return max(d, default=float("nan"))
 
 
 def measure_curve(quick: bool = False) -> Measured:
     """The curve timings (module docstring); one call each (a curve is minutes, not ms).
-    Baselines in the same run: the same nlp curve with CasADi's own derivatives of the same
-    NLP (``rowwise=False``: the contact rows' Hessian by CasADi, as before issue 13's
-    performance work) and method ``bvp``."""
+    Baselines in the same run: the same nlp curve with IPOPT at every load (``newton=False``,
+    as before the Newton corrector), with CasADi's own derivatives of the same NLP
+    (``rowwise=False``, IPOPT at every load: as before issue 13's performance work) and
+    method ``bvp``. Wall and CPU seconds (the machine is shared: wall times are inflated by
+    the load, CPU times less so)."""
     loads = np.geomspace(0.002, 0.2, 8 if quick else 40)
     rows = [_timed_curve("nlp", BVP_EFFECTS, loads),
-            _timed_curve("nlp", BVP_EFFECTS, loads, rowwise=False),
-            _timed_curve("bvp", BVP_EFFECTS, loads), _timed_curve("nlp", ALL_EFFECTS, loads)]
+            _timed_curve("nlp", BVP_EFFECTS, loads, newton=False),
+            _timed_curve("nlp", BVP_EFFECTS, loads, rowwise=False, newton=False),
+            _timed_curve("bvp", BVP_EFFECTS, loads),
+            _timed_curve("nlp", ALL_EFFECTS, loads),
+            _timed_curve("nlp", ALL_EFFECTS, loads, newton=False)]
+    for r, base in ((rows[0], rows[1]), (rows[4], rows[5])):
+        r["ratio_ipopt"] = base["t"] / r["t"]
+        r["ratio_ipopt_cpu"] = base["cpu"] / r["cpu"]
+        r["theta_change"] = _curve_differences(r["results"], base["results"])
+    rows[0]["ratio_auto"] = rows[2]["t"] / rows[0]["t"]
+    rows[0]["ratio"] = rows[3]["t"] / rows[0]["t"]
     for r in rows:
-        r["ratio"] = rows[2]["t"] / r["t"] if r["method"] == "nlp" and r is rows[0] else None
-        r["ratio_auto"] = rows[1]["t"] / r["t"] if r is rows[0] else None
+        r.pop("results")
         r["goal_ratio"] = r["t"] / CURVE_GOAL_S * 40 / r["points"]
+        r["goal_ratio_cpu"] = r["cpu"] / CURVE_GOAL_S * 40 / r["points"]
     return Measured(rows, {"points": len(loads), "goal": CURVE_GOAL_S})
 
 
@@ -157,21 +190,32 @@ BENCHES: dict[str, BenchSection] = {
     "elastic_clasp_curve": BenchSection(
         title="## elastic_clasp: cost of a theta(f_z) curve",
         measure=measure_curve,
-        intro="Configuration 3, {points} geometric loads 0.002 ... 0.2, one call each; "
-              "speed vs CasADi derivatives = the time of the same nlp curve with CasADi's "
-              "own Hessian and Jacobian of the same NLP / the row-by-row one's; speed vs bvp "
-              "= bvp's time / nlp's for the same effects (both baselines in this run); per "
-              "iteration: IPOPT's wall time over its iterations; per build: one IPOPT solver "
-              "(model, derivatives, nlpsol); goal: 40 points with all effects in {goal:g} s "
-              "(goal ratio: time scaled to 40 points over the goal).",
+        intro="Configuration 3, {points} geometric loads 0.002 ... 0.2, one call each, wall "
+              "and CPU seconds (a shared machine: wall is inflated by the load); nlp: the "
+              "active-set Newton corrector at every later load, IPOPT where it refuses "
+              "(Newton share: the later loads it took); the baselines in this run: IPOPT "
+              "at every load (speed vs IPOPT, wall and CPU; change: the largest theta "
+              "difference between the two curves), CasADi's own Hessian and Jacobian of "
+              "the same NLP (speed vs CasADi derivatives), bvp (speed vs bvp); first point: "
+              "the continuation from the cold start and the branch check; per iteration: "
+              "IPOPT's wall time over its iterations; per build: one IPOPT solver (model, "
+              "derivatives, nlpsol); goal: 40 points with all effects in {goal:g} s (time / "
+              "goal: scaled to 40 points).",
         columns=(Column("method", "method"), Column("effects", "effects"),
                  Column("points", "points", "d"), Column("converged", "converged", "d"),
-                 Column("time (s)", "t", ".3g"), Column("per point (s)", "per_point", ".3g"),
+                 Column("time (s)", "t", ".3g"), Column("CPU (s)", "cpu", ".3g"),
+                 Column("first point (s)", "first_s", ".3g"),
+                 Column("Newton share", "newton_share", ".2f"),
+                 Column("Newton (s)", "newton_s", ".3g"),
                  Column("iterations", "iterations", "d"),
                  Column("per iteration (ms)", "per_iteration_ms", ".3g"),
                  Column("builds", "builds", "d"), Column("per build (s)", "per_build_s", ".3g"),
+                 Column("speed vs IPOPT", "ratio_ipopt", ".3g"),
+                 Column("speed vs IPOPT (CPU)", "ratio_ipopt_cpu", ".3g"),
+                 Column("theta change (deg)", "theta_change", ".2g"),
                  Column("speed vs CasADi derivatives", "ratio_auto", ".3g"),
                  Column("speed vs bvp", "ratio", ".3g"),
-                 Column("time / goal", "goal_ratio", ".3g")),
+                 Column("time / goal", "goal_ratio", ".3g"),
+                 Column("CPU / goal", "goal_ratio_cpu", ".3g")),
     ),
 }

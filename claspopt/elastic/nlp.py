@@ -13,7 +13,10 @@ A scene's load is reached by warm-started continuation from ``start_f_z`` up
 Every result is re-solved on the halved mesh (``theta_mesh_error_deg``; above
 ``theta_tol_deg`` the status is ``mesh_not_converged``) and checked
 (:func:`claspopt.elastic.nlp_post.checks`). :func:`curve` follows a list of loads, checks
-that the opening angles fall monotonically along it, and returns one result per load.
+that the opening angles fall monotonically along it, and returns one result per load; from
+its second load on, each load is first corrected by Newton's method on the KKT system of the
+current active set (:mod:`claspopt.elastic.nlp_newton`, from the secant predictor), accepted
+only when its own checks and :func:`assess`'s pass, else solved by IPOPT as before.
 
 Which opening angle to trust. The rows of the apex nodes act on the other rod's C^1 curve
 (:mod:`claspopt.elastic.nlp_curve`) and theta at the extreme contact point is read from its

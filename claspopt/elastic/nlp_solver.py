@@ -7,7 +7,8 @@ continuation re-builds rarely. After every solve the pairs the solution needs (n
 bands) are read again; if one is missing from the problem, the union is built and the load
 re-solved from the solution (multipliers carried over pair by pair). A state is a dict with
 the primal-dual iterate (``x``, ``lam_x``, ``lam_g``), the ``pairs`` of its problem and the
-unpacked coordinates ``sol``.
+unpacked coordinates ``sol``. :meth:`Session.correct_at` is the active-set Newton corrector
+(:mod:`claspopt.elastic.nlp_newton`) on the same problems, with the same pair check.
 """
 
 from __future__ import annotations
