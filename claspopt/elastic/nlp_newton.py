@@ -50,7 +50,11 @@ __all__ = ["correct", "active_rows", "contact_nodes", "secant_start", "NEWTON_TO
 
 #: KKT residual (infinity norm) of an accepted step
 NEWTON_TOL = 1e-10
-MAX_STEPS = 8
+MAX_STEPS = 10
+#: from this step on a step that does not halve the residual refuses (not converging)
+SLOW_AFTER = 4
+#: halvings of a Newton step that does not reduce the residual (the last one is taken)
+BACKTRACK = 3
 #: an inactive row may sit this far below zero (the solver tolerance's scale)
 GAP_TOL = 1e-9
 #: a contact row is active when its force exceeds this fraction of the largest one ...
@@ -189,35 +193,48 @@ def correct(nlp: Any, solver: Any, state: dict[str, Any], p: list[float], rows: 
     return None, f"the active rows did not settle in {rounds} rounds", steps
 
 
+def _residual(fns: tuple, p: list[float], rows: np.ndarray, x: np.ndarray, lam: np.ndarray,
+              lbg: np.ndarray) -> dict[str, Any]:
+    """The KKT residual of ``rows`` at ``(x, lam)``: its parts and infinity norm."""
+    f, gf = fns[0](x, p)
+    g, jac = fns[1](x, p)
+    g, jac = np.asarray(g).ravel(), jac.sparse()[rows, :]
+    stat = np.asarray(gf).ravel() + jac.T @ lam[rows]
+    prim = g[rows] - lbg[rows]
+    res = max(float(np.max(np.abs(stat))), float(np.max(np.abs(prim), initial=0.0)))
+    return {"f": float(f), "g": g, "jac": jac, "r": np.concatenate([stat, prim]), "res": res}
+
+
 def _newton(fns: tuple, nlp: Any, p: list[float], rows: np.ndarray, x: np.ndarray,
             lam: np.ndarray, lbg: np.ndarray) -> dict[str, Any]:
-    """Full Newton steps on the KKT system of ``rows`` from ``(x, lam)`` (copied)."""
-    grad_f, jac_g, hess_l = fns
+    """Newton steps on the KKT system of ``rows`` from ``(x, lam)`` (copied), each full
+    or halved (up to ``BACKTRACK`` times) until the residual falls by ``1 - alpha / 10``."""
     x, lam = x.copy(), lam.copy()
-    out: dict[str, Any] = {"why": ""}
-    last = np.inf
+    out: dict[str, Any] = {"why": "", "history": []}
+    now, last = _residual(fns, p, rows, x, lam, lbg), np.inf
     for step in range(MAX_STEPS + 1):
-        f, gf = grad_f(x, p)
-        g, jac = jac_g(x, p)
-        g, jac = np.asarray(g).ravel(), jac.sparse()[rows, :]
-        stat = np.asarray(gf).ravel() + jac.T @ lam[rows]
-        prim = g[rows] - lbg[rows]
-        res = max(float(np.max(np.abs(stat))), float(np.max(np.abs(prim), initial=0.0)))
+        res = now["res"]
         out.update(steps=step, residual=res)
+        out["history"].append(res)
         if not np.isfinite(res):
             return {**out, "why": "a non-finite KKT residual"}
         try:
-            lu = splu(_kkt(hess_l(x, p, 1.0, lam), jac))
+            lu = splu(_kkt(fns[2](x, p, 1.0, lam), now["jac"]))
         except RuntimeError as exc:  # SuperLU: an exactly singular KKT matrix
             return {**out, "why": f"a singular KKT matrix ({exc})"}
         if res <= NEWTON_TOL:
-            return {**out, "x": x, "lam": lam, "g": g, "f": float(f), "lu": lu}
-        if step == MAX_STEPS or (step >= 2 and res > 0.5 * last):
+            return {**out, "x": x, "lam": lam, "g": now["g"], "f": now["f"], "lu": lu}
+        if step == MAX_STEPS or (step >= SLOW_AFTER and res > 0.5 * last):
             break
         last = res
-        d = lu.solve(-np.concatenate([stat, prim]))
-        x += d[:nlp.n_x]
-        lam[rows] += d[nlp.n_x:]
+        d = lu.solve(-now["r"])
+        for alpha in 0.5 ** np.arange(BACKTRACK + 1):
+            xt, lt = x + alpha * d[:nlp.n_x], lam.copy()
+            lt[rows] += alpha * d[nlp.n_x:]
+            trial = _residual(fns, p, rows, xt, lt, lbg)
+            if trial["res"] <= (1.0 - 0.1 * alpha) * res:
+                break
+        x, lam, now = xt, lt, trial
     return {**out, "why": f"KKT residual {out['residual']:.2e} after {out['steps']} Newton "
                           "steps (not converging)"}
 
