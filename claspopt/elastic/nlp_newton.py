@@ -41,6 +41,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import casadi as ca
 import numpy as np
 from scipy import sparse
 from scipy.sparse.linalg import splu
@@ -117,11 +118,9 @@ def secant_start(older: dict[str, Any] | None, newer: dict[str, Any], ratio: flo
 
 
 def _kkt(hess: Any, jac: Any) -> Any:
-    """The sparse KKT matrix ``[[H, J_S^T], [J_S, 0]]`` (``hess``: CasADi's upper triangle
-    of H; ``jac``: SciPy's rows S of the Jacobian), in SciPy's CSC format."""
-    h = hess.sparse()
-    h = h + sparse.triu(h, 1).T
-    return sparse.bmat([[h, jac.T], [jac, None]], format="csc")
+    """The sparse KKT matrix ``[[H, J_S^T], [J_S, 0]]`` (SciPy: ``hess`` symmetric, ``jac``
+    the rows S of the Jacobian), CSC."""
+    return sparse.bmat([[hess, jac.T], [jac, None]], format="csc")
 
 
 def _negative_parity(lu: Any) -> int:
@@ -160,7 +159,7 @@ def correct(nlp: Any, solver: Any, state: dict[str, Any], p: list[float], rows: 
     pulling, a row of another segment overlapping: the contact point slides onto the next
     segment) is solved again with those rows dropped and added; a node that would enter or
     leave the contact refuses."""
-    fns = tuple(solver.get_function(f"nlp_{k}") for k in ("grad_f", "jac_g", "hess_l"))
+    fns = evaluators(nlp, solver)
     bounds = nlp.bounds(None)
     x, lam = start[0].copy(), np.zeros(nlp.n_g)
     lam[rows] = start[1][rows]
@@ -193,33 +192,87 @@ def correct(nlp: Any, solver: Any, state: dict[str, Any], p: list[float], rows: 
     return None, f"the active rows did not settle in {rounds} rounds", steps
 
 
-def _residual(fns: tuple, p: list[float], rows: np.ndarray, x: np.ndarray, lam: np.ndarray,
-              lbg: np.ndarray) -> dict[str, Any]:
+class _Evaluators:
+    """IPOPT's own functions of one problem (``nlp_grad_f``, ``nlp_jac_g``, ``nlp_hess_l`` of
+    its ``nlpsol``) wrapped to return the sparse matrices' nonzeros as dense vectors, with
+    their patterns kept for SciPy (CasADi's ``DM.sparse()`` took 40 ms per Jacobian)."""
+
+    def __init__(self, solver: Any, n_x: int, n_p: int, n_g: int) -> None:
+        x, p = ca.MX.sym("x", n_x), ca.MX.sym("p", n_p)
+        lam = ca.MX.sym("lam_g", n_g)
+        f, gf = solver.get_function("nlp_grad_f")(x, p)
+        g, jac = solver.get_function("nlp_jac_g")(x, p)
+        hess = solver.get_function("nlp_hess_l")(x, p, 1.0, lam)
+        self.first = ca.Function("newton_first", [x, p], [f, gf, g, jac.nz[:]])
+        self.second = ca.Function("newton_second", [x, p, lam], [hess.nz[:]])
+        self.jac_pattern = _pattern(jac.sparsity())
+        self.hess_pattern = _pattern(hess.sparsity())
+
+    def residual_parts(self, x: np.ndarray, p: list[float]) -> tuple:
+        """``f``, ``grad f``, ``g`` and the Jacobian (SciPy CSR) at ``x``."""
+        f, gf, g, jnz = self.first(x, p)
+        return (float(f), np.asarray(gf).ravel(), np.asarray(g).ravel(),
+                _matrix(self.jac_pattern, jnz).tocsr())
+
+    def hessian(self, x: np.ndarray, p: list[float], lam: np.ndarray) -> Any:
+        """The Hessian of the Lagrangian, symmetric (SciPy CSC)."""
+        h = _matrix(self.hess_pattern, self.second(x, p, lam))
+        return h + sparse.triu(h, 1).T
+
+
+def _pattern(sp: Any) -> tuple:
+    return (np.asarray(sp.row(), dtype=np.int32), np.asarray(sp.colind(), dtype=np.int32),
+            (sp.size1(), sp.size2()))
+
+
+def _matrix(pattern: tuple, nz: Any) -> Any:
+    row, colind, shape = pattern
+    return sparse.csc_matrix((np.asarray(nz).ravel(), row, colind), shape=shape)
+
+
+_EVALUATORS: dict[int, tuple[Any, _Evaluators]] = {}
+
+
+def evaluators(nlp: Any, solver: Any) -> _Evaluators:
+    """The :class:`_Evaluators` of a problem's solver (built once per solver; the last 8)."""
+    key = id(solver)
+    if key not in _EVALUATORS or _EVALUATORS[key][0] is not solver:
+        if len(_EVALUATORS) >= 8:
+            _EVALUATORS.pop(next(iter(_EVALUATORS)))
+        _EVALUATORS[key] = (solver, _Evaluators(solver, nlp.n_x, int(nlp.p_sym.numel()),
+                                                nlp.n_g))
+    return _EVALUATORS[key][1]
+
+
+def _residual(fns: _Evaluators, p: list[float], rows: np.ndarray, x: np.ndarray,
+              lam: np.ndarray, lbg: np.ndarray) -> dict[str, Any]:
     """The KKT residual of ``rows`` at ``(x, lam)``: its parts and infinity norm."""
-    f, gf = fns[0](x, p)
-    g, jac = fns[1](x, p)
-    g, jac = np.asarray(g).ravel(), jac.sparse()[rows, :]
-    stat = np.asarray(gf).ravel() + jac.T @ lam[rows]
+    f, gf, g, jac = fns.residual_parts(x, p)
+    jac = jac[rows]
+    stat = gf + jac.T @ lam[rows]
     prim = g[rows] - lbg[rows]
     res = max(float(np.max(np.abs(stat))), float(np.max(np.abs(prim), initial=0.0)))
-    return {"f": float(f), "g": g, "jac": jac, "r": np.concatenate([stat, prim]), "res": res}
+    return {"f": f, "g": g, "jac": jac, "r": np.concatenate([stat, prim]), "res": res}
 
 
-def _newton(fns: tuple, nlp: Any, p: list[float], rows: np.ndarray, x: np.ndarray,
+def _newton(fns: _Evaluators, nlp: Any, p: list[float], rows: np.ndarray, x: np.ndarray,
             lam: np.ndarray, lbg: np.ndarray) -> dict[str, Any]:
     """Newton steps on the KKT system of ``rows`` from ``(x, lam)`` (copied), each full
     or halved (up to ``BACKTRACK`` times) until the residual falls by ``1 - alpha / 10``."""
     x, lam = x.copy(), lam.copy()
     out: dict[str, Any] = {"why": "", "history": []}
-    now, last = _residual(fns, p, rows, x, lam, lbg), np.inf
+    now, last, lu = _residual(fns, p, rows, x, lam, lbg), np.inf, None
     for step in range(MAX_STEPS + 1):
         res = now["res"]
         out.update(steps=step, residual=res)
         out["history"].append(res)
         if not np.isfinite(res):
             return {**out, "why": "a non-finite KKT residual"}
+        if res <= NEWTON_TOL and lu is not None:
+            # the factors of the last step's matrix stand for the converged one's inertia
+            return {**out, "x": x, "lam": lam, "g": now["g"], "f": now["f"], "lu": lu}
         try:
-            lu = splu(_kkt(fns[2](x, p, 1.0, lam), now["jac"]))
+            lu = splu(_kkt(fns.hessian(x, p, lam), now["jac"]))
         except RuntimeError as exc:  # SuperLU: an exactly singular KKT matrix
             return {**out, "why": f"a singular KKT matrix ({exc})"}
         if res <= NEWTON_TOL:
