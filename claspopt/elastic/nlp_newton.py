@@ -34,7 +34,17 @@ The checks of the IPOPT path (pair coverage in :class:`~.nlp_solver.Session`, th
 complementarity and dense-gap checks of :func:`~.nlp_post.checks`, the monotone and branch
 checks of :func:`~.nlp.curve`) run on the corrected state as on any other.
 Assumptions: strict complementarity at the solutions the corrector continues (a row with a
-vanishing force is either refused or inactive), and ``J_S`` of full rank.
+vanishing force is either refused or inactive), and ``J_S`` of full rank. The inertia is
+checked through the parity of the number of negative eigenvalues (the sign of the
+determinant from SuperLU's factors): it catches one eigenvalue crossing zero (a fold or a
+simple bifurcation along the path), not two at once.
+
+Which answer is closer. At the default ``tol = 1e-9`` IPOPT's barrier leaves the inactive rows
+beside a nearly conformal contact with forces ~mu/gap (1e-3 .. 1e-2 of the contact force at
+gaps 1e-5 .. 1e-4 D) that move the positions by up to ~1e-5 D; the corrector's point is the
+KKT point of the active set. Configuration 3, extensible + neo-Hookean, mesh 0.05,
+f_z = 0.02687: theta_B 101.818409 (IPOPT, tol 1e-9), 101.856267 (this corrector),
+101.856227 (IPOPT, tol 1e-12); h 11.68290177 / 11.68291269 / 11.68291268.
 """
 
 from __future__ import annotations
