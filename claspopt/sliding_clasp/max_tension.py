@@ -46,6 +46,7 @@ from ..scene import Scene
 from .discrete import Geometry
 from .equilibrium import MaxTension
 from .outputs import COMPLEMENTARITY_TOL, checks, outputs
+from .rigid_b import RigidGeometry, nlp_class, rigid_setup
 from .spec import clamp_angle_B
 from .start import BUILD, NEED, TRUST, frictionless, interior_pairs, planar_start, resample
 
@@ -77,9 +78,10 @@ def _solve_mu(geo: Geometry, start: dict[str, Any], o: dict[str, Any], t0: float
     pairs, rho, iters = start["pairs"], float(o["penalty"]), 0
     state, K, p, f = start["state"], start["K"], start["p"], start["f"]
     warm = start.get("x") is not None
+    make = nlp_class(geo)
     for _ in range(_ROUNDS + _RAISES):
         if pairs not in cache:
-            cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"], o["rowwise"])
+            cache[pairs] = make(geo, pairs, o["tol"], o["max_iter"], o["rowwise"])
         nlp: MaxTension = cache[pairs]
         x0 = start["x"] if warm else nlp.pack(state, K, p, f)
         lbx, ubx, lbg, ubg = nlp.bounds(x0, TRUST, mu == 0.0)
@@ -101,7 +103,7 @@ def _solve_mu(geo: Geometry, start: dict[str, Any], o: dict[str, Any], t0: float
         if not pairs.covers(need) or boxed:
             pairs = pairs.union(interior_pairs(select_pairs_3d(u, **BUILD), geo))
             if pairs not in cache:
-                cache[pairs] = MaxTension(geo, pairs, o["tol"], o["max_iter"], o["rowwise"])
+                cache[pairs] = make(geo, pairs, o["tol"], o["max_iter"], o["rowwise"])
             x, lam_x, lam_g = cache[pairs].carry(nlp, sol["x"], sol["lam_x"], sol["lam_g"])
             start, warm = {"x": x, "lam_x": lam_x, "lam_g": lam_g}, True
             continue
@@ -120,16 +122,23 @@ def run(scene: Scene, mesh: float, t0s: Iterable[float] | None = None
     p, o = scene.params, scene.method_options("max_tension")
     mu = float(p["mu"]) if "friction" in scene.effects else 0.0
     loads = [float(p["t0"])] if t0s is None else [float(t) for t in t0s]
-    planar = planar_start(scene, mesh)
-    geo = geometry(scene, mesh, planar["L"])
+    if p["rigid_B"] == "ideal_clasp":  # B fixed on the ideal clasp's shape, A's ideal start
+        geo, state = rigid_setup(p, mesh)
+    else:
+        planar = planar_start(scene, mesh)
+        geo = geometry(scene, mesh, planar["L"])
+        state = resample(planar, geo, planar["L"])
     cache: dict = {}
-    state = resample(planar, geo, planar["L"])
     out: list[tuple[Geometry, dict[str, Any]]] = []
     prev: dict[str, Any] | None = None
     prev_t0 = loads[0]
     for t0 in loads:
-        if prev is None:
+        if prev is None and isinstance(geo, RigidGeometry):  # no potential start: mu = 0 NLP
+            pairs = interior_pairs(select_pairs_3d(state, **BUILD), geo)
+            lam = np.zeros(len(pairs.a_nodes) + len(pairs.b_nodes))
+        elif prev is None:
             state, pairs, lam = frictionless(geo, state, t0, o["tol"], o["max_iter"], cache)
+        if prev is None:
             cur: dict[str, Any] = {"state": state, "pairs": pairs, "K": 1.0, "p": lam / t0,
                                    "f": np.zeros_like(lam), "x": None}
             steps = [0.0] + ([mu * k / o["mu_steps"] for k in range(1, o["mu_steps"] + 1)]

@@ -81,6 +81,20 @@ SLIDING_CLASP = ModelSpec(
               "stiffness over rod A's; large: a rigid B)", low=0.0, low_open=True, high=1e12),
         Param("guide_angle_A_deg", float, 90.0, doc="direction of rod A at its pulleys, from "
               "the horizontal (90: the strands leave vertically)", low=0.0, high=90.0),
+        Param("rigid_B", str, "none", doc="'ideal_clasp': rod B rigid with the ideal "
+              "clasp's shape for theta_A_deg, theta_B_deg, l_B its total length, A's guides "
+              "on the ideal A strands (claspopt.sliding_clasp.rigid_b; w_A, x_A, h, "
+              "guide_angle_A_deg, w_B, clamp_angle_B_deg, stiffness_ratio_B unused)",
+              choices=("none", "ideal_clasp")),
+        Param("theta_A_deg", float, None, doc="rigid_B = 'ideal_clasp': the ideal clasp's "
+              "opening angle of A, degrees", low=0.0, high=180.0, low_open=True,
+              high_open=True),
+        Param("theta_B_deg", float, None, doc="rigid_B = 'ideal_clasp': the ideal clasp's "
+              "opening angle of B, degrees", low=0.0, high=180.0, low_open=True,
+              high_open=True),
+        Param("strand_A", float, 6.0, doc="rigid_B = 'ideal_clasp': length of A's ideal "
+              "straight strands from the contact ends to the guides / D", low=0.0,
+              low_open=True, high=1e3),
     ),
     effects=("friction", "bending", "extensible"),
     required_effects=("bending",),
