@@ -13,6 +13,10 @@ solve from the previous load's state (a primal-dual warm start across loads was 
 worse). The NLP of one row set is built once (its derivatives term by term,
 :mod:`claspopt.sliding_clasp.families`) and cached for the whole run.
 
+With ``rigid_B = "ideal_clasp"`` (:mod:`claspopt.sliding_clasp.rigid_b`) rod B is fixed on
+the ideal clasp's shape, A starts from its ideal shape (no potential start: the first NLP is
+the mu = 0 one) and the NLP is :class:`~claspopt.sliding_clasp.rigid_b.RigidMaxTension`.
+
 Success requires the checks of :mod:`claspopt.sliding_clasp.outputs` and, with
 ``mesh_check``, K on the mesh twice as coarse within ``mesh_rtol``. Twist and the surface
 moment of the friction (effect ``surface_moment`` of issue 14) are not modelled: friction
