@@ -26,7 +26,14 @@ and ``stiffness_ratio_B`` are not used in this mode (the geometry above fixes th
 Assumptions: the friction acts at the centrelines (no surface moment), so the oracle is the
 ``capstan`` at alpha -> 0 with the groove factor (A's node touches B at two mirror points, as
 in the EQT: the friction is mu times the sum of both normal forces), effects
-``friction, groove`` (or ``finite_radius`` at small alpha).
+``friction, groove`` (or ``finite_radius`` at small alpha; its K falls linearly in alpha,
+-1.17 alpha at (90, 90), -0.81 alpha at (120, 45): -0.07 % / -0.05 % at alpha = 1e-3).
+
+Measured (t0 = 0.05, mu = 0.32, strand_A = 3; tests/integration/test_sliding_capstan.py has
+the table): at (90, 90) K = 1.75990, 1.74633, 1.73675 (mesh 0.2), 1.80287, 1.76782, 1.75012
+(mesh 0.1) for B̄ = 1e-2, 3e-3, 1e-3 against the capstan's 1.736267, and 1.79803, 1.74196 at
+1e-2, 1e-3 on mesh 0.05; at (120, 45) the meshes 0.2 and 0.1 disagree by up to 18 % (A's
+ideal apex radius 0.38 D) and mesh 0.05 at 1e-3 fails its saturation check.
 """
 
 from __future__ import annotations

@@ -14,9 +14,18 @@ K_cap(120, 45) = 1.525816):
 =========== ======= ========= ========= =========
 (90, 90)    0.2     1.75990   1.74633   1.73675
 (90, 90)    0.1     1.80287   1.76782   1.75012
+(90, 90)    0.05    1.79803   --        1.74196
 (120, 45)   0.2     1.71976   1.63761   1.61914
 (120, 45)   0.1     1.82236   1.81519   1.67877
+(120, 45)   0.05    --        --        failed
 =========== ======= ========= ========= =========
+
+(120, 45) at B̄ = 1e-3 on mesh 0.05 fails its own check (friction_reserve_violated: a row
+unsaturated by 0.27 max p). The mesh sequences are not monotone ((90, 90), 1e-3: 1.73675,
+1.75012, 1.74196), so no mesh order is claimed; (90, 90)'s B̄ -> 0 extrapolations lie at
+1.716-1.732 (-1.2 % to -0.24 % of K_cap): sqrt(B̄) through 1e-2, 1e-3 on mesh 0.05, the
+fitted power B̄^0.567 (three B̄ on mesh 0.1) through mesh 0.05's pair, and the three-point fit
+on mesh 0.1.
 """
 
 from __future__ import annotations
@@ -56,7 +65,8 @@ def test_rigid_ideal_B_90_90_tends_to_the_capstan():
     mesh) and within 1 % of it. The tolerance is the measured B̄-convergence: on mesh 0.1
     K - K_cap = 0.0666, 0.0316 at B̄ = 1e-2, 3e-3 (a power B̄^0.62), which predicts 0.0149
     (0.86 %) at 1e-3; measured 0.0139 (0.80 %). 1 % is that prediction plus 0.14 %; it is
-    not a mesh-converged statement: K(1e-3) moved by +0.0134 from mesh 0.2 to 0.1."""
+    not a mesh-converged statement: K(1e-3) = 1.73675, 1.75012, 1.74196 on meshes 0.2, 0.1,
+    0.05 (0.03 %, 0.80 %, 0.33 % above K_cap)."""
     k_cap = _capstan(90.0, 90.0)
     res = _rigid(90.0, 90.0, 1e-3, 0.1)
     assert res.success, res.message
