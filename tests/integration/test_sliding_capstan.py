@@ -14,7 +14,7 @@ K_cap(120, 45) = 1.525816):
 =========== ======= ========= ========= =========
 (90, 90)    0.2     1.75990   1.74633   1.73675
 (90, 90)    0.1     1.80287   1.76782   1.75012
-(90, 90)    0.05    1.79803   --        1.74196
+(90, 90)    0.05    1.79803   1.75242   1.74196
 (120, 45)   0.2     1.71976   1.63761   1.61914
 (120, 45)   0.1     1.82236   1.81519   1.67877
 (120, 45)   0.05    --        --        failed
@@ -22,10 +22,11 @@ K_cap(120, 45) = 1.525816):
 
 (120, 45) at B̄ = 1e-3 on mesh 0.05 fails its own check (friction_reserve_violated: a row
 unsaturated by 0.27 max p). The mesh sequences are not monotone ((90, 90), 1e-3: 1.73675,
-1.75012, 1.74196), so no mesh order is claimed; (90, 90)'s B̄ -> 0 extrapolations lie at
-1.716-1.732 (-1.2 % to -0.24 % of K_cap): sqrt(B̄) through 1e-2, 1e-3 on mesh 0.05, the
-fitted power B̄^0.567 (three B̄ on mesh 0.1) through mesh 0.05's pair, and the three-point fit
-on mesh 0.1.
+1.75012, 1.74196), so no mesh order is claimed. (90, 90), K - K_cap on mesh 0.05: 0.0618,
+0.0162, 0.0057 (local powers B̄^1.11, B̄^0.87: faster than sqrt(B̄); on mesh 0.1 B̄^0.62,
+B̄^0.69). Extrapolated to B̄ = 0 on mesh 0.05: 1.73884 (K0 + c B̄^a through all three, a =
+1.22) and 1.72767 (K0 + c sqrt(B̄) through 3e-3, 1e-3): K0 = 1.733 +- 0.006, i.e. -0.5 % to
++0.15 % of K_cap (on mesh 0.1 the same fits give 1.73206 and 1.72594).
 """
 
 from __future__ import annotations
