@@ -32,8 +32,9 @@ in the EQT: the friction is mu times the sum of both normal forces), effects
 Measured (t0 = 0.05, mu = 0.32, strand_A = 3; tests/integration/test_sliding_capstan.py has
 the table): at (90, 90) K = 1.75990, 1.74633, 1.73675 (mesh 0.2), 1.80287, 1.76782, 1.75012
 (mesh 0.1), 1.79803, 1.75242, 1.74196 (mesh 0.05) for B̄ = 1e-2, 3e-3, 1e-3 against the
-capstan's 1.736267 (extrapolated to B̄ = 0 on mesh 0.05: 1.733 +- 0.006); at (120, 45) the meshes 0.2 and 0.1 disagree by up to 18 % (A's
-ideal apex radius 0.38 D) and mesh 0.05 at 1e-3 fails its saturation check.
+capstan's 1.736267 (extrapolated to B̄ = 0 on mesh 0.05: 1.733 +- 0.006); at (120, 45)
+the meshes 0.2 and 0.1 disagree by up to 18 % (A's ideal apex radius 0.38 D) and mesh 0.05
+at 1e-3 fails its saturation check.
 """
 
 from __future__ import annotations
