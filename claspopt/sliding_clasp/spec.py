@@ -59,6 +59,13 @@ def _check(scene: Scene) -> None:
                          f"{scene.method!r}: it "
                          "needs 'extensible' (the axial forces are the stretch's; the "
                          "inextensible limit is not implemented)")
+    if p["rigid_B"] != "none":
+        bad = [e for e in ("neo_hookean", "surface_moment") if e in fx]
+        if bad or scene.method == "saturated":
+            what = f"effect {bad[0]!r}" if bad else "method 'saturated'"
+            raise SceneError(f"params: rigid_B = {p['rigid_B']!r} is not allowed with {what}: "
+                             "the rigid ideal-clasp B is built for method 'max_tension' with "
+                             "the linear law and centreline friction only")
     if scene.method == "saturated" and "surface_moment" in fx:
         raise SceneError(f"effects: {list(fx)!r} is not allowed with method 'saturated': its "
                          "square system has no twist and no surface moment (use "
@@ -98,6 +105,20 @@ SLIDING_CLASP = ModelSpec(
               "the horizontal (90: the strands leave vertically)", low=0.0, high=90.0),
         Param("reverse", bool, False, doc="false: the dead load t0 on the low strand (x < 0), "
               "A slides towards x > 0; true: t0 on the x > 0 strand, A slides the other way"),
+        Param("rigid_B", str, "none", doc="'ideal_clasp': rod B rigid with the ideal "
+              "clasp's shape for theta_A_deg, theta_B_deg, l_B its total length, A's guides "
+              "on the ideal A strands (claspopt.sliding_clasp.rigid_b; w_A, x_A, h, "
+              "guide_angle_A_deg, w_B, clamp_angle_B_deg, stiffness_ratio_B unused)",
+              choices=("none", "ideal_clasp")),
+        Param("theta_A_deg", float, None, doc="rigid_B = 'ideal_clasp': the ideal clasp's "
+              "opening angle of A, degrees", low=0.0, high=180.0, low_open=True,
+              high_open=True),
+        Param("theta_B_deg", float, None, doc="rigid_B = 'ideal_clasp': the ideal clasp's "
+              "opening angle of B, degrees", low=0.0, high=180.0, low_open=True,
+              high_open=True),
+        Param("strand_A", float, 6.0, doc="rigid_B = 'ideal_clasp': length of A's ideal "
+              "straight strands from the contact ends to the guides / D", low=0.0,
+              low_open=True, high=1e3),
     ),
     effects=("friction", "bending", "extensible", "neo_hookean", "surface_moment"),
     required_effects=("bending",),
