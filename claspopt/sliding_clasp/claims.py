@@ -28,14 +28,20 @@ import numpy as np
 from ..claim import FAILS, HOLDS, NOT_CHECKABLE, Claim
 
 __all__ = ["CHECKS", "GRIDS", "GRIDDED", "MESH", "T0S", "QUICK_T0S", "CONFIGS", "QUICK_CONFIGS",
+           "DEFAULT_T0S", "DEFAULT_CONFIGS",
            "curve_point", "reproduce_points", "winding_angle", "DROP_RTOL", "TOUCHDOWN_RATIO",
            "PAPER_CONF3_OVER_CONF1"]
 
 #: segment length of both rods (D): the mesh of the README's K(t0) table
 MESH = 0.2
 T0S = (0.01, 0.02, 0.05, 0.1)
-QUICK_T0S = (0.05, 0.1)
 CONFIGS = (1, 2, 3, 4)
+#: the default ``reproduce`` (``reproduce --full``: every configuration at :data:`T0S`; one
+#: curve with its branch check costs 150-740 s of CPU at stop 13)
+DEFAULT_T0S = (0.05, 0.1)
+DEFAULT_CONFIGS = (1, 3, 4)
+#: ``reproduce --quick``: one load, the three configurations the orderings compare
+QUICK_T0S = (0.05,)
 QUICK_CONFIGS = (1, 3, 4)
 #: the point whose pressure map is drawn (main text Fig. 4e: configuration 3, t0 = 0.05)
 MAP_POINT = (3, 0.05)
@@ -50,9 +56,13 @@ _ARRAYS = ("contact_s_A", "contact_s_B", "contact_force", "line_pressure_s", "li
 
 
 def reproduce_points(quick: bool, full: bool = False) -> list[tuple]:
-    """``(configuration, t0s)`` of the shared grid: one curve per configuration."""
-    del full  # the default grid is the paper's; there is no larger one
-    return [(k, QUICK_T0S if quick else T0S) for k in (QUICK_CONFIGS if quick else CONFIGS)]
+    """``(configuration, t0s)`` of the shared grid: one curve per configuration (quick: one
+    load each; the default: two loads; ``full``: the paper's four configurations at four
+    loads)."""
+    if full and not quick:
+        return [(k, T0S) for k in CONFIGS]
+    configs, loads = (QUICK_CONFIGS, QUICK_T0S) if quick else (DEFAULT_CONFIGS, DEFAULT_T0S)
+    return [(k, loads) for k in configs]
 
 
 GRIDS = {"curves": ("reproduce_points", "curve_point")}
@@ -138,7 +148,7 @@ _COMPUTED: dict[bool, list[Any]] = {}
 
 def _rows(quick: bool, evidence: Any) -> list[dict[str, Any]]:
     if evidence is None:
-        if quick not in _COMPUTED:
+        if quick not in _COMPUTED:  # run_claims: the default grid (reproduce passes its own)
             _COMPUTED[quick] = [curve_point(p) for p in reproduce_points(quick)]
         evidence = _COMPUTED[quick]
     return [r for value in evidence if isinstance(value, list) for r in value]

@@ -71,12 +71,14 @@ def test_touchdown_verdict_is_at_the_papers_point():
 
 
 def test_grid_covers_the_configurations_and_loads():
-    assert claims.reproduce_points(False) == [(k, claims.T0S) for k in (1, 2, 3, 4)]
-    quick = claims.reproduce_points(True)
-    assert {k for k, _ in quick} >= {1, 3, 4}  # the three claims' configurations
-    assert all(0.05 in t for _, t in quick)
-    planned = [u[1][2] for u in study.units(False)]
-    assert planned == claims.reproduce_points(False)  # the study asks for the same points
+    assert claims.reproduce_points(False, full=True) == [(k, claims.T0S) for k in (1, 2, 3, 4)]
+    for quick in (True, False):
+        pts = claims.reproduce_points(quick)
+        assert {k for k, _ in pts} >= {1, 3, 4}  # the orderings' configurations
+        assert all(0.05 in t for _, t in pts)  # the paper's comparison load
+    assert all(len(t) >= 2 for _, t in claims.reproduce_points(False))  # K's trend
+    for full in (False, True):  # the study asks for the same points as the claims
+        assert [u[1][2] for u in study.units(False, full)] == claims.reproduce_points(False, full)
 
 
 def test_study_writes_the_table_and_both_figures(tmp_path: Path):
