@@ -18,7 +18,10 @@ mislabelled.
 The scene's load is reached by continuation in ``f_z`` (``continuation_steps`` geometric steps
 from ``START_F_Z``, each solve started from the previous solution); a prescribed ``h`` is
 bracketed along ``f_z`` and then imposed. Effects: ``bending`` (base), ``extensible``,
-``neo_hookean``, ``shearable``; ``thinning`` and ``compliant_contact`` are method ``nlp``'s.
+``neo_hookean``; ``thinning`` and ``compliant_contact`` are method ``nlp``'s, and so is
+``shearable``: a point force kinks a Timoshenko centreline toward the partner, so this
+method's point contacts cannot hold a shearable rod (:data:`claspopt.elastic.bvp_rod.SHEAR_REFUSAL`,
+measured in ``tests/integration/test_elastic_bvp_shear.py``).
 """
 
 from __future__ import annotations
@@ -36,11 +39,11 @@ from ..spec import SceneError
 from .bvp_active import solve_checked
 from .bvp_guess import guess_from_arrays, shape_guess
 from .bvp_result import build_result
-from .bvp_rod import SUPPORTED_EFFECTS, RodLaw
+from .bvp_rod import SHEAR_REFUSAL, SUPPORTED_EFFECTS, RodLaw
 from .bvp_system import Contacts, Problem, State
 from .spec import clamp_angles
 
-__all__ = ["solve", "curve", "problem_of", "solve_from", "START_F_Z"]
+__all__ = ["solve", "curve", "problem_of", "solve_from", "checked_state", "START_F_Z"]
 
 #: the load the continuation starts from (or the scene's load, if smaller)
 START_F_Z = 0.01
@@ -49,6 +52,10 @@ START_F_Z = 0.01
 def problem_of(scene: Scene) -> Problem:
     """The half-rod problem of a scene (raises :class:`SceneError` for unsupported
     effects)."""
+    if "shearable" in scene.effects:
+        raise SceneError(f"effects: 'shearable' is not supported by method 'bvp': "
+                         f"{SHEAR_REFUSAL}; use method 'nlp' (node-wise contact forces), "
+                         "which supports every effect of elastic_clasp")
     bad = [e for e in scene.effects if e not in SUPPORTED_EFFECTS]
     if bad:
         raise SceneError(f"effects: {bad!r} not supported by method 'bvp' (point contacts of "
@@ -127,6 +134,15 @@ def _run(scene: Scene, prob: Problem, start: State | None,
         step.last = hold.last
     return step.last[0], step.last[1], {"solves": step.solves,
                                         "failed_steps": step.failed_steps}
+
+
+def checked_state(scene: Scene) -> tuple[Problem, State, object]:
+    """The problem, the last state of the continuation to the scene's load and its diagnosis
+    (:class:`claspopt.elastic.bvp_checks.Diagnosis`), for studies of the strong form itself;
+    raises :class:`SolverError` if a solve fails outright."""
+    prob = problem_of(scene)
+    st, d, _ = _run(scene, prob, None, None)
+    return prob, st, d
 
 
 def _solve(scene: Scene, start: State | None = None, steps: int | None = None) -> Result:

@@ -16,7 +16,9 @@ unshearable); ``e = 1 + N/EA`` (``extensible``); ``N/EA = (e - e^-2)/3`` (``neo_
 paper's incompressible fit, SI Sec. 1; inverted for ``e`` by a safeguarded Newton);
 ``g = n1/GA_s`` with ``GA_s/EA = kappa_s/(2 (1 + nu)) = 0.3`` (``shearable``: Timoshenko with
 Cowper's shear factor ``kappa_s = 0.9`` of a solid circle at ``nu = 1/2``). Rod B's ``EA`` and
-``EI`` are ``stiffness_ratio_B`` times rod A's.
+``EI`` are ``stiffness_ratio_B`` times rod A's. Method ``bvp`` refuses ``shearable`` scenes
+(:data:`SHEAR_REFUSAL`: its point contacts kink a Timoshenko centreline into the partner);
+the shear law is kept here for the measurement of that refusal.
 
 On a free segment the planar elastica has the first integral (SI eq:hamiltonian)
 ``H = EI kappa^2/2 + W*(N) + n1^2/(2 GA_s)`` with ``dW*/dN = e(N)``; :func:`hamiltonian`
@@ -29,13 +31,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["RodLaw", "SHEAR_RATIO", "SUPPORTED_EFFECTS", "rhs", "hamiltonian",
+__all__ = ["RodLaw", "SHEAR_RATIO", "SUPPORTED_EFFECTS", "SHEAR_REFUSAL", "rhs", "hamiltonian",
            "energy_density"]
 
 #: GA_s / EA of a solid circle at nu = 1/2 with Cowper's kappa_s = 0.9: 0.9 / (2 * 1.5)
 SHEAR_RATIO = 0.9 / (2.0 * 1.5)
-#: the effects method ``bvp`` implements
-SUPPORTED_EFFECTS = ("bending", "extensible", "neo_hookean", "shearable")
+#: the effects method ``bvp`` solves (its point contacts are inadmissible for a shearable rod:
+#: :data:`SHEAR_REFUSAL`; the shear law below stays for the demonstration and its tests)
+SUPPORTED_EFFECTS = ("bending", "extensible", "neo_hookean")
+#: why method ``bvp`` refuses ``shearable`` (measured: tests/integration/test_elastic_bvp_shear.py)
+SHEAR_REFUSAL = (
+    "a point contact force F on a Timoshenko rod makes its shear force jump by F, hence its "
+    "shear strain by F/GA_s: the centreline gets a corner whose two sides turn toward the "
+    "partner tube, which it then overlaps by ~(F/GA_s)^2 D (configuration 3, f_z = 0.05, "
+    "bvp's diamond with the shear law: overlap -0.028 D at GA_s/EA = 0.3, scaling like "
+    "GA_s^-2), so no equilibrium with point contacts exists and the contact of shearable "
+    "rods is distributed")
 
 
 @dataclass(frozen=True)
@@ -47,6 +58,7 @@ class RodLaw:
     extensible: bool = False
     neo_hookean: bool = False
     shearable: bool = False
+    shear_ratio: float = SHEAR_RATIO
 
     @classmethod
     def of(cls, effects: tuple[str, ...], stiffness: float, bending_ratio: float) -> RodLaw:
@@ -60,7 +72,7 @@ class RodLaw:
 
     @property
     def GA(self) -> float:
-        return SHEAR_RATIO * self.stiffness
+        return self.shear_ratio * self.stiffness
 
     def stretch(self, N: np.ndarray) -> np.ndarray:
         """The stretch ``e`` of the axial force ``N``."""

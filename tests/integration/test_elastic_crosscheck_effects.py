@@ -6,8 +6,11 @@ code beyond the law's formula. The tolerances are those of ``test_elastic_crossc
 
 Measured before the nlp's contact rows changed (stop 10): configuration 3 at f_z = 0.05,
 theta_A/B(0.01 D) 79.592/47.812 (nlp) against 79.516/47.632 (bvp), h 12.1477 for both.
-``shearable`` is not compared: method bvp refuses its solution there (an overlap off both
-apices, a contact type outside its family) and the nlp's numbers stay unverified (README).
+``shearable`` is not compared, and cannot be by this bvp: its point contacts are inadmissible
+for a Timoshenko rod (a point force F kinks the centreline by F/GA_s toward the partner, which
+it then overlaps by ~(F/GA_s)^2 D: -0.028 D at configuration 3, f_z = 0.05, scaling like
+GA_s^-2; ``test_elastic_bvp_shear.py``), so method bvp refuses ``shearable`` with a SceneError.
+The nlp's shearable numbers stay unverified by a second method (README).
 """
 
 import pytest
