@@ -15,6 +15,10 @@ is mirrored to whole rods on the same nodes and perturbed asymmetrically and out
 ``perturbation`` D (:mod:`claspopt.elastic.nlp3d_start`); the 3D problem is solved from there
 at the scene's load, inside a trust box of half-width ``0.5 + 2 perturbation`` D re-centred
 while the solution presses on it; if IPOPT fails, again from the start with a 0.1 D box.
+These cold solves use node-to-segment rows on the polylines; from their minimum the problem
+is solved again with every row on the other rod's C^1 curve (the minimum reported: on the
+polyline the contact can stick at a vertex, :mod:`claspopt.elastic.nlp3d_model`). The
+reference (the unperturbed start) goes through the same two stages.
 
 Check values: ``out_of_plane_A/B`` (max |y| of A, |x| of B), ``asymmetry_A/B`` (max distance
 of a node from the mirror image of its partner on the other half), ``planar_distance`` (max
@@ -123,6 +127,15 @@ def _solve_from(rods: Rods3D, start: dict, scene: Scene, o: dict) -> tuple[dict,
         state, stats = solve_3d(rods, start, f_z, p["h"], TRUST[1], o["tol"], o["max_iter"],
                                 cache)
         stats["fallback"] = True
+    # the same minimum with the rows on the other rod's C^1 curve, from the polyline minimum
+    # (the cold start stays on the polyline rows, as in the planar method)
+    state, curve = solve_3d(rods, state["sol"], f_z, p["h"], TRUST[0], o["tol"],
+                            o["max_iter"], cache, curve=True)
+    stats["polyline_iterations"] = stats["iterations"]
+    stats["iterations"] += curve["iterations"]
+    stats["rounds"] += curve["rounds"]
+    stats["solve_time_s"] += curve["solve_time_s"]
+    stats.update({k: curve[k] for k in ("return_status", "n_variables", "n_constraints")})
     return state, stats
 
 

@@ -36,11 +36,19 @@ stretching kinematics.
 
 Constraints, in order: A's clamp heights ``z_0 = z_n = h`` (2 rows; the clamp x, y and all of
 B's clamp coordinates are fixed by bounds), the segment lengths (inextensible rods), the
-copies of the contact rows' points (9 per row, see :meth:`Problem3D._gather`), then the
-contact rows ``d - 1 >= 0``: each windowed node of A against a segment of B, then each node
-of B against a segment of A, ``d`` the 3D distance of the point to the segment with the
-clamped projection (C^1). Node motion is bounded by a box of half-width ``trust`` about the
-start (NUMERICS.md: tubes must not pass through each other between iterates).
+copies of the contact rows' points (9 per row, see :meth:`Problem3D._gather`; 15 for curve
+rows), then the contact rows ``d - 1 >= 0``: each windowed node of A against a segment of B,
+then each node of B against a segment of A, ``d`` the 3D distance of the point to the
+segment with the clamped projection (C^1 in the points), or (``curve=True``) to the other
+rod's C^1 curve, the cubic Hermite segment with unit bisector tangents at its nodes
+(:func:`point_curve_3d`, the planar method's curve rows of :mod:`claspopt.elastic.nlp_curve`
+in 3D). Why the curve: on the polyline the feasible set has a ridge at every vertex of the
+other rod, so a contact that should slide past a vertex is held (configuration 2, f_z =
+0.05, mesh 0.05: the diamond stayed shifted 2.5e-3 D along B, 2.8e-7 above the symmetric
+potential, the path back 6e-7 D infeasible); on the C^1 curve the distance to the union of
+the segments is C^1 in the node positions where the closest point passes a node. Node motion
+is bounded by a box of half-width ``trust`` about the start (NUMERICS.md: tubes must not pass
+through each other between iterates).
 """
 
 from __future__ import annotations
@@ -52,9 +60,11 @@ import casadi as ca
 import numpy as np
 
 from ..numerics.ipopt import ipopt_options
+from ..numerics.rowwise import RowFamily, derivative_functions
+from ..numerics.rowwise import rows as rowwise_rows
 from .constitutive import linear_energy
 
-__all__ = ["Rods3D", "Problem3D", "Pairs3D", "kb2", "psi2"]
+__all__ = ["Rods3D", "Problem3D", "Pairs3D", "kb2", "psi2", "point_curve_3d", "extended"]
 
 
 @dataclass(frozen=True)
@@ -145,6 +155,65 @@ def point_segment_3d(p: Any, q0: Any, q1: Any, lib: Any = ca) -> tuple[Any, Any]
     return s1(r * r), t
 
 
+#: Newton steps and curvature floor of the closest point on a Hermite segment (as the planar
+#: method's curve rows, :mod:`claspopt.elastic.nlp_curve`)
+NEWTON_3D = 3
+FLOOR_3D = 0.01
+
+
+def _unit_cols(v: Any, lib: Any) -> Any:
+    s1 = ca.sum1 if lib is ca else (lambda a: np.sum(a, axis=0))
+    n = s1(v * v) ** 0.5
+    return v / (ca.repmat(n, 3, 1) if lib is ca else n)
+
+
+def point_curve_3d(p: Any, qm: Any, q0: Any, q1: Any, qp: Any, lib: Any = ca
+                   ) -> tuple[Any, Any]:
+    """Squared distance of points ``p`` to the cubic Hermite segments from ``q0`` to ``q1``
+    (3 x m columns) and the closest-point parameters. Nodal tangents: unit bisectors of the
+    adjacent chords (``qm`` before ``q0``, ``qp`` after ``q1``), so consecutive segments join
+    with a continuous tangent (a C^1 curve through the nodes). Parameter: the clamped chord
+    projection, then :data:`NEWTON_3D` Newton steps on ``|C(t) - p|^2`` with the curvature
+    term floored at ``FLOOR_3D |C'|^2`` and the parameter clamped to [0, 1]."""
+    s1 = ca.sum1 if lib is ca else (lambda a: np.sum(a, axis=0))
+    rep = (lambda a: ca.repmat(a, 3, 1)) if lib is ca else (lambda a: a)
+    clamp = ((lambda a: ca.fmin(ca.fmax(a, 0.0), 1.0)) if lib is ca
+             else (lambda a: np.clip(a, 0.0, 1.0)))
+    fmax = ca.fmax if lib is ca else np.maximum
+    e = q1 - q0
+    L = s1(e * e) ** 0.5
+    c = _unit_cols(e, lib)
+    m0 = rep(L) * _unit_cols(_unit_cols(q0 - qm, lib) + c, lib)
+    m1 = rep(L) * _unit_cols(c + _unit_cols(qp - q1, lib), lib)
+
+    def curve(t: Any) -> tuple[Any, Any, Any]:
+        t2, t3 = t * t, t * t * t
+        pts = rep(2 * t3 - 3 * t2 + 1) * q0 + rep(t3 - 2 * t2 + t) * m0 \
+            + rep(-2 * t3 + 3 * t2) * q1 + rep(t3 - t2) * m1
+        d1 = rep(6 * t2 - 6 * t) * q0 + rep(3 * t2 - 4 * t + 1) * m0 \
+            + rep(-6 * t2 + 6 * t) * q1 + rep(3 * t2 - 2 * t) * m1
+        d2 = rep(12 * t - 6) * q0 + rep(6 * t - 4) * m0 + rep(-12 * t + 6) * q1 \
+            + rep(6 * t - 2) * m1
+        return pts, d1, d2
+
+    t = clamp(s1((p - q0) * e) / s1(e * e))
+    for _ in range(NEWTON_3D):
+        pts, d1, d2 = curve(t)
+        r = pts - p
+        speed = s1(d1 * d1)
+        t = clamp(t - s1(r * d1) / fmax(speed + s1(r * d2), FLOOR_3D * speed))
+    r = curve(t)[0] - p
+    return s1(r * r), t
+
+
+def extended(Q: Any, lib: Any = ca) -> Any:
+    """The nodes (3 x (n+1) columns) with a ghost node reflected beyond each end
+    (``2 q_0 - q_1``, ``2 q_n - q_{n-1}``): an end node's bisector tangent is its chord."""
+    n = Q.shape[1]
+    first, last = 2 * Q[:, 0] - Q[:, 1], 2 * Q[:, n - 1] - Q[:, n - 2]
+    return ca.horzcat(first, Q, last) if lib is ca else np.column_stack([first, Q, last])
+
+
 @dataclass
 class Problem3D:
     """The symbolic problem of one pair set (module docstring)."""
@@ -153,14 +222,21 @@ class Problem3D:
     pairs: Pairs3D
     tol: float = 1e-9
     max_iter: int = 3000
+    curve: bool = False
     nlp: dict = field(init=False)
+
+    @property
+    def row_size(self) -> int:
+        """Coordinates copied per contact row: node and segment (9), with the segment's
+        outer neighbours for the C^1 curve rows (15)."""
+        return 15 if self.curve else 9
 
     def __post_init__(self) -> None:
         nA, nB = self.rods.n
         A, B = ca.SX.sym("A", 3, nA + 1), ca.SX.sym("B", 3, nB + 1)
         h, f_z = ca.SX.sym("h"), ca.SX.sym("f_z")
         self.n_rows = len(self.pairs.a_nodes) + len(self.pairs.b_nodes)
-        Z = ca.SX.sym("Z", 9, self.n_rows)
+        Z = ca.SX.sym("Z", self.row_size, self.n_rows)
         x = ca.vertcat(ca.vec(A), ca.vec(B), h, ca.vec(Z))
         r = self.rods
         energy = (rod_energy(A, r.h_A, r.tangents_A, r.bending, r.extensible)
@@ -173,7 +249,11 @@ class Problem3D:
         if self.n_rows:
             g.append(ca.vec(Z - self._gather(A, B)))
         self.i_contact = int(sum(gi.numel() for gi in g))
-        if self.n_rows:
+        self.families: list[RowFamily] = []
+        if self.n_rows and self.curve:
+            self.families = [self._curve_family(int(x.numel()) - Z.numel())]
+            g += rowwise_rows(x, f_z, self.families)
+        elif self.n_rows:
             d2, _ = point_segment_3d(Z[0:3, :], Z[3:6, :], Z[6:9, :])
             g.append(ca.sqrt(d2).T - 1.0)
         self.n_x = int(x.numel())
@@ -182,6 +262,17 @@ class Problem3D:
         self.n_g = int(self.nlp["g"].numel())
         self._energy = ca.Function("energy", [x], [energy])
         self._solver: Any = None
+
+    def _curve_family(self, i_z: int) -> RowFamily:
+        """The curve rows as one row family (:mod:`claspopt.numerics.rowwise`): row ``k`` is
+        ``|C(t) - p| - 1`` of its own 15 copied coordinates; its gradient and Hessian are
+        derived once (CasADi's automatic Hessian of the unrolled Newton steps took 23 s for
+        400 rows, 10 times the polyline rows')."""
+        a, p = ca.SX.sym("a", 15), ca.SX.sym("p")
+        d2, _ = point_curve_3d(*(a[k:k + 3] for k in range(0, 15, 3)))
+        fun = ca.Function("curve_row_3d", [a, p], [ca.sqrt(d2) - 1.0])
+        idx = i_z + 15 * np.arange(self.n_rows)[:, None] + np.arange(15)[None, :]
+        return RowFamily(fun, idx, self.i_contact + np.arange(self.n_rows))
 
     def _gather(self, A: Any, B: Any) -> Any:
         """The points of every contact row (node; segment start; segment end), 9 x rows.
@@ -193,14 +284,21 @@ class Problem3D:
             if not pairs:
                 continue
             i, j = (list(v) for v in zip(*pairs, strict=True))
-            cols.append(ca.vertcat(P[:, i], Q[:, j], Q[:, [k + 1 for k in j]]))
+            if self.curve:
+                Qe = extended(Q)
+                cols.append(ca.vertcat(P[:, i], *(Qe[:, [k + d for k in j]] for d in range(4))))
+            else:
+                cols.append(ca.vertcat(P[:, i], Q[:, j], Q[:, [k + 1 for k in j]]))
         return ca.horzcat(*cols)
 
     def solver(self) -> Any:
         """The IPOPT ``nlpsol`` (built on first use)."""
         if self._solver is None:
-            self._solver = ca.nlpsol("elastic_clasp_3d", "ipopt", self.nlp,
-                                     ipopt_options(tol=self.tol, max_iter=self.max_iter))
+            opts = ipopt_options(tol=self.tol, max_iter=self.max_iter)
+            if self.families:
+                opts.update(derivative_functions(self.nlp["x"], self.nlp["p"], self.nlp["f"],
+                                                 self.nlp["g"], self.families))
+            self._solver = ca.nlpsol("elastic_clasp_3d", "ipopt", self.nlp, opts)
         return self._solver
 
     def bounds(self, x0: np.ndarray, trust: float, fixed_h: float | None
@@ -244,6 +342,10 @@ class Problem3D:
         for P, Q, pairs in ((A, B, self.pairs.a_nodes), (B, A, self.pairs.b_nodes)):
             if pairs:
                 i, j = (np.asarray(v, dtype=int) for v in zip(*pairs, strict=True))
-                cols.append(np.hstack([P[i], Q[j], Q[j + 1]]))
+                if self.curve:
+                    Qe = extended(Q.T, np).T
+                    cols.append(np.hstack([P[i]] + [Qe[j + d] for d in range(4)]))
+                else:
+                    cols.append(np.hstack([P[i], Q[j], Q[j + 1]]))
         Z = np.vstack(cols).ravel() if cols else np.zeros(0)
         return np.concatenate([A.ravel(), B.ravel(), [state["h"]], Z])

@@ -17,7 +17,14 @@ import numpy as np
 
 from ..numerics.ipopt import solve_checked
 from ..result import SolverError, Status
-from .nlp3d_model import Pairs3D, Problem3D, Rods3D, point_segment_3d
+from .nlp3d_model import (
+    Pairs3D,
+    Problem3D,
+    Rods3D,
+    extended,
+    point_curve_3d,
+    point_segment_3d,
+)
 
 __all__ = ["distance_table_3d", "select_pairs_3d", "solve_3d", "BUILD", "NEED"]
 
@@ -62,7 +69,8 @@ def _on_box(x: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, trust: float) -> bo
 
 def solve_3d(rods: Rods3D, start: dict[str, Any], f_z: float, fixed_h: float | None,
              trust: float, tol: float = 1e-9, max_iter: int = 3000,
-             cache: dict | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
+             cache: dict | None = None, curve: bool = False
+             ) -> tuple[dict[str, Any], dict[str, Any]]:
     """Minimise from ``start`` (``A``, ``B``, ``h``) at the load ``f_z`` (or with ``h``
     fixed); returns the state (``sol``, ``x``, ``lam_g``, ``lam_x``, ``g``, ``problem``)
     and stats (iterations, rounds, IPOPT's return status, solve time). Raises
@@ -74,9 +82,9 @@ def solve_3d(rods: Rods3D, start: dict[str, Any], f_z: float, fixed_h: float | N
     what = (f"elastic_clasp/nlp_3d at f_z = {f_z:g}" if fixed_h is None
             else f"elastic_clasp/nlp_3d at h = {fixed_h:g}")
     for rounds in range(1, _MAX_ROUNDS + 1):
-        if pairs not in cache:
-            cache[pairs] = Problem3D(rods, pairs, tol, max_iter)
-        prob = cache[pairs]
+        if (pairs, curve) not in cache:
+            cache[pairs, curve] = Problem3D(rods, pairs, tol, max_iter, curve)
+        prob = cache[pairs, curve]
         x_start = prob.pack(nodes)
         lbx, ubx, lbg, ubg = prob.bounds(x_start, trust, fixed_h)
         x0 = np.clip(x_start, lbx, ubx)
@@ -109,7 +117,11 @@ def contact_rows(state: dict[str, Any]) -> dict[str, np.ndarray]:
         if not pairs:
             continue
         i, j = (np.asarray(v, dtype=int) for v in zip(*pairs, strict=True))
-        _, t = point_segment_3d(P[i].T, Q[j].T, Q[j + 1].T, lib=np)
+        if prob.curve:
+            Qe = extended(Q.T, np)
+            _, t = point_curve_3d(P[i].T, *(Qe[:, j + d] for d in range(4)), lib=np)
+        else:
+            _, t = point_segment_3d(P[i].T, Q[j].T, Q[j + 1].T, lib=np)
         out["rod"] += [k] * len(i)
         out["node"] += list(i)
         out["seg"] += list(j)

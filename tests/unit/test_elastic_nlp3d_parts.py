@@ -9,7 +9,12 @@ import numpy as np
 import pytest
 
 import claspopt
-from claspopt.elastic.nlp3d_model import rod_energy
+from claspopt.elastic.nlp3d_model import (
+    extended,
+    point_curve_3d,
+    point_segment_3d,
+    rod_energy,
+)
 from claspopt.elastic.nlp3d_solver import select_pairs_3d
 from claspopt.elastic.nlp3d_start import (
     clamp_tangents,
@@ -145,3 +150,63 @@ def test_unsupported_effect_names_it(effect):
 def test_bad_option_value_is_a_scene_error(opt, value):
     with pytest.raises(SceneError, match=opt):
         load_scene({**BASE, "effects": ["bending"], "options": {"nlp_3d": {opt: value}}})
+
+
+def _circle_rows(h):
+    """The centre of a unit circle (sampled every ``h`` radians in the plane z = 0) against
+    the interior segments: the rows of the C^1 curve and of the polyline."""
+    a = np.arange(0.0, 2.0 + 1e-12, h)
+    Q = np.array([np.cos(a), np.sin(a), 0.0 * a])
+    Qe, j = extended(Q, np), np.arange(2, a.size - 3)
+    p = np.zeros((3, j.size))
+    d2, _ = point_curve_3d(p, *(Qe[:, j + k] for k in range(4)), lib=np)
+    ds2, _ = point_segment_3d(p, Q[:, j], Q[:, j + 1], lib=np)
+    return np.abs(np.sqrt(d2) - 1.0).max(), np.abs(np.sqrt(ds2) - 1.0).max()
+
+
+def test_curve_rows_remove_the_polyline_sagitta():
+    """Bisector tangents of a sampled circle are its tangents, so the Hermite curve is
+    O(h^4) off the circle (measured 1.25e-5 / 7.8e-7 / 4.9e-8 at h = 0.2 / 0.1 / 0.05: ratio
+    16), where the polyline is off by its sagitta h^2/8 (order 2)."""
+    errs = [_circle_rows(h) for h in (0.2, 0.1, 0.05)]
+    for (c0, p0), (c1, p1) in zip(errs, errs[1:], strict=False):
+        assert 14.0 < c0 / c1 < 18.0 and 3.5 < p0 / p1 < 4.5
+        assert c1 < 1e-3 * p1
+
+
+def test_curve_row_is_the_closest_point_and_the_same_in_casadi():
+    """Newton's parameter gives the distance to the segment of the curve (against a dense
+    sampling of it, 2e-4 in t), and CasADi's expression equals NumPy's."""
+    s = np.linspace(0.0, 3.0, 31)
+    Q = np.array([np.cos(s), np.sin(s), 0.3 * s])  # a helix, nodes every 0.1
+    Qe = extended(Q, np)
+    rng = np.random.default_rng(0)
+    j = rng.integers(0, 30, 100)
+    p = Q[:, j] + rng.normal(0.0, 0.05, (3, 100)) + np.outer([1.0, 0, 0], rng.normal(0, 0.5, 100))
+    d2, t = point_curve_3d(p, *(Qe[:, j + k] for k in range(4)), lib=np)
+    tt = np.linspace(0.0, 1.0, 5001)
+    for k in range(100):  # the segment on a dense grid: Newton's distance is its minimum
+        grid = _hermite_points(Qe, j[k], tt)
+        dense = np.min(np.sum((grid - p[:, k:k + 1]) ** 2, axis=0))
+        assert d2[k] <= dense + 1e-12 and d2[k] >= dense - 1e-6
+    P, Z = ca.SX.sym("p", 3, 1), [ca.SX.sym(f"q{k}", 3, 1) for k in range(4)]
+    f = ca.Function("f", [P, *Z], list(point_curve_3d(P, *Z)))
+    for k in range(5):
+        out = f(p[:, k], *(Qe[:, j[k] + d] for d in range(4)))
+        assert abs(float(out[0]) - d2[k]) < 1e-14 and abs(float(out[1]) - t[k]) < 1e-14
+
+
+def _hermite_points(Qe, j, t):
+    """The Hermite segment from node j to j + 1 (ghost-extended nodes ``Qe``), written out
+    directly: unit bisector tangents times the chord length."""
+    qm, q0, q1, qp = (Qe[:, j + d] for d in range(4))
+
+    def unit(v):
+        return v / np.linalg.norm(v)
+
+    L = np.linalg.norm(q1 - q0)
+    c = unit(q1 - q0)
+    m0, m1 = L * unit(unit(q0 - qm) + c), L * unit(c + unit(qp - q1))
+    t2, t3 = t * t, t ** 3
+    return (np.outer(q0, 2 * t3 - 3 * t2 + 1) + np.outer(m0, t3 - 2 * t2 + t)
+            + np.outer(q1, -2 * t3 + 3 * t2) + np.outer(m1, t3 - t2))
