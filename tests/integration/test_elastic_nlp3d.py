@@ -3,10 +3,11 @@ return to the planar symmetric solution of method ``nlp`` (issue 13: the planar 
 half-rods are an assumption, checked here).
 
 Tolerances (claspopt/elastic/nlp3d.py): the discrete 3D problem is exactly mirror-symmetric,
-so out-of-plane and asymmetry go to the solver's precision (<= 1e-5 D, measured ~1e-7 D);
-its functional coincides with the planar method's at planar states, so the node distance to
-the planar solution on the same nodes also goes to the solver's precision (<= 1e-4 D), and
-so do theta and h. The start is perturbed by 0.2 D: a solver that did nothing would fail
+so out-of-plane and asymmetry go to the solver's precision (<= 1e-5 D, measured ~1e-8 D);
+the node distance to this problem's own planar symmetric minimum (the solve from the
+unperturbed mirrored start, through the same polyline and curve stages) also goes to the
+solver's precision (<= 1e-4 D, measured 1.7e-8 D on configuration 3 at mesh 0.2).
+The start is perturbed by 0.2 D: a solver that did nothing would fail
 every one of these by three orders of magnitude.
 """
 
@@ -67,8 +68,10 @@ def test_outputs_and_the_planar_method(config3):
 
 
 def test_kirchhoff_rods_return_too():
-    """Configuration 3, inextensible, mesh 0.1 (measured: success, 112 iterations, ~100 s
-    on the loaded machine; configuration 2 Kirchhoff at mesh 0.2 did not finish in 25 min)."""
+    """Configuration 3, inextensible, mesh 0.1 (measured with the curve stage: success, 96
+    polyline + 70 curve iterations, planar_distance 7.2e-7 D, asymmetry 1.5e-6 D, 950 s wall
+    at a load of 8-15 on 2 cores; configuration 2 Kirchhoff at mesh 0.2 did not finish in 25
+    min before it)."""
     r = solve3d("3", ["bending"], mesh=0.1)
     v = r.values
     assert r.success, r.message
@@ -76,3 +79,4 @@ def test_kirchhoff_rods_return_too():
     assert max(v["out_of_plane_A"], v["out_of_plane_B"], v["asymmetry_A"],
                v["asymmetry_B"]) <= SYMMETRY_TOL
     assert v["planar_distance"] <= PLANAR_TOL
+
