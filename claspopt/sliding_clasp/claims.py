@@ -28,7 +28,7 @@ import numpy as np
 from ..claim import FAILS, HOLDS, NOT_CHECKABLE, Claim
 
 __all__ = ["CHECKS", "GRIDS", "GRIDDED", "MESH", "T0S", "QUICK_T0S", "CONFIGS", "QUICK_CONFIGS",
-           "DEFAULT_T0S", "DEFAULT_CONFIGS",
+           "DEFAULT_GRID",
            "curve_point", "reproduce_points", "winding_angle", "DROP_RTOL", "TOUCHDOWN_RATIO",
            "PAPER_CONF3_OVER_CONF1"]
 
@@ -37,9 +37,10 @@ MESH = 0.2
 T0S = (0.01, 0.02, 0.05, 0.1)
 CONFIGS = (1, 2, 3, 4)
 #: the default ``reproduce`` (``reproduce --full``: every configuration at :data:`T0S`; one
-#: curve with its branch check costs 150-740 s of CPU at stop 13)
-DEFAULT_T0S = (0.05, 0.1)
-DEFAULT_CONFIGS = (1, 3, 4)
+#: curve with its branch check costs 150-740 s of CPU at stop 13): configurations 1 and 4 at
+#: two loads (K's trend), configuration 3 at the paper's comparison load only (its t0 = 0.1
+#: point took 550 s of CPU in stop 13's default run)
+DEFAULT_GRID = ((1, (0.05, 0.1)), (3, (0.05,)), (4, (0.05, 0.1)))
 #: ``reproduce --quick``: one load, the three configurations the orderings compare
 QUICK_T0S = (0.05,)
 QUICK_CONFIGS = (1, 3, 4)
@@ -57,12 +58,13 @@ _ARRAYS = ("contact_s_A", "contact_s_B", "contact_force", "line_pressure_s", "li
 
 def reproduce_points(quick: bool, full: bool = False) -> list[tuple]:
     """``(configuration, t0s)`` of the shared grid: one curve per configuration (quick: one
-    load each; the default: two loads; ``full``: the paper's four configurations at four
-    loads)."""
+    load each; the default: :data:`DEFAULT_GRID`; ``full``: the paper's four configurations at
+    four loads)."""
     if full and not quick:
         return [(k, T0S) for k in CONFIGS]
-    configs, loads = (QUICK_CONFIGS, QUICK_T0S) if quick else (DEFAULT_CONFIGS, DEFAULT_T0S)
-    return [(k, loads) for k in configs]
+    if quick:
+        return [(k, QUICK_T0S) for k in QUICK_CONFIGS]
+    return list(DEFAULT_GRID)
 
 
 GRIDS = {"curves": ("reproduce_points", "curve_point")}

@@ -76,7 +76,7 @@ def test_grid_covers_the_configurations_and_loads():
         pts = claims.reproduce_points(quick)
         assert {k for k, _ in pts} >= {1, 3, 4}  # the orderings' configurations
         assert all(0.05 in t for _, t in pts)  # the paper's comparison load
-    assert all(len(t) >= 2 for _, t in claims.reproduce_points(False))  # K's trend
+    assert sum(len(t) >= 2 for _, t in claims.reproduce_points(False)) >= 2  # K's trend
     for full in (False, True):  # the study asks for the same points as the claims
         assert [u[1][2] for u in study.units(False, full)] == claims.reproduce_points(False, full)
 
