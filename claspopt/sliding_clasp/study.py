@@ -61,10 +61,11 @@ def _plot_K(ax, rows: list[dict[str, Any]]) -> None:
         t = np.array([r["t0"] for r in ok])
         ax.plot(t, [r["tension_ratio"] for r in ok], "o-", color=colour,
                 label=f"configuration {k}")
-        ax.plot(t, [r["capstan_exp"] for r in ok], "--", color=colour, lw=1)
-        ax.plot(t, [r["capstan_model"] for r in ok], ":", color=colour, lw=1.5)
-    ax.plot([], [], "k--", lw=1, label="exp(mu phi), phi: winding of A's strands")
-    ax.plot([], [], "k:", lw=1.5, label="capstan model at the local angles")
+        # markers too: a configuration with one converged load has no line to draw
+        ax.plot(t, [r["capstan_exp"] for r in ok], "x--", color=colour, lw=1)
+        ax.plot(t, [r["capstan_model"] for r in ok], "+:", color=colour, lw=1.5, ms=9)
+    ax.plot([], [], "kx--", lw=1, label="exp(mu phi), phi: winding of A's strands")
+    ax.plot([], [], "k+:", lw=1.5, ms=9, label="capstan model at the local angles")
     ax.set_xlabel("t0 = T0/EA")
     ax.set_ylabel("K = T1/T0")
     ax.grid(alpha=0.3)
