@@ -53,7 +53,7 @@ from ..result import Result, SolverError, Status
 from ..scene import Scene
 from .discrete import Geometry
 from .equilibrium import MaxTension
-from .outputs import COMPLEMENTARITY_TOL, checks, outputs
+from .outputs import COMPLEMENTARITY_TOL, checked_result, checks, outputs
 from .rigid_b import RigidGeometry, nlp_class, rigid_setup
 from .spec import clamp_angle_B
 from .start import BUILD, NEED, TRUST, frictionless, interior_pairs, planar_start, resample
@@ -209,12 +209,9 @@ def solve(scene: Scene) -> Result:
             bad.append((Status.MESH_NOT_CONVERGED, f"K = {values['tension_ratio']:.6g} on mesh "
                         f"{o['mesh']:g} and {k2:.6g} on {2 * o['mesh']:g}: relative difference "
                         f"{err:.2e} > mesh_rtol = {o['mesh_rtol']:g}"))
-    status, msg = ((Status.SUCCESS, f"K = {values['tension_ratio']:.6g} at t0 = "
-                    f"{values['t0']:g}, mu = {values['mu']:g}") if not bad
-                   else (bad[0][0], "; ".join(m for _, m in bad)))
-    res = Result(model=scene.model, method="max_tension", effects=tuple(scene.effects),
-                 params=dict(scene.params), success=not bad, status=status, message=msg,
-                 values=values, arrays=arrays)
+    res = checked_result(scene, "max_tension", values, arrays, bad,
+                         f"K = {values['tension_ratio']:.6g} at t0 = {values['t0']:g}, "
+                         f"mu = {values['mu']:g}")
     res.stats.update(iterations=sol["iterations"], penalty_final=sol["rho"],
                      n_variables=sol["nlp"].n_x, n_constraints=sol["nlp"].n_g,
                      wall_time_s=time.perf_counter() - t_start)
@@ -264,9 +261,5 @@ def curve(scene: Scene, t0s: Iterable[float], branch_check: bool = True) -> list
         values, arrays, bad = _result(sc, geo, sol, o["mesh"])
         if cold is not None:
             values.update(info)
-        status, msg = (Status.SUCCESS, "") if not bad else (bad[0][0],
-                                                            "; ".join(m for _, m in bad))
-        out.append(Result(model=scene.model, method="max_tension", effects=tuple(sc.effects),
-                          params=dict(sc.params), success=not bad, status=status, message=msg,
-                          values=values, arrays=arrays))
+        out.append(checked_result(sc, "max_tension", values, arrays, bad))
     return out

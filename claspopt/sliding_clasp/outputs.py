@@ -29,11 +29,11 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ..elastic.nlp3d_solver import distance_table_3d
-from ..result import Status
+from ..result import Result, Status
 from .discrete import angle_between
 from .twist import MAX_FRAME_TILT
 
-__all__ = ["outputs", "checks", "ACTIVE", "COMPLEMENTARITY_TOL", "SATURATION_TOL",
+__all__ = ["outputs", "checks", "checked_result", "ACTIVE", "COMPLEMENTARITY_TOL", "SATURATION_TOL",
            "EQUILIBRIUM_TOL", "GAP_TOL_FACTOR"]
 
 ACTIVE = 1e-3
@@ -159,3 +159,14 @@ def checks(sol: dict[str, Any], rows: dict[str, np.ndarray], values: dict[str, A
         bad.append((Status.INADMISSIBLE_CONTACT, f"the tubes overlap by {-worst:.2e} D on the "
                     f"dense resampling, more than {tol:.2e} = {GAP_TOL_FACTOR} h^2 kappa_max"))
     return bad
+
+
+def checked_result(scene: Any, method: str, values: dict[str, Any], arrays: dict[str, Any],
+                   bad: list[tuple[Status, str]], success_message: str = "") -> Result:
+    """The :class:`Result` of a solution: ``success`` exactly when no check failed, the
+    status of the first failed check and every failed check's message otherwise."""
+    status, msg = ((Status.SUCCESS, success_message) if not bad
+                   else (bad[0][0], "; ".join(m for _, m in bad)))
+    return Result(model=scene.model, method=method, effects=tuple(scene.effects),
+                  params=dict(scene.params), success=not bad, status=status, message=msg,
+                  values=values, arrays=arrays)

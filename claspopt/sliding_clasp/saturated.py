@@ -66,7 +66,7 @@ from ..numerics.ipopt import ipopt_options, solve_checked
 from ..result import Result, SolverError, Status
 from ..scene import Scene
 from .discrete import Geometry, Symbols, energy, gather, row_forces, row_gaps
-from .outputs import EQUILIBRIUM_TOL, checks, outputs
+from .outputs import EQUILIBRIUM_TOL, checked_result, checks, outputs
 from .spec import clamp_angle_B
 from .start import NEED, frictionless, interior_pairs, planar_start, resample
 
@@ -337,12 +337,9 @@ def solve(scene: Scene) -> Result:
                   n_active_rows=len(sol["p"]),
                   n_other_rows=r["n_other"], friction_sign_mismatch=r["mismatch"],
                   max_tension_status=str(r["first"].status))
-    status, msg = ((Status.SUCCESS, f"K = {k:.8g} at t0 = {values['t0']:g}, mu = "
-                    f"{values['mu']:g} (max_tension: {r['K_max_tension']:.8g})") if not bad
-                   else (bad[0][0], "; ".join(m for _, m in bad)))
-    res = Result(model=scene.model, method="saturated", effects=tuple(scene.effects),
-                 params=dict(scene.params), success=not bad, status=status, message=msg,
-                 values=values, arrays=arrays)
+    res = checked_result(scene, "saturated", values, arrays, bad,
+                         f"K = {k:.8g} at t0 = {values['t0']:g}, mu = {values['mu']:g} "
+                         f"(max_tension: {r['K_max_tension']:.8g})")
     res.stats.update(iterations=r["iterations"], n_unknowns=r["n_z"],
                      max_tension_wall_time_s=r["first"].stats.get("wall_time_s"),
                      wall_time_s=time.perf_counter() - t_start)

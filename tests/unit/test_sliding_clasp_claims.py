@@ -98,12 +98,29 @@ def test_study_writes_the_table_and_both_figures(tmp_path: Path):
     assert len(lines) == 13 and lines[0].startswith("config,t0,success")
 
 
+def _fake_max_tension(monkeypatch, fake_mu):
+    """``max_tension`` with its starts, geometry and outputs stubbed and ``_solve_mu``
+    replaced by ``fake_mu``: the continuation logic of ``run``/``curve`` alone. Returns the
+    bundled configuration-1 scene."""
+    from claspopt.scene import bundled_scenes, load_scene
+    from claspopt.sliding_clasp import max_tension as mt
+
+    monkeypatch.setattr(mt, "planar_start", lambda scene, mesh: {"L": 20.0})
+    monkeypatch.setattr(mt, "geometry", lambda scene, mesh, L: "geo")
+    monkeypatch.setattr(mt, "resample", lambda planar, geo, L: "state")
+    monkeypatch.setattr(mt, "frictionless", lambda geo, state, t0, tol, it, cache:
+                        (state, "pairs", np.ones(1) * t0))
+    monkeypatch.setattr(mt, "_solve_mu", fake_mu)
+    monkeypatch.setattr(mt, "_result", lambda sc, geo, sol, mesh: (
+        {"tension_ratio": sol["K"], "t0": sc.params["t0"]}, {}, []))
+    return load_scene(bundled_scenes()["sliding_clasp_conf1"])
+
+
 def test_a_failed_load_does_not_end_the_curve(monkeypatch):
     """``max_tension.curve``: a load whose solve raises is a failed result with its status,
     and the continuation goes on from the last solved load (stop 13: configuration 2 lost
     its three good loads when the last one raised)."""
     from claspopt.result import SolverError, Status
-    from claspopt.scene import bundled_scenes, load_scene
     from claspopt.sliding_clasp import max_tension as mt
 
     seen = []
@@ -114,15 +131,7 @@ def test_a_failed_load_does_not_end_the_curve(monkeypatch):
             raise SolverError("no convergence", Status.MAX_ITERATIONS)
         return {**start, "K": 10 * t0, "p": np.ones(1), "f": np.zeros(1)}
 
-    monkeypatch.setattr(mt, "planar_start", lambda scene, mesh: {"L": 20.0})
-    monkeypatch.setattr(mt, "geometry", lambda scene, mesh, L: "geo")
-    monkeypatch.setattr(mt, "resample", lambda planar, geo, L: "state")
-    monkeypatch.setattr(mt, "frictionless", lambda geo, state, t0, tol, it, cache:
-                        (state, "pairs", np.ones(1) * t0))
-    monkeypatch.setattr(mt, "_solve_mu", fake_mu)
-    monkeypatch.setattr(mt, "_result", lambda sc, geo, sol, mesh: (
-        {"tension_ratio": sol["K"], "t0": sc.params["t0"]}, {}, []))
-    scene = load_scene(bundled_scenes()["sliding_clasp_conf1"])
+    scene = _fake_max_tension(monkeypatch, fake_mu)
     with pytest.raises(SolverError):
         mt.run(scene, 0.2, [0.01, 0.02, 0.05])
     seen.clear()
@@ -136,7 +145,6 @@ def test_a_failed_load_does_not_end_the_curve(monkeypatch):
 def test_the_branch_check_keeps_the_larger_maximum(monkeypatch):
     """``curve``'s cold solve at each later load replaces a continued maximum that is lower
     (stop 13: configuration 4 continued to t0 = 0.05 ended at K = 1.15 against 1.64 cold)."""
-    from claspopt.scene import bundled_scenes, load_scene
     from claspopt.sliding_clasp import max_tension as mt
 
     def fake_mu(geo, start, o, t0, mu, cache):
@@ -145,15 +153,7 @@ def test_the_branch_check_keeps_the_larger_maximum(monkeypatch):
         return {**start, "K": 1.5 if continued else 2.0, "solved_at": t0,
                 "continued": continued, "p": np.ones(1), "f": np.zeros(1)}
 
-    monkeypatch.setattr(mt, "planar_start", lambda scene, mesh: {"L": 20.0})
-    monkeypatch.setattr(mt, "geometry", lambda scene, mesh, L: "geo")
-    monkeypatch.setattr(mt, "resample", lambda planar, geo, L: "state")
-    monkeypatch.setattr(mt, "frictionless", lambda geo, state, t0, tol, it, cache:
-                        (state, "pairs", np.ones(1) * t0))
-    monkeypatch.setattr(mt, "_solve_mu", fake_mu)
-    monkeypatch.setattr(mt, "_result", lambda sc, geo, sol, mesh: (
-        {"tension_ratio": sol["K"], "t0": sc.params["t0"]}, {}, []))
-    scene = load_scene(bundled_scenes()["sliding_clasp_conf1"])
+    scene = _fake_max_tension(monkeypatch, fake_mu)
     res = mt.curve(scene, [0.01, 0.05])
     assert [r.values["tension_ratio"] for r in res] == [2.0, 2.0]
     assert "branch_switched" not in res[0].values  # the first load is a cold solve already

@@ -10,6 +10,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
+from sliding_nlp_checks import assert_derivatives_are_casadis, evaluate
 
 from claspopt.elastic.nlp3d_model import Pairs3D
 from claspopt.sliding_clasp import twist
@@ -60,7 +61,7 @@ def test_absent_effect_adds_no_variables_or_rows():
 
 
 def _eval(expr, nlp, x):
-    return np.asarray(ca.Function("e", [nlp.nlp["x"], nlp.nlp["p"]], [expr])(x, PAR))
+    return evaluate(expr, nlp, x, PAR)
 
 
 def _direct_moments(geo, sym, Z, f, nodes_B_theta):
@@ -130,17 +131,7 @@ def test_assembled_derivatives_are_casadis(problem):
     """Oracle (d): the rowwise Jacobian and Hessian of the Lagrangian with twist and the
     surface moments against CasADi's own (1e-10 relative)."""
     _, nlp, x, rng = problem
-    nlp.solver(False)
-    d = nlp._derivatives
-    jac = d["jac_g"](x, PAR)[1]
-    jac_ref = _eval(ca.jacobian(nlp.nlp["g"], nlp.nlp["x"]), nlp, x)
-    lam = rng.normal(size=nlp.n_g)
-    hess = d["hess_lag"](x, PAR, 1.3, lam)
-    lag = 1.3 * nlp.nlp["f"] + ca.dot(ca.DM(lam), nlp.nlp["g"])
-    hess_ref = _eval(ca.triu(ca.hessian(lag, nlp.nlp["x"])[0]), nlp, x)
-    assert np.max(np.abs(np.asarray(ca.DM(jac)) - jac_ref)) <= 1e-10 * np.max(np.abs(jac_ref))
-    assert np.max(np.abs(np.asarray(ca.DM(hess)) - hess_ref)) <= 1e-10 * np.max(
-        np.abs(hess_ref))
+    assert_derivatives_are_casadis(nlp, x, rng, PAR)
 
 
 @pytest.mark.parametrize("effects", [("friction", "bending", "extensible"),
