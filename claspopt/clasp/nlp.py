@@ -35,15 +35,22 @@ from ..result import Result, SolverError, Status
 from ..scene import Scene
 from ..spec import SceneError
 from . import nlp_post as post
+from . import nlp_recovery as rec
 from .nlp_curve import curve_feet
 from .nlp_mesh import corner_ratios, graded_segments
 from .nlp_model import Layout2D, Layout3D, Loads
 from .nlp_post import local_slope
 from .nlp_recovery import CELLS, corner_values, mesh_indicator, self_checks
-from .nlp_result import arrays_of, kkt_values, scaled_values, symmetry_values
+from .nlp_result import arrays_of, kkt_values, scaled_values, solve_stats, symmetry_values
 from .nlp_solver import Level, initial_guess, projection, refine, solve_level
 
 __all__ = ["solve", "solve_levels", "level_values", "EXTRAPOLATED"]
+
+#: IPOPT tolerance of the fine levels (at most ``tol``): the barrier parameter ends at about
+#: tol/10, and at an apex (the focal point of the partner's touch-down arc) a dozen partner nodes
+#: lie within 1e-7 D of contact; with tol = 1e-10 the barrier shared the apex force among them
+#: and the apex values diverged under refinement (module docstring of ``nlp_recovery``)
+FINE_TOL = 1e-14
 
 #: outputs converging as O(h²), Richardson-extrapolated when ``extrapolation = true``
 EXTRAPOLATED = ("contact_halflength_A", "contact_halflength_B", "tip_gap")
@@ -85,8 +92,9 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict,
     n0 = max(int(np.ceil(ell / h0)), 4)
     lay = Lay(n0, n0, ell / n0, ell / n0)
     x0 = initial_guess(lay, loads, perturb=opts["perturbation"], seed=opts["seed"])
+    # the coarse level is only a start unless it is the only one (k = 0): FINE_TOL otherwise
     common = dict(distance=opts["distance"], window=opts["window"], effects=tuple(effects),
-                  tol=opts["tol"])
+                  tol=opts["tol"] if k > 0 else min(opts["tol"], FINE_TOL))
     # the coarse level from the hooked hairpins moves far: node-node rows there (the curve
     # rows' closest points are re-solved to a fixed point, which needs a close start)
     level = solve_level(lay, loads, x0, band=0.5, **{**common, "distance": (
@@ -109,7 +117,7 @@ def solve_levels(theta_A: float, theta_B: float, opts: dict,
             lay = Lay(nA * 2**m, nB * 2**m, h, h)
         # primal warm start close to the optimum: a small barrier parameter saves iterations
         level = solve_level(lay, loads, refine(level, lay), band=opts["band"] * h,
-                            mu_init=1e-4, **common)
+                            mu_init=1e-4, **{**common, "tol": min(opts["tol"], FINE_TOL)})
         levels.append(level)
         if not level.settled:
             break
@@ -304,21 +312,6 @@ def _tube_values(tube: str, half: np.ndarray, hh, F: np.ndarray, L: float,
     }
 
 
-def _stats(levels: list[Level], t0: float) -> dict:
-    """Per-level and total solver statistics."""
-    return {
-        "levels": [{"mesh_size": lv.layout.hA, "nodes": int(lv.layout.nx), "rounds": lv.rounds,
-                    "iterations": lv.iterations, "pairs": lv.pairs.count,
-                    "build_time_s": lv.build_time_s, "solve_time_s": lv.solve_time_s}
-                   for lv in levels],
-        "iterations": sum(lv.iterations for lv in levels),
-        "build_time_s": sum(lv.build_time_s for lv in levels),
-        "solve_time_s": sum(lv.solve_time_s for lv in levels),
-        "return_status": levels[-1].stats[-1]["return_status"],
-        "wall_time_s": time.perf_counter() - t0,
-    }
-
-
 def _failure(scene: Scene, levels: list[Level], t0: float, message: str,
              status: Status) -> Result:
     """The failed Result with the last iterate: the nodes of the finest level reached (half
@@ -329,7 +322,7 @@ def _failure(scene: Scene, levels: list[Level], t0: float, message: str,
     return Result(model=scene.model, method=scene.method, effects=scene.effects,
                   params=dict(scene.params), success=False, status=status, message=message,
                   values={"mesh_size": float(last.layout.hA) * D},
-                  arrays={"nodes_A": rA * D, "nodes_B": rB * D}, stats=_stats(levels, t0))
+                  arrays={"nodes_A": rA * D, "nodes_B": rB * D}, stats=solve_stats(levels, t0))
 
 
 def solve(scene: Scene) -> Result:
@@ -366,26 +359,32 @@ def solve(scene: Scene) -> Result:
         msg = f"clasp nlp: active-set loop did not settle in {levels[-1].rounds} rounds"
         status = Status.ACTIVE_SET_NOT_CONVERGED
         raise SolverError(msg, status, _failure(scene, levels, t0, msg, status))
-    extrap, vc = {}, None
+    extrap, vc, vcc = {}, None, None
     try:
         v = level_values(levels[-1], loads, rho, opts["smoothing"])
         if len(levels) >= 2:  # the previous level is the two-mesh check, at no extra solve
             vc = level_values(levels[-2], loads, rho, opts["smoothing"], check=False)
+        if len(levels) >= 3:  # and the one before gives the observed order
+            vcc = level_values(levels[-3], loads, rho, opts["smoothing"], check=False)
         if opts["extrapolation"] and vc is not None:
             extrap = {key: richardson(vc[key], v[key], order=2) for key in EXTRAPOLATED}
     except SolverError as exc:  # a chain too short: hand back the iterate
         exc.result = _failure(scene, levels, t0, str(exc), exc.status)
         raise
     indicator = mesh_indicator(v, vc)
-    failed, why = self_checks(v, indicator, opts["corner_tolerance"], opts["mesh_check"])
+    orders = rec.observed_orders(v, vc, vcc)
+    failed, why = self_checks(v, indicator, opts["corner_tolerance"], opts["mesh_check"],
+                              orders)
     values = scaled_values(v, extrap, loads, D, TA, levels[-1])
     if vc is not None:  # one level: no indicator (the message says so)
         values["mesh_indicator"] = max(indicator.values())
+        values["corner_error_estimate"] = max(rec.error_estimates(indicator, orders).values())
     arrays = arrays_of(v, D, TA, rho, prm["strand_length"], loads)
-    stats = _stats(levels, t0)
+    stats = solve_stats(levels, t0)
     if extrap:
         stats["unextrapolated"] = {k: v[k] * D for k in EXTRAPOLATED}
     stats["mesh_indicator"] = indicator
+    stats["corner_orders"] = orders
     status = Status[failed] if failed else Status.SUCCESS
     return Result(model=scene.model, method=scene.method, effects=scene.effects,
                   params=dict(prm), success=failed is None, status=status,

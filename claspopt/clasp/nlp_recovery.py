@@ -59,7 +59,8 @@ from scipy.stats import theilslopes
 
 from .nlp_post import dual_cells
 
-__all__ = ["cell_means", "apex_value", "touchdown_value", "corner_values"]
+__all__ = ["cell_means", "apex_value", "touchdown_value", "corner_values", "mesh_indicator",
+           "observed_orders", "error_estimates", "self_checks"]
 
 #: cells used by the apex fit and by the touch-down fit
 CELLS, TOUCHDOWN_CELLS = 6, 8
@@ -133,12 +134,22 @@ CORNER_KEYS = ("curvature_{}_apex", "line_pressure_{}_apex", "curvature_{}_touch
                "line_pressure_{}_touchdown")
 #: largest |∇L| and largest wrong-signed contact multiplier (relative) accepted
 KKT_TOL, SIGN_TOL = 1e-6, 1e-6
+#: largest complementarity residual max μ·slack accepted (≈ IPOPT's final barrier parameter;
+#: 9e-16 … 1.3e-15 measured with ``FINE_TOL`` = 1e-14). At 1e-11 (IPOPT tol 1e-10) the barrier
+#: shared each apex's force among a dozen partner nodes within 1e-7 D of contact (the focal
+#: fan, module docstring of :mod:`claspopt.clasp.nlp`) and the apex values were 14 % off
+COMPL_TOL = 1e-13
 #: smallest order the two-mesh check assumes: the error of the finer value is estimated as
 #: indicator / (2^p − 1) = 2.41 x the indicator. The corner values' observed orders between
 #: successive meshes scatter from about 0.5 to 2 where they converge (bench table); with
 #: p = 1 (estimate = indicator) (90°, 90°) at h = 0.0125 passed with κ_A(touch-down) 1.35 %
 #: off (indicator 0.84 %, observed order 0.7)
 MIN_ORDER = 0.5
+#: largest order the estimate credits from an observed three-level order. Measured on the
+#: hard pairs' apex values (tol 1e-14): 1.4–2.4, increasing or decreasing from level to level;
+#: crediting the observed 1.79 of Λ_A at (100°, 15°), h = 0.0015625, estimated 0.57 % for an
+#: error of 0.67 %, the cap 1.5 estimates 0.77 %
+MAX_ORDER = 1.5
 
 
 def mesh_indicator(fine: dict, coarse: dict | None) -> dict[str, float]:
@@ -157,32 +168,65 @@ def mesh_indicator(fine: dict, coarse: dict | None) -> dict[str, float]:
     return out
 
 
+def observed_orders(fine: dict, coarse: dict | None, coarser: dict | None) -> dict[str, float]:
+    """Observed order ``log2(|v_2h − v_4h| / |v_h − v_2h|)`` of each corner value over three
+    levels, NaN where the differences change sign (no monotone convergence) or a level is
+    missing."""
+    out = {}
+    for t in "AB":
+        for key in CORNER_KEYS:
+            k = key.format(t)
+            if coarse is None or coarser is None:
+                out[k] = float("nan")
+                continue
+            d2, d1 = fine[k] - coarse[k], coarse[k] - coarser[k]
+            out[k] = (float(np.log2(abs(d1 / d2))) if d1 * d2 > 0 else float("nan"))
+    return out
+
+
+def error_estimates(indicator: dict[str, float], orders: dict[str, float]) -> dict[str, float]:
+    """Error estimate of each corner value on the finest level: ``indicator / (2^p − 1)`` with
+    p the observed order clipped to ``[MIN_ORDER, MAX_ORDER]``, ``MIN_ORDER`` where there is
+    none (NaN order: differences of changing sign, or only two levels)."""
+    out = {}
+    for k, d in indicator.items():
+        p = orders.get(k, float("nan"))
+        p = MIN_ORDER if not np.isfinite(p) else float(np.clip(p, MIN_ORDER, MAX_ORDER))
+        out[k] = float(d / (2**p - 1))
+    return out
+
+
 def self_checks(v: dict, indicator: dict[str, float], tol: float,
-                mesh_check: bool) -> tuple[str | None, str]:
+                mesh_check: bool, orders: dict[str, float] | None = None) -> tuple[str | None, str]:
     """The a-posteriori checks of one solve: (failed status name or None, message).
 
-    KKT and complementarity residuals ≤ KKT_TOL, every contact multiplier of the right sign
-    (pushing apart) within SIGN_TOL of the largest one, and, with ``mesh_check``, every
-    two-mesh indicator's error estimate ``indicator / (2^MIN_ORDER − 1)`` ≤ ``tol``.
+    KKT residual ≤ KKT_TOL, complementarity residual ≤ COMPL_TOL, every contact multiplier of
+    the right sign (pushing apart) within SIGN_TOL of the largest one, and, with
+    ``mesh_check``, every corner value's error estimate (:func:`error_estimates`, from the
+    two-mesh indicator and the observed ``orders``) ≤ ``tol``.
     """
     if v["kkt_residual"] > KKT_TOL:
         return "NOT_CONVERGED", (
             f"KKT residual {v['kkt_residual']:.2g} > {KKT_TOL:g}; lower tol")
-    if v["complementarity_residual"] > KKT_TOL:
+    if v["complementarity_residual"] > COMPL_TOL:
         return "COMPLEMENTARITY_VIOLATED", (
-            f"complementarity residual {v['complementarity_residual']:.2g} > {KKT_TOL:g}; "
-            "lower tol")
+            f"complementarity residual {v['complementarity_residual']:.2g} > {COMPL_TOL:g} "
+            "(the interior-point barrier shares the apex force among the partner's "
+            "touch-down nodes); lower tol")
     biggest = max(v["total_contact_force"], 1e-300)
     if -v["min_contact_multiplier"] > SIGN_TOL * biggest:
         return "MULTIPLIER_SIGN", (
             f"a contact multiplier pulls the tubes together ({-v['min_contact_multiplier']:.2g})"
             "; lower tol or change distance")
-    worst = max(indicator, key=lambda k: np.nan_to_num(indicator[k], nan=-1.0))
-    estimate = indicator[worst] / (2**MIN_ORDER - 1)
-    if mesh_check and estimate > tol:
+    orders = orders or {}
+    est = error_estimates(indicator, orders)
+    worst = max(est, key=lambda k: np.nan_to_num(est[k], nan=-1.0))
+    if mesh_check and est[worst] > tol:
+        p = orders.get(worst, float("nan"))
         return "MESH_NOT_CONVERGED", (
-            f"{worst} changes by {indicator[worst]:.2%} between h and 2h: estimated error "
-            f"{estimate:.2%} (order >= {MIN_ORDER:g}) > corner_tolerance {tol:.2%}; halve "
-            "mesh_size (the apex values converge slowly where the other tube's angle is small: "
-            "its touch-down arc focuses on this apex)")
+            f"{worst} changes by {indicator[worst]:.2%} between h and 2h (observed order "
+            f"{p:.2g}): estimated error {est[worst]:.2%} (order clipped to [{MIN_ORDER:g}, "
+            f"{MAX_ORDER:g}]) > corner_tolerance {tol:.2%}; halve mesh_size (the apex values "
+            "converge slowly where the other tube's angle is small: its touch-down arc "
+            "focuses on this apex)")
     return None, ""

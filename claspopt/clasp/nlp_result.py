@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from . import nlp_post as post
 from .nlp_model import Loads
 from .nlp_solver import Level
 
-__all__ = ["scaled_values", "arrays_of", "kkt_values", "symmetry_values"]
+__all__ = ["scaled_values", "arrays_of", "kkt_values", "symmetry_values", "solve_stats"]
 
 
 def scaled_values(v: dict, extrap: dict, loads: Loads, D: float, TA: float,
@@ -121,3 +123,18 @@ def symmetry_values(level: Level) -> dict:
     sym = max(np.max(np.abs(rA - (rA * [1, -1, 1])[::-1])),
               np.max(np.abs(rB - (rB * [1, 1, -1])[::-1])))
     return {"distance_from_planar": float(planar), "distance_from_symmetric": float(sym)}
+
+
+def solve_stats(levels: list[Level], t0: float) -> dict:
+    """Per-level and total solver statistics of a solve started at ``t0`` (perf_counter)."""
+    return {
+        "levels": [{"mesh_size": lv.layout.hA, "nodes": int(lv.layout.nx), "rounds": lv.rounds,
+                    "iterations": lv.iterations, "pairs": lv.pairs.count,
+                    "build_time_s": lv.build_time_s, "solve_time_s": lv.solve_time_s}
+                   for lv in levels],
+        "iterations": sum(lv.iterations for lv in levels),
+        "build_time_s": sum(lv.build_time_s for lv in levels),
+        "solve_time_s": sum(lv.solve_time_s for lv in levels),
+        "return_status": levels[-1].stats[-1]["return_status"],
+        "wall_time_s": time.perf_counter() - t0,
+    }

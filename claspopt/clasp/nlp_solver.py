@@ -298,8 +298,10 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
         rA, rB = layout.positions(x)
         pairs = find_pairs(rA, rB, distance, 1.0 + band, window, extra, drop,
                            halves3d=layout.variant == "3d")
-        ipopt = {"tol": tol, **(warm_start_options(1e-6) if prev is not None else
-                                {"mu_init": mu_init} if mu_init else {})}
+        # IPOPT's barrier parameter stops at max(tol/10, mu_min): mu_min below that floor
+        ipopt = {"tol": tol, "mu_min": tol / 100,
+                 **(warm_start_options(1e-6) if prev is not None else
+                    {"mu_init": mu_init} if mu_init else {})}
         built = build(layout, nlp_terms(layout, loads, pairs, effects), centre=x, trust=trust,
                       ipopt=ipopt)
         build_t += built.build_time_s

@@ -10,22 +10,21 @@ import pytest
 
 import claspopt
 from claspopt.clasp.bench_nlp import closed_corners
-from claspopt.clasp.nlp_recovery import MIN_ORDER
+from claspopt.clasp.nlp_recovery import COMPL_TOL, MIN_ORDER, error_estimates
 from claspopt.result import Status
 
 KEYS = tuple(closed_corners(90.0, 90.0))
 #: the two-mesh check's error estimate is the indicator times this
 GAIN = 1 / (2**MIN_ORDER - 1)
 HARD_PAIRS = ((100.0, 15.0), (46.5, 27.0))
-HARD_REASON = ("measured at h = 0.00625, graded, node_node (the default): (100, 15) Lambda_A(apex) "
-               "10.7 % off, (46.5, 27) Lambda_A(apex) 3.9 % off (at h = 0.003125: -1.5 %, "
-               "worst kappa_A(apex) +1.95 %), both "
-               "mesh_not_converged; the smooth contact model distance = 'node_curve' is no "
-               "better: 20.2 % and 5.1 % (also mesh_not_converged). Finer meshes do not "
-               "converge either: Lambda_A(apex) at h = 0.003125 / 0.0015625 is -0.1 / +19.1 % "
-               "at (100, 15) and -1.5 / +6.0 % at (46.5, 27) (the values cross the closed form "
-               "and keep rising); extrapolating the last three levels is refused "
-               "(test_clasp_nlp_apex_levels.py)")
+HARD_REASON = ("measured at h = 0.00625, graded, node_node (the default), IPOPT tol 1e-14 on the "
+               "fine levels: (100, 15) Lambda_A(apex) -7.0 %, (46.5, 27) Lambda_A(apex) -3.25 %, "
+               "both mesh_not_converged. The apex values now converge monotonically from below "
+               "(Lambda_A at (100, 15): -20.0, -7.0, -2.1, -0.67 % at h = 0.0125 ... 0.0015625, "
+               "order 1.5-1.8; at (46.5, 27): -9.9, -3.25, -1.1, +0.08 %), so the goal is met "
+               "from h = 0.0015625 at these pairs, not at h = 0.00625. With tol 1e-10 (before) "
+               "they crossed the closed form and diverged: the barrier shared the apex force "
+               "over the partner's touch-down fan")
 
 
 def _nlp(a, b, h, **opts):
@@ -50,7 +49,7 @@ def test_resolved_corners_within_one_percent():
 
 def test_unresolved_apex_is_reported_not_claimed():
     """(100°, 15°): tube A's apex layer (~sin^2(7.5°) D = 0.017 D) is not resolved at h =
-    0.00625 (Lambda_A apex 10.7 % low, kappa_A +1.0 %, measured; 39 % low before the graded
+    0.00625 (Lambda_A apex 7.0 % low, kappa_A 4.2 % low, measured; 39 % low before the graded
     mesh): the method must fail its two-mesh check and say which value (the start commit
     returned success with Lambda_A 85 % low)."""
     res = _nlp(100.0, 15.0, 0.00625)
@@ -63,6 +62,30 @@ def test_unresolved_apex_is_reported_not_claimed():
         claspopt.solve({"model": "ideal_clasp", "method": "nlp",
                         "params": {"theta_A_deg": 100.0, "theta_B_deg": 15.0},
                         "options": {"nlp": {"mesh_size": 0.00625}}})
+
+
+def test_hard_pair_apex_converges_from_below():
+    """(20°, 20°), graded, h = 0.003125 (levels 0.0125, 0.00625, 0.003125): all eight corner
+    values within 1 % (measured worst Lambda(apex) -0.69 %; -12.2, -3.6, -0.69 % over the
+    levels), the apex values rise monotonically towards the closed form (observed order
+    >= 1, measured 1.58-1.61) and the method's own error estimate is no smaller than the
+    error of any corner value (it reads 1.6 %: mesh_not_converged, honestly). Before the fine
+    levels were solved with IPOPT tol 1e-14 the barrier parameter (1e-11) shared the apex
+    force over B's touch-down fan: kappa_A(apex) +5.9 % at this mesh, 'order' -0.05."""
+    res = _nlp(20.0, 20.0, 0.003125)
+    err = _errors(res, 20.0, 20.0)
+    assert max(err.values()) <= 0.01, err
+    assert res.values["complementarity_residual"] <= COMPL_TOL
+    orders = res.stats["corner_orders"]
+    for t in "AB":
+        for q in ("curvature", "line_pressure"):
+            k = f"{q}_{t}_apex"
+            assert orders[k] >= 1.0, (k, orders[k])
+            assert res.values[k] < closed_corners(20.0, 20.0)[k]  # from below
+    est = error_estimates(res.stats["mesh_indicator"], orders)
+    assert all(est[k] >= err[k] for k in KEYS), (est, err)
+    assert res.values["corner_error_estimate"] == pytest.approx(max(est.values()))
+    assert res.success is (res.values["corner_error_estimate"] <= 0.01)
 
 
 @pytest.mark.xfail(strict=True, reason=HARD_REASON)
@@ -80,16 +103,17 @@ def test_hard_pairs_corners_within_one_percent():
 
 
 def test_graded_mesh_beats_uniform_at_an_apex():
-    """(120°, 45°), h = 0.00625: A's apex (force ratio f_A = 0.079) is within 2 % on the graded
-    mesh (measured -1.9 %) and 7.5 % off on the uniform one (measured): grading helps, and
-    both runs say mesh_not_converged (the 2h level is further off)."""
+    """(120°, 45°), h = 0.00625: A's apex (force ratio f_A = 0.079) is within 3 % on the graded
+    mesh (measured -2.5 %) and 7.2 % off on the uniform one (measured): grading helps, and
+    both runs say mesh_not_converged (estimated errors 2.0 % and 25 %)."""
     g, u = _nlp(120.0, 45.0, 0.00625), _nlp(120.0, 45.0, 0.00625, mesh="uniform")
     eg, eu = _errors(g, 120.0, 45.0), _errors(u, 120.0, 45.0)
-    assert eg["line_pressure_A_apex"] <= 0.02 < 0.05 <= eu["line_pressure_A_apex"]
+    assert eg["line_pressure_A_apex"] <= 0.03 < 0.05 <= eu["line_pressure_A_apex"]
     assert max(eg.values()) < max(eu.values())
     assert g.values["mesh_size"] == u.values["mesh_size"] == pytest.approx(0.00625)
     for r in (g, u):
-        assert r.status is Status.MESH_NOT_CONVERGED and GAIN * r.values["mesh_indicator"] > 0.01
+        assert r.status is Status.MESH_NOT_CONVERGED and r.values["corner_error_estimate"] > 0.01
+        assert r.values["corner_error_estimate"] <= GAIN * r.values["mesh_indicator"]
 
 
 #: issue 10's list: both angles in [10°, 170°], its corners included
@@ -114,5 +138,5 @@ def test_success_implies_corners_within_one_percent(pair):
             assert max(err.values()) <= 0.01, (h, err)
         else:
             assert res.status is Status.MESH_NOT_CONVERGED, res.message
-            assert GAIN * res.values["mesh_indicator"] > 0.01
+            assert res.values["corner_error_estimate"] > 0.01
     assert res.success is (pair in RESOLVED), (pair, res.status, err)

@@ -6,9 +6,14 @@ import pytest
 from claspopt.clasp.nlp_model import Layout2D, Layout3D, Loads, build, max_turning, nlp_terms
 from claspopt.clasp.nlp_post import local_slope, touchdown_arclength
 from claspopt.clasp.nlp_recovery import (
+    COMPL_TOL,
     CORNER_KEYS,
+    MAX_ORDER,
+    MIN_ORDER,
     apex_value,
+    error_estimates,
     mesh_indicator,
+    observed_orders,
     self_checks,
     touchdown_value,
 )
@@ -157,7 +162,7 @@ def test_touchdown_fit_skips_the_straddling_cell():
 
 
 def test_self_checks_fail_and_say_why():
-    ok = {"kkt_residual": 1e-9, "complementarity_residual": 1e-12,
+    ok = {"kkt_residual": 1e-9, "complementarity_residual": 1e-15,
           "total_contact_force": 2.0, "min_contact_multiplier": 0.0}
     ind = {"curvature_A_apex": 0.002, "line_pressure_B_apex": 0.03}
     status, why = self_checks(ok, ind, 0.01, True)
@@ -170,6 +175,11 @@ def test_self_checks_fail_and_say_why():
     assert self_checks({**ok, "kkt_residual": 1e-3}, ind, 1.0, True)[0] == "NOT_CONVERGED"
     assert self_checks({**ok, "complementarity_residual": 1e-3}, ind, 1.0, True)[0] == \
         "COMPLEMENTARITY_VIOLATED"
+    # IPOPT's final barrier at tol = 1e-10 (1e-11) spread the apex force over the focal fan
+    status, why = self_checks({**ok, "complementarity_residual": 1e-11}, ind, 1.0, True)
+    assert status == "COMPLEMENTARITY_VIOLATED" and "barrier" in why and "tol" in why
+    assert self_checks({**ok, "complementarity_residual": COMPL_TOL / 2}, ind, 1.0,
+                       True) == (None, "")
     assert status in Status.__members__
 
 
@@ -181,3 +191,34 @@ def test_mesh_indicator_is_relative_and_handles_zero():
     assert ind["curvature_A_apex"] == pytest.approx(0.1 / 1.1)
     assert mesh_indicator(dict.fromkeys(keys, 0.0), dict.fromkeys(keys, 0.0))[keys[0]] == 0.0
     assert np.isnan(mesh_indicator(fine, None)[keys[0]])
+
+
+def test_observed_order_and_error_estimate():
+    """Three levels converging like c h^p give p; a sign change or missing level gives NaN and
+    the estimate falls back to MIN_ORDER; credited orders are clipped to [MIN_ORDER,
+    MAX_ORDER]."""
+    keys = [k.format(t) for t in "AB" for k in CORNER_KEYS]
+
+    def level(h, p=1.7):
+        return {k: 1.0 - 3.0 * h**p for k in keys}
+
+    fine, coarse, coarser = level(0.01), level(0.02), level(0.04)
+    orders = observed_orders(fine, coarse, coarser)
+    assert orders[keys[0]] == pytest.approx(1.7, rel=1e-12)
+    wiggle = {**coarser, keys[1]: fine[keys[1]] - 1e-3}  # differences change sign
+    assert np.isnan(observed_orders(fine, coarse, wiggle)[keys[1]])
+    assert np.isnan(observed_orders(fine, coarse, None)[keys[0]])
+    ind = mesh_indicator(fine, coarse)
+    est = error_estimates(ind, orders)
+    assert est[keys[0]] == pytest.approx(ind[keys[0]] / (2**MAX_ORDER - 1))  # 1.7 capped
+    assert est[keys[0]] >= abs(fine[keys[0]] - 1.0) / fine[keys[0]]  # conservative for p >= cap
+    slow = error_estimates(ind, {keys[0]: 0.2})
+    assert slow[keys[0]] == pytest.approx(ind[keys[0]] / (2**MIN_ORDER - 1))
+    assert error_estimates(ind, {})[keys[2]] == pytest.approx(ind[keys[2]] / (2**MIN_ORDER - 1))
+    # self_checks credits the observed order: the same indicator passes with p, fails without
+    ok = {"kkt_residual": 1e-9, "complementarity_residual": 1e-15,
+          "total_contact_force": 2.0, "min_contact_multiplier": 0.0}
+    tol = 1.2 * max(est.values())
+    assert self_checks(ok, ind, tol, True, orders) == (None, "")
+    status, why = self_checks(ok, ind, tol, True)
+    assert status == "MESH_NOT_CONVERGED" and "observed order" in why
