@@ -19,12 +19,16 @@ The graded mesh (``mesh = "graded"``, the default of ``variant = "planar"``)
     order is an order in h. The nodes are marched from the apex with the midpoint spacing; the
     last node lies at or just beyond the requested length (the straight strand's end).
 
-    The touch-downs are not refined, and the apices only moderately: measured at (100°, 15°),
-    finer touch-down nodes of B (ρ = 0.1–0.3) made B's touch-down values 5–49 % wrong, and
-    finer apex nodes of A (ρ < 0.1) made A's apex values 30–600 % wrong, because A's apex sits
-    at the focal point of B's touch-down arc (radius ≈ D): there many node pairs are active at
-    once and A's apex geometry is the small residual ``1 − κ_B D`` of B's, so the node–node
-    lattice errors are amplified by about ``1/f_A`` (see :mod:`claspopt.clasp.nlp_recovery`).
+    The touch-downs are not refined, and the apices only moderately. Measured at (100°, 15°)
+    with IPOPT tol 1e-10: finer touch-down nodes of B (ρ = 0.1–0.3) made B's touch-down values
+    5–49 % wrong and finer apex nodes of A (ρ < 0.1) A's apex values 30–600 % wrong — with the
+    barrier of that tolerance spreading the apex force over B's touch-down fan
+    (:mod:`claspopt.clasp.nlp_recovery`). With the fine levels at tol 1e-14 finer apices help
+    the raw values but make them converge irregularly (measured, graded, h = 0.003125, worst of
+    the 8 corner values at (100°, 15°), (46.5°, 27°), (20°, 20°), (10°, 90°)): ``grading_width``
+    W = 0.3 (default) 2.07, 1.12, 0.69, 3.71 %, monotone from below (orders 1.4–2.4);
+    W = 1 0.44, 0.37, 0.52, 1.41 %, but not monotone over the levels (no observed order for
+    the two-mesh check); W = 3 1.75 and 0.90 % at the first two, not monotone either.
 """
 
 from __future__ import annotations

@@ -24,32 +24,38 @@ What is used instead
 
     The fit is local (its support is m cells → 0), so its error is the basis' truncation plus
     the nodal noise averaged over m cells. Where the apex layer is thin (the partner's angle
-    small) this is not enough: A's apex pairs with B's touch-down, where B is an arc of radius
-    ≈ D around A's apex (a focal point), and A's apex geometry is the small residual
-    ``1 − κ_B D`` of B's; the node–node lattice errors of B are amplified by about
-    ``T_A / (T_B sin²(θ_B/2))`` (87 at (100°, 15°)) and the corner value is wrong on any mesh
-    tried. :mod:`claspopt.clasp.nlp` detects that with its two-mesh check instead of reporting
-    it as converged. A smooth contact model (``distance = "node_curve"``, nodes against
-    samples of the other tube's C^1 curve, :mod:`claspopt.clasp.nlp_curve`: a lattice ripple
-    16 times smaller) did not help: at h = 0.00625 the worst corner value is 20.2 % off at
-    (100°, 15°) (node–node 10.7 %) and 5.1 % at (46.5°, 27°) (3.9 %), and the apex values stay
-    *low* in both models at that mesh.
+    small) it converges slowly: A's apex pairs with B's touch-down, where B is an arc of radius
+    ≈ D around A's apex (a focal point), and A's apex layer is about ``T_B sin²(θ_B/2) / T_A``
+    times thinner than B's touch-down stretch (0.011 at (100°, 15°)); the graded mesh
+    (:mod:`claspopt.clasp.nlp_mesh`) refines it, and :mod:`claspopt.clasp.nlp` says
+    ``mesh_not_converged`` where its two-mesh estimate exceeds the tolerance. A smooth contact
+    model (``distance = "node_curve"``, :mod:`claspopt.clasp.nlp_curve`) was measured no
+    better (with the barrier of tol = 1e-10, next section, which it shares).
 
-Why the levels cannot be extrapolated (measured, graded, node–node)
-    Below h = 0.00625 the apex values do not stay low: they cross the closed form and keep
-    rising, e.g. Λ_A at (46.5°, 27°) −3.9, −1.5, +6.0 % and κ_A at (100°, 15°) +1.0, +14.1,
-    +28.7 % at h = 0.00625, 0.003125, 0.0015625; even (90°, 90°) (uniform there, f ≥ W)
-    goes from +0.03 % to +0.9 % on κ_A. The apex node's own cell mean is the outlier: at
-    (90°, 90°), h = 0.0015625, κ/κ_0 of the first cells reads 1.011, 0.988, 0.990 against
-    the shooting profile's 1.000, 0.994, 0.988 (further in within 2e-3), so the
-    nodal lattice noise at the apex (which does not shrink with h) dominates the 6-cell fit
-    before its bias has gone. The last three levels therefore give no observed order (the
-    differences grow) and an Aitken/Richardson extrapolation is refused at all 5 pairs tried
-    (tests/integration/test_clasp_nlp_apex_levels.py). At small partner angles the profile is
-    also far from the fit's basis on the scale of the cells: at (100°, 15°) the shooting
-    profile's 1 − κ_A/κ_A(0) is 0.12, 0.21, 0.29 at the first grid points s ≈ 1.1e-4,
-    2.5e-4, 4.1e-4 D, a local exponent 0.72 → 0.38 (√s-like over 1e-4 … 1e-2 D; linear only
-    below that), while at (60°, 120°) and (90°, 90°) it is 0.94–0.99 (smooth).
+The interior-point barrier at the apex (measured, graded, node–node)
+    The apex values used to cross the closed form and diverge under refinement (Λ_A at
+    (46.5°, 27°): −3.9, −1.5, +6.0 % at h = 0.00625, 0.003125, 0.0015625; κ_A at (100°, 15°):
+    +1.0, +14.1, +28.7 %). Cause: IPOPT stops with its barrier parameter at about tol/10 and
+    every pair within μ_b/μ of contact then carries a multiplier μ. At an apex (the focal point
+    of the partner's touch-down arc) a dozen partner nodes lie within 1e-7 D of contact: with
+    tol = 1e-10 A's apex node at (100°, 15°), h = 0.003125 shared its force among 10+ B nodes
+    at μ ≈ 2e-4 each (slacks 4e-8 … 1.5e-7), a perturbation comparable to the apex cell's
+    second difference κ h_0² ≈ 1e-7, growing like 1/h² relative to it. With the fine levels at
+    tol = 1e-14 (:data:`claspopt.clasp.nlp.FINE_TOL`, barrier ≈ 1e-15) two or three pairs carry
+    it (slacks ≤ 1e-11) and the apex values rise monotonically to the closed form: Λ_A at
+    (100°, 15°) −20.0, −7.0, −2.1, −0.67 % at h = 0.0125 … 0.0015625 (orders 1.5, 1.8, 1.6), at
+    (46.5°, 27°) −9.9, −3.25, −1.1, +0.08 %. The two-mesh check therefore credits the observed
+    order of the last three levels (clipped to [MIN_ORDER, MAX_ORDER]). Aitken extrapolation is
+    still not used: the orders drift from level to level (κ_A at (46.5°, 27°): 1.9 then 0.27 as
+    it passes the closed form at +0.17 %), and extrapolating overshoots (+4.9 %).
+
+Recovering the apex from the partner's side (measured, refused)
+    The fan's force on A's apex equals the jump of B's tension vector over its touch-down arc
+    (an integral the NLP resolves). Placing each B node's force at its multiplier-weighted
+    landing point on A and fitting the cumulative force (and its component along the apex
+    normal, T_A κ) with ``s, s^{3/2}, s²`` gave apex values 1–130 % off with no order at the
+    four hard pairs (h = 0.0125 … 0.003125): where B's fan lands on A is as ill-conditioned as
+    A's own nodes (at the corner both tubes' normal curvatures along the chord are 1/D).
 """
 
 from __future__ import annotations

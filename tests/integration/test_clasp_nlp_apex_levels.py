@@ -1,5 +1,5 @@
 """Apex values of the clasp NLP over its mesh levels: can they be extrapolated? (issue 10
-item 1, third attempt).
+item 1, third attempt; numbers re-measured in the fourth, with the fine levels at tol 1e-14).
 
 The solve runs a coarse-to-fine sequence of levels (every segment halves per level). If the
 apex values converged like ``v_h = v + c h^p`` the last three levels would give the observed
@@ -57,12 +57,14 @@ def _aitken(q0: float, q1: float, q2: float) -> tuple[float | None, str]:
 
 
 MEASURED = (
-    "measured (46.5, 27), graded, levels h = 0.05 ... 0.0015625, error of each level: "
-    "kappa_A -30.3, -15.9, -6.4, -1.8, +1.9, +9.2 %; Lambda_A -43.3, -23.9, -9.9, -3.9, -1.5, "
-    "+6.0 %; kappa_B -15.1, -8.8, -2.9, -1.4, -0.1, +2.4 %; Lambda_B -23.4, -12.8, -4.6, -1.9, "
-    "-0.8, +0.9 %: the apex values cross the closed form and keep rising, the last differences "
-    "grow, every extrapolation is refused (stopping at h = 0.003125 the Lambda extrapolations "
-    "read +0.06 % / -0.07 %, but the next level is +6.0 % / +0.9 %: a crossing, not convergence)")
+    "measured (46.5, 27), graded, levels h = 0.05 ... 0.0015625, fine levels at IPOPT tol "
+    "1e-14 (nlp.FINE_TOL), error of each level: kappa_A -30.3, -15.9, -6.4, -2.0, -0.80, "
+    "+0.17 %; Lambda_A -43.3, -23.9, -9.85, -3.25, -1.12, +0.08 %; kappa_B -15.1, -8.8, -2.9, "
+    "-1.5, -0.28, +0.08 %; Lambda_B -23.4, -12.8, -4.6, -1.9, -0.37, +0.05 %: the raw values "
+    "converge (all within 0.17 % at h = 0.0015625) but the orders drift (kappa_A 1.9 then "
+    "0.27 as it passes the closed form), so kappa_A's extrapolation is refused (order 0.27) "
+    "and Lambda_A's overshoots (+1.6 %, order 0.84); B's extrapolate to +0.2 %. With tol "
+    "1e-10 (before) the values crossed and kept rising: Lambda_A -1.5 then +6.0 %")
 
 
 @pytest.mark.slow
