@@ -151,11 +151,14 @@ COMPL_TOL = 1e-13
 #: p = 1 (estimate = indicator) (90°, 90°) at h = 0.0125 passed with κ_A(touch-down) 1.35 %
 #: off (indicator 0.84 %, observed order 0.7)
 MIN_ORDER = 0.5
-#: largest order the estimate credits from an observed three-level order. Measured on the
-#: hard pairs' apex values (tol 1e-14): 1.4–2.4, increasing or decreasing from level to level;
-#: crediting the observed 1.79 of Λ_A at (100°, 15°), h = 0.0015625, estimated 0.57 % for an
-#: error of 0.67 %, the cap 1.5 estimates 0.77 %
-MAX_ORDER = 1.5
+#: largest order the estimate credits from an observed three-level order: with p ≥ 1 observed
+#: the estimate is the indicator itself. Measured (graded, tol 1e-14, 13 pairs × h = 0.0125 …
+#: 0.003125 and 4 hard pairs at 0.0015625): crediting up to 1.5 made (10°, 90°) at h = 0.0015625
+#: a wrong success (Λ_B(apex) −1.96 %, observed order 2.16, estimate 0.97 %: the order drifts
+#: down level by level); with 1.0 none of the 42 solves is a wrong success (5 successes) — per
+#: value the estimate is still below the error in 33 of 336 values (most at h = 0.0125): only
+#: the worst of the eight is a safe check
+MAX_ORDER = 1.0
 
 
 def mesh_indicator(fine: dict, coarse: dict | None) -> dict[str, float]:

@@ -69,7 +69,7 @@ def test_hard_pair_apex_converges_from_below():
     values within 1 % (measured worst Lambda(apex) -0.69 %; -12.2, -3.6, -0.69 % over the
     levels), the apex values rise monotonically towards the closed form (observed order
     >= 1, measured 1.58-1.61) and the method's own error estimate is no smaller than the
-    error of any corner value (it reads 1.6 %: mesh_not_converged, honestly). Before the fine
+    error of any corner value (it reads 2.9 %: mesh_not_converged, honestly). Before the fine
     levels were solved with IPOPT tol 1e-14 the barrier parameter (1e-11) shared the apex
     force over B's touch-down fan: kappa_A(apex) +5.9 % at this mesh, 'order' -0.05."""
     res = _nlp(20.0, 20.0, 0.003125)
@@ -86,6 +86,25 @@ def test_hard_pair_apex_converges_from_below():
     assert all(est[k] >= err[k] for k in KEYS), (est, err)
     assert res.values["corner_error_estimate"] == pytest.approx(max(est.values()))
     assert res.success is (res.values["corner_error_estimate"] <= 0.01)
+
+
+@pytest.mark.slow
+def test_hard_pairs_at_the_finest_mesh():
+    """Graded, h = 0.0015625 (seven levels; 12-15 s CPU, 40-55 s wall each on the loaded 2-core
+    machine). (20°, 20°): certified (success; worst estimate 0.95 %, the indicator of Lambda(apex)
+    at observed order 1.6 credited as 1) and all eight within 1 % (measured worst kappa(apex)
+    +0.53 %). (10°, 90°): Lambda_B(apex) -1.96 % (-27.2, -11.5, -3.7, -1.96 % over the levels:
+    the order drifts from 2.2 down to 0.9), which crediting the observed order 2.16 up to 1.5
+    would have certified (estimate 0.97 %): it must say mesh_not_converged."""
+    res = _nlp(20.0, 20.0, 0.0015625)
+    err = _errors(res, 20.0, 20.0)
+    assert res.success, res.message
+    assert max(err.values()) <= 0.01, err
+    res = _nlp(10.0, 90.0, 0.0015625)
+    err = _errors(res, 10.0, 90.0)
+    assert err["line_pressure_B_apex"] > 0.01  # the case is genuinely unresolved
+    assert not res.success and res.status is Status.MESH_NOT_CONVERGED
+    assert res.values["corner_error_estimate"] > 0.01
 
 
 @pytest.mark.xfail(strict=True, reason=HARD_REASON)
