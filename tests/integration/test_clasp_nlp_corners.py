@@ -6,10 +6,14 @@ Closed forms (SI Sec. 4.D, D = T_A = 1): kappa_A(apex) = 1/sin(theta_B/2), Lambd
 They are not used by the method (its values come from the nodes' forces and turning angles).
 """
 
+import numpy as np
 import pytest
 
 import claspopt
+from claspopt import load_scene
+from claspopt.clasp import nlp
 from claspopt.clasp.bench_nlp import closed_corners
+from claspopt.clasp.nlp import solve_levels
 from claspopt.clasp.nlp_recovery import COMPL_TOL, MIN_ORDER, error_estimates
 from claspopt.result import Status
 
@@ -86,6 +90,31 @@ def test_hard_pair_apex_converges_from_below():
     assert all(est[k] >= err[k] for k in KEYS), (est, err)
     assert res.values["corner_error_estimate"] == pytest.approx(max(est.values()))
     assert res.success is (res.values["corner_error_estimate"] <= 0.01)
+
+
+def _apex_fan_share(h: float) -> float:
+    """Share of A's apex-node contact force carried beyond its three largest pairs, (100°, 15°),
+    graded, finest level h."""
+    scene = load_scene({"model": "ideal_clasp", "method": "nlp",
+                        "params": {"theta_A_deg": 100.0, "theta_B_deg": 15.0},
+                        "options": {"nlp": {"mesh_size": h}}})
+    level = solve_levels(np.radians(100.0), np.radians(15.0), scene.method_options("nlp"))[-1]
+    lam = np.maximum(-level.lam_g[level.built.rows["contact"]], 0.0)
+    nn = level.pairs.nn
+    w = np.sort(lam[:len(nn)][nn[:, 0] == 0])[::-1]
+    return float(w[3:].sum() / w.sum())
+
+
+def test_apex_force_is_not_shared_by_the_barrier(monkeypatch):
+    """The mechanism of the old apex errors: IPOPT's barrier (about tol/10) gives every pair
+    within barrier/mu of contact a multiplier mu, and at A's apex (the focal point of B's
+    touch-down arc) many B nodes are that close. (100°, 15°), h = 0.0125: with the fine levels
+    at tol 1e-10 the apex node's pairs beyond its three largest carry 9.9 % of its force
+    (measured; 43 % at h = 0.00625, 65 % at 0.003125), with FINE_TOL = 1e-14 none (< 1e-3)."""
+    assert nlp.FINE_TOL <= 1e-14
+    assert _apex_fan_share(0.0125) < 1e-3
+    monkeypatch.setattr(nlp, "FINE_TOL", 1e-10)
+    assert _apex_fan_share(0.0125) > 0.05
 
 
 @pytest.mark.slow
