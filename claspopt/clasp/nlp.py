@@ -19,8 +19,10 @@ outputs (contact half-lengths, tip gap) are Richardson-extrapolated from the las
 Corner values (apex and touch-down curvature and line pressure) come from fits to the nodes'
 cell means (:mod:`claspopt.clasp.nlp_recovery`). Self-checks: KKT and complementarity
 residuals, the contact multipliers' sign and, with ``mesh_check``, the two-mesh indicator of the
-corner values (the previous level, no extra solve); a failed check gives ``success = False``
-with the status and a message naming the check and the remedy.
+corner values (the previous level, no extra solve; the observed order of the last three levels
+credited up to 1); a failed check gives ``success = False`` with the status and a message
+naming the check and the remedy. The fine levels use IPOPT tol ≤ :data:`FINE_TOL` (the barrier
+must not share an apex's force among the partner's nearly equidistant touch-down nodes).
 """
 
 from __future__ import annotations
