@@ -24,32 +24,38 @@ What is used instead
 
     The fit is local (its support is m cells → 0), so its error is the basis' truncation plus
     the nodal noise averaged over m cells. Where the apex layer is thin (the partner's angle
-    small) this is not enough: A's apex pairs with B's touch-down, where B is an arc of radius
-    ≈ D around A's apex (a focal point), and A's apex geometry is the small residual
-    ``1 − κ_B D`` of B's; the node–node lattice errors of B are amplified by about
-    ``T_A / (T_B sin²(θ_B/2))`` (87 at (100°, 15°)) and the corner value is wrong on any mesh
-    tried. :mod:`claspopt.clasp.nlp` detects that with its two-mesh check instead of reporting
-    it as converged. A smooth contact model (``distance = "node_curve"``, nodes against
-    samples of the other tube's C^1 curve, :mod:`claspopt.clasp.nlp_curve`: a lattice ripple
-    16 times smaller) did not help: at h = 0.00625 the worst corner value is 20.2 % off at
-    (100°, 15°) (node–node 10.7 %) and 5.1 % at (46.5°, 27°) (3.9 %), and the apex values stay
-    *low* in both models at that mesh.
+    small) it converges slowly: A's apex pairs with B's touch-down, where B is an arc of radius
+    ≈ D around A's apex (a focal point), and A's apex layer is about ``T_B sin²(θ_B/2) / T_A``
+    times thinner than B's touch-down stretch (0.011 at (100°, 15°)); the graded mesh
+    (:mod:`claspopt.clasp.nlp_mesh`) refines it, and :mod:`claspopt.clasp.nlp` says
+    ``mesh_not_converged`` where its two-mesh estimate exceeds the tolerance. A smooth contact
+    model (``distance = "node_curve"``, :mod:`claspopt.clasp.nlp_curve`) was measured no
+    better (with the barrier of tol = 1e-10, next section, which it shares).
 
-Why the levels cannot be extrapolated (measured, graded, node–node)
-    Below h = 0.00625 the apex values do not stay low: they cross the closed form and keep
-    rising, e.g. Λ_A at (46.5°, 27°) −3.9, −1.5, +6.0 % and κ_A at (100°, 15°) +1.0, +14.1,
-    +28.7 % at h = 0.00625, 0.003125, 0.0015625; even (90°, 90°) (uniform there, f ≥ W)
-    goes from +0.03 % to +0.9 % on κ_A. The apex node's own cell mean is the outlier: at
-    (90°, 90°), h = 0.0015625, κ/κ_0 of the first cells reads 1.011, 0.988, 0.990 against
-    the shooting profile's 1.000, 0.994, 0.988 (further in within 2e-3), so the
-    nodal lattice noise at the apex (which does not shrink with h) dominates the 6-cell fit
-    before its bias has gone. The last three levels therefore give no observed order (the
-    differences grow) and an Aitken/Richardson extrapolation is refused at all 5 pairs tried
-    (tests/integration/test_clasp_nlp_apex_levels.py). At small partner angles the profile is
-    also far from the fit's basis on the scale of the cells: at (100°, 15°) the shooting
-    profile's 1 − κ_A/κ_A(0) is 0.12, 0.21, 0.29 at the first grid points s ≈ 1.1e-4,
-    2.5e-4, 4.1e-4 D, a local exponent 0.72 → 0.38 (√s-like over 1e-4 … 1e-2 D; linear only
-    below that), while at (60°, 120°) and (90°, 90°) it is 0.94–0.99 (smooth).
+The interior-point barrier at the apex (measured, graded, node–node)
+    The apex values used to cross the closed form and diverge under refinement (Λ_A at
+    (46.5°, 27°): −3.9, −1.5, +6.0 % at h = 0.00625, 0.003125, 0.0015625; κ_A at (100°, 15°):
+    +1.0, +14.1, +28.7 %). Cause: IPOPT stops with its barrier parameter at about tol/10 and
+    every pair within μ_b/μ of contact then carries a multiplier μ. At an apex (the focal point
+    of the partner's touch-down arc) a dozen partner nodes lie within 1e-7 D of contact: with
+    tol = 1e-10 A's apex node at (100°, 15°), h = 0.003125 shared its force among 10+ B nodes
+    at μ ≈ 2e-4 each (slacks 4e-8 … 1.5e-7), a perturbation comparable to the apex cell's
+    second difference κ h_0² ≈ 1e-7, growing like 1/h² relative to it. With the fine levels at
+    tol = 1e-14 (:data:`claspopt.clasp.nlp.FINE_TOL`, barrier ≈ 1e-15) two or three pairs carry
+    it (slacks ≤ 1e-11) and the apex values rise monotonically to the closed form: Λ_A at
+    (100°, 15°) −20.0, −7.0, −2.1, −0.67 % at h = 0.0125 … 0.0015625 (orders 1.5, 1.8, 1.6), at
+    (46.5°, 27°) −9.9, −3.25, −1.1, +0.08 %. The two-mesh check therefore credits the observed
+    order of the last three levels (clipped to [MIN_ORDER, MAX_ORDER]). Aitken extrapolation is
+    still not used: the orders drift from level to level (κ_A at (46.5°, 27°): 1.9 then 0.27 as
+    it passes the closed form at +0.17 %), and extrapolating overshoots (+4.9 %).
+
+Recovering the apex from the partner's side (measured, refused)
+    The fan's force on A's apex equals the jump of B's tension vector over its touch-down arc
+    (an integral the NLP resolves). Placing each B node's force at its multiplier-weighted
+    landing point on A and fitting the cumulative force (and its component along the apex
+    normal, T_A κ) with ``s, s^{3/2}, s²`` gave apex values 1–130 % off with no order at the
+    four hard pairs (h = 0.0125 … 0.003125): where B's fan lands on A is as ill-conditioned as
+    A's own nodes (at the corner both tubes' normal curvatures along the chord are 1/D).
 """
 
 from __future__ import annotations
@@ -59,7 +65,8 @@ from scipy.stats import theilslopes
 
 from .nlp_post import dual_cells
 
-__all__ = ["cell_means", "apex_value", "touchdown_value", "corner_values"]
+__all__ = ["cell_means", "apex_value", "touchdown_value", "corner_values", "mesh_indicator",
+           "observed_orders", "error_estimates", "self_checks"]
 
 #: cells used by the apex fit and by the touch-down fit
 CELLS, TOUCHDOWN_CELLS = 6, 8
@@ -133,12 +140,25 @@ CORNER_KEYS = ("curvature_{}_apex", "line_pressure_{}_apex", "curvature_{}_touch
                "line_pressure_{}_touchdown")
 #: largest |∇L| and largest wrong-signed contact multiplier (relative) accepted
 KKT_TOL, SIGN_TOL = 1e-6, 1e-6
+#: largest complementarity residual max μ·slack accepted (≈ IPOPT's final barrier parameter;
+#: 9e-16 … 1.3e-15 measured with ``FINE_TOL`` = 1e-14). At 1e-11 (IPOPT tol 1e-10) the barrier
+#: shared each apex's force among a dozen partner nodes within 1e-7 D of contact (the focal
+#: fan, module docstring of :mod:`claspopt.clasp.nlp`) and the apex values were 14 % off
+COMPL_TOL = 1e-13
 #: smallest order the two-mesh check assumes: the error of the finer value is estimated as
 #: indicator / (2^p − 1) = 2.41 x the indicator. The corner values' observed orders between
 #: successive meshes scatter from about 0.5 to 2 where they converge (bench table); with
 #: p = 1 (estimate = indicator) (90°, 90°) at h = 0.0125 passed with κ_A(touch-down) 1.35 %
 #: off (indicator 0.84 %, observed order 0.7)
 MIN_ORDER = 0.5
+#: largest order the estimate credits from an observed three-level order: with p ≥ 1 observed
+#: the estimate is the indicator itself. Measured (graded, tol 1e-14, 13 pairs × h = 0.0125 …
+#: 0.003125 and 4 hard pairs at 0.0015625): crediting up to 1.5 made (10°, 90°) at h = 0.0015625
+#: a wrong success (Λ_B(apex) −1.96 %, observed order 2.16, estimate 0.97 %: the order drifts
+#: down level by level); with 1.0 none of the 42 solves is a wrong success (5 successes) — per
+#: value the estimate is still below the error in 33 of 336 values (most at h = 0.0125): only
+#: the worst of the eight is a safe check
+MAX_ORDER = 1.0
 
 
 def mesh_indicator(fine: dict, coarse: dict | None) -> dict[str, float]:
@@ -157,32 +177,65 @@ def mesh_indicator(fine: dict, coarse: dict | None) -> dict[str, float]:
     return out
 
 
+def observed_orders(fine: dict, coarse: dict | None, coarser: dict | None) -> dict[str, float]:
+    """Observed order ``log2(|v_2h − v_4h| / |v_h − v_2h|)`` of each corner value over three
+    levels, NaN where the differences change sign (no monotone convergence) or a level is
+    missing."""
+    out = {}
+    for t in "AB":
+        for key in CORNER_KEYS:
+            k = key.format(t)
+            if coarse is None or coarser is None:
+                out[k] = float("nan")
+                continue
+            d2, d1 = fine[k] - coarse[k], coarse[k] - coarser[k]
+            out[k] = (float(np.log2(abs(d1 / d2))) if d1 * d2 > 0 else float("nan"))
+    return out
+
+
+def error_estimates(indicator: dict[str, float], orders: dict[str, float]) -> dict[str, float]:
+    """Error estimate of each corner value on the finest level: ``indicator / (2^p − 1)`` with
+    p the observed order clipped to ``[MIN_ORDER, MAX_ORDER]``, ``MIN_ORDER`` where there is
+    none (NaN order: differences of changing sign, or only two levels)."""
+    out = {}
+    for k, d in indicator.items():
+        p = orders.get(k, float("nan"))
+        p = MIN_ORDER if not np.isfinite(p) else float(np.clip(p, MIN_ORDER, MAX_ORDER))
+        out[k] = float(d / (2**p - 1))
+    return out
+
+
 def self_checks(v: dict, indicator: dict[str, float], tol: float,
-                mesh_check: bool) -> tuple[str | None, str]:
+                mesh_check: bool, orders: dict[str, float] | None = None) -> tuple[str | None, str]:
     """The a-posteriori checks of one solve: (failed status name or None, message).
 
-    KKT and complementarity residuals ≤ KKT_TOL, every contact multiplier of the right sign
-    (pushing apart) within SIGN_TOL of the largest one, and, with ``mesh_check``, every
-    two-mesh indicator's error estimate ``indicator / (2^MIN_ORDER − 1)`` ≤ ``tol``.
+    KKT residual ≤ KKT_TOL, complementarity residual ≤ COMPL_TOL, every contact multiplier of
+    the right sign (pushing apart) within SIGN_TOL of the largest one, and, with
+    ``mesh_check``, every corner value's error estimate (:func:`error_estimates`, from the
+    two-mesh indicator and the observed ``orders``) ≤ ``tol``.
     """
     if v["kkt_residual"] > KKT_TOL:
         return "NOT_CONVERGED", (
             f"KKT residual {v['kkt_residual']:.2g} > {KKT_TOL:g}; lower tol")
-    if v["complementarity_residual"] > KKT_TOL:
+    if v["complementarity_residual"] > COMPL_TOL:
         return "COMPLEMENTARITY_VIOLATED", (
-            f"complementarity residual {v['complementarity_residual']:.2g} > {KKT_TOL:g}; "
-            "lower tol")
+            f"complementarity residual {v['complementarity_residual']:.2g} > {COMPL_TOL:g} "
+            "(the interior-point barrier shares the apex force among the partner's "
+            "touch-down nodes); lower tol")
     biggest = max(v["total_contact_force"], 1e-300)
     if -v["min_contact_multiplier"] > SIGN_TOL * biggest:
         return "MULTIPLIER_SIGN", (
             f"a contact multiplier pulls the tubes together ({-v['min_contact_multiplier']:.2g})"
             "; lower tol or change distance")
-    worst = max(indicator, key=lambda k: np.nan_to_num(indicator[k], nan=-1.0))
-    estimate = indicator[worst] / (2**MIN_ORDER - 1)
-    if mesh_check and estimate > tol:
+    orders = orders or {}
+    est = error_estimates(indicator, orders)
+    worst = max(est, key=lambda k: np.nan_to_num(est[k], nan=-1.0))
+    if mesh_check and est[worst] > tol:
+        p = orders.get(worst, float("nan"))
         return "MESH_NOT_CONVERGED", (
-            f"{worst} changes by {indicator[worst]:.2%} between h and 2h: estimated error "
-            f"{estimate:.2%} (order >= {MIN_ORDER:g}) > corner_tolerance {tol:.2%}; halve "
-            "mesh_size (the apex values converge slowly where the other tube's angle is small: "
-            "its touch-down arc focuses on this apex)")
+            f"{worst} changes by {indicator[worst]:.2%} between h and 2h (observed order "
+            f"{p:.2g}): estimated error {est[worst]:.2%} (order clipped to [{MIN_ORDER:g}, "
+            f"{MAX_ORDER:g}]) > corner_tolerance {tol:.2%}; halve mesh_size (the apex values "
+            "converge slowly where the other tube's angle is small: its touch-down arc "
+            "focuses on this apex)")
     return None, ""
