@@ -101,7 +101,9 @@ IDEAL_CLASP = ModelSpec(
             Param("smoothing", float, 0.5,
                   doc="half width of the pressure/curvature smoothing window, "
                       "w = smoothing * D * (h/D)^(1/3)", low=0.01, high=5.0),
-            Param("tol", float, 1e-10, doc="IPOPT tolerance", low=1e-14, high=1e-3),
+            Param("tol", float, 1e-10, doc="IPOPT tolerance of the coarse start level; the "
+                  "fine levels use min(tol, 1e-14) (claspopt.clasp.nlp.FINE_TOL)",
+                  low=1e-14, high=1e-3),
             Param("mesh_check", bool, True,
                   doc="fail (mesh_not_converged) if the error estimate of a corner value "
                       "(apex / touch-down curvature and line pressure), its change between the "
