@@ -16,11 +16,15 @@ from scipy.spatial import cKDTree
 
 __all__ = ["GeometryError", "Curve", "as_samples"]
 
-#: Newton steps of the closest-point refinement on the spline (quadratic convergence from a
-#: segment projection that is already O(h^2) accurate: two reach rounding)
-_NEWTON = 3
+#: Newton steps of the closest-point refinement on a cubic piece (quadratic convergence from
+#: the best of the piece's grid points, within 1/16 of the piece: four reach rounding)
+_NEWTON = 4
+#: grid intervals per cubic piece of the closest-point search
+_GRID = 16
+#: Newton steps after the golden-section search of :meth:`Curve.closest_golden`
+_NEWTON_GOLDEN = 3
 #: golden-section steps on the two segments around the nearest sample (0.618^24 ~ 1e-5 of
-#: the bracket) before the Newton polish
+#: the bracket) before the Newton polish (:meth:`Curve.closest_golden`)
 _GOLDEN = 24
 
 
@@ -87,13 +91,58 @@ class Curve:
 
     def closest(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Arc length and distance of the closest point of the half-curve (0 <= s <= s_max)
-        to each query point ``Q`` (m, 3), vectorised.
+        to each query point ``Q`` (m, 3), vectorised over the query points (NumPy only).
 
-        The nearest sample (k-d tree), the projection on its two adjacent polyline segments,
-        then Newton steps on the spline's squared distance, kept inside the two segments and
-        accepted only where they decrease the distance. s = 0 is a true minimum by the mirror
-        symmetry, so clamping there is exact.
-        """
+        The nearest sample (k-d tree), then on each of the spline's two cubic pieces beside
+        it (their polynomial coefficients): the squared distance on ``_GRID + 1`` equally
+        spaced points, and Newton steps on it from the piece's best point, kept inside the
+        piece and accepted only where they decrease the distance; the better piece wins.
+        The grid finds the basin where the squared distance is not convex (at the diamond's
+        corners, where two closest points coalesce, the apex of the other rod is a local
+        maximum of the distance and Newton alone does not move). s = 0 is a true minimum by
+        the mirror symmetry, so clamping there is exact. Agrees with :meth:`closest_golden`
+        (the former search) to rounding (unit test)."""
+        Q = np.asarray(Q, dtype=float).reshape(-1, 3)
+        n, m = self.s.size, len(Q)
+        _, i = self.tree.query(Q)
+        k = np.concatenate([np.maximum(i - 1, 0), np.minimum(i, n - 2)])
+        t, d = self._on_piece(np.concatenate([Q, Q]), k)
+        s_k = self.s[k] + t
+        second = d[m:] < d[:m]
+        return np.where(second, s_k[m:], s_k[:m]), np.where(second, d[m:], d[:m])
+
+    def _on_piece(self, Q: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Local parameter in ``[0, s[k+1] - s[k]]`` and distance of the closest point of the
+        half-curve's cubic piece ``k`` to each ``Q`` (grid, then Newton; :meth:`closest`)."""
+        c = self.spline.c[:, self.s.size - 1 + k, :]  # (4, m, 3): t^3, t^2, t, 1
+        length = self.s[k + 1] - self.s[k]
+        c0, c1, c2, c3 = c[0], c[1], c[2], c[3] - Q
+        rows = np.arange(len(k))
+        grid = length[None, :] * np.linspace(0.0, 1.0, _GRID + 1)[:, None]  # (G+1, m)
+        tg = grid[..., None]
+        r = ((c0 * tg + c1) * tg + c2) * tg + c3
+        d2 = np.einsum("gmj,gmj->gm", r, r)
+        j = np.argmin(d2, axis=0)
+        t, best = grid[j, rows], d2[j, rows]
+        for _ in range(_NEWTON):
+            tt = t[:, None]
+            r = ((c0 * tt + c1) * tt + c2) * tt + c3
+            d1 = (3.0 * c0 * tt + 2.0 * c1) * tt + c2
+            H = np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", r, 6.0 * c0 * tt
+                                                           + 2.0 * c1)
+            g = np.einsum("ij,ij->i", r, d1)
+            trial = np.clip(t - g / np.where(H > 0.0, H, np.inf), 0.0, length)
+            tt = trial[:, None]
+            r = ((c0 * tt + c1) * tt + c2) * tt + c3
+            d = np.einsum("ij,ij->i", r, r)
+            better = d < best
+            t, best = np.where(better, trial, t), np.where(better, d, best)
+        return t, np.sqrt(best)
+
+    def closest_golden(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The former :meth:`closest` (golden-section search on the two segments around the
+        nearest sample through SciPy's spline, then ``_NEWTON_GOLDEN`` Newton steps): 5x
+        slower, kept as the unit tests' independent reference."""
         s, V = self.s, self.points
         _, i = self.tree.query(Q)
         lo_i, hi_i = np.maximum(i - 1, 0), np.minimum(i + 1, s.size - 1)
@@ -108,7 +157,7 @@ class Curve:
             best_d = np.where(better, d, best_d)
         lo, hi = s[lo_i], s[hi_i]
         best_s, best_d = self._golden(Q, lo, hi, best_s)
-        for _ in range(_NEWTON):
+        for _ in range(_NEWTON_GOLDEN):
             r = self.spline(best_s) - Q
             d1, d2 = self.d1(best_s), self.d2(best_s)
             g = np.einsum("ij,ij->i", r, d1)

@@ -12,7 +12,8 @@ the square KKT system of that active set ``S``
 
 (CasADi's sign: a pressed contact row has ``lam < 0``) is solved by Newton's method with
 full steps, the KKT matrix ``[[H, J_S^T], [J_S, 0]]`` (``H`` the Hessian of the Lagrangian,
-``J_S`` the rows' Jacobian: the very functions IPOPT uses, read from its ``nlpsol``)
+``J_S`` the rows' Jacobian: the very functions IPOPT is given,
+:meth:`~.nlp_model.ElasticNLP.functions`, so that no ``nlpsol`` is built for Newton)
 factorised by CasADi's sparse LDL^T, from the secant predictor of the two latest states
 (:func:`claspopt.numerics.continuation.secant_primal`, applied to the primal and the
 active multipliers).
@@ -159,7 +160,7 @@ def _permutation_sign(perm: np.ndarray) -> int:
     return sign
 
 
-def correct(nlp: Any, solver: Any, state: dict[str, Any], p: list[float], rows: np.ndarray,
+def correct(nlp: Any, state: dict[str, Any], p: list[float], rows: np.ndarray,
             start: tuple[np.ndarray, np.ndarray], rounds: int = ROUNDS
             ) -> tuple[dict[str, Any] | None, str, int]:
     """Newton's method on the KKT system of the active ``rows`` at the parameters ``p``
@@ -169,7 +170,7 @@ def correct(nlp: Any, solver: Any, state: dict[str, Any], p: list[float], rows: 
     pulling, a row of another segment overlapping: the contact point slides onto the next
     segment) is solved again with those rows dropped and added; a node that would enter or
     leave the contact refuses."""
-    fns = evaluators(nlp, solver)
+    fns = evaluators(nlp)
     bounds = nlp.bounds(None)
     x, lam = start[0].copy(), np.zeros(nlp.n_g)
     lam[rows] = start[1][rows]
@@ -203,16 +204,17 @@ def correct(nlp: Any, solver: Any, state: dict[str, Any], p: list[float], rows: 
 
 
 class _Evaluators:
-    """IPOPT's own functions of one problem (``nlp_grad_f``, ``nlp_jac_g``, ``nlp_hess_l`` of
-    its ``nlpsol``) wrapped to return the sparse matrices' nonzeros as dense vectors, with
-    their patterns kept for SciPy (CasADi's ``DM.sparse()`` took 40 ms per Jacobian)."""
+    """IPOPT's functions of one problem (``grad_f``, ``jac_g``, ``hess_lag`` of
+    :meth:`~.nlp_model.ElasticNLP.functions`) wrapped to return the sparse matrices'
+    nonzeros as dense vectors, with their patterns kept for SciPy (CasADi's ``DM.sparse()``
+    took 40 ms per Jacobian)."""
 
-    def __init__(self, solver: Any, n_x: int, n_p: int, n_g: int) -> None:
+    def __init__(self, fns: dict[str, Any], n_x: int, n_p: int, n_g: int) -> None:
         x, p = ca.MX.sym("x", n_x), ca.MX.sym("p", n_p)
         lam = ca.MX.sym("lam_g", n_g)
-        f, gf = solver.get_function("nlp_grad_f")(x, p)
-        g, jac = solver.get_function("nlp_jac_g")(x, p)
-        hess = solver.get_function("nlp_hess_l")(x, p, 1.0, lam)
+        f, gf = fns["grad_f"](x, p)
+        g, jac = fns["jac_g"](x, p)
+        hess = fns["hess_lag"](x, p, 1.0, lam)
         self.first = ca.Function("newton_first", [x, p], [f, gf, g, jac.nz[:]])
         self.second = ca.Function("newton_second", [x, p, lam], [hess.nz[:]])
         self.jac_pattern = _pattern(jac.sparsity())
@@ -243,14 +245,14 @@ def _matrix(pattern: tuple, nz: Any) -> Any:
 _EVALUATORS: dict[int, tuple[Any, _Evaluators]] = {}
 
 
-def evaluators(nlp: Any, solver: Any) -> _Evaluators:
-    """The :class:`_Evaluators` of a problem's solver (built once per solver; the last 8)."""
-    key = id(solver)
-    if key not in _EVALUATORS or _EVALUATORS[key][0] is not solver:
+def evaluators(nlp: Any) -> _Evaluators:
+    """The :class:`_Evaluators` of a problem (built once per problem; the last 8)."""
+    key = id(nlp)
+    if key not in _EVALUATORS or _EVALUATORS[key][0] is not nlp:
         if len(_EVALUATORS) >= 8:
             _EVALUATORS.pop(next(iter(_EVALUATORS)))
-        _EVALUATORS[key] = (solver, _Evaluators(solver, nlp.n_x, int(nlp.p_sym.numel()),
-                                                nlp.n_g))
+        _EVALUATORS[key] = (nlp, _Evaluators(nlp.functions(), nlp.n_x,
+                                             int(nlp.p_sym.numel()), nlp.n_g))
     return _EVALUATORS[key][1]
 
 

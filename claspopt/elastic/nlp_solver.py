@@ -158,23 +158,49 @@ class Session:
             rows = active_rows(nlp, state)
             why = "a primal bound is active"
             if rows is not None:
-                new, why, steps = correct(nlp, self._warm_solver(nlp), state,
-                                          self.parameters(f_z), rows,
+                self._built(nlp.functions)
+                new, why, steps = correct(nlp, state, self.parameters(f_z), rows,
                                           secant_start(older, state, ratio))
-        if new is not None and not state["pairs"].covers(self.pairs_for(new["sol"], _NEED)):
+        for _ in range(_MAX_ROUNDS):
+            if new is None or new["pairs"].covers(self.pairs_for(new["sol"], _NEED)):
+                break
+            new, why, more = self._onto(new["pairs"].union(self.pairs_for(new["sol"], _BUILD)),
+                                        new, f_z)
+            steps += more
+        else:
             new, why = None, "the solution needs a contact pair outside the problem"
         c["newton_steps"] += steps
         c["newton_points"] += new is not None
         c["newton_s"] += time.perf_counter() - t0
         return new, {"newton": new is not None, "newton_why": why, "newton_steps": steps}
 
-    def _warm_solver(self, nlp: ElasticNLP) -> Any:
-        """The problem's warm-start ``nlpsol`` (its derivative functions serve Newton)."""
+    def _onto(self, pairs: Pairs, state: dict[str, Any], f_z: float
+              ) -> tuple[dict[str, Any] | None, str, int]:
+        """Newton's corrector again on the problem of ``pairs`` (a superset of the
+        ``state``'s, which its solution needs), from that solution with its multipliers
+        carried over (the new rows start inactive at 0): where the new rows are not
+        violated it is the same KKT point and converges at once; a new row in contact
+        refuses (the contact set changes), and the caller takes IPOPT's step as before."""
+        old, nlp = self.problem(state["pairs"]), self.problem(pairs)
+        fns = self._built(nlp.functions)
+        x, p = np.asarray(state["x"], dtype=float), self.parameters(f_z)
+        lam = _carry(old, state["lam_g"], nlp)
+        mapped = {**state, "pairs": pairs, "lam_g": lam,
+                  "g": np.asarray(fns["jac_g"](x, p)[0]).ravel()}
+        rows = active_rows(nlp, mapped)
+        if rows is None:
+            return None, "a primal bound is active", 0
+        return correct(nlp, mapped, p, rows, (x, lam))
+
+    def _built(self, make: Any, *args: Any) -> Any:
+        """``make(*args)`` of a problem (its solver or its derivative functions), the IPOPT
+        solvers it builds and its seconds counted as builds."""
+        nlp = make.__self__
         t0, built = time.perf_counter(), nlp.n_solvers
-        solver = nlp.solver(True)
+        out = make(*args)
         self.counters["solvers"] += nlp.n_solvers - built
         self.counters["build_s"] += time.perf_counter() - t0
-        return solver
+        return out
 
     def _solve_retry(self, state: dict[str, Any], f_z: float | None, h: float | None
                      ) -> tuple[dict, dict]:
@@ -206,11 +232,8 @@ class Session:
         args = self._args(nlp, state, f_z, h)
         what = (f"elastic_clasp/nlp at f_z = {f_z:g}" if h is None
                 else f"elastic_clasp/nlp at h = {h:g}")
-        t0, built = time.perf_counter(), nlp.n_solvers
-        solver = nlp.solver("lam_g0" in args)
+        solver = self._built(nlp.solver, "lam_g0" in args)
         c = self.counters
-        c["solvers"] += nlp.n_solvers - built
-        c["build_s"] += time.perf_counter() - t0
         c["solves"] += 1
         t0 = time.perf_counter()
         try:
