@@ -124,3 +124,23 @@ def test_newton_carried_onto_more_pairs_is_the_same_point(solved):
     problem = session.problem(wide)
     assert abs(np.sum(onto["lam_g"]) - np.sum(new["lam_g"])) < 1e-10
     assert np.min(onto["g"][problem.i_contact:]) > -1e-9
+
+
+def test_gap_edge_crossing_matches_the_spline_through_all_points():
+    # the former crossing (not-a-knot spline through the 33 grid points) against the cubic
+    # through the four about the sign change, on smooth gap-like data (h/32 spacing)
+    from scipy.interpolate import CubicSpline
+
+    from claspopt.elastic.geometry import _SUB, _cubic_crossing
+
+    worst = 0.0
+    for shift in np.linspace(0.013, 0.987, 37):
+        x = np.linspace(1.0, 1.05, _SUB)
+        y = 0.3 * (x - 1.0 - 0.05 * shift) + 0.5 * (x - 1.0) ** 2 + 0.05 * np.sin(5.0 * (x - 1.0))
+        j = int(np.argmax(y > 0.0))
+        ref = CubicSpline(x, y).solve(0.0, extrapolate=False)
+        ref = ref[(ref >= x[j - 1]) & (ref <= x[j])][0]
+        worst = max(worst, abs(_cubic_crossing(x, y, j) - ref))
+    # both are O(dx^4) interpolants (dx = 1.6e-3) of data with a fourth derivative ~30:
+    # measured 8.3e-13
+    assert worst < 1e-11
