@@ -226,10 +226,42 @@ class _Evaluators:
         return (float(f), np.asarray(gf).ravel(), np.asarray(g).ravel(),
                 _matrix(self.jac_pattern, jnz).tocsr())
 
+    def hessian_upper(self, x: np.ndarray, p: list[float], lam: np.ndarray) -> Any:
+        """The upper triangle of the Hessian of the Lagrangian (SciPy CSC, fixed pattern)."""
+        return _matrix(self.hess_pattern, self.second(x, p, lam))
+
     def hessian(self, x: np.ndarray, p: list[float], lam: np.ndarray) -> Any:
         """The Hessian of the Lagrangian, symmetric (SciPy CSC)."""
-        h = _matrix(self.hess_pattern, self.second(x, p, lam))
+        h = self.hessian_upper(x, p, lam)
         return h + sparse.triu(h, 1).T
+
+
+class _KKT:
+    """The KKT matrix :func:`_kkt` of one row set assembled by index from the nonzeros of
+    the Hessian's upper triangle and of ``J_S`` (the pattern found once, by SciPy, from
+    the entries' positions; SciPy's symmetrisation and ``bmat`` took ~11 ms per step)."""
+
+    def __init__(self, h_upper: Any, jac: Any) -> None:
+        nh, nj = h_upper.nnz, jac.nnz
+        hc, jc = h_upper.copy(), jac.copy()
+        hc.data = np.arange(1.0, nh + 1.0)
+        jc.data = np.arange(nh + 1.0, nh + nj + 1.0)
+        k = _kkt(hc + sparse.triu(hc, 1).T, jc)
+        n_diag = int(np.count_nonzero(hc.diagonal()))
+        if k.nnz != 2 * nh - n_diag + 2 * nj:  # an entry of two sources: not a pattern
+            raise ValueError("KKT pattern: overlapping entries")
+        self.sizes = (nh, nj)
+        self.indices, self.indptr, self.shape = k.indices, k.indptr, k.shape
+        self.src = k.data.astype(np.int64) - 1
+
+    def fits(self, h_upper: Any, jac: Any) -> bool:
+        """Whether the matrices have the pattern's sizes (the same problem and rows)."""
+        return self.sizes == (h_upper.nnz, jac.nnz)
+
+    def __call__(self, h_upper: Any, jac: Any) -> Any:
+        vals = np.concatenate([h_upper.data, jac.data])
+        return sparse.csc_matrix((vals[self.src], self.indices, self.indptr),
+                                 shape=self.shape)
 
 
 def _pattern(sp: Any) -> tuple:
@@ -273,7 +305,7 @@ def _newton(fns: _Evaluators, nlp: Any, p: list[float], rows: np.ndarray, x: np.
     or halved (up to ``BACKTRACK`` times) until the residual falls by ``1 - alpha / 10``."""
     x, lam = x.copy(), lam.copy()
     out: dict[str, Any] = {"why": "", "history": []}
-    now, last, lu = _residual(fns, p, rows, x, lam, lbg), np.inf, None
+    now, last, lu, kkt = _residual(fns, p, rows, x, lam, lbg), np.inf, None, None
     for step in range(MAX_STEPS + 1):
         res = now["res"]
         out.update(steps=step, residual=res)
@@ -283,8 +315,11 @@ def _newton(fns: _Evaluators, nlp: Any, p: list[float], rows: np.ndarray, x: np.
         if res <= NEWTON_TOL and lu is not None:
             # the factors of the last step's matrix stand for the converged one's inertia
             return {**out, "x": x, "lam": lam, "g": now["g"], "f": now["f"], "lu": lu}
+        h = fns.hessian_upper(x, p, lam)
+        if kkt is None or not kkt.fits(h, now["jac"]):
+            kkt = _KKT(h, now["jac"])
         try:
-            lu = splu(_kkt(fns.hessian(x, p, lam), now["jac"]))
+            lu = splu(kkt(h, now["jac"]))
         except RuntimeError as exc:  # SuperLU: an exactly singular KKT matrix
             return {**out, "why": f"a singular KKT matrix ({exc})"}
         if res <= NEWTON_TOL:

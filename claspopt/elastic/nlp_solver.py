@@ -8,7 +8,12 @@ bands) are read again; if one is missing from the problem, the union is built an
 re-solved from the solution (multipliers carried over pair by pair). A state is a dict with
 the primal-dual iterate (``x``, ``lam_x``, ``lam_g``), the ``pairs`` of its problem and the
 unpacked coordinates ``sol``. :meth:`Session.correct_at` is the active-set Newton corrector
-(:mod:`claspopt.elastic.nlp_newton`) on the same problems, with the same pair check.
+(:mod:`claspopt.elastic.nlp_newton`) on the same problems, with the same pair check: where
+its point needs a pair outside the problem, the union problem is built (as IPOPT's rounds
+do) and the corrector runs again on it from that point (the new rows inactive), instead of
+IPOPT's two solves (configuration 3, all effects, 40 loads: 4 such loads, now Newton's).
+Newton needs no ``nlpsol``: it evaluates the problem's derivative functions
+(:meth:`~claspopt.elastic.nlp_model.ElasticNLP.functions`) that the solvers are given.
 """
 
 from __future__ import annotations

@@ -144,3 +144,19 @@ def test_gap_edge_crossing_matches_the_spline_through_all_points():
     # both are O(dx^4) interpolants (dx = 1.6e-3) of data with a fourth derivative ~30:
     # measured 8.3e-13
     assert worst < 1e-11
+
+
+def test_kkt_assembled_by_index_equals_scipys(solved):
+    from claspopt.elastic.nlp_newton import _KKT, _kkt, active_rows, evaluators
+
+    session, state = solved
+    problem = session.problem(state["pairs"])
+    fns, rows = evaluators(problem), active_rows(problem, state)
+    p = session.parameters(0.02)
+    jac = fns.residual_parts(state["x"], p)[3][rows]
+    template = None
+    for lam in (state["lam_g"], 0.5 * state["lam_g"]):
+        h = fns.hessian_upper(state["x"], p, lam)
+        template = template or _KKT(h, jac)
+        ref = _kkt(fns.hessian(state["x"], p, lam), jac)
+        assert abs(template(h, jac) - ref).max() == 0.0
