@@ -20,6 +20,17 @@ active-set Newton corrector of :mod:`claspopt.elastic.nlp_newton`) and with CasA
 derivatives (``rowwise=False``, the ratios printed); the all-effects curve
 (``compliant_contact``, ``thinning``: nlp only) with and without the corrector, against the
 goal. Exposes :data:`BENCHES` for ``claspopt bench``.
+
+Which mesh (the goal's "at the mesh where theta is converged to 0.1 deg"): the curves run at
+the nlp's default ``mesh = 0.05``. Measured for the all-effects curve against the same
+40-point curve at mesh 0.025 (each continued on its own mesh): theta(eps) for eps = 0.01,
+0.02, 0.05 D differs by at most 0.075 deg (all 40 loads within 0.1 deg), theta at the
+overlap edge by at most 0.22 deg (5 of 80 angles above 0.1), and theta at the extreme
+contact pair by up to 2.6 deg: with ``compliant_contact`` that pair is the outermost node
+pair of positive overlap, so it moves in steps of one node (about 5 deg per node at mesh
+0.05, 2.7 at 0.025) and converges only like the mesh itself (its halved-mesh check,
+``theta_tol_deg``, fails at 32 of the 40 loads). The goal is met for theta(eps) at this
+mesh; no affordable mesh meets it for the extreme-contact angle of a compliant contact.
 """
 
 from __future__ import annotations

@@ -260,8 +260,12 @@ class _KKT:
 
     def __call__(self, h_upper: Any, jac: Any) -> Any:
         vals = np.concatenate([h_upper.data, jac.data])
-        return sparse.csc_matrix((vals[self.src], self.indices, self.indptr),
-                                 shape=self.shape)
+        out = sparse.csc_matrix((vals[self.src], self.indices.copy(), self.indptr.copy()),
+                                shape=self.shape)
+        # as SciPy's sums did: the pair energy's Hessian is exactly 0 on pairs without
+        # overlap, and SuperLU's ordering of the explicit zeros cost 3.6x the factorisation
+        out.eliminate_zeros()
+        return out
 
 
 def _pattern(sp: Any) -> tuple:
