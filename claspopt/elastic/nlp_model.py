@@ -213,10 +213,12 @@ class ElasticNLP:
 
     def solver(self, warm: bool) -> Any:
         """The IPOPT ``nlpsol`` (cold or warm-start options), built on first use. With
-        ``rowwise`` the solver is given the problem's :meth:`functions` and the NLP as one
-        call of an SX function in an MX graph: ``nlpsol`` then does no symbolic work (0.002
-        instead of 1.0-1.3 s per solver at configuration 3 with all effects, 1,010
-        variables; the same iterates, bit for bit, measured)."""
+        ``rowwise`` the solvers are given the problem's :meth:`functions` and the NLP as one
+        call of an SX function in an MX graph. Measured at configuration 3 with all effects
+        (1,010 variables, CasADi 3.8, CPU seconds in one process on a loaded machine):
+        ``nlpsol`` of the SX expressions given the derivative functions, 2.0 s per solver;
+        of this MX call, 0.7 s (still spent building SX functions inside ``nlpsol``, perf:
+        ``SXFunction::init``; cause not found). The iterates are the same (unit test)."""
         if warm not in self._solvers:
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter,
                                  **(warm_start_options() if warm else {}))
@@ -230,12 +232,9 @@ class ElasticNLP:
     def functions(self) -> dict[str, Any]:
         """``grad_f``, ``jac_g`` and ``hess_lag`` of the problem in ``nlpsol``'s signatures
         (built once; shared by the cold and the warm solver and by the Newton corrector,
-        :mod:`claspopt.elastic.nlp_newton`). With ``rowwise`` the row families' derivatives
-        of :func:`~claspopt.numerics.rowwise.derivative_functions` and CasADi's SX gradient
-        of ``f``, each wrapped in an MX function of one call node: given the functions
-        themselves, ``nlpsol`` spent 0.5 s per solver on the MX graph of ``jac_g``
-        (measured, CasADi 3.8), given the wrapper 0.002 s. Without ``rowwise``, the warm
-        solver's own functions."""
+        :mod:`claspopt.elastic.nlp_newton`, which so needs no solver). With ``rowwise`` the
+        row families' derivatives of :func:`~claspopt.numerics.rowwise.derivative_functions`
+        and CasADi's SX gradient of ``f``; without, the warm solver's own functions."""
         if self._derivatives is None:
             if not (self.rowwise and (self.families or self.objective)):
                 s = self.solver(True)
@@ -246,12 +245,12 @@ class ElasticNLP:
                                        self.objective, self._f_rest)
             der["grad_f"] = ca.Function("grad_f", [x, p], [f, ca.gradient(f, x)],
                                         ["x", "p"], ["f", "grad_f_x"])
-            self._derivatives = {k: _call_node(fn) for k, fn in der.items()}
+            self._derivatives = der
         return self._derivatives
 
     def _mx_nlp(self) -> dict[str, Any]:
         """The NLP as one call of the SX function ``(x, p) -> (f, g)`` (``nlpsol`` of the SX
-        expressions spent about 1 s per solver on them, given every derivative)."""
+        expressions spent about 1 s more per solver, given every derivative)."""
         fg = ca.Function("nlp_fg", [self.nlp["x"], self.nlp["p"]],
                          [self.nlp["f"], self.nlp["g"]])
         x, p = ca.MX.sym("x", self.n_x), ca.MX.sym("p", N_PARAMS)
@@ -298,12 +297,6 @@ class ElasticNLP:
             for k, v in sl.seg.items():
                 x[v] = state[name].get(k, 1.0 if k == "stretch" else 0.0)
         return x
-
-
-def _call_node(fn: ca.Function) -> ca.Function:
-    """``fn`` wrapped in an MX function of one call node (same names and values)."""
-    args = fn.mx_in()
-    return ca.Function(fn.name(), args, fn.call(args), fn.name_in(), fn.name_out())
 
 
 def _trapezoid(mesh: Mesh) -> np.ndarray:
