@@ -212,18 +212,50 @@ class ElasticNLP:
         return len(self.pairs.a_nodes), len(self.pairs.b_nodes)
 
     def solver(self, warm: bool) -> Any:
-        """The IPOPT ``nlpsol`` (cold or warm-start options), built on first use."""
+        """The IPOPT ``nlpsol`` (cold or warm-start options), built on first use. With
+        ``rowwise`` the solvers are given the problem's :meth:`functions` and the NLP as one
+        call of an SX function in an MX graph. Measured at configuration 3 with all effects
+        (1,010 variables, CasADi 3.8, CPU seconds in one process on a loaded machine):
+        ``nlpsol`` of the SX expressions given the derivative functions, 2.0 s per solver;
+        of this MX call, 0.7 s (still spent building SX functions inside ``nlpsol``, perf:
+        ``SXFunction::init``; cause not found). The iterates are the same (unit test)."""
         if warm not in self._solvers:
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter,
                                  **(warm_start_options() if warm else {}))
+            problem = self.nlp
             if self.rowwise and (self.families or self.objective):
-                if self._derivatives is None:  # shared by the cold and the warm solver
-                    self._derivatives = derivative_functions(
-                        self.nlp["x"], self.nlp["p"], self.nlp["f"], self.nlp["g"],
-                        self.families, self.objective, self._f_rest)
-                opts.update(self._derivatives)
-            self._solvers[warm] = ca.nlpsol("elastic_clasp", "ipopt", self.nlp, opts)
+                opts.update(self.functions())
+                problem = self._mx_nlp()
+            self._solvers[warm] = ca.nlpsol("elastic_clasp", "ipopt", problem, opts)
         return self._solvers[warm]
+
+    def functions(self) -> dict[str, Any]:
+        """``grad_f``, ``jac_g`` and ``hess_lag`` of the problem in ``nlpsol``'s signatures
+        (built once; shared by the cold and the warm solver and by the Newton corrector,
+        :mod:`claspopt.elastic.nlp_newton`, which so needs no solver). With ``rowwise`` the
+        row families' derivatives of :func:`~claspopt.numerics.rowwise.derivative_functions`
+        and CasADi's SX gradient of ``f``; without, the warm solver's own functions."""
+        if self._derivatives is None:
+            if not (self.rowwise and (self.families or self.objective)):
+                s = self.solver(True)
+                return {k: s.get_function(f"nlp_{n}") for k, n in
+                        (("grad_f", "grad_f"), ("jac_g", "jac_g"), ("hess_lag", "hess_l"))}
+            x, p, f = self.nlp["x"], self.nlp["p"], self.nlp["f"]
+            der = derivative_functions(x, p, f, self.nlp["g"], self.families,
+                                       self.objective, self._f_rest)
+            der["grad_f"] = ca.Function("grad_f", [x, p], [f, ca.gradient(f, x)],
+                                        ["x", "p"], ["f", "grad_f_x"])
+            self._derivatives = der
+        return self._derivatives
+
+    def _mx_nlp(self) -> dict[str, Any]:
+        """The NLP as one call of the SX function ``(x, p) -> (f, g)`` (``nlpsol`` of the SX
+        expressions spent about 1 s more per solver, given every derivative)."""
+        fg = ca.Function("nlp_fg", [self.nlp["x"], self.nlp["p"]],
+                         [self.nlp["f"], self.nlp["g"]])
+        x, p = ca.MX.sym("x", self.n_x), ca.MX.sym("p", N_PARAMS)
+        f, g = fg(x, p)
+        return {"x": x, "p": p, "f": f, "g": g}
 
     @property
     def n_solvers(self) -> int:

@@ -12,7 +12,8 @@ the square KKT system of that active set ``S``
 
 (CasADi's sign: a pressed contact row has ``lam < 0``) is solved by Newton's method with
 full steps, the KKT matrix ``[[H, J_S^T], [J_S, 0]]`` (``H`` the Hessian of the Lagrangian,
-``J_S`` the rows' Jacobian: the very functions IPOPT uses, read from its ``nlpsol``)
+``J_S`` the rows' Jacobian: the very functions IPOPT is given,
+:meth:`~.nlp_model.ElasticNLP.functions`, so that no ``nlpsol`` is built for Newton)
 factorised by CasADi's sparse LDL^T, from the secant predictor of the two latest states
 (:func:`claspopt.numerics.continuation.secant_primal`, applied to the primal and the
 active multipliers).
@@ -159,7 +160,7 @@ def _permutation_sign(perm: np.ndarray) -> int:
     return sign
 
 
-def correct(nlp: Any, solver: Any, state: dict[str, Any], p: list[float], rows: np.ndarray,
+def correct(nlp: Any, state: dict[str, Any], p: list[float], rows: np.ndarray,
             start: tuple[np.ndarray, np.ndarray], rounds: int = ROUNDS
             ) -> tuple[dict[str, Any] | None, str, int]:
     """Newton's method on the KKT system of the active ``rows`` at the parameters ``p``
@@ -169,7 +170,7 @@ def correct(nlp: Any, solver: Any, state: dict[str, Any], p: list[float], rows: 
     pulling, a row of another segment overlapping: the contact point slides onto the next
     segment) is solved again with those rows dropped and added; a node that would enter or
     leave the contact refuses."""
-    fns = evaluators(nlp, solver)
+    fns = evaluators(nlp)
     bounds = nlp.bounds(None)
     x, lam = start[0].copy(), np.zeros(nlp.n_g)
     lam[rows] = start[1][rows]
@@ -203,16 +204,17 @@ def correct(nlp: Any, solver: Any, state: dict[str, Any], p: list[float], rows: 
 
 
 class _Evaluators:
-    """IPOPT's own functions of one problem (``nlp_grad_f``, ``nlp_jac_g``, ``nlp_hess_l`` of
-    its ``nlpsol``) wrapped to return the sparse matrices' nonzeros as dense vectors, with
-    their patterns kept for SciPy (CasADi's ``DM.sparse()`` took 40 ms per Jacobian)."""
+    """IPOPT's functions of one problem (``grad_f``, ``jac_g``, ``hess_lag`` of
+    :meth:`~.nlp_model.ElasticNLP.functions`) wrapped to return the sparse matrices'
+    nonzeros as dense vectors, with their patterns kept for SciPy (CasADi's ``DM.sparse()``
+    took 40 ms per Jacobian)."""
 
-    def __init__(self, solver: Any, n_x: int, n_p: int, n_g: int) -> None:
+    def __init__(self, fns: dict[str, Any], n_x: int, n_p: int, n_g: int) -> None:
         x, p = ca.MX.sym("x", n_x), ca.MX.sym("p", n_p)
         lam = ca.MX.sym("lam_g", n_g)
-        f, gf = solver.get_function("nlp_grad_f")(x, p)
-        g, jac = solver.get_function("nlp_jac_g")(x, p)
-        hess = solver.get_function("nlp_hess_l")(x, p, 1.0, lam)
+        f, gf = fns["grad_f"](x, p)
+        g, jac = fns["jac_g"](x, p)
+        hess = fns["hess_lag"](x, p, 1.0, lam)
         self.first = ca.Function("newton_first", [x, p], [f, gf, g, jac.nz[:]])
         self.second = ca.Function("newton_second", [x, p, lam], [hess.nz[:]])
         self.jac_pattern = _pattern(jac.sparsity())
@@ -224,10 +226,46 @@ class _Evaluators:
         return (float(f), np.asarray(gf).ravel(), np.asarray(g).ravel(),
                 _matrix(self.jac_pattern, jnz).tocsr())
 
+    def hessian_upper(self, x: np.ndarray, p: list[float], lam: np.ndarray) -> Any:
+        """The upper triangle of the Hessian of the Lagrangian (SciPy CSC, fixed pattern)."""
+        return _matrix(self.hess_pattern, self.second(x, p, lam))
+
     def hessian(self, x: np.ndarray, p: list[float], lam: np.ndarray) -> Any:
         """The Hessian of the Lagrangian, symmetric (SciPy CSC)."""
-        h = _matrix(self.hess_pattern, self.second(x, p, lam))
+        h = self.hessian_upper(x, p, lam)
         return h + sparse.triu(h, 1).T
+
+
+class _KKT:
+    """The KKT matrix :func:`_kkt` of one row set assembled by index from the nonzeros of
+    the Hessian's upper triangle and of ``J_S`` (the pattern found once, by SciPy, from
+    the entries' positions; SciPy's symmetrisation and ``bmat`` took ~11 ms per step)."""
+
+    def __init__(self, h_upper: Any, jac: Any) -> None:
+        nh, nj = h_upper.nnz, jac.nnz
+        hc, jc = h_upper.copy(), jac.copy()
+        hc.data = np.arange(1.0, nh + 1.0)
+        jc.data = np.arange(nh + 1.0, nh + nj + 1.0)
+        k = _kkt(hc + sparse.triu(hc, 1).T, jc)
+        n_diag = int(np.count_nonzero(hc.diagonal()))
+        if k.nnz != 2 * nh - n_diag + 2 * nj:  # an entry of two sources: not a pattern
+            raise ValueError("KKT pattern: overlapping entries")
+        self.sizes = (nh, nj)
+        self.indices, self.indptr, self.shape = k.indices, k.indptr, k.shape
+        self.src = k.data.astype(np.int64) - 1
+
+    def fits(self, h_upper: Any, jac: Any) -> bool:
+        """Whether the matrices have the pattern's sizes (the same problem and rows)."""
+        return self.sizes == (h_upper.nnz, jac.nnz)
+
+    def __call__(self, h_upper: Any, jac: Any) -> Any:
+        vals = np.concatenate([h_upper.data, jac.data])
+        out = sparse.csc_matrix((vals[self.src], self.indices.copy(), self.indptr.copy()),
+                                shape=self.shape)
+        # as SciPy's sums did: the pair energy's Hessian is exactly 0 on pairs without
+        # overlap, and SuperLU's ordering of the explicit zeros cost 3.6x the factorisation
+        out.eliminate_zeros()
+        return out
 
 
 def _pattern(sp: Any) -> tuple:
@@ -243,14 +281,14 @@ def _matrix(pattern: tuple, nz: Any) -> Any:
 _EVALUATORS: dict[int, tuple[Any, _Evaluators]] = {}
 
 
-def evaluators(nlp: Any, solver: Any) -> _Evaluators:
-    """The :class:`_Evaluators` of a problem's solver (built once per solver; the last 8)."""
-    key = id(solver)
-    if key not in _EVALUATORS or _EVALUATORS[key][0] is not solver:
+def evaluators(nlp: Any) -> _Evaluators:
+    """The :class:`_Evaluators` of a problem (built once per problem; the last 8)."""
+    key = id(nlp)
+    if key not in _EVALUATORS or _EVALUATORS[key][0] is not nlp:
         if len(_EVALUATORS) >= 8:
             _EVALUATORS.pop(next(iter(_EVALUATORS)))
-        _EVALUATORS[key] = (solver, _Evaluators(solver, nlp.n_x, int(nlp.p_sym.numel()),
-                                                nlp.n_g))
+        _EVALUATORS[key] = (nlp, _Evaluators(nlp.functions(), nlp.n_x,
+                                             int(nlp.p_sym.numel()), nlp.n_g))
     return _EVALUATORS[key][1]
 
 
@@ -271,7 +309,7 @@ def _newton(fns: _Evaluators, nlp: Any, p: list[float], rows: np.ndarray, x: np.
     or halved (up to ``BACKTRACK`` times) until the residual falls by ``1 - alpha / 10``."""
     x, lam = x.copy(), lam.copy()
     out: dict[str, Any] = {"why": "", "history": []}
-    now, last, lu = _residual(fns, p, rows, x, lam, lbg), np.inf, None
+    now, last, lu, kkt = _residual(fns, p, rows, x, lam, lbg), np.inf, None, None
     for step in range(MAX_STEPS + 1):
         res = now["res"]
         out.update(steps=step, residual=res)
@@ -281,8 +319,11 @@ def _newton(fns: _Evaluators, nlp: Any, p: list[float], rows: np.ndarray, x: np.
         if res <= NEWTON_TOL and lu is not None:
             # the factors of the last step's matrix stand for the converged one's inertia
             return {**out, "x": x, "lam": lam, "g": now["g"], "f": now["f"], "lu": lu}
+        h = fns.hessian_upper(x, p, lam)
+        if kkt is None or not kkt.fits(h, now["jac"]):
+            kkt = _KKT(h, now["jac"])
         try:
-            lu = splu(_kkt(fns.hessian(x, p, lam), now["jac"]))
+            lu = splu(kkt(h, now["jac"]))
         except RuntimeError as exc:  # SuperLU: an exactly singular KKT matrix
             return {**out, "why": f"a singular KKT matrix ({exc})"}
         if res <= NEWTON_TOL:
