@@ -6,23 +6,41 @@ same NLP (option ``rowwise = false``) instead of the term-by-term assembly of
 
 Error of the frictional K: against the finer mesh (no exact value is known); of the
 frictionless K: |K - 1|. Time: one cold solve including the planar start and the NLP builds
-(no warm-up: a solve builds its NLPs afresh). Exposes :data:`BENCHES` for ``claspopt bench``.
+(no warm-up: a solve builds its NLPs afresh).
+
+Curve rows (issue 14's goal: a K(t0) curve of 20 loads in <= 30 s on 2 cores): method
+``max_tension``'s :func:`~claspopt.sliding_clasp.max_tension.curve`, 20 loads
+``geomspace(0.01, 0.1)``, configurations 1 and 4 on mesh 0.2 (and 0.1 without ``quick``),
+with the Newton corrector and the triggered branch check; baseline in the same run: the old
+curve (every load by max_tension, a cold solve at every later load) on the first
+:data:`BASELINE_LOADS` loads only, its time scaled to 20 loads by 20 / BASELINE_LOADS (a
+later load, continued plus cold, costs about as much as the first). Wall and CPU time (the
+machine is shared); error: the largest |K - K_old| over the loads both computed. Exposes
+:data:`BENCHES` for ``claspopt bench``.
 """
 
 from __future__ import annotations
+
+import time
+
+import numpy as np
 
 from ..benchcase import BenchSection, Column, Measured, Row
 from ..numerics.timing import median_time
 from ..scene import bundled_scenes, load_scene
 from . import max_tension
 
-__all__ = ["BENCHES", "measure"]
+__all__ = ["BENCHES", "measure", "curve_rows"]
 
 MESHES = (0.2, 0.1)
+#: the curve rows' loads
+CURVE_LOADS = tuple(float(t) for t in np.geomspace(0.01, 0.1, 20))
+#: loads of the old curve computed as the baseline (its time scaled to 20 loads)
+BASELINE_LOADS = 5
 
 
-def _scene(mesh: float, friction: bool, rowwise: bool = True):
-    sc = load_scene(bundled_scenes()["sliding_clasp_conf1"])
+def _scene(mesh: float, friction: bool, rowwise: bool = True, config: int = 1):
+    sc = load_scene(bundled_scenes()[f"sliding_clasp_conf{config}"])
     d = sc.to_dict(defaults=False)
     d["effects"] = ["friction", "bending", "extensible"] if friction else ["bending",
                                                                            "extensible"]
@@ -52,14 +70,57 @@ def measure(quick: bool = False) -> Measured:
     rows.append({"case": "mu = 0.32", "mesh": MESHES[0], "derivatives": "CasADi (baseline)",
                  "K": k_base, "time_s": base.seconds, "status": str(base.value.status),
                  "error": abs(k_base - rows[1]["K"]) if not quick else None})
+    rows += curve_rows(meshes=MESHES[:1] if quick else MESHES, baseline=True)
     return Measured(rows, {})
+
+
+def _timed_curve(scene, loads, corrector: bool) -> tuple[list, float, float]:
+    """The curve's results, its wall and its CPU time (the one timer, twice)."""
+    cpu: dict = {}
+
+    def run():
+        cpu["t"] = median_time(lambda: max_tension.curve(scene, loads, corrector=corrector), 1,
+                               warmup=False, clock=time.process_time)
+    wall = median_time(run, 1, warmup=False)
+    return cpu["t"].value, wall.seconds, cpu["t"].seconds
+
+
+def curve_rows(configs=(1, 4), meshes=(0.2,), baseline: bool = True) -> list[Row]:
+    """The curve rows (module docstring)."""
+    rows: list[Row] = []
+    n = len(CURVE_LOADS)
+    for config in configs:
+        for mesh in meshes:
+            sc = _scene(mesh, True, config=config)
+            new, wall, cpu = _timed_curve(sc, CURVE_LOADS, True)
+            ks = [r.values.get("tension_ratio", float("nan")) for r in new]
+            row = {"case": f"curve conf {config}, {n} loads", "mesh": mesh,
+                   "derivatives": "corrector", "K": ks[-1], "time_s": wall, "cpu_s": cpu,
+                   "status": f"{sum(r.success for r in new)}/{n} success, "
+                             f"{sum(bool(r.values.get('corrected')) for r in new)} corrected, "
+                             f"{sum(bool(r.values.get('branch_trigger')) for r in new)} cold",
+                   "error": None}
+            rows.append(row)
+            if not baseline:
+                continue
+            k = BASELINE_LOADS
+            old, w_old, c_old = _timed_curve(sc, CURVE_LOADS[:k], False)
+            scale = n / k  # uniform: a later load (continued + cold) costs about a first
+            k_old = [r.values.get("tension_ratio", float("nan")) for r in old]
+            row["error"] = float(np.nanmax(np.abs(np.subtract(ks[:k], k_old))))
+            rows.append({"case": f"curve conf {config}, {k} loads scaled to {n}", "mesh": mesh,
+                         "derivatives": "old (cold check per load)", "K": k_old[-1],
+                         "time_s": w_old * scale, "cpu_s": c_old * scale,
+                         "status": f"{sum(r.success for r in old)}/{k} success",
+                         "error": row["error"]})
+    return rows
 
 
 def _accuracy(m: Measured) -> list[Row]:
     return [{"case": f"sliding_clasp conf 1 {r['case']}", "method": "max_tension",
              "setting": f"mesh={r['mesh']}, {r['derivatives']}", "error": r["error"],
              "time_s": r["time_s"]}
-            for r in m.rows if r["error"] is not None]
+            for r in m.rows if r["error"] is not None and "curve" not in r["case"]]
 
 
 BENCHES: dict[str, BenchSection] = {"sliding_clasp_max_tension": BenchSection(
@@ -68,10 +129,13 @@ BENCHES: dict[str, BenchSection] = {"sliding_clasp_max_tension": BenchSection(
     intro="Configuration 1 (bundled scene sliding_clasp_conf1), t0 = 0.05. Error: mu = 0.32 "
           "against the finer mesh; mu = 0 against K = 1. Time: one cold solve (planar start, "
           "NLP builds and solves). Baseline: mesh 0.2 with CasADi's own derivatives of the "
-          "same NLP (rowwise = false).",
+          "same NLP (rowwise = false). Curve rows: 20 loads geomspace(0.01, 0.1) by "
+          "continuation with the Newton corrector (error: max |K - K_old| over the loads the "
+          "old curve computed); the old curve on its first 5 loads, its time scaled to 20.",
     columns=(Column("case", "case"), Column("mesh", "mesh", "g"),
              Column("derivatives", "derivatives"), Column("K", "K", ".6f"),
              Column("error", "error", ".1e"), Column("time (s)", "time_s", ".1f"),
+             Column("CPU (s)", "cpu_s", ".1f"),
              Column("status", "status")),
     accuracy=_accuracy,
     in_reproduce=False,  # minutes per solve: claspopt bench --only sliding_clasp_max_tension

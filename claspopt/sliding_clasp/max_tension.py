@@ -51,9 +51,10 @@ from ..elastic.nlp3d_solver import select_pairs_3d
 from ..numerics.ipopt import solve_checked
 from ..result import Result, SolverError, Status
 from ..scene import Scene
+from .corrector import Corrector
 from .discrete import Geometry
 from .equilibrium import MaxTension
-from .outputs import COMPLEMENTARITY_TOL, checked_result, checks, outputs
+from .outputs import ACTIVE, COMPLEMENTARITY_TOL, checked_result, checks, outputs
 from .rigid_b import RigidGeometry, nlp_class, rigid_setup
 from .spec import clamp_angle_B
 from .start import BUILD, NEED, TRUST, frictionless, interior_pairs, planar_start, resample
@@ -126,45 +127,62 @@ def _solve_mu(geo: Geometry, start: dict[str, Any], o: dict[str, Any], t0: float
                       "trust box or the penalty did not settle", Status.ACTIVE_SET_NOT_CONVERGED)
 
 
-def run(scene: Scene, mesh: float, t0s: Iterable[float] | None = None,
-        keep_going: bool = False) -> list[tuple[Geometry, dict[str, Any]]]:
-    """Solve the scene on ``mesh`` at each dead load of ``t0s`` (default: the scene's t0),
-    continued in t0 from the first; returns ``(geometry, solution)`` per load. A failed load
-    raises its :class:`SolverError`; with ``keep_going`` it is ``(geometry, error)`` instead
-    and the continuation goes on from the last solved load."""
+def _setup(scene: Scene, mesh: float) -> tuple[Geometry, dict[str, Any], dict[str, Any], float]:
+    """The geometry, the start state (planar start, or A's ideal shape with a rigid B), the
+    method options and ``mu``."""
     p = scene.params
     o = {**scene.method_options("max_tension"), "reverse": bool(p["reverse"])}
     mu = float(p["mu"]) if "friction" in scene.effects else 0.0
-    loads = [float(p["t0"])] if t0s is None else [float(t) for t in t0s]
     if p["rigid_B"] == "ideal_clasp":  # B fixed on the ideal clasp's shape, A's ideal start
         geo, state = rigid_setup(p, mesh)
     else:
         planar = planar_start(scene, mesh)
         geo = geometry(scene, mesh, planar["L"])
         state = resample(planar, geo, planar["L"])
+    return geo, state, o, mu
+
+
+def _first_load(geo: Geometry, state: dict[str, Any], o: dict[str, Any], t0: float,
+                mu: float, cache: dict) -> dict[str, Any]:
+    """The first load: the frictionless start (or the mu = 0 NLP with a rigid B), then the
+    NLP at ``mu k / mu_steps``, k = 0 .. mu_steps."""
+    if isinstance(geo, RigidGeometry):  # no potential start: the mu = 0 NLP
+        pairs = interior_pairs(select_pairs_3d(state, **BUILD), geo)
+        lam = np.zeros(len(pairs.a_nodes) + len(pairs.b_nodes))
+    else:
+        state, pairs, lam = frictionless(geo, state, t0, o["tol"], o["max_iter"], cache)
+    cur: dict[str, Any] = {"state": state, "pairs": pairs, "K": 1.0, "p": lam / t0,
+                           "f": np.zeros_like(lam), "x": None}
+    for m in [0.0] + ([mu * k / o["mu_steps"] for k in range(1, o["mu_steps"] + 1)]
+                      if mu > 0 else []):
+        cur = _solve_mu(geo, cur, o, t0, m, cache)
+    return cur
+
+
+def _next_load(geo: Geometry, prev: dict[str, Any], prev_t0: float, o: dict[str, Any],
+               t0: float, mu: float, cache: dict) -> dict[str, Any]:
+    """A later load, cold from the previous load's state (a primal-dual warm start across
+    loads measured worse: 60-200 iterations and at t0 = 0.06 a worse local maximum)."""
+    cur = {**prev, "x": None, "p": prev["p"] * prev_t0 / t0, "f": prev["f"] * prev_t0 / t0}
+    return _solve_mu(geo, cur, o, t0, mu, cache)
+
+
+def run(scene: Scene, mesh: float, t0s: Iterable[float] | None = None,
+        keep_going: bool = False) -> list[tuple[Geometry, dict[str, Any]]]:
+    """Solve the scene on ``mesh`` at each dead load of ``t0s`` (default: the scene's t0),
+    continued in t0 from the first; returns ``(geometry, solution)`` per load. A failed load
+    raises its :class:`SolverError`; with ``keep_going`` it is ``(geometry, error)`` instead
+    and the continuation goes on from the last solved load."""
+    loads = [float(scene.params["t0"])] if t0s is None else [float(t) for t in t0s]
+    geo, state, o, mu = _setup(scene, mesh)
     cache: dict = {}
     out: list[tuple[Geometry, dict[str, Any]]] = []
     prev: dict[str, Any] | None = None
     prev_t0 = loads[0]
     for t0 in loads:
-        if prev is None and isinstance(geo, RigidGeometry):  # no potential start: mu = 0 NLP
-            pairs = interior_pairs(select_pairs_3d(state, **BUILD), geo)
-            lam = np.zeros(len(pairs.a_nodes) + len(pairs.b_nodes))
-        elif prev is None:
-            state, pairs, lam = frictionless(geo, state, t0, o["tol"], o["max_iter"], cache)
-        if prev is None:
-            cur: dict[str, Any] = {"state": state, "pairs": pairs, "K": 1.0, "p": lam / t0,
-                                   "f": np.zeros_like(lam), "x": None}
-            steps = [0.0] + ([mu * k / o["mu_steps"] for k in range(1, o["mu_steps"] + 1)]
-                             if mu > 0 else [])
-        else:
-            # cold from the previous load's state (a primal-dual warm start across loads
-            # measured worse: 60-200 iterations and at t0 = 0.06 a worse local maximum)
-            cur, steps = {**prev, "x": None, "p": prev["p"] * prev_t0 / t0,
-                          "f": prev["f"] * prev_t0 / t0}, [mu]
         try:
-            for m in steps:
-                cur = _solve_mu(geo, cur, o, t0, m, cache)
+            cur = (_first_load(geo, state, o, t0, mu, cache) if prev is None
+                   else _next_load(geo, prev, prev_t0, o, t0, mu, cache))
         except SolverError as exc:
             if not keep_going:
                 raise
@@ -220,6 +238,8 @@ def solve(scene: Scene) -> Result:
 
 #: a cold solve beats the continued one when its K is larger by more than this (relative)
 BRANCH_RTOL = 1e-6
+#: the branch check's trigger: K below the previous load's by more than this (relative)
+BRANCH_DROP = 0.01
 
 
 def _better(cont: tuple, cold: tuple | None) -> tuple[tuple, dict[str, Any]]:
@@ -235,31 +255,101 @@ def _better(cont: tuple, cold: tuple | None) -> tuple[tuple, dict[str, Any]]:
     return (cold if use_cold else cont), info
 
 
-def curve(scene: Scene, t0s: Iterable[float], branch_check: bool = True) -> list[Result]:
+def contact_clusters(sol: dict[str, Any]) -> int:
+    """The number of contact clusters along A: rows in contact (force above ``ACTIVE`` times
+    the largest) placed at A's node (A's node rows) or segment (B's node rows), split where
+    consecutive places are more than 2 segments apart."""
+    p, pairs = np.asarray(sol["p"]), sol["pairs"]
+    on = p > ACTIVE * max(float(np.max(p, initial=0.0)), 1e-300)
+    where = np.array([i for i, _ in pairs.a_nodes] + [j + 0.5 for _, j in pairs.b_nodes])
+    s = np.sort(where[on]) if on.size else np.zeros(0)
+    return int(s.size > 0) + int(np.sum(np.diff(s) > 2.0))
+
+
+def _trigger(prev: dict[str, Any] | None, cur: Any, last: bool) -> str:
+    """Why a load needs the cold solve of the branch check ('' if it does not): the
+    continuation failed, the contact clusters changed, K dropped by more than
+    :data:`BRANCH_DROP`, or the curve's last load."""
+    if isinstance(cur, SolverError) or prev is None:
+        return "continuation failed"
+    if contact_clusters(cur) != contact_clusters(prev):
+        return f"contact clusters {contact_clusters(prev)} -> {contact_clusters(cur)}"
+    if cur["K"] < prev["K"] * (1.0 - BRANCH_DROP):
+        return f"K dropped {prev['K']:.6g} -> {cur['K']:.6g}"
+    return "last load" if last else ""
+
+
+def _continue(geo: Geometry, cor: Corrector | None, prev: dict[str, Any] | None,
+              prev_t0: float, t0: float, mu: float, o: dict[str, Any], state: dict,
+              cache: dict) -> tuple[Any, dict[str, Any]]:
+    """One load of :func:`curve`: the corrector, else max_tension (the first load: from the
+    start); the solution (or the :class:`SolverError`) and the corrector's diagnostics."""
+    info: dict[str, Any] = {"corrected": False}
+    try:
+        if prev is None:
+            return _first_load(geo, state, o, t0, mu, cache), info
+        if cor is not None:
+            sol, cinfo = cor.correct(t0, mu)
+            info.update(corrector_newton_iterations=cinfo["newton_iterations"],
+                        corrector_substeps=cinfo["substeps"])
+            if sol is not None:
+                info["corrected"] = True
+                return sol, info
+            info["corrector_rejected"] = cinfo["reason"]
+        return _next_load(geo, prev, prev_t0, o, t0, mu, cache), info
+    except SolverError as exc:
+        return exc, info
+
+
+def curve(scene: Scene, t0s: Iterable[float], branch_check: bool = True,
+          corrector: bool = True) -> list[Result]:
     """K(t0) by continuation in t0 on the scene's mesh (no mesh check), one result per load
     (``success=False`` with the status of a failed check, or of a failed solve: the curve
     goes on from the last solved load).
 
-    ``branch_check``: every load after the first is also solved cold (from the frictionless
-    start at that load) and the larger maximum is kept, with ``tension_ratio_continued``,
-    ``tension_ratio_cold`` and ``branch_switched`` in its values. The continuation can end on
-    a lower local maximum that passes every check (configuration 4, mesh 0.2, continued from
-    t0 = 0.02 to 0.05: K = 1.1523 with two contact rows, against 1.6433 cold): a maximum is
-    only as good as the starts it was sought from. Costs one cold solve per load."""
+    ``corrector`` (not with ``rigid_B``): after the first load each load is first sought by
+    the Newton corrector (:mod:`claspopt.sliding_clasp.corrector`, warm from the previous
+    load, accepted only when max_tension's checks pass; values ``corrected``,
+    ``corrector_newton_iterations``), else by max_tension cold from the previous state.
+
+    ``branch_check``: a load is also solved cold (from the frictionless start at that load)
+    and the larger maximum kept, with ``tension_ratio_continued``, ``tension_ratio_cold`` and
+    ``branch_switched`` in its values (``branch_trigger``: why). With ``corrector`` only where
+    :func:`_trigger` asks (the contact clusters change, K drops by more than
+    :data:`BRANCH_DROP`, the continuation failed, the last load); without, at every load
+    after the first. The continuation can end on a lower local maximum that passes every
+    check (configuration 4, mesh 0.2, continued from t0 = 0.02 to 0.05: K = 1.1523 with two
+    contact rows, against 1.6433 cold): a maximum is only as good as the starts it was
+    sought from."""
     o = scene.method_options("max_tension")
     loads = [float(t) for t in t0s]
-    out = []
-    for k, (t0, cont) in enumerate(zip(loads, run(scene, o["mesh"], loads, True),
-                                       strict=True)):
+    geo, state, oo, mu = _setup(scene, o["mesh"])
+    cache: dict = {}
+    fast = corrector and not isinstance(geo, RigidGeometry)
+    cor = Corrector(geo, o["mesh"], oo, cache) if fast else None
+    out: list[Result] = []
+    prev: dict[str, Any] | None = None
+    prev_t0 = loads[0]
+    for k, t0 in enumerate(loads):
         sc = scene.with_params(t0=t0)
-        cold = run(sc, o["mesh"], None, True)[0] if branch_check and k > 0 else None
-        (geo, sol), info = _better(cont, cold)
-        if isinstance(sol, SolverError):
+        sol, cinfo = _continue(geo, cor, prev, prev_t0, t0, mu, oo, state, cache)
+        why = ("" if not branch_check or k == 0 else
+               _trigger(prev, sol, k == len(loads) - 1) if fast else "every load")
+        cold = run(sc, o["mesh"], None, True)[0] if why else None
+        (geo_k, best), info = _better((geo, sol), cold)
+        if isinstance(best, SolverError):
             out.append(Result.failure(sc.model, "max_tension", tuple(sc.effects),
-                                      dict(sc.params), sol.status, str(sol)))
+                                      dict(sc.params), best.status, str(best)))
             continue
-        values, arrays, bad = _result(sc, geo, sol, o["mesh"])
+        values, arrays, bad = _result(sc, geo_k, best, o["mesh"])
         if cold is not None:
             values.update(info)
+        if fast:
+            values.update(cinfo, branch_trigger=why, corrected=bool(
+                cinfo["corrected"] and not info["branch_switched"]))
         out.append(checked_result(sc, "max_tension", values, arrays, bad))
+        if not bad or prev is None:
+            prev, prev_t0 = best, t0
+            if cor is not None and not values.get("corrected", False):
+                cor.seed(t0, best)
     return out
