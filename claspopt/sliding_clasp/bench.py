@@ -11,8 +11,8 @@ frictionless K: |K - 1|. Time: one cold solve including the planar start and the
 Curve rows (issue 14's goal: a K(t0) curve of 20 loads in <= 30 s on 2 cores): method
 ``max_tension``'s :func:`~claspopt.sliding_clasp.max_tension.curve`, 20 loads
 ``geomspace(0.01, 0.1)``, configurations 1 and 4 on mesh 0.2 (and 0.1 without ``quick``),
-with the Newton corrector and the triggered branch check; baseline in the same run: the old
-curve (every load by max_tension, a cold solve at every later load) on the first
+with the triggered branch check; baseline in the same run: the former curve (a cold solve
+at every later load, ``branch_check="every"``) on the first
 :data:`BASELINE_LOADS` loads only, its time scaled to 20 loads by 20 / BASELINE_LOADS (a
 later load, continued plus cold, costs about as much as the first). Wall and CPU time (the
 machine is shared); error: the largest |K - K_old| over the loads both computed. Exposes
@@ -74,12 +74,12 @@ def measure(quick: bool = False) -> Measured:
     return Measured(rows, {})
 
 
-def _timed_curve(scene, loads, corrector: bool) -> tuple[list, float, float]:
+def _timed_curve(scene, loads, branch_check) -> tuple[list, float, float]:
     """The curve's results, its wall and its CPU time (the one timer, twice)."""
     cpu: dict = {}
 
     def run():
-        cpu["t"] = median_time(lambda: max_tension.curve(scene, loads, corrector=corrector), 1,
+        cpu["t"] = median_time(lambda: max_tension.curve(scene, loads, branch_check), 1,
                                warmup=False, clock=time.process_time)
     wall = median_time(run, 1, warmup=False)
     return cpu["t"].value, wall.seconds, cpu["t"].seconds
@@ -95,21 +95,21 @@ def curve_rows(configs=(1, 4), meshes=(0.2,), baseline: bool = True) -> list[Row
             new, wall, cpu = _timed_curve(sc, CURVE_LOADS, True)
             ks = [r.values.get("tension_ratio", float("nan")) for r in new]
             row = {"case": f"curve conf {config}, {n} loads", "mesh": mesh,
-                   "derivatives": "corrector", "K": ks[-1], "time_s": wall, "cpu_s": cpu,
+                   "derivatives": "triggered branch check", "K": ks[-1], "time_s": wall,
+                   "cpu_s": cpu,
                    "status": f"{sum(r.success for r in new)}/{n} success, "
-                             f"{sum(bool(r.values.get('corrected')) for r in new)} corrected, "
                              f"{sum(bool(r.values.get('branch_trigger')) for r in new)} cold",
                    "error": None}
             rows.append(row)
             if not baseline:
                 continue
             k = BASELINE_LOADS
-            old, w_old, c_old = _timed_curve(sc, CURVE_LOADS[:k], False)
+            old, w_old, c_old = _timed_curve(sc, CURVE_LOADS[:k], "every")
             scale = n / k  # uniform: a later load (continued + cold) costs about a first
             k_old = [r.values.get("tension_ratio", float("nan")) for r in old]
             row["error"] = float(np.nanmax(np.abs(np.subtract(ks[:k], k_old))))
             rows.append({"case": f"curve conf {config}, {k} loads scaled to {n}", "mesh": mesh,
-                         "derivatives": "old (cold check per load)", "K": k_old[-1],
+                         "derivatives": "cold check at every load", "K": k_old[-1],
                          "time_s": w_old * scale, "cpu_s": c_old * scale,
                          "status": f"{sum(r.success for r in old)}/{k} success",
                          "error": row["error"]})
@@ -130,8 +130,9 @@ BENCHES: dict[str, BenchSection] = {"sliding_clasp_max_tension": BenchSection(
           "against the finer mesh; mu = 0 against K = 1. Time: one cold solve (planar start, "
           "NLP builds and solves). Baseline: mesh 0.2 with CasADi's own derivatives of the "
           "same NLP (rowwise = false). Curve rows: 20 loads geomspace(0.01, 0.1) by "
-          "continuation with the Newton corrector (error: max |K - K_old| over the loads the "
-          "old curve computed); the old curve on its first 5 loads, its time scaled to 20.",
+          "continuation with the triggered branch check (error: max |K - K_old| over the loads "
+          "the baseline computed); baseline: a cold check at every load, on its first 5 loads, "
+          "its time scaled to 20.",
     columns=(Column("case", "case"), Column("mesh", "mesh", "g"),
              Column("derivatives", "derivatives"), Column("K", "K", ".6f"),
              Column("error", "error", ".1e"), Column("time (s)", "time_s", ".1f"),

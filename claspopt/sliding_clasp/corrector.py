@@ -66,7 +66,7 @@ GAP_TOL = 1e-6
 GROW_ROUNDS = 2
 #: Newton's tolerance on the residual's max norm (forces over t0, gaps in D)
 NEWTON_TOL = 1e-10
-_NEWTON_ITER = 30
+_NEWTON_ITER = 12
 #: load-step halvings in a row before the corrector gives up
 HALVINGS = 4
 
@@ -194,8 +194,8 @@ class Corrector:
         return self.jacobians[pairs]
 
     def seed(self, t0: float, sol: dict[str, Any]) -> None:
-        """Restart the history from a ``max_tension`` answer at ``t0`` (its NLP joins the
-        cache)."""
+        """Restart the history from a ``max_tension`` answer at the path parameter ``t0``
+        (its NLP joins the cache)."""
         self.cache.setdefault(sol["pairs"], sol["nlp"])
         self.history = [(t0, sol["pairs"], np.asarray(sol["x"], dtype=float).ravel())]
 
@@ -209,18 +209,18 @@ class Corrector:
             return x1 + (t0 - t1) / (t1 - t_prev) * (x1 - x_prev)
         return x1
 
-    def _step(self, t0: float, mu: float, info: dict[str, Any]
+    def _step(self, s: float, par: list[float], info: dict[str, Any]
               ) -> tuple[np.ndarray, MaxTension] | None:
-        """One Newton solve at ``t0`` from the prediction, growing the rows as the root asks;
-        the root and its NLP (recorded in the history) or ``None`` (``info["reason"]``)."""
+        """One Newton solve at the path's parameter ``s`` (NLP parameters ``par``) from the
+        prediction, growing the rows as the root asks; the root and its NLP (recorded in the
+        history) or ``None`` (``info["reason"]``)."""
         pairs = self.history[-1][1]
-        par = [t0, mu, float(self.o["penalty"])]
-        x0 = self._predict(t0, pairs)
+        x0 = self._predict(s, pairs)
         for _ in range(GROW_ROUNDS + 1):
             info["rounds"] += 1
             rows = self.rows(pairs)
             nlp = rows.nlp
-            lbx, ubx, _, _ = nlp.bounds(x0, TRUST, mu == 0.0)
+            lbx, ubx, _, _ = nlp.bounds(x0, TRUST, par[1] == 0.0)
             free = ubx > lbx
             x, iters, norm = rows.newton(np.where(free, x0, lbx), par, free,
                                          rows.m > 0 and bool(free[rows.i_f:rows.i_f
@@ -231,13 +231,33 @@ class Corrector:
                 return None
             need = interior_pairs(select_pairs_3d(nlp.unpack(x), **NEED), self.geo)
             if pairs.covers(need):
-                self.history = (self.history + [(t0, pairs, x)])[-2:]
+                self.history = (self.history + [(s, pairs, x)])[-2:]
                 return x, nlp
             pairs = pairs.union(interior_pairs(select_pairs_3d(nlp.unpack(x), **BUILD),
                                                self.geo))
             x0 = self.rows(pairs).nlp.carry(nlp, x, x, np.zeros(nlp.n_g))[0]
         info["reason"] = "the candidate rows did not cover the rows the answer needs"
         return None
+
+    def _march(self, target: float, par_of: Any, info: dict[str, Any]
+               ) -> tuple[np.ndarray, MaxTension] | None:
+        """Newton steps along the path from the history's last point to ``target``; a failed
+        step halves the step (at most :data:`HALVINGS` times in a row)."""
+        h, halvings = target - self.history[-1][0], 0
+        while True:
+            last = self.history[-1][0]
+            s = target if abs(target - last) <= abs(h) * (1 + 1e-12) else last + h
+            got = self._step(s, par_of(s), info)
+            info["substeps"] += 1
+            if got is None:
+                halvings += 1
+                if halvings > HALVINGS:
+                    return None
+                h /= 2
+                continue
+            halvings = 0
+            if s == target:
+                return got
 
     def correct(self, t0: float, mu: float) -> tuple[dict[str, Any] | None, dict[str, Any]]:
         """The answer at ``t0`` in ``max_tension``'s layout (as ``_solve_mu`` returns it) or
@@ -246,28 +266,16 @@ class Corrector:
         :data:`HALVINGS` times in a row); the intermediate roots are not checked."""
         info: dict[str, Any] = {"newton_iterations": 0, "rounds": 0, "reason": "",
                                 "substeps": 0}
-        t_from = self.history[-1][0]
-        h, halvings = t0 - t_from, 0
-        while True:
-            t_try = t0 if abs(t0 - self.history[-1][0]) <= abs(h) * (1 + 1e-12) \
-                else self.history[-1][0] + h
-            got = self._step(t_try, mu, info)
-            info["substeps"] += 1
-            if got is None:
-                halvings += 1
-                if halvings > HALVINGS:
-                    return None, info
-                h /= 2
-                continue
-            halvings = 0
-            if t_try == t0:
-                break
+        rho = float(self.o["penalty"])
+        got = self._march(t0, lambda s: [s, mu, rho], info)
+        if got is None:
+            return None, info
         x, nlp = got
-        par = [t0, mu, float(self.o["penalty"])]
+        par = [t0, mu, rho]
         u = nlp.unpack(x)
         out = {"state": u, "pairs": nlp.pairs, "K": u["K"], "p": u["p"], "f": u["f"],
                "x": x, "lam_x": None, "lam_g": None, "rows": nlp.parts(x, par), "nlp": nlp,
-               "iterations": info["newton_iterations"], "rho": par[2], "corrected": True}
+               "iterations": info["newton_iterations"], "rho": rho, "corrected": True}
         out["energy"] = float(out["rows"]["energy"][0])
         bad = self.verdict(out, t0, mu)
         info["reason"] = "; ".join(m for _, m in bad)

@@ -8,10 +8,15 @@ Procedure: the frictionless start (:mod:`claspopt.sliding_clasp.start`); then th
 ``friction`` only k = 0), each solve followed by the row and trust-box loop (rows the solution
 needs but the NLP lacks, or a node on the box: rebuild with the union and re-solve, warm,
 from the solution carried to the new rows) and the penalty loop (weight x10, at most 3 times,
-while complementarity is violated). :func:`curve` continues in ``t0``: each load is a cold
+while complementarity is violated). :func:`run` continues in ``t0``: each load is a cold
 solve from the previous load's state (a primal-dual warm start across loads was measured
 worse). The NLP of one row set is built once (its derivatives term by term,
-:mod:`claspopt.sliding_clasp.families`) and cached for the whole run.
+:mod:`claspopt.sliding_clasp.families`) and cached for the whole run. :func:`curve` (option
+``corrector``, default) follows the loads after the first by the Newton corrector of
+:mod:`claspopt.sliding_clasp.corrector` on the same rows (accepted only when this module's
+checks pass, else the NLP solve above), reaches the first load's ``mu`` by the corrector's
+Newton path in mu and one NLP solve, and solves cold for its branch check only where the
+continuation's contact clusters change, K drops, a load fails, and at the last load.
 
 With ``rigid_B = "ideal_clasp"`` (:mod:`claspopt.sliding_clasp.rigid_b`) rod B is fixed on
 the ideal clasp's shape, A starts from its ideal shape (no potential start: the first NLP is
@@ -145,7 +150,9 @@ def _setup(scene: Scene, mesh: float) -> tuple[Geometry, dict[str, Any], dict[st
 def _first_load(geo: Geometry, state: dict[str, Any], o: dict[str, Any], t0: float,
                 mu: float, cache: dict) -> dict[str, Any]:
     """The first load: the frictionless start (or the mu = 0 NLP with a rigid B), then the
-    NLP at ``mu k / mu_steps``, k = 0 .. mu_steps."""
+    NLP at ``mu k / mu_steps``, k = 0 .. mu_steps (the corrector's Newton path in mu instead
+    of the steps k = 1 .. mu_steps, then one NLP solve, measured slower: 40 s CPU against
+    15 s at configuration 1, t0 = 0.05, mesh 0.2)."""
     if isinstance(geo, RigidGeometry):  # no potential start: the mu = 0 NLP
         pairs = interior_pairs(select_pairs_3d(state, **BUILD), geo)
         lam = np.zeros(len(pairs.a_nodes) + len(pairs.b_nodes))
@@ -267,16 +274,18 @@ def contact_clusters(sol: dict[str, Any]) -> int:
 
 
 def _trigger(prev: dict[str, Any] | None, cur: Any, last: bool) -> str:
-    """Why a load needs the cold solve of the branch check ('' if it does not): the
-    continuation failed, the contact clusters changed, K dropped by more than
-    :data:`BRANCH_DROP`, or the curve's last load."""
+    """Why a load needs the cold solve of the branch check ('' if it does not), the first
+    that applies of: the continuation failed, K dropped by more than :data:`BRANCH_DROP`,
+    the curve's last load, the contact clusters changed."""
     if isinstance(cur, SolverError) or prev is None:
         return "continuation failed"
-    if contact_clusters(cur) != contact_clusters(prev):
-        return f"contact clusters {contact_clusters(prev)} -> {contact_clusters(cur)}"
     if cur["K"] < prev["K"] * (1.0 - BRANCH_DROP):
         return f"K dropped {prev['K']:.6g} -> {cur['K']:.6g}"
-    return "last load" if last else ""
+    if last:
+        return "last load"
+    if contact_clusters(cur) != contact_clusters(prev):
+        return f"contact clusters {contact_clusters(prev)} -> {contact_clusters(cur)}"
+    return ""
 
 
 def _continue(geo: Geometry, cor: Corrector | None, prev: dict[str, Any] | None,
@@ -301,26 +310,30 @@ def _continue(geo: Geometry, cor: Corrector | None, prev: dict[str, Any] | None,
         return exc, info
 
 
-def curve(scene: Scene, t0s: Iterable[float], branch_check: bool = True,
-          corrector: bool = True) -> list[Result]:
+def curve(scene: Scene, t0s: Iterable[float], branch_check: bool | str = True,
+          corrector: bool = False) -> list[Result]:
     """K(t0) by continuation in t0 on the scene's mesh (no mesh check), one result per load
     (``success=False`` with the status of a failed check, or of a failed solve: the curve
-    goes on from the last solved load).
-
-    ``corrector`` (not with ``rigid_B``): after the first load each load is first sought by
-    the Newton corrector (:mod:`claspopt.sliding_clasp.corrector`, warm from the previous
-    load, accepted only when max_tension's checks pass; values ``corrected``,
-    ``corrector_newton_iterations``), else by max_tension cold from the previous state.
+    goes on from the last solved load, from the kept maximum).
 
     ``branch_check``: a load is also solved cold (from the frictionless start at that load)
-    and the larger maximum kept, with ``tension_ratio_continued``, ``tension_ratio_cold`` and
-    ``branch_switched`` in its values (``branch_trigger``: why). With ``corrector`` only where
+    and the larger maximum kept, with ``tension_ratio_continued``, ``tension_ratio_cold``,
+    ``branch_switched`` and ``branch_trigger`` (why) in its values: with ``True`` where
     :func:`_trigger` asks (the contact clusters change, K drops by more than
-    :data:`BRANCH_DROP`, the continuation failed, the last load); without, at every load
-    after the first. The continuation can end on a lower local maximum that passes every
-    check (configuration 4, mesh 0.2, continued from t0 = 0.02 to 0.05: K = 1.1523 with two
-    contact rows, against 1.6433 cold): a maximum is only as good as the starts it was
-    sought from."""
+    :data:`BRANCH_DROP`, the continuation failed, the last load), with ``"every"`` at every
+    load after the first (the former default), with ``False`` never. The continuation can
+    end on a lower local maximum that passes every check (configuration 4, mesh 0.2,
+    continued from t0 = 0.02 to 0.05: K = 1.1523 with two contact rows, K dropping from
+    1.6010: the trigger fires; cold 1.3885): a maximum is only as good as the starts it was
+    sought from.
+
+    ``corrector`` (experimental, off by default; not with ``rigid_B``): after the first load
+    each load is first sought by the Newton corrector (:mod:`claspopt.sliding_clasp.corrector`,
+    warm from the previous load, accepted when max_tension's checks pass; values
+    ``corrected``, ``corrector_newton_iterations``), else by max_tension. Its root need not
+    be max_tension's maximum: configuration 1, mesh 0.2, 0.05 -> 0.0525: the corrector's
+    K = 2.0988674 passes every check, max_tension (continued, or cold from the corrector's
+    state) gives 2.0908417 (-0.38 %)."""
     o = scene.method_options("max_tension")
     loads = [float(t) for t in t0s]
     geo, state, oo, mu = _setup(scene, o["mesh"])
@@ -333,8 +346,8 @@ def curve(scene: Scene, t0s: Iterable[float], branch_check: bool = True,
     for k, t0 in enumerate(loads):
         sc = scene.with_params(t0=t0)
         sol, cinfo = _continue(geo, cor, prev, prev_t0, t0, mu, oo, state, cache)
-        why = ("" if not branch_check or k == 0 else
-               _trigger(prev, sol, k == len(loads) - 1) if fast else "every load")
+        why = ("" if not branch_check or k == 0 else "every load" if branch_check == "every"
+               else _trigger(prev, sol, k == len(loads) - 1))
         cold = run(sc, o["mesh"], None, True)[0] if why else None
         (geo_k, best), info = _better((geo, sol), cold)
         if isinstance(best, SolverError):
@@ -344,12 +357,13 @@ def curve(scene: Scene, t0s: Iterable[float], branch_check: bool = True,
         values, arrays, bad = _result(sc, geo_k, best, o["mesh"])
         if cold is not None:
             values.update(info)
+        if branch_check and k > 0:
+            values["branch_trigger"] = why
         if fast:
-            values.update(cinfo, branch_trigger=why, corrected=bool(
-                cinfo["corrected"] and not info["branch_switched"]))
+            values.update(cinfo, corrected=bool(cinfo["corrected"]
+                                                and not info["branch_switched"]))
         out.append(checked_result(sc, "max_tension", values, arrays, bad))
-        if not bad or prev is None:
-            prev, prev_t0 = best, t0
-            if cor is not None and not values.get("corrected", False):
-                cor.seed(t0, best)
+        prev, prev_t0 = best, t0  # the kept maximum, checked or not, as run() goes on
+        if cor is not None and not values.get("corrected", False):
+            cor.seed(t0, best)
     return out
