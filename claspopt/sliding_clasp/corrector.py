@@ -24,11 +24,19 @@ CasADi's ``rootfinder`` would differentiate the whole system symbolically: 2.6 s
 ``max_tension`` has built the row set). Start: a secant predictor in ``t0`` (two previous
 answers on the same rows), else the previous answer.
 
-Why it is max_tension's answer. At maximal tension the friction saturates on every row
-(``max_tension``'s own check) opposite to the slip; then the KKT point of ``max_tension``
-solves exactly this system, and a root with ``p >= 0``, ``gap >= 0``, ``p gap = 0`` is a
-feasible point of ``max_tension`` with saturated friction. It is not shown to be the
-*largest* maximum: a continuation can follow a lower branch (the branch check of ``curve``).
+How it relates to max_tension's answer. At maximal tension the friction saturates on every
+row (``max_tension``'s own check) opposite to the slip; then the KKT point of
+``max_tension`` solves this system, and a root with ``p >= 0``, ``gap >= 0``, ``p gap = 0``
+is a feasible point of ``max_tension`` with saturated friction. The converse fails: the
+system has other roots that pass every check below. Measured (configuration 1, mesh 0.2,
+one step 0.05 -> 0.0525 from max_tension's answer, 9 Newton iterations, 0.66 s CPU):
+K = 2.0988674, against max_tension's 2.0908417 continued from 0.05 and 2.0908416 cold from
+the corrector's own state (nodes moved by 0.013 D). So the corrector is a fast follower of a
+steady-sliding branch, not a substitute for the maximisation: :func:`curve` uses it only on
+request. Cost measured on the point-contact branch (t0 = 0.011 ... 0.018): 0.23-0.4 s CPU,
+3-4 iterations per load of ``geomspace(0.01, 0.1, 20)``; where the contact spreads (0.021 ...
+0.030) 2.6-17 s CPU, 23-122 iterations, up to 9 step halvings; at 0.0546 it had not
+finished after 10 min of wall time.
 
 Acceptance (else :meth:`Corrector.correct` returns ``None`` with the reason and the caller
 solves ``max_tension``): the residual ``<= NEWTON_TOL``; the checks of

@@ -11,12 +11,12 @@ from the solution carried to the new rows) and the penalty loop (weight x10, at 
 while complementarity is violated). :func:`run` continues in ``t0``: each load is a cold
 solve from the previous load's state (a primal-dual warm start across loads was measured
 worse). The NLP of one row set is built once (its derivatives term by term,
-:mod:`claspopt.sliding_clasp.families`) and cached for the whole run. :func:`curve` (option
-``corrector``, default) follows the loads after the first by the Newton corrector of
-:mod:`claspopt.sliding_clasp.corrector` on the same rows (accepted only when this module's
-checks pass, else the NLP solve above), reaches the first load's ``mu`` by the corrector's
-Newton path in mu and one NLP solve, and solves cold for its branch check only where the
-continuation's contact clusters change, K drops, a load fails, and at the last load.
+:mod:`claspopt.sliding_clasp.families`) and cached for the whole run. :func:`curve`
+continues the same way and solves cold for its branch check only where K drops by more than
+1 %, a load fails, the contact clusters change, and at the last load; with the opt-in
+``corrector`` the loads after the first are first sought by the Newton corrector of
+:mod:`claspopt.sliding_clasp.corrector` (accepted when this module's checks pass; its root
+can be another saturated state than this method's maximum, see :func:`curve`).
 
 With ``rigid_B = "ideal_clasp"`` (:mod:`claspopt.sliding_clasp.rigid_b`) rod B is fixed on
 the ideal clasp's shape, A starts from its ideal shape (no potential start: the first NLP is
@@ -150,9 +150,9 @@ def _setup(scene: Scene, mesh: float) -> tuple[Geometry, dict[str, Any], dict[st
 def _first_load(geo: Geometry, state: dict[str, Any], o: dict[str, Any], t0: float,
                 mu: float, cache: dict) -> dict[str, Any]:
     """The first load: the frictionless start (or the mu = 0 NLP with a rigid B), then the
-    NLP at ``mu k / mu_steps``, k = 0 .. mu_steps (the corrector's Newton path in mu instead
-    of the steps k = 1 .. mu_steps, then one NLP solve, measured slower: 40 s CPU against
-    15 s at configuration 1, t0 = 0.05, mesh 0.2)."""
+    NLP at ``mu k / mu_steps``, k = 0 .. mu_steps. (Measured and dropped: the corrector's
+    Newton path in mu instead of the steps k >= 1, then one NLP solve at mu: 40 s CPU
+    against 15 s, configuration 1, t0 = 0.05, mesh 0.2, on shared cores.)"""
     if isinstance(geo, RigidGeometry):  # no potential start: the mu = 0 NLP
         pairs = interior_pairs(select_pairs_3d(state, **BUILD), geo)
         lam = np.zeros(len(pairs.a_nodes) + len(pairs.b_nodes))
