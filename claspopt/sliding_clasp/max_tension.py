@@ -325,7 +325,12 @@ def curve(scene: Scene, t0s: Iterable[float], branch_check: bool | str = True,
     end on a lower local maximum that passes every check (configuration 4, mesh 0.2,
     continued from t0 = 0.02 to 0.05: K = 1.1523 with two contact rows, K dropping from
     1.6010: the trigger fires; cold 1.3885): a maximum is only as good as the starts it was
-    sought from.
+    sought from. Measured (mesh 0.2, 20 loads geomspace(0.01, 0.1), 2 shared cores): the
+    trigger solved cold at 4 loads of configuration 1 (clusters 1 <-> 2 at the arc's end;
+    the cold K never larger, 1.8985 against 2.1058 at 0.0546) and at 1 of configuration 4
+    (the last): 265 s and 205 s CPU, against about 770 and 655 s with ``"every"``
+    (continuation plus 19 cold solves of 25-34 s). A lower maximum reached with K falling by
+    less than 1 % per load and the clusters unchanged is not caught.
 
     ``corrector`` (experimental, off by default; not with ``rigid_B``): after the first load
     each load is first sought by the Newton corrector (:mod:`claspopt.sliding_clasp.corrector`,
