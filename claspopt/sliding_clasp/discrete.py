@@ -34,11 +34,13 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ..elastic.constitutive import linear_energy, neo_hookean_energy
+from ..elastic.constitutive import linear_energy, neo_hookean_energy, thinned_bending
 from ..elastic.nlp3d_model import Pairs3D, kb2, point_segment_3d, psi2, rod_energy
 from ..elastic.nlp3d_start import clamp_tangents
+from .thinning import contact_distance, stretch_args, thinning_forces
 
 __all__ = ["Geometry", "Symbols", "energy", "gather", "gather_numeric", "row_gaps", "row_forces",
+           "contact_gaps",
            "tangent_at_rows", "guide_potential", "angle_between"]
 
 
@@ -57,6 +59,7 @@ class Geometry:
     ratio_B: float = 1.0
     surface_moment: bool = False
     neo_hookean: bool = False  # W of both rods: the neo-Hookean law, else the linear one
+    thinning: bool = False  # D/sqrt(lambda) in the rows' contact distance, EI/lambda^2
 
     @property
     def n(self) -> tuple[int, int]:
@@ -67,17 +70,18 @@ class Geometry:
     def build(cls, w_A: float, h: float, guide_deg: float, l_B: float, w_B: float,
               clamp_B_deg: float, bending: float, n_A: int, n_B: int, ratio_B: float = 1.0,
               x_A: float = 0.0, surface_moment: bool = False,
-              neo_hookean: bool = False) -> Geometry:
+              neo_hookean: bool = False, thinning: bool = False) -> Geometry:
         """Uniform meshes of ``n_A`` and ``n_B`` segments (``ratio_B``: EA_B/EA_A; ``x_A``:
         the guides' midpoint; ``surface_moment``: B's twist and the friction's surface
-        moment, :mod:`claspopt.sliding_clasp.twist`)."""
+        moment, :mod:`claspopt.sliding_clasp.twist`; ``thinning``:
+        :mod:`claspopt.sliding_clasp.thinning`)."""
         return cls(frac_A=np.full(n_A, 1.0 / n_A), h_B=np.full(n_B, l_B / n_B),
                    ends_A=(np.array([x_A - w_A / 2, 0.0, h]), np.array([x_A + w_A / 2, 0.0, h])),
                    ends_B=(np.array([0.0, -w_B / 2, 0.0]), np.array([0.0, w_B / 2, 0.0])),
                    tangents_A=clamp_tangents("A", guide_deg),
                    tangents_B=clamp_tangents("B", clamp_B_deg), bending=bending,
                    ratio_B=ratio_B, surface_moment=surface_moment,
-                   neo_hookean=neo_hookean)
+                   neo_hookean=neo_hookean, thinning=thinning)
 
     def s_A(self, L: float) -> np.ndarray:
         """Reference arc length of A's nodes from its middle, for the length ``L``."""
@@ -118,23 +122,35 @@ class Symbols:
         return ca.vertcat(ca.vec(self.A), ca.vec(self.B))
 
 
+def _rod(P: Any, ell: Any, tangents: tuple[np.ndarray, np.ndarray], bending: float,
+         W: Any, thinning: bool) -> Any:
+    """Bending and stretching energy of one rod on the reference lengths ``ell`` (a row);
+    with ``thinning`` each vertex's term times ``EI(lambda)/EI`` at the mean stretch of its
+    two segments, an end's (the guide's or clamp's ghost edge) at its segment's."""
+    n = int(P.shape[1]) - 1
+    e = P[:, 1:] - P[:, :-1]
+    lam = ca.sqrt(ca.sum1(e ** 2)) / ell
+    t0, t1 = (ca.DM(np.asarray(t, dtype=float).reshape(3, 1)) for t in tangents)
+    inner = psi2(kb2(e[:, :n - 1], e[:, 1:])) / (ell[:n - 1] + ell[1:])
+    first, last = psi2(kb2(t0, e[:, 0])) / ell[0], psi2(kb2(e[:, n - 1], t1)) / ell[n - 1]
+    if thinning:
+        inner = inner * thinned_bending((lam[:n - 1] + lam[1:]) / 2)
+        first, last = first * thinned_bending(lam[0]), last * thinned_bending(lam[n - 1])
+    return bending * (ca.sum2(inner) + first + last) + ca.sum2(W(lam) * ell)
+
+
 def energy(geo: Geometry, sym: Symbols) -> Any:
     """Stored energy of both rods (module docstring)."""
-    ell = sym.ell.T
-    n = geo.n[0]
-    e = sym.A[:, 1:] - sym.A[:, :-1]
-    lam = ca.sqrt(ca.sum1(e ** 2)) / ell
     W = neo_hookean_energy if geo.neo_hookean else linear_energy
-    stretch = ca.sum2(W(lam) * ell)
-    t0, t1 = (ca.DM(np.asarray(t, dtype=float).reshape(3, 1)) for t in geo.tangents_A)
-    inner = psi2(kb2(e[:, :n - 1], e[:, 1:])) / (ell[:n - 1] + ell[1:])
-    ends = psi2(kb2(t0, e[:, 0])) / ell[0] + psi2(kb2(e[:, n - 1], t1)) / ell[n - 1]
-    bend = geo.bending * (ca.sum2(inner) + ends)
+    rod_A = _rod(sym.A, sym.ell.T, geo.tangents_A, geo.bending, W, geo.thinning)
+    if geo.thinning:
+        return rod_A + geo.ratio_B * _rod(sym.B, ca.DM(geo.h_B).T, geo.tangents_B,
+                                          geo.bending, W, True)
     rod_B = rod_energy(sym.B, geo.h_B, geo.tangents_B, geo.bending, not geo.neo_hookean)
     if geo.neo_hookean:  # rod_energy's stretch is the linear law's
         h = ca.DM(geo.h_B).T
         rod_B += ca.sum2(W(ca.sqrt(ca.sum1((sym.B[:, 1:] - sym.B[:, :-1]) ** 2)) / h) * h)
-    return bend + stretch + geo.ratio_B * rod_B
+    return rod_A + geo.ratio_B * rod_B
 
 
 def gather(A: Any, B: Any, pairs: Pairs3D) -> Any:
@@ -160,10 +176,21 @@ def gather_numeric(A: np.ndarray, B: np.ndarray, pairs: Pairs3D) -> np.ndarray:
     return np.hstack(cols) if cols else np.zeros((9, 0))
 
 
-def row_gaps(Z: Any) -> tuple[Any, Any]:
-    """Surface gaps of the rows (column) and their projection parameters, from the copies."""
+def row_gaps(Z: Any, dc: Any = 1.0) -> tuple[Any, Any]:
+    """Surface gaps of the rows (column) and their projection parameters, from the copies;
+    ``dc`` the contact distance (1, or a 1 x rows row with ``thinning``)."""
     d2, t = point_segment_3d(Z[0:3, :], Z[3:6, :], Z[6:9, :])
-    return (ca.sqrt(d2) - 1.0).T, t.T
+    return (ca.sqrt(d2) - dc).T, t.T
+
+
+def contact_gaps(geo: Geometry, sym: Symbols, pairs: Pairs3D) -> tuple[Any, Any]:
+    """:func:`row_gaps` of the rows at the symbols' nodes, with the contact distance of
+    :mod:`claspopt.sliding_clasp.thinning` when the geometry thins."""
+    Z = gather(sym.A, sym.B, pairs)
+    if not geo.thinning:
+        return row_gaps(Z)
+    return row_gaps(Z, contact_distance(Z, stretch_args(sym.A, sym.B, sym.ell, geo.h_B,
+                                                           pairs)))
 
 
 def _unit(v: Any) -> Any:
@@ -190,13 +217,15 @@ def _scatter(pairs: Pairs3D, n_A: int, n_B: int) -> dict[str, Any]:
     segment-end contributions to the nodes of A and of B."""
     m = len(pairs.a_nodes) + len(pairs.b_nodes)
     S = {k: np.zeros((m, n + 1)) for k, n in (("A0", n_A), ("A1", n_A), ("A2", n_A),
-                                              ("B0", n_B), ("B1", n_B), ("B2", n_B))}
+                                              ("B0", n_B), ("B1", n_B), ("B2", n_B),
+                                              ("AN0", n_A), ("AN2", n_A), ("BN0", n_B),
+                                              ("BN2", n_B))}
     for r, (a, j) in enumerate(pairs.a_nodes):
-        S["A0"][r, a] = 1.0
+        S["A0"][r, a] = S["AN0"][r, a - 1] = S["AN2"][r, a + 1] = 1.0
         S["B1"][r, j] = S["B2"][r, j + 1] = 1.0
     for q, (b, k) in enumerate(pairs.b_nodes):
         r = len(pairs.a_nodes) + q
-        S["B0"][r, b] = 1.0
+        S["B0"][r, b] = S["BN0"][r, b - 1] = S["BN2"][r, b + 1] = 1.0
         S["A1"][r, k] = S["A2"][r, k + 1] = 1.0
     return {k: ca.DM(ca.Sparsity.triplet(v.shape[0], v.shape[1], *map(list, np.nonzero(v))),
                      v[np.nonzero(v)]) for k, v in S.items()}
@@ -209,7 +238,9 @@ def row_forces(geo: Geometry, sym: Symbols, Z: Any, pairs: Pairs3D, p: Any, f: A
     Row ``r`` with unit normal ``n`` (from the segment's closest point to the node, the gap's
     gradient with respect to the node) carries ``V = p n + s f tau`` on its node and
     ``-(1 - t) V``, ``-t V`` on its segment's nodes, ``s = +1`` when the node is A's (the
-    friction on A is ``f tau``) and ``-1`` when it is B's (module docstring)."""
+    friction on A is ``f tau``) and ``-1`` when it is B's (module docstring). With
+    ``thinning`` also ``-p grad dc`` on the nodes that set the contact distance
+    (:mod:`claspopt.sliding_clasp.thinning`)."""
     nA, nB = geo.n
     _, t = row_gaps(Z)
     t = t.T
@@ -222,6 +253,13 @@ def row_forces(geo: Geometry, sym: Symbols, Z: Any, pairs: Pairs3D, p: Any, f: A
     S = _scatter(pairs, nA, nB)
     FA = ca.mtimes(V, S["A0"]) + ca.mtimes(U0, S["A1"]) + ca.mtimes(U1, S["A2"])
     FB = ca.mtimes(V, S["B0"]) + ca.mtimes(U0, S["B1"]) + ca.mtimes(U1, S["B2"])
+    if geo.thinning:  # node, segment start/end, the node's neighbours (S* pick the rod)
+        G = thinning_forces(Z, stretch_args(sym.A, sym.B, sym.ell, geo.h_B, pairs), p)
+        node, q0, q1, n0, n2 = (G[3 * c:3 * c + 3, :] for c in range(5))
+        FA += (ca.mtimes(node, S["A0"]) + ca.mtimes(q0, S["A1"]) + ca.mtimes(q1, S["A2"])
+               + ca.mtimes(n0, S["AN0"]) + ca.mtimes(n2, S["AN2"]))
+        FB += (ca.mtimes(node, S["B0"]) + ca.mtimes(q0, S["B1"]) + ca.mtimes(q1, S["B2"])
+               + ca.mtimes(n0, S["BN0"]) + ca.mtimes(n2, S["BN2"]))
     return ca.vertcat(ca.vec(FA), ca.vec(FB))
 
 

@@ -25,6 +25,9 @@ Constraints, in order:
   equilibrium rows ``dE/dtheta / t0 - (M . t) = 0`` to the constraints; the equilibrium rows
   also take the moments' couples. Without the effect neither exists (the layout above is
   unchanged).
+* with effect ``thinning`` (:mod:`claspopt.sliding_clasp.thinning`) the layout is unchanged:
+  the gaps use the contact distance of the local stretches, the rows' forces carry
+  ``-p grad dc`` and the bending terms ``EI/lambda^2``.
 
 Objective ``-K + rho sum_i p_i gap_i``: the exact complementarity penalty (both factors
 nonnegative, zero exactly when complementarity holds), as in the ``elastic_capstan``.
@@ -42,6 +45,7 @@ from ..elastic.nlp3d_model import Pairs3D
 from ..numerics.ipopt import ipopt_options, warm_start_options
 from .discrete import Geometry, Symbols, energy, gather, row_gaps
 from .families import equilibrium_families
+from .thinning import segment_diameters
 from .twist import torsional_stiffness, twist_energy, twist_strains
 from .vector_rows import derivative_functions, summed_rows
 
@@ -199,7 +203,15 @@ class MaxTension:
         """The rows' gaps ``gap`` and projection parameters ``t``, and the interior nodes'
         force residual over t0 ``resid`` (and B's twist rows), the stored ``energy`` at ``x``
         and B's twist strains ``twist_strain`` (vertices 0 .. n_B; empty without
-        surface_moment)."""
+        surface_moment); with ``thinning`` the segments' diameters ``diameter_A``,
+        ``diameter_B``."""
         names = ("gap", "t", "resid", "energy", "twist_strain")
-        return {k: np.asarray(v).ravel() for k, v in zip(names, self._parts(x, par),
-                                                          strict=True)}
+        out = {k: np.asarray(v).ravel() for k, v in zip(names, self._parts(x, par),
+                                                         strict=True)}
+        if self.geo.thinning:  # the local diameters of the dense overlap check
+            u = self.unpack(x)
+            nA = self.geo.n[0]
+            ell = np.asarray(x[self.lay["ell_A"]:self.lay["ell_A"] + nA], dtype=float).ravel()
+            out["diameter_A"] = segment_diameters(u["A"], ell)
+            out["diameter_B"] = segment_diameters(u["B"], self.geo.h_B)
+        return out

@@ -36,13 +36,14 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ..elastic.constitutive import linear_energy, neo_hookean_energy
+from ..elastic.constitutive import linear_energy, neo_hookean_energy, thinned_bending
 from ..elastic.nlp3d_model import kb2, point_segment_3d, psi2
+from .thinning import N_STRETCH, local_distance
 from .twist import moment_term_function, torsional_stiffness, twist_term_function
 from .vector_rows import VectorFamily
 
 __all__ = ["term_function", "energy_families", "contact_families", "equilibrium_families",
-           "twist_families", "moment_families", "N_PAR"]
+           "thinning_args", "twist_families", "moment_families", "N_PAR"]
 
 N_PAR = 3  # NLP parameters (t0, mu, rho)
 _CACHE: dict[tuple, ca.Function] = {}
@@ -53,49 +54,62 @@ def _col(v: Any) -> Any:
 
 
 def _term(kind: str, a: Any, bending: float, tangents: tuple[np.ndarray, np.ndarray],
-          neo_hookean: bool = False) -> Any:
-    """The energy term of one kind (module docstring), without the factor ``c``."""
+          neo_hookean: bool = False, thinning: bool = False) -> Any:
+    """The energy term of one kind (module docstring), without the factor ``c``; with
+    ``thinning`` a bending term times ``EI(lambda)/EI`` (the vertex's mean stretch)."""
     t_start, t_end = (ca.DM(np.asarray(t, dtype=float).reshape(3, 1)) for t in tangents)
     if kind == "inner":
         e0, e1 = _col(a[3:6] - a[0:3]), _col(a[6:9] - a[3:6])
-        return bending * psi2(kb2(e0, e1)) / (a[9] + a[10])
+        fac = (thinned_bending((ca.norm_2(e0) / a[9] + ca.norm_2(e1) / a[10]) / 2)
+               if thinning else 1.0)
+        return fac * bending * psi2(kb2(e0, e1)) / (a[9] + a[10])
     e = _col(a[3:6] - a[0:3])
+    fac = thinned_bending(ca.norm_2(e) / a[6]) if thinning else 1.0
     if kind == "first":
-        return bending * psi2(kb2(t_start, e)) / a[6]
+        return fac * bending * psi2(kb2(t_start, e)) / a[6]
     if kind == "last":
-        return bending * psi2(kb2(e, t_end)) / a[6]
+        return fac * bending * psi2(kb2(e, t_end)) / a[6]
     W = neo_hookean_energy if neo_hookean else linear_energy
     return W(ca.norm_2(e) / a[6]) * a[6]
 
 
-def _contact_force(a: Any, sign: float) -> list[Any]:
-    """The nine force components (node, segment start, segment end) of one row."""
+def _contact_force(a: Any, sign: float, thinning: bool = False) -> list[Any]:
+    """The nine force components (node, segment start, segment end) of one row; with
+    ``thinning`` fifteen (and the node's two neighbours): ``-p grad dc`` added
+    (:mod:`claspopt.sliding_clasp.thinning`, its arguments ``a[17:26]``)."""
     d2, t = point_segment_3d(_col(a[0:3]), _col(a[3:6]), _col(a[6:9]))
     r = a[0:3] - a[3:6] - t * (a[6:9] - a[3:6])
     n = r / ca.norm_2(r)
     tau = a[14:17] - a[11:14]
     V = a[9] * n + sign * a[10] * tau / ca.norm_2(tau)
-    return [V[c] for c in range(3)] + [-(1 - t) * V[c] for c in range(3)] + \
+    out = [V[c] for c in range(3)] + [-(1 - t) * V[c] for c in range(3)] + \
         [-t * V[c] for c in range(3)]
+    if not thinning:
+        return out
+    local = ca.vertcat(a[0:9], a[17:26])
+    grad = ca.gradient(local_distance(local), local)
+    extra = [-a[9] * grad[c] for c in range(15)]
+    return [out[c] + extra[c] for c in range(9)] + extra[9:]
 
 
 def term_function(kind: str, factor: float = 1.0, bending: float = 0.0,
                   tangents: tuple[np.ndarray, np.ndarray] | None = None,
-                  sign: float = 1.0, neo_hookean: bool = False) -> ca.Function:
+                  sign: float = 1.0, neo_hookean: bool = False,
+                  thinning: bool = False) -> ca.Function:
     """The SX function ``(a, par) -> v`` of a term kind: the energy partials ``factor
     d(term)/d a_c / t0`` over its position components, or minus a row's nine force
     components (node, segment start, segment end)."""
     tg = tuple(np.zeros(3) for _ in range(2)) if tangents is None else tangents
     key = (kind, float(factor), float(bending), tuple(np.ravel(tg).tolist()), float(sign),
-           bool(neo_hookean))
+           bool(neo_hookean), bool(thinning))
     if key in _CACHE:
         return _CACHE[key]
-    size = {"inner": 11, "contact": 17}.get(kind, 7)
+    size = {"inner": 11, "contact": 26 if thinning else 17}.get(kind, 7)
     a, par = ca.SX.sym("a", size), ca.SX.sym("par", N_PAR)
     if kind == "contact":
-        v = -ca.vertcat(*_contact_force(a, sign))
+        v = -ca.vertcat(*_contact_force(a, sign, thinning))
     else:
-        grad = ca.gradient(factor * _term(kind, a, bending, tg, neo_hookean), a)
+        grad = ca.gradient(factor * _term(kind, a, bending, tg, neo_hookean, thinning), a)
         v = grad[:size - (2 if kind == "inner" else 1)] / par[0]
     _CACHE[key] = ca.Function(kind, [a, par], [v])
     return _CACHE[key]
@@ -112,12 +126,12 @@ def _family(fun: ca.Function, idx: np.ndarray, nodes: np.ndarray,
 
 def energy_families(pos: np.ndarray, ell: np.ndarray, factor: float, bending: float,
                     tangents: tuple[np.ndarray, np.ndarray],
-                    row_of: Callable[[np.ndarray, int], np.ndarray], neo_hookean: bool = False
-                    ) -> list[VectorFamily]:
+                    row_of: Callable[[np.ndarray, int], np.ndarray], neo_hookean: bool = False,
+                    thinning: bool = False) -> list[VectorFamily]:
     """The families of one rod's energy: ``pos`` (nodes x 3) and ``ell`` (segments) are the
     decision-vector positions of its node coordinates and reference lengths, ``row_of`` maps
     (node indices, coordinate) to equilibrium rows (``-1``: none, a clamped node),
-    ``neo_hookean`` selects the stretch's law."""
+    ``neo_hookean`` selects the stretch's law, ``thinning`` scales the bending terms."""
     n = len(ell)
     k = np.arange(n)
     seg = np.hstack([pos[:-1], pos[1:], ell[:, None]])
@@ -129,28 +143,37 @@ def energy_families(pos: np.ndarray, ell: np.ndarray, factor: float, bending: fl
             ("last", seg[-1:], np.array([[n - 1, n]])),
             ("stretch", seg, np.stack([k, k + 1], axis=1))):
         out.append(_family(term_function(kind, factor, bending, tangents,
-                                         neo_hookean=neo_hookean), idx, nodes, row_of))
+                                         neo_hookean=neo_hookean, thinning=thinning), idx,
+                           nodes, row_of))
     return out
 
 
 def contact_families(idx: np.ndarray, nodes: np.ndarray, sign: float,
-                     row_of: Callable[[np.ndarray, int], np.ndarray]) -> list[VectorFamily]:
+                     row_of: Callable[[np.ndarray, int], np.ndarray],
+                     thinning: bool = False) -> list[VectorFamily]:
     """The family of the rows of one side: ``idx`` (rows x 17, the arguments ``a`` of the
-    module docstring), ``nodes`` (rows x 3: the global node numbers, A's nodes first, of the
-    node and the segment's two nodes) and ``sign`` (+1: the node is A's)."""
-    return [_family(term_function("contact", sign=sign), idx, nodes, row_of)]
+    module docstring; with ``thinning`` rows x 26, :mod:`.thinning`'s nine appended),
+    ``nodes`` (rows x 3: the global node numbers, A's nodes first, of the node and the
+    segment's two nodes; with ``thinning`` rows x 5, the node's neighbours appended) and
+    ``sign`` (+1: the node is A's)."""
+    return [_family(term_function("contact", sign=sign, thinning=thinning), idx, nodes,
+                    row_of)]
 
 
-def _gap_functions() -> tuple[ca.Function, ca.Function]:
-    """``(P, Q0, Q1) -> gap`` and ``(P, Q0, Q1, p) -> rho p gap`` (the penalty term)."""
-    if "gap" not in _CACHE:
-        b, q, par = ca.SX.sym("b", 9), ca.SX.sym("q"), ca.SX.sym("par", N_PAR)
+def _gap_functions(thinning: bool = False) -> tuple[ca.Function, ca.Function]:
+    """``(P, Q0, Q1) -> gap`` and ``(P, Q0, Q1, p) -> rho p gap`` (the penalty term); with
+    ``thinning`` ``(P, Q0, Q1, N0, N2, l0, l1, lq)`` and the contact distance of
+    :mod:`claspopt.sliding_clasp.thinning`."""
+    key = "gap_thin" if thinning else "gap"
+    if key not in _CACHE:
+        b = ca.SX.sym("b", 9 + (N_STRETCH if thinning else 0))
+        q, par = ca.SX.sym("q"), ca.SX.sym("par", N_PAR)
         d2, _ = point_segment_3d(_col(b[0:3]), _col(b[3:6]), _col(b[6:9]))
-        gap = ca.sqrt(d2) - 1.0
-        _CACHE["gap"] = ca.Function("gap", [b, par], [gap])
-        _CACHE["penalty"] = ca.Function("penalty", [ca.vertcat(b, q), par],
-                                        [par[2] * q * gap])
-    return _CACHE["gap"], _CACHE["penalty"]
+        gap = ca.sqrt(d2) - (local_distance(b) if thinning else 1.0)
+        _CACHE[key] = ca.Function("gap", [b, par], [gap])
+        _CACHE[key + "_penalty"] = ca.Function("penalty", [ca.vertcat(b, q), par],
+                                               [par[2] * q * gap])
+    return _CACHE[key], _CACHE[key + "_penalty"]
 
 
 def row_nodes(geo: Any, pairs: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -190,19 +213,25 @@ def equilibrium_families(geo: Any, pairs: Any, lay: dict[str, int]
 
     glob = 3 * np.arange(nA + nB + 2)[:, None] + np.arange(3)[None, :]
     out = energy_families(glob[:nA + 1], lay["ell_A"] + np.arange(nA), 1.0, geo.bending,
-                          geo.tangents_A, lambda k, c: row_of(k, c), geo.neo_hookean)
+                          geo.tangents_A, lambda k, c: row_of(k, c), geo.neo_hookean,
+                          geo.thinning)
     out += energy_families(glob[nA + 1:], lay["ell_B"] + np.arange(nB), geo.ratio_B,
                            geo.bending, geo.tangents_B, lambda k, c: row_of(k + nA + 1, c),
-                           geo.neo_hookean)
+                           geo.neo_hookean, geo.thinning)
     nodes, tau = row_nodes(geo, pairs)
     m = len(nodes)
     pts = glob[nodes].reshape(m, 9)
     r = np.arange(m)
     pf = np.stack([lay["p"] + r, lay["f"] + r], axis=1)
     args = np.hstack([pts, pf, glob[tau].reshape(m, 6)])
+    thin, cargs, cnodes, gpts = geo.thinning, args, nodes, pts
+    if thin:
+        stretch, extra = thinning_args(geo, lay, glob, nodes, na)
+        cargs, cnodes = np.hstack([args, stretch]), np.hstack([nodes, extra])
+        gpts = np.hstack([pts, stretch])
     for sel, sign in ((r < na, 1.0), (r >= na, -1.0)):
         if np.any(sel):
-            out += contact_families(args[sel], nodes[sel], sign, row_of)
+            out += contact_families(cargs[sel], cnodes[sel], sign, row_of, thin)
     if geo.surface_moment:
         out += twist_families(geo, lay, glob, row_of)
         out += moment_families(geo, lay, glob, args, nodes, tau, na, row_of)
@@ -210,13 +239,30 @@ def equilibrium_families(geo: Any, pairs: Any, lay: dict[str, int]
     minus = ca.Function("minus_R", [a, ca.SX.sym("par", N_PAR)], [-a])
     ends = np.r_[i_eq + np.arange(3), i_eq + 3 * nA + np.arange(3)]
     out.append(VectorFamily(minus, (lay["R"] + np.arange(6))[:, None], ends[:, None]))
-    gap, penalty = _gap_functions()
+    gap, penalty = _gap_functions(thin)
     objective = []
     if m:
-        out.append(VectorFamily(gap, pts, (lay["gap"] + r)[:, None]))
-        objective.append(VectorFamily(penalty, np.hstack([pts, pf[:, :1]]),
+        out.append(VectorFamily(gap, gpts, (lay["gap"] + r)[:, None]))
+        objective.append(VectorFamily(penalty, np.hstack([gpts, pf[:, :1]]),
                                       np.zeros((m, 1), dtype=np.int64)))
     return out, objective
+
+
+def thinning_args(geo: Any, lay: dict[str, int], glob: np.ndarray, nodes: np.ndarray,
+                  na: int) -> tuple[np.ndarray, np.ndarray]:
+    """Effect ``thinning``: per row (``nodes`` of :func:`row_nodes`, the first ``na`` A's)
+    the decision-vector positions of :func:`claspopt.sliding_clasp.thinning.stretch_args`
+    (the node's neighbours ``N0``, ``N2``, the reference lengths ``l0``, ``l1`` of its two
+    segments and ``lq`` of the other rod's segment; rows x 9) and the global node numbers of
+    ``N0``, ``N2`` (rows x 2)."""
+    nA = geo.n[0]
+    node, seg = nodes[:, 0], nodes[:, 1]
+    a_row = np.arange(len(nodes)) < na
+    own = np.where(a_row, lay["ell_A"] + node, lay["ell_B"] + node - (nA + 1))
+    other = np.where(a_row, lay["ell_B"] + seg - (nA + 1), lay["ell_A"] + seg)
+    extra = np.stack([node - 1, node + 1], axis=1)
+    lengths = np.stack([own - 1, own, other], axis=1)
+    return np.hstack([glob[extra].reshape(-1, 6), lengths]), extra
 
 
 def twist_families(geo: Any, lay: dict[str, int], glob: np.ndarray,

@@ -71,7 +71,8 @@ def geometry(scene: Scene, mesh: float, L: float) -> Geometry:
                           clamp_angle_B(p), p["bending_ratio"], max(int(round(L / mesh)), 8),
                           max(int(round(p["l_B"] / mesh)), 8), p["stiffness_ratio_B"],
                           p["x_A"], surface_moment="surface_moment" in scene.effects,
-                          neo_hookean="neo_hookean" in scene.effects)
+                          neo_hookean="neo_hookean" in scene.effects,
+                          thinning="thinning" in scene.effects)
 
 
 def _on_box(x: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, k: int) -> bool:

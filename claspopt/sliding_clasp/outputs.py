@@ -12,7 +12,8 @@ residual ``max p_i gap_i / t0 <= COMPLEMENTARITY_TOL``; no negative contact forc
 saturated at maximal tension (``| |f_i| - mu p_i | <= SATURATION_TOL max p`` on every row);
 the equilibrium residual (nodal force over t0) ``<= EQUILIBRIUM_TOL``; the polylines,
 resampled 8 times per segment, overlap by at most ``GAP_TOL_FACTOR mesh^2 kappa_max`` (the
-sagitta of the polygon is ``h^2 kappa / 8``); with ``surface_moment``, B's reference frame
+sagitta of the polygon is ``h^2 kappa / 8``; with ``thinning`` against the mean of the two
+segments' local diameters ``rows["diameter_A/B"]``); with ``surface_moment``, B's reference frame
 away from its singularity (``frame_tilt_B <= MAX_FRAME_TILT``, :mod:`.twist`).
 
 With ``surface_moment``: ``twist_B_max`` (rad; ``_deg``) the largest material angle of B's
@@ -150,10 +151,14 @@ def checks(sol: dict[str, Any], rows: dict[str, np.ndarray], values: dict[str, A
     tol = GAP_TOL_FACTOR * mesh ** 2 * kappa
     t = np.arange(8) / 8
     worst = np.inf
-    for P, Q in ((sol["A"], sol["B"]), (sol["B"], sol["A"])):
+    diam = (rows.get("diameter_A"), rows.get("diameter_B"))
+    for P, Q, dP, dQ in ((sol["A"], sol["B"], *diam), (sol["B"], sol["A"], *diam[::-1])):
         dense = np.concatenate([(P[:-1, None, :] * (1 - t)[None, :, None]
                                  + P[1:, None, :] * t[None, :, None]).reshape(-1, 3), P[-1:]])
-        worst = min(worst, float(distance_table_3d(dense, Q).min()) - 1.0)
+        dc = 1.0
+        if dP is not None:  # thinning: the mean of the two segments' local diameters
+            dc = 0.5 * (np.r_[np.repeat(dP, 8), dP[-1:]][:, None] + dQ[None, :])
+        worst = min(worst, float((distance_table_3d(dense, Q) - dc).min()))
     values["min_gap_dense"] = worst
     if worst < -tol:
         bad.append((Status.INADMISSIBLE_CONTACT, f"the tubes overlap by {-worst:.2e} D on the "

@@ -16,7 +16,9 @@ of every node of A and every interior node of B over ``t0`` (the gradient of the
 energy minus the rows' forces minus ``R`` at A's ends, CasADi's own derivatives), the axial
 force at the guides (``R . e = 1`` at the dead-load end, ``K`` at the other, ``e`` the
 outward guide direction) and ``gap_i = 0`` on the active rows: as many equations as
-unknowns. No inequality is imposed.
+unknowns. No inequality is imposed. Effects ``neo_hookean`` and ``thinning`` enter through
+the shared energy, gaps and row forces (``thinning``: the contact distance of the local
+stretches and its ``-p grad dc``, :mod:`claspopt.sliding_clasp.thinning`).
 
 Contact set: the rows of a ``max_tension`` solve of the same scene on the same mesh (run
 inside this method through :func:`claspopt.api.solve`, with the scene's ``max_tension``
@@ -65,10 +67,11 @@ from ..elastic.nlp3d_solver import select_pairs_3d
 from ..numerics.ipopt import ipopt_options, solve_checked
 from ..result import Result, SolverError, Status
 from ..scene import Scene
-from .discrete import Geometry, Symbols, energy, gather, row_forces, row_gaps
+from .discrete import Geometry, Symbols, contact_gaps, energy, gather, row_forces
 from .outputs import EQUILIBRIUM_TOL, checked_result, checks, outputs
 from .spec import clamp_angle_B
 from .start import NEED, frictionless, interior_pairs, planar_start, resample
+from .thinning import segment_diameters
 
 __all__ = ["solve", "SquareSystem", "active_rows"]
 
@@ -119,7 +122,7 @@ class SquareSystem:
         loads = (K, 1.0) if reverse else (1.0, K)
         axial = ca.vertcat(ca.dot(R[0:3], ca.DM(up0)) - loads[0],
                            ca.dot(R[3:6], ca.DM(up1)) - loads[1])
-        gap, tpar = row_gaps(gather(A, B, pairs)) if m else (ca.SX(0, 1), ca.SX(0, 1))
+        gap, tpar = contact_gaps(geo, sym, pairs) if m else (ca.SX(0, 1), ca.SX(0, 1))
         z = ca.vertcat(ca.vec(Ai), ca.vec(Bi), L, K, p, R)
         par = ca.vertcat(t0, mu)
         self.n_z = int(z.numel())
@@ -132,6 +135,7 @@ class SquareSystem:
         self.parts = ca.Function("saturated_parts", [z, par],
                                  [gap, tpar, nodal[keep][interior], energy(geo, sym),
                                   ca.vec(A), ca.vec(B)])
+        self.thinning = geo.thinning
         self._z, self._par, self._resid = z, par, resid
         self._solvers: dict[tuple, Any] = {}
 
@@ -178,6 +182,9 @@ class SquareSystem:
                "K": float(z[k + 1]), "p": p, "f": -slip * par[1] * p}
         rows = {"gap": gap, "t": tpar, "resid": resid, "energy": float(stored[0]),
                 "residual": np.asarray(self.residual(z, par), dtype=float).ravel()}
+        if self.thinning:  # the local diameters of the dense overlap check
+            rows["diameter_A"] = segment_diameters(sol["A"], sol["L"] * self.geo.frac_A)
+            rows["diameter_B"] = segment_diameters(sol["B"], self.geo.h_B)
         return sol, rows
 
 
@@ -221,10 +228,10 @@ def _candidate_gaps(geo: Geometry, sol: dict[str, Any], rows: Pairs3D) -> np.nda
     """The surface gaps of ``rows`` at the solution's nodes."""
     if not rows.a_nodes and not rows.b_nodes:
         return np.zeros(0)
-    nA, nB = geo.n
-    A, B = ca.SX.sym("A", 3, nA + 1), ca.SX.sym("B", 3, nB + 1)
-    gaps = ca.Function("gaps", [A, B], [row_gaps(gather(A, B, rows))[0]])
-    return np.asarray(gaps(sol["A"].T, sol["B"].T), dtype=float).ravel()
+    sym = Symbols.make(geo)
+    gaps = ca.Function("gaps", [sym.A, sym.B, sym.ell], [contact_gaps(geo, sym, rows)[0]])
+    return np.asarray(gaps(sol["A"].T, sol["B"].T, sol["L"] * geo.frac_A),
+                      dtype=float).ravel()
 
 
 def _others(geo: Geometry, sol: dict[str, Any], mt_pairs: Pairs3D, active: Pairs3D
@@ -265,7 +272,8 @@ def _first_method(scene: Scene) -> tuple[Geometry, dict[str, Any], Result]:
     geo = Geometry.build(p["w_A"], p["h"], p["guide_angle_A_deg"], p["l_B"], p["w_B"],
                          clamp_angle_B(p), p["bending_ratio"], len(res.arrays["s_A"]) - 1,
                          len(res.arrays["s_B"]) - 1, p["stiffness_ratio_B"], p["x_A"],
-                         "neo_hookean" in scene.effects)
+                         neo_hookean="neo_hookean" in scene.effects,
+                         thinning="thinning" in scene.effects)
     return geo, {"pairs": pairs, "p": np.asarray(res.arrays["row_force"], dtype=float),
                  "K": float(res.values["tension_ratio"])}, res
 

@@ -9,7 +9,13 @@ force: the rod's axial force there is the dead load beyond the pulley, ``t0`` at
 (x < 0) and ``T1`` at the high end. The material length of A between the guides is an
 unknown (A slides through them). Param ``reverse`` puts the dead load on the x > 0 strand
 (A slides the other way). Effect ``neo_hookean`` (with ``extensible``) gives both rods the
-neo-Hookean stretch law of :mod:`claspopt.elastic.constitutive`.
+neo-Hookean stretch law of :mod:`claspopt.elastic.constitutive`. Effect ``thinning`` (with
+``extensible``; both methods) gives both rods the incompressible section of the
+``elastic_clasp``: a row's contact distance is the mean of the two local diameters
+``D/sqrt(lambda)`` and each bending term is scaled by ``lambda^-2``
+(:mod:`claspopt.sliding_clasp.thinning`); not with ``surface_moment`` nor ``rigid_B``
+(SceneError). Effect ``shearable`` is refused (SceneError): a 3D Timoshenko rod with twist is
+not modelled.
 
 Methods: ``max_tension`` (:mod:`claspopt.sliding_clasp.max_tension`) and ``saturated``
 (:mod:`claspopt.sliding_clasp.saturated`: the square system with saturated friction on
@@ -59,13 +65,19 @@ def _check(scene: Scene) -> None:
                          f"{scene.method!r}: it "
                          "needs 'extensible' (the axial forces are the stretch's; the "
                          "inextensible limit is not implemented)")
+    if "shearable" in fx:
+        raise SceneError(f"effects: {list(fx)!r}: 'shearable' is not modelled by the "
+                         "sliding_clasp (allowed: friction, bending, extensible, neo_hookean, "
+                         "thinning, surface_moment): its rods are 3D Kirchhoff polylines, and "
+                         "a 3D Timoshenko rod with twist (shear strains against a material "
+                         "frame) is not implemented")
     if p["rigid_B"] != "none":
-        bad = [e for e in ("neo_hookean", "surface_moment") if e in fx]
+        bad = [e for e in ("neo_hookean", "thinning", "surface_moment") if e in fx]
         if bad or scene.method == "saturated":
             what = f"effect {bad[0]!r}" if bad else "method 'saturated'"
             raise SceneError(f"params: rigid_B = {p['rigid_B']!r} is not allowed with {what}: "
                              "the rigid ideal-clasp B is built for method 'max_tension' with "
-                             "the linear law and centreline friction only")
+                             "the linear law, no thinning and centreline friction only")
     if scene.method == "saturated" and "surface_moment" in fx:
         raise SceneError(f"effects: {list(fx)!r} is not allowed with method 'saturated': its "
                          "square system has no twist and no surface moment (use "
@@ -73,6 +85,13 @@ def _check(scene: Scene) -> None:
     if "neo_hookean" in fx and "extensible" not in fx:
         raise SceneError(f"effects: {list(fx)!r}: 'neo_hookean' selects the law of the "
                          "stretch and requires 'extensible'")
+    if "thinning" in fx and "extensible" not in fx:
+        raise SceneError(f"effects: {list(fx)!r}: 'thinning' makes the diameter and EI follow "
+                         "the stretch and requires 'extensible'")
+    if "thinning" in fx and "surface_moment" in fx:
+        raise SceneError(f"effects: {list(fx)!r}: 'thinning' with 'surface_moment' is not "
+                         "modelled (the surface moment's lever arm D/2 and B's torsional "
+                         "stiffness do not follow the stretch); use one of the two")
     if p["h"] <= 1.0:
         raise SceneError(f"params: h = {p['h']!r} is not allowed; expected h > 1 (the pulleys "
                          "above rod B's clamps by more than one diameter)")
@@ -120,7 +139,8 @@ SLIDING_CLASP = ModelSpec(
               "straight strands from the contact ends to the guides / D", low=0.0,
               low_open=True, high=1e3),
     ),
-    effects=("friction", "bending", "extensible", "neo_hookean", "surface_moment"),
+    effects=("friction", "bending", "extensible", "neo_hookean", "thinning", "shearable",
+             "surface_moment"),
     required_effects=("bending",),
     methods={"max_tension": "claspopt.sliding_clasp.max_tension:solve",
              "saturated": "claspopt.sliding_clasp.saturated:solve"},
