@@ -14,8 +14,8 @@ neo-Hookean stretch law of :mod:`claspopt.elastic.constitutive`. Effect ``thinni
 ``elastic_clasp``: a row's contact distance is the mean of the two local diameters
 ``D/sqrt(lambda)`` and each bending term is scaled by ``lambda^-2``
 (:mod:`claspopt.sliding_clasp.thinning`); not with ``surface_moment`` nor ``rigid_B``
-(SceneError). Effect ``shearable`` is refused (SceneError): a 3D Timoshenko rod with twist is
-not modelled.
+(SceneError). Effects ``shearable`` (a 3D Timoshenko rod with twist is not modelled) and
+``compliant_contact`` (not implemented: the contact is the hard gap) are refused (SceneError).
 
 Methods: ``max_tension`` (:mod:`claspopt.sliding_clasp.max_tension`) and ``saturated``
 (:mod:`claspopt.sliding_clasp.saturated`: the square system with saturated friction on
@@ -71,6 +71,13 @@ def _check(scene: Scene) -> None:
                          "thinning, surface_moment): its rods are 3D Kirchhoff polylines, and "
                          "a 3D Timoshenko rod with twist (shear strains against a material "
                          "frame) is not implemented")
+    if "compliant_contact" in fx:
+        raise SceneError(f"effects: {list(fx)!r}: 'compliant_contact' is not implemented for "
+                         "the sliding_clasp (allowed: friction, bending, extensible, "
+                         "neo_hookean, thinning, surface_moment): its contact is the hard "
+                         "node-to-segment gap >= 0, and the elastic_clasp's pair energy needs a "
+                         "node-pair quadrature finer than the flattened patch (~(2 delta)^(1/2) "
+                         "D) with a normal force per pair for the friction cone")
     if p["rigid_B"] != "none":
         bad = [e for e in ("neo_hookean", "thinning", "surface_moment") if e in fx]
         if bad or scene.method == "saturated":
@@ -140,7 +147,7 @@ SLIDING_CLASP = ModelSpec(
               low_open=True, high=1e3),
     ),
     effects=("friction", "bending", "extensible", "neo_hookean", "thinning", "shearable",
-             "surface_moment"),
+             "compliant_contact", "surface_moment"),
     required_effects=("bending",),
     methods={"max_tension": "claspopt.sliding_clasp.max_tension:solve",
              "saturated": "claspopt.sliding_clasp.saturated:solve"},

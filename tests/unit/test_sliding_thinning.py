@@ -55,6 +55,7 @@ def test_thinning_requires_extensible_and_reaches_the_geometry():
     (["thinning"], {"rigid_B": "ideal_clasp", "theta_A_deg": 90.0, "theta_B_deg": 90.0},
      "rigid_B = 'ideal_clasp' is not allowed with effect 'thinning'"),
     (["shearable"], {}, "'shearable' is not modelled.*3D Timoshenko"),
+    (["compliant_contact"], {}, "'compliant_contact' is not implemented"),
 ])
 def test_what_is_not_modelled_is_refused_naming_both_keys(extra, params, words):
     with pytest.raises(SceneError, match=words):
