@@ -194,3 +194,58 @@ def test_rows_are_the_direct_expressions(problem):
 def test_assembled_derivatives_are_casadis(problem):
     _, nlp, x, rng = problem
     assert_derivatives_are_casadis(nlp, x, rng, PAR)
+
+
+def _np_gaps(A, B, ell, h_B, pairs):
+    """Thinned surface gaps of node-to-segment rows in NumPy (nodes x 3 arrays)."""
+    def lam(P, h, k):
+        return np.linalg.norm(P[k + 1] - P[k]) / h[k]
+
+    out = []
+    for P, hp, Q, hq, rows in ((A, ell, B, h_B, pairs.a_nodes), (B, h_B, A, ell,
+                                                                  pairs.b_nodes)):
+        for i, j in rows:
+            e = Q[j + 1] - Q[j]
+            t = np.clip(np.dot(P[i] - Q[j], e) / np.dot(e, e), 0.0, 1.0)
+            dc = (((lam(P, hp, i - 1) + lam(P, hp, i)) / 2) ** -0.5 + lam(Q, hq, j) ** -0.5) / 2
+            out.append(np.linalg.norm(P[i] - Q[j] - t * e) - dc)
+    return np.array(out)
+
+
+def test_saturated_square_system_carries_the_thinned_rows():
+    """Method saturated's square system with thinning: its gap equations are the thinned
+    gaps (NumPy above), and a row's force in its nodal rows (residual with p minus without,
+    mu = 0) is p times the gap's gradient by central differences of that NumPy gap."""
+    from claspopt.sliding_clasp.saturated import SquareSystem
+
+    geo = Geometry.build(2.0, 4.0, 90.0, 7.5, 7.5, 90.0, 1 / 16, 10, 9, thinning=True)
+    nA, nB = geo.n
+    rng = np.random.default_rng(8)
+    a = np.linspace(0.0, 1.0, nA + 1)[:, None]
+    A = (1 - a) * geo.ends_A[0] + a * geo.ends_A[1] + np.c_[0 * a, 0 * a, -3 * a * (1 - a)]
+    b = np.linspace(0.0, 1.0, nB + 1)[:, None]
+    B = (1 - b) * geo.ends_B[0] + b * geo.ends_B[1] + np.c_[0 * b, 0 * b, 2 * b * (1 - b)]
+    A[1:-1] += 0.05 * rng.standard_normal((nA - 1, 3))
+    B[1:-1] += 0.05 * rng.standard_normal((nB - 1, 3))
+    st = {"A": A, "B": B, "L": 9.0}
+    pairs = Pairs3D(((5, 4),), ((4, 5),))
+    system = SquareSystem(geo, pairs, reverse=False)
+    p = np.array([0.7, 0.4])
+    ell = st["L"] * geo.frac_A
+    res_p = np.asarray(system.residual(system.pack(st, 1.2, p), [T0, 0.0])).ravel()
+    res_0 = np.asarray(system.residual(system.pack(st, 1.2, 0 * p), [T0, 0.0])).ravel()
+    gaps = _np_gaps(A, B, ell, geo.h_B, pairs)
+    assert res_p[-2:] == pytest.approx(gaps, abs=1e-13)
+    x0 = np.concatenate([A.ravel(), B.ravel()])
+    k = 3 * (nA + 1)
+
+    def pg(x):
+        return float(p @ _np_gaps(x[:k].reshape(-1, 3), x[k:].reshape(-1, 3), ell, geo.h_B,
+                                  pairs))
+
+    h = 1e-6
+    fd = np.array([(pg(x0 + h * u) - pg(x0 - h * u)) / (2 * h) for u in np.eye(x0.size)])
+    keep = np.r_[0:k, k + 3:x0.size - 3]  # A's nodes, B's interior nodes
+    diff = (res_p - res_0)[:keep.size]
+    assert np.max(np.abs(-diff - fd[keep])) < 1e-7
+    assert np.max(np.abs(fd[keep])) > 0.1
