@@ -22,7 +22,11 @@ the contact (at A's node: the chord of its two neighbours; on A's segment: the s
 acting on A and, opposite, on B (split ``1 - t``, ``t`` over a segment's nodes). Without effect
 ``surface_moment`` twist is left out (both rods isotropic, the friction acts on the
 centrelines); with it, rod B has one material angle per edge, a twist energy and the friction's
-moment about the centrelines (:mod:`claspopt.sliding_clasp.twist`).
+moment about the centrelines (:mod:`claspopt.sliding_clasp.twist`). With effect ``thinning``
+(:mod:`claspopt.sliding_clasp.thinning`, the ``elastic_clasp``'s law) every bending term of
+both rods is scaled by ``EI(lambda)/EI = lambda^-2`` at the vertex's mean stretch (an end term
+at its segment's), a row's gap is ``|p - q(t)| - dc`` with ``dc`` the mean of the two local
+diameters ``D/sqrt(lambda)``, and its normal force ``p grad gap`` includes ``-p grad dc``.
 """
 
 from __future__ import annotations

@@ -22,6 +22,12 @@ Term kinds (``a`` the local argument vector; positions first, 3 per node):
 on its segment's nodes (:func:`claspopt.sliding_clasp.discrete.row_forces`),
 ``a = (Z (9), p, f, T0, T1)`` with A's tangent ``tau = unit(T1 - T0)``.
 
+With effect ``thinning`` the bending kinds carry ``EI/lambda^2`` (their stretches are in
+``a``), the ``contact`` kind takes nine more arguments (the node's neighbours, the reference
+lengths of its two segments and of the other rod's segment: ``a = (..., N0, N2, l0, l1, lq)``,
+26) and adds ``-p grad dc`` on five nodes (15 outputs), and the gap rows are
+``|p - q| - dc`` (:mod:`claspopt.sliding_clasp.thinning`).
+
 ``c`` is 1 for A and ``stiffness_ratio_B`` for B; B's reference lengths are decision
 variables fixed by their bounds so that both rods share the functions. Energy partials are
 divided by ``t0`` (NLP parameter 0): the rows are the nodal force residuals over ``t0``, as in
