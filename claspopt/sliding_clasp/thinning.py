@@ -22,6 +22,12 @@ multiplier; a rod that thins under the pressure does work against it). The refer
 enter ``dc`` but carry no equilibrium row (A's material length is fixed by the guides' axial
 forces). Rows are interior nodes only, so ``N0`` and ``N2`` exist.
 
+The coupling is first order: ``dD/dlambda = -D/2`` at ``lambda = 1``, so in a contact zone the
+constraint force adds about ``p D/4`` (``p`` the line pressure) to the axial force whatever
+the strain (the lateral pressure on an incompressible section), and K changes at small loads
+too (configuration 1, mesh 0.2: +5.7 % at t0 = 0.01, +7.9 % at 0.05). Without friction it does
+no net work on a sliding rod: mu = 0 still gives K = 1 (measured 1 - 3.8e-12 at t0 = 0.05).
+
 Local argument layout (one row, 18 entries): ``(N1, Q0, Q1)`` (the 9 of
 :func:`claspopt.sliding_clasp.discrete.gather`), then :func:`stretch_args`'s 9:
 ``(N0, N2, l0, l1, lq)``.
