@@ -130,11 +130,12 @@ def _solve_from(rods: Rods3D, start: dict, scene: Scene, o: dict) -> tuple[dict,
     # the same minimum with the rows on the other rod's C^1 curve, from the polyline minimum
     # (the cold start stays on the polyline rows, as in the planar method)
     state, curve = solve_3d(rods, state["sol"], f_z, p["h"], TRUST[0], o["tol"],
-                            o["max_iter"], cache, curve=True)
+                            o["max_iter"], cache, curve=True, warm=state)
     stats["polyline_iterations"] = stats["iterations"]
     stats["iterations"] += curve["iterations"]
     stats["rounds"] += curve["rounds"]
     stats["solve_time_s"] += curve["solve_time_s"]
+    stats["warm_failed"] += curve["warm_failed"]
     stats.update({k: curve[k] for k in ("return_status", "n_variables", "n_constraints")})
     return state, stats
 

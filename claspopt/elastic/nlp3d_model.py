@@ -59,7 +59,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ..numerics.ipopt import ipopt_options
+from ..numerics.ipopt import ipopt_options, warm_start_options
 from ..numerics.rowwise import RowFamily, derivative_functions
 from ..numerics.rowwise import rows as rowwise_rows
 from .constitutive import linear_energy
@@ -159,6 +159,8 @@ def point_segment_3d(p: Any, q0: Any, q1: Any, lib: Any = ca) -> tuple[Any, Any]
 #: method's curve rows, :mod:`claspopt.elastic.nlp_curve`)
 NEWTON_3D = 3
 FLOOR_3D = 0.01
+#: barrier parameter of a warm start (a re-solve from a nearby minimum)
+WARM_MU = 1e-6
 
 
 def _unit_cols(v: Any, lib: Any) -> Any:
@@ -250,28 +252,30 @@ class Problem3D:
             g.append(ca.vec(Z - self._gather(A, B)))
         self.i_contact = int(sum(gi.numel() for gi in g))
         self.families: list[RowFamily] = []
-        if self.n_rows and self.curve:
-            self.families = [self._curve_family(int(x.numel()) - Z.numel())]
+        if self.n_rows:
+            self.families = [self._row_family(int(x.numel()) - Z.numel())]
             g += rowwise_rows(x, f_z, self.families)
-        elif self.n_rows:
-            d2, _ = point_segment_3d(Z[0:3, :], Z[3:6, :], Z[6:9, :])
-            g.append(ca.sqrt(d2).T - 1.0)
         self.n_x = int(x.numel())
         self.i_h = 3 * (nA + nB + 2)
         self.nlp = {"x": x, "p": f_z, "f": energy - 2 * f_z * h, "g": ca.vertcat(*g)}
         self.n_g = int(self.nlp["g"].numel())
         self._energy = ca.Function("energy", [x], [energy])
-        self._solver: Any = None
+        self._solvers: dict[bool, Any] = {}
+        self._derivatives: dict | None = None
 
-    def _curve_family(self, i_z: int) -> RowFamily:
-        """The curve rows as one row family (:mod:`claspopt.numerics.rowwise`): row ``k`` is
-        ``|C(t) - p| - 1`` of its own 15 copied coordinates; its gradient and Hessian are
-        derived once (CasADi's automatic Hessian of the unrolled Newton steps took 23 s for
-        400 rows, 10 times the polyline rows')."""
-        a, p = ca.SX.sym("a", 15), ca.SX.sym("p")
-        d2, _ = point_curve_3d(*(a[k:k + 3] for k in range(0, 15, 3)))
-        fun = ca.Function("curve_row_3d", [a, p], [ca.sqrt(d2) - 1.0])
-        idx = i_z + 15 * np.arange(self.n_rows)[:, None] + np.arange(15)[None, :]
+    def _row_family(self, i_z: int) -> RowFamily:
+        """The contact rows as one row family (:mod:`claspopt.numerics.rowwise`): row ``k`` is
+        ``d - 1`` of its own copied coordinates (9 on the polyline, 15 on the curve); its
+        gradient and Hessian are derived once (CasADi's automatic Hessian of the unrolled
+        Newton steps took 23 s for 400 curve rows, 10 times the polyline rows'; for 4700
+        polyline rows at mesh 0.05 the SX Hessian took 13 s CPU per build)."""
+        k = self.row_size
+        a, p = ca.SX.sym("a", k), ca.SX.sym("p")
+        pts = [a[i:i + 3] for i in range(0, k, 3)]
+        d2, _ = point_curve_3d(*pts) if self.curve else point_segment_3d(*pts)
+        fun = ca.Function("curve_row_3d" if self.curve else "segment_row_3d", [a, p],
+                          [ca.sqrt(d2) - 1.0])
+        idx = i_z + k * np.arange(self.n_rows)[:, None] + np.arange(k)[None, :]
         return RowFamily(fun, idx, self.i_contact + np.arange(self.n_rows))
 
     def _gather(self, A: Any, B: Any) -> Any:
@@ -291,15 +295,46 @@ class Problem3D:
                 cols.append(ca.vertcat(P[:, i], Q[:, j], Q[:, [k + 1 for k in j]]))
         return ca.horzcat(*cols)
 
-    def solver(self) -> Any:
-        """The IPOPT ``nlpsol`` (built on first use)."""
-        if self._solver is None:
+    def solver(self, warm: bool = False) -> Any:
+        """The IPOPT ``nlpsol`` (built on first use); ``warm``: the one started from a
+        primal-dual point (:func:`claspopt.numerics.ipopt.warm_start_options`)."""
+        if warm not in self._solvers:
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter)
+            if warm:
+                opts.update(warm_start_options(WARM_MU))
+            nlp = self.nlp
             if self.families:
-                opts.update(derivative_functions(self.nlp["x"], self.nlp["p"], self.nlp["f"],
-                                                 self.nlp["g"], self.families))
-            self._solver = ca.nlpsol("elastic_clasp_3d", "ipopt", self.nlp, opts)
-        return self._solver
+                if self._derivatives is None:
+                    self._derivatives = derivative_functions(nlp["x"], nlp["p"], nlp["f"],
+                                                             nlp["g"], self.families)
+                opts.update(self._derivatives)
+                nlp = self._oracle()
+            self._solvers[warm] = ca.nlpsol("elastic_clasp_3d", "ipopt", nlp, opts)
+        return self._solvers[warm]
+
+    def row_gradients(self, x: np.ndarray) -> np.ndarray:
+        """The gradient of every contact row in its copied coordinates (rows x row_size)."""
+        if not self.families:
+            return np.zeros((0, self.row_size))
+        fam = self.families[0]
+        a, p = ca.SX.sym("a", self.row_size), ca.SX.sym("p")
+        grad = ca.Function("row_grad_3d", [a, p], [ca.gradient(fam.fun(a, p), a)])
+        args = np.asarray(x, dtype=float)[fam.idx].T
+        return np.asarray(grad.map(fam.n)(args, 0.0)).T
+
+    def _oracle(self) -> dict:
+        """The same NLP as an MX graph: the energy and the rows before the contact rows as
+        one SX function, the contact rows as the ``map`` of their row function. ``nlpsol``
+        then never sees the rows' inlined SX graph (1.2 M nodes for 2,250 curve rows), whose
+        set-up took 8-23 s CPU per build while the derivatives it would give are passed in
+        (``jac_g``, ``hess_lag``); the iterates are the SX oracle's to 1e-14."""
+        x, p = self.nlp["x"], self.nlp["p"]
+        head = ca.Function("nlp3d_head", [x, p], [self.nlp["f"],
+                                                  self.nlp["g"][:self.i_contact]])
+        X, P = ca.MX.sym("x", x.sparsity()), ca.MX.sym("p", p.sparsity())
+        f, g0 = head(X, P)
+        return {"x": X, "p": P, "f": f, "g": ca.vertcat(g0, *rowwise_rows(X, P,
+                                                                          self.families))}
 
     def bounds(self, x0: np.ndarray, trust: float, fixed_h: float | None
                ) -> tuple[np.ndarray, ...]:

@@ -6,7 +6,9 @@ rod in a band of ``band`` segments either side of each local minimum (along the 
 of the node-to-segment distance whose gap is below ``cutoff``. They are read off a state
 with NumPy over the whole rods; a problem is built with wide bands, and after a solve the
 narrow bands the solution needs are read again: if one is missing, or a node sits on the
-trust box, the problem is re-built (union of the rows) and re-solved from the solution.
+trust box, the problem is re-built (union of the rows) and re-solved from the solution,
+warm: from its primal-dual point with a small barrier parameter (a cold IPOPT start from a
+nearly converged point took 30-60 iterations at mesh 0.05), cold if the warm solve fails.
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ from .nlp3d_model import (
     point_segment_3d,
 )
 
-__all__ = ["distance_table_3d", "select_pairs_3d", "solve_3d", "BUILD", "NEED"]
+__all__ = ["distance_table_3d", "select_pairs_3d", "solve_3d", "warm_multipliers",
+           "BUILD", "NEED"]
 
 BUILD = {"cutoff": 0.6, "band": 10}
 NEED = {"cutoff": 0.3, "band": 4}
@@ -67,18 +70,59 @@ def _on_box(x: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, trust: float) -> bo
     return bool(np.any(free & ((x - lbx < tight) | (ubx - x < tight))))
 
 
+def _row_keys(pairs: Pairs3D) -> list[tuple[int, int, int]]:
+    return [(0, i, j) for i, j in pairs.a_nodes] + [(1, i, j) for i, j in pairs.b_nodes]
+
+
+def warm_multipliers(prob: Problem3D, x0: np.ndarray, prev: dict[str, Any]) -> np.ndarray:
+    """``lam_g`` of ``prob`` at ``x0`` from a previous state's multipliers: the rows before
+    the copies as they were (the same rows in every pair set), each contact row's by its
+    pair (0 for a new row), the copies' from stationarity in the copied coordinates (no
+    other term depends on them: ``lam_copy = -lam_row grad_Z row``)."""
+    old: Problem3D = prev["problem"]
+    lam_old = np.asarray(prev["lam_g"], dtype=float)
+    head = prob.i_contact - prob.row_size * prob.n_rows
+    lam = np.zeros(prob.n_g)
+    lam[:head] = lam_old[:old.i_contact - old.row_size * old.n_rows]
+    by_key = dict(zip(_row_keys(old.pairs), lam_old[old.i_contact:], strict=True))
+    rows = np.array([by_key.get(k, 0.0) for k in _row_keys(prob.pairs)])
+    lam[prob.i_contact:] = rows
+    lam[head:prob.i_contact] = (-rows[:, None] * prob.row_gradients(x0)).ravel()
+    return lam
+
+
+def _solve_round(prob: Problem3D, args: dict, what: str, prev: dict | None
+                 ) -> tuple[dict, dict, bool]:
+    """One IPOPT solve: warm (primal-dual, small barrier) from ``prev``'s multipliers if
+    given, cold if that fails or there is none. Returns the solution, its stats and whether
+    a warm solve failed."""
+    if prev is not None:
+        warm = {**args, "lam_g0": warm_multipliers(prob, args["x0"], prev),
+                "lam_x0": np.zeros_like(args["x0"])}
+        try:
+            sol, st = solve_checked(prob.solver(warm=True), warm, what)
+            return sol, st, False
+        except SolverError:
+            pass
+    sol, st = solve_checked(prob.solver(), args, what)
+    return sol, st, prev is not None
+
+
 def solve_3d(rods: Rods3D, start: dict[str, Any], f_z: float, fixed_h: float | None,
              trust: float, tol: float = 1e-9, max_iter: int = 3000,
-             cache: dict | None = None, curve: bool = False
-             ) -> tuple[dict[str, Any], dict[str, Any]]:
+             cache: dict | None = None, curve: bool = False,
+             warm: dict[str, Any] | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
     """Minimise from ``start`` (``A``, ``B``, ``h``) at the load ``f_z`` (or with ``h``
     fixed); returns the state (``sol``, ``x``, ``lam_g``, ``lam_x``, ``g``, ``problem``)
-    and stats (iterations, rounds, IPOPT's return status, solve time). Raises
-    :class:`SolverError` if IPOPT fails or the rows or the box do not settle."""
+    and stats (iterations, rounds, IPOPT's return status, solve time). ``warm``: a solved
+    state near ``start`` (the polyline minimum for the curve rows) whose multipliers start
+    the first solve; the later rounds start from the previous round's (a warm solve that
+    fails is repeated cold). Raises :class:`SolverError` if IPOPT fails or the rows or the
+    box do not settle."""
     cache = {} if cache is None else cache
     pairs = select_pairs_3d(start, **BUILD)
     nodes = {"A": start["A"], "B": start["B"], "h": start["h"]}
-    iters, t, rounds = 0, 0.0, 0
+    iters, t, rounds, failed = 0, 0.0, 0, 0
     what = (f"elastic_clasp/nlp_3d at f_z = {f_z:g}" if fixed_h is None
             else f"elastic_clasp/nlp_3d at h = {fixed_h:g}")
     for rounds in range(1, _MAX_ROUNDS + 1):
@@ -88,20 +132,21 @@ def solve_3d(rods: Rods3D, start: dict[str, Any], f_z: float, fixed_h: float | N
         x_start = prob.pack(nodes)
         lbx, ubx, lbg, ubg = prob.bounds(x_start, trust, fixed_h)
         x0 = np.clip(x_start, lbx, ubx)
-        sol, st = solve_checked(prob.solver(), {"x0": x0, "p": f_z, "lbx": lbx, "ubx": ubx,
-                                                "lbg": lbg, "ubg": ubg}, what)
+        sol, st, cold = _solve_round(prob, {"x0": x0, "p": f_z, "lbx": lbx, "ubx": ubx,
+                                            "lbg": lbg, "ubg": ubg}, what, warm)
         iters += st["iterations"]
         t += st["solve_time_s"]
+        failed += cold
         state = {"x": sol["x"], "lam_g": sol["lam_g"], "lam_x": sol["lam_x"], "g": sol["g"],
                  "sol": prob.unpack(sol["x"]), "problem": prob}
         need = select_pairs_3d(state["sol"], **NEED)
         boxed = _on_box(sol["x"], lbx, ubx, trust)
         if pairs.covers(need) and not boxed:
             return state, {"iterations": iters, "rounds": rounds, "solve_time_s": t,
-                           "return_status": st["return_status"],
+                           "return_status": st["return_status"], "warm_failed": failed,
                            "n_variables": prob.n_x, "n_constraints": prob.n_g}
         pairs = pairs.union(select_pairs_3d(state["sol"], **BUILD))
-        nodes = state["sol"]
+        nodes, warm = state["sol"], state
     raise SolverError(f"{what}: the contact rows or the trust box did not settle in "
                       f"{_MAX_ROUNDS} rounds", Status.ACTIVE_SET_NOT_CONVERGED)
 
