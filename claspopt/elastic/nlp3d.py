@@ -13,10 +13,13 @@ Effects: ``bending`` and ``extensible`` only.
 Procedure: the planar symmetric solution of method ``nlp`` (same mesh, ``check_mesh`` off)
 is mirrored to whole rods on the same nodes and perturbed asymmetrically and out of plane by
 ``perturbation`` D (:mod:`claspopt.elastic.nlp3d_start`); the 3D problem is solved from there
-at the scene's load, inside a trust box of half-width ``0.5 + 2 perturbation`` D re-centred
-while the solution presses on it; if IPOPT fails, again from the start with a 0.1 D box.
-These cold solves use node-to-segment rows on the polylines; from their minimum the problem
-is solved again with every row on the other rod's C^1 curve (the minimum reported: on the
+at the scene's load, inside a trust box of half-width ``0.5 + 2 perturbation`` D, capped so
+that the rods cannot pass through each other within one solve (:func:`cold_trust`: the
+start's overlap; :func:`claspopt.elastic.nlp3d_solver.window_trust`: the rows' windows,
+0.2 D at mesh 0.05), re-centred while the solution presses on it (warm re-solves); if IPOPT
+fails, again from the start with a 0.1 D box.
+These solves use node-to-segment rows on the polylines; from their minimum the problem
+is solved again (warm) with every row on the other rod's C^1 curve (the minimum reported: on the
 polyline the contact can stick at a vertex, :mod:`claspopt.elastic.nlp3d_model`). The
 reference (the unperturbed start) goes through the same two stages.
 
@@ -66,13 +69,27 @@ from .nlp3d_start import (
 )
 from .spec import clamp_angles
 
-__all__ = ["solve", "SUPPORTED", "SYMMETRY_TOL", "PLANAR_TOL", "planar_solution"]
+__all__ = ["solve", "SUPPORTED", "SYMMETRY_TOL", "PLANAR_TOL", "planar_solution", "cold_trust"]
 
 SUPPORTED = ("bending", "extensible")
 SYMMETRY_TOL = 1e-5
 PLANAR_TOL = 1e-4
 #: half-widths (D) of the trust box: the first try (plus twice the perturbation), the fallback
 TRUST = (0.5, 0.1)
+#: the share of the relative motion a pass-through needs that one solve's box may allow
+PASS_SAFETY = 0.8
+
+
+def cold_trust(perturbation: float, min_gap_start: float) -> float:
+    """Half-width (D) of the first solve's box: ``TRUST[0] + 2 perturbation``, capped so that
+    the relative motion of two rods' points (at most twice the half-width) stays below
+    ``PASS_SAFETY`` times the ``2 + min_gap`` D a node needs to pass through the other tube
+    from the start (the rows are unsigned distances and IPOPT's iterates may be infeasible:
+    at mesh 0.05 the uncapped 0.9 D box let rod A pass through rod B from the start's
+    0.2 D overlap, after which h rose by the box width every round). Later solves start
+    feasible (a pass needs 2 D): the same cap holds for them."""
+    return min(TRUST[0] + 2 * perturbation,
+               PASS_SAFETY * (2.0 + min(float(min_gap_start), 0.0)) / 2.0)
 
 
 def _check_effects(scene: Scene) -> None:
@@ -120,8 +137,9 @@ def _solve_from(rods: Rods3D, start: dict, scene: Scene, o: dict) -> tuple[dict,
     f_z = 0.0 if p["f_z"] is None else float(p["f_z"])
     cache: dict = {}
     try:
-        state, stats = solve_3d(rods, start, f_z, p["h"], TRUST[0] + 2 * o["perturbation"],
-                                o["tol"], o["max_iter"], cache)
+        state, stats = solve_3d(rods, start, f_z, p["h"],
+                                cold_trust(o["perturbation"], start["min_gap"]), o["tol"],
+                                o["max_iter"], cache)
         stats["fallback"] = False
     except SolverError:
         state, stats = solve_3d(rods, start, f_z, p["h"], TRUST[1], o["tol"], o["max_iter"],
@@ -161,6 +179,10 @@ def _values(state: dict, planar_res: Result, planar: dict, start: dict, o: dict
                 "contact_halflength_B"):
         values[f"{key}_planar"] = pv[key]
         values[f"{key}_difference"] = values[key] - pv[key]
+    if values["tip_gap"] < -1.0:
+        bad.append((Status.INVARIANT_VIOLATED,
+                    f"rod A's apex is {-1.0 - values['tip_gap']:.3g} D above rod B's: the rods "
+                    "passed through each other (the clasp is no longer interlocked)"))
     sym = max(values[f"{k}_{r}"] for k in ("out_of_plane", "asymmetry") for r in "AB")
     if sym > SYMMETRY_TOL:
         bad.append((Status.INVARIANT_VIOLATED,

@@ -29,11 +29,25 @@ from .nlp3d_model import (
 )
 
 __all__ = ["distance_table_3d", "select_pairs_3d", "solve_3d", "warm_multipliers",
-           "BUILD", "NEED"]
+           "window_trust", "BUILD", "NEED"]
 
 BUILD = {"cutoff": 0.6, "band": 10}
 NEED = {"cutoff": 0.3, "band": 4}
 _MAX_ROUNDS = 8
+#: the share of a window's reach that one solve's box may use
+WINDOW_SAFETY = 0.8
+
+
+def window_trust(rods: Rods3D) -> float:
+    """The largest box half-width (D) whose motion the rows' windows cover: points of the
+    two rods move relative to each other by at most twice the half-width, and a node's
+    window reaches ``BUILD["band"]`` segments (of the finest, ``h_min``) either side of its
+    nearest segment; ``WINDOW_SAFETY`` of that. A node that leaves its window can pass
+    through the other rod where it has no rows (the distance rows are unsigned and IPOPT's
+    iterates infeasible): configuration 2 at mesh 0.05, a 0.5 D window and a 0.72 D box,
+    rod A's apex went up through rod B and h then rose by the box width every round."""
+    h_min = float(min(np.min(rods.h_A), np.min(rods.h_B)))
+    return WINDOW_SAFETY * BUILD["band"] * h_min / 2.0
 
 
 def distance_table_3d(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
@@ -114,12 +128,14 @@ def solve_3d(rods: Rods3D, start: dict[str, Any], f_z: float, fixed_h: float | N
              warm: dict[str, Any] | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
     """Minimise from ``start`` (``A``, ``B``, ``h``) at the load ``f_z`` (or with ``h``
     fixed); returns the state (``sol``, ``x``, ``lam_g``, ``lam_x``, ``g``, ``problem``)
-    and stats (iterations, rounds, IPOPT's return status, solve time). ``warm``: a solved
+    and stats (iterations, rounds, IPOPT's return status, solve time, the box half-width
+    ``trust``: the given one capped by :func:`window_trust`). ``warm``: a solved
     state near ``start`` (the polyline minimum for the curve rows) whose multipliers start
     the first solve; the later rounds start from the previous round's (a warm solve that
     fails is repeated cold). Raises :class:`SolverError` if IPOPT fails or the rows or the
     box do not settle."""
     cache = {} if cache is None else cache
+    trust = min(trust, window_trust(rods))
     pairs = select_pairs_3d(start, **BUILD)
     nodes = {"A": start["A"], "B": start["B"], "h": start["h"]}
     iters, t, rounds, failed = 0, 0.0, 0, 0
@@ -144,6 +160,7 @@ def solve_3d(rods: Rods3D, start: dict[str, Any], f_z: float, fixed_h: float | N
         if pairs.covers(need) and not boxed:
             return state, {"iterations": iters, "rounds": rounds, "solve_time_s": t,
                            "return_status": st["return_status"], "warm_failed": failed,
+                           "trust": trust,
                            "n_variables": prob.n_x, "n_constraints": prob.n_g}
         pairs = pairs.union(select_pairs_3d(state["sol"], **BUILD))
         nodes, warm = state["sol"], state

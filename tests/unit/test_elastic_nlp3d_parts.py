@@ -210,3 +210,34 @@ def _hermite_points(Qe, j, t):
     t2, t3 = t * t, t ** 3
     return (np.outer(q0, 2 * t3 - 3 * t2 + 1) + np.outer(m0, t3 - 2 * t2 + t)
             + np.outer(q1, -2 * t3 + 3 * t2) + np.outer(m1, t3 - t2))
+
+
+@pytest.mark.parametrize("delta,gap", [(0.0, 0.0), (0.1, -0.05), (0.2, -0.2), (0.5, -0.4)])
+def test_first_box_cannot_let_the_rods_pass_through_each_other(delta, gap):
+    """Two points of different rods move relative to each other by at most twice the box
+    half-width; passing through the other tube from a start overlap of -gap D needs 2 + gap
+    D. The box stays below that (by PASS_SAFETY), and is the plain 0.5 + 2 delta D where
+    that is already safe."""
+    from claspopt.elastic.nlp3d import PASS_SAFETY, TRUST, cold_trust
+    t = cold_trust(delta, gap)
+    assert 2 * t <= PASS_SAFETY * (2.0 + gap) + 1e-15
+    assert t == pytest.approx(min(TRUST[0] + 2 * delta, PASS_SAFETY * (2.0 + gap) / 2))
+    assert t > 0.0
+    if delta <= 0.1:
+        assert t == TRUST[0] + 2 * delta
+
+
+def test_box_stays_inside_the_rows_windows():
+    """A node's rows reach BUILD['band'] segments either side of its nearest one; within one
+    solve two rods' points move relative to each other by at most twice the box half-width:
+    the box must stay inside that reach on the finest segments (mesh 0.05: 0.2 D)."""
+    from claspopt.elastic.nlp3d_model import Rods3D
+    from claspopt.elastic.nlp3d_solver import BUILD, WINDOW_SAFETY, window_trust
+    end = (np.zeros(3), np.ones(3))
+    for h_min in (0.2, 0.05, 0.0125):
+        h = np.concatenate([np.full(5, 4 * h_min), np.full(20, h_min), np.full(5, 3 * h_min)])
+        rods = Rods3D(h_A=h, h_B=2 * h, ends_A=end, ends_B=end, tangents_A=end,
+                      tangents_B=end, bending=BBAR, ratio_B=1.0, extensible=True)
+        t = window_trust(rods)
+        assert 2 * t == pytest.approx(WINDOW_SAFETY * BUILD["band"] * h_min, rel=1e-12)
+        assert 2 * t < BUILD["band"] * h_min
