@@ -80,3 +80,22 @@ def test_kirchhoff_rods_return_too():
                v["asymmetry_B"]) <= SYMMETRY_TOL
     assert v["planar_distance"] <= PLANAR_TOL
 
+
+
+def test_configuration_2_returns_on_the_curve_rows():
+    """Configuration 2 (l_A = l_B = 20, w_A = w_B = 2), extensible, f_z = 0.05, mesh 0.05:
+    the case that did not return before the curve rows (IPOPT stopped 0.01 D away) and
+    whose first run after them was stopped at 35 CPU minutes (the 0.9 D box let rod A pass
+    through rod B, nlp3d.cold_trust, nlp3d_solver.window_trust). Measured: success from
+    0.305 D away, planar_distance 3.6e-6 D, asymmetry 7.1e-6 D, out of plane 3.6e-6 D (the
+    flattest return measured: the tolerances are met with a margin of 1.4 on the
+    asymmetry), 88 polyline + 21 curve iterations, 153 s CPU (440 s wall at a load of 8-9
+    on 2 cores)."""
+    r = solve3d("2", ["bending", "extensible"], mesh=0.05)
+    v = r.values
+    assert r.success, r.message
+    assert v["planar_distance_start"] >= DELTA
+    assert max(v["out_of_plane_A"], v["out_of_plane_B"], v["asymmetry_A"],
+               v["asymmetry_B"]) <= SYMMETRY_TOL
+    assert v["planar_distance"] <= PLANAR_TOL
+    assert v["tip_gap"] > -1.0
