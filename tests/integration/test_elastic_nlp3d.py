@@ -6,7 +6,8 @@ Tolerances (claspopt/elastic/nlp3d.py): the discrete 3D problem is exactly mirro
 so out-of-plane and asymmetry go to the solver's precision (<= 1e-5 D, measured ~1e-8 D);
 the node distance to this problem's own planar symmetric minimum (the solve from the
 unperturbed mirrored start, through the same polyline and curve stages) also goes to the
-solver's precision (<= 1e-4 D, measured 1.7e-8 D on configuration 3 at mesh 0.2).
+solver's precision (<= 1e-4 D, measured 1.7e-8 D on configuration 3 at mesh 0.2, 3.6e-6 D
+on configuration 2 at mesh 0.05, whose asymmetry 7.1e-6 D is the closest to its bound).
 The start is perturbed by 0.2 D: a solver that did nothing would fail
 every one of these by three orders of magnitude.
 """
