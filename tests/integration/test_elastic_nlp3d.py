@@ -6,7 +6,8 @@ Tolerances (claspopt/elastic/nlp3d.py): the discrete 3D problem is exactly mirro
 so out-of-plane and asymmetry go to the solver's precision (<= 1e-5 D, measured ~1e-8 D);
 the node distance to this problem's own planar symmetric minimum (the solve from the
 unperturbed mirrored start, through the same polyline and curve stages) also goes to the
-solver's precision (<= 1e-4 D, measured 1.7e-8 D on configuration 3 at mesh 0.2).
+solver's precision (<= 1e-4 D, measured 1.7e-8 D on configuration 3 at mesh 0.2, 3.6e-6 D
+on configuration 2 at mesh 0.05, whose asymmetry 7.1e-6 D is the closest to its bound).
 The start is perturbed by 0.2 D: a solver that did nothing would fail
 every one of these by three orders of magnitude.
 """
@@ -80,3 +81,22 @@ def test_kirchhoff_rods_return_too():
                v["asymmetry_B"]) <= SYMMETRY_TOL
     assert v["planar_distance"] <= PLANAR_TOL
 
+
+
+def test_configuration_2_returns_on_the_curve_rows():
+    """Configuration 2 (l_A = l_B = 20, w_A = w_B = 2), extensible, f_z = 0.05, mesh 0.05:
+    the case that did not return before the curve rows (IPOPT stopped 0.01 D away) and
+    whose first run after them was stopped at 35 CPU minutes (the 0.9 D box let rod A pass
+    through rod B, nlp3d.cold_trust, nlp3d_solver.window_trust). Measured: success from
+    0.305 D away, planar_distance 3.6e-6 D, asymmetry 7.1e-6 D, out of plane 3.6e-6 D (the
+    flattest return measured: the tolerances are met with a margin of 1.4 on the
+    asymmetry), 88 polyline + 21 curve iterations, 153 s CPU (440 s wall at a load of 8-9
+    on 2 cores)."""
+    r = solve3d("2", ["bending", "extensible"], mesh=0.05)
+    v = r.values
+    assert r.success, r.message
+    assert v["planar_distance_start"] >= DELTA
+    assert max(v["out_of_plane_A"], v["out_of_plane_B"], v["asymmetry_A"],
+               v["asymmetry_B"]) <= SYMMETRY_TOL
+    assert v["planar_distance"] <= PLANAR_TOL
+    assert v["tip_gap"] > -1.0
