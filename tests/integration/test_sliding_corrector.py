@@ -45,7 +45,10 @@ def test_corrector_answer_passes_the_checks_and_is_a_fixed_point(stepped):
 @pytest.mark.xfail(strict=True, reason="measured (mesh 0.2, 2 shared cores): the corrector's "
                    "K = 2.0988674 at t0 = 0.0525 against max_tension's 2.0908417 (+0.38 %); "
                    "max_tension cold from the corrector's state also ends at 2.0908416: the "
-                   "corrector's root passes every check but is another saturated state")
+                   "corrector's root passes every check but is another saturated state; it is "
+                   "feasible for max_tension's own NLP (violation 2.6e-13, p gap 5e-15, 9 "
+                   "active rows against 6) with the better objective -2.098867 against "
+                   "-2.090840, so max_tension's answer is a lower local maximum (stop 14)")
 def test_corrector_reproduces_max_tension_at_the_next_load(stepped):
     """Both at 0.0525: the same K to 1e-7 relative (both converge to ~1e-9 in force), the
     same total normal force and the same nodes."""
