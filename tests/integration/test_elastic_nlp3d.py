@@ -68,18 +68,27 @@ def test_outputs_and_the_planar_method(config3):
         assert np.isfinite(v[key])
 
 
-def test_kirchhoff_rods_return_too():
-    """Configuration 3, inextensible, mesh 0.1 (measured with the curve stage: success, 96
-    polyline + 70 curve iterations, planar_distance 7.2e-7 D, asymmetry 1.5e-6 D, 950 s wall
-    at a load of 8-15 on 2 cores; configuration 2 Kirchhoff at mesh 0.2 did not finish in 25
-    min before it)."""
-    r = solve3d("3", ["bending"], mesh=0.1)
+
+def _assert_returned(r):
+    """A solve from the perturbed start that returned to its planar symmetric minimum: success,
+    the start at least DELTA away, symmetric and planar within the method's tolerances; its
+    values."""
     v = r.values
     assert r.success, r.message
     assert v["planar_distance_start"] >= DELTA
     assert max(v["out_of_plane_A"], v["out_of_plane_B"], v["asymmetry_A"],
                v["asymmetry_B"]) <= SYMMETRY_TOL
     assert v["planar_distance"] <= PLANAR_TOL
+    return v
+
+
+def test_kirchhoff_rods_return_too():
+    """Configuration 3, inextensible, mesh 0.1 (measured with the curve stage: success, 96
+    polyline + 70 curve iterations, planar_distance 7.2e-7 D, asymmetry 1.5e-6 D, 950 s wall
+    at a load of 8-15 on 2 cores; configuration 2 Kirchhoff at mesh 0.2 did not finish in 25
+    min before it)."""
+    r = solve3d("3", ["bending"], mesh=0.1)
+    _assert_returned(r)
 
 
 
@@ -93,10 +102,5 @@ def test_configuration_2_returns_on_the_curve_rows():
     asymmetry), 88 polyline + 21 curve iterations, 153 s CPU (440 s wall at a load of 8-9
     on 2 cores)."""
     r = solve3d("2", ["bending", "extensible"], mesh=0.05)
-    v = r.values
-    assert r.success, r.message
-    assert v["planar_distance_start"] >= DELTA
-    assert max(v["out_of_plane_A"], v["out_of_plane_B"], v["asymmetry_A"],
-               v["asymmetry_B"]) <= SYMMETRY_TOL
-    assert v["planar_distance"] <= PLANAR_TOL
+    v = _assert_returned(r)
     assert v["tip_gap"] > -1.0

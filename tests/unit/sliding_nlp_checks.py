@@ -27,3 +27,26 @@ def assert_derivatives_are_casadis(nlp, x, rng, par, rtol=1e-10):
     assert np.max(np.abs(np.asarray(ca.DM(jac)) - jac_ref)) <= rtol * np.max(np.abs(jac_ref))
     assert np.max(np.abs(np.asarray(ca.DM(hess)) - hess_ref)) <= rtol * np.max(
         np.abs(hess_ref))
+
+
+def random_point(nlp, geo, rng):
+    """A random point of ``nlp``'s decision vector (not an equilibrium): normal entries, A's
+    reference lengths in [0.3, 1.3), B's fixed at ``geo.h_B``."""
+    x = rng.normal(size=nlp.n_x)
+    nA = geo.n[0]
+    x[nlp.lay["ell_A"]:nlp.lay["ell_A"] + nA] = 0.3 + rng.random(nA)
+    x[nlp.i_ell_B:nlp.i_ell_B + len(geo.h_B)] = geo.h_B
+    return x
+
+
+def bent_state(geo, rng) -> dict:
+    """Both rods bent between their ends (A sagging, B bulging, interior nodes perturbed by
+    0.05 D), A's material length 9."""
+    nA, nB = geo.n
+    a = np.linspace(0.0, 1.0, nA + 1)[:, None]
+    A = (1 - a) * geo.ends_A[0] + a * geo.ends_A[1] + np.c_[0 * a, 0 * a, -3 * a * (1 - a)]
+    b = np.linspace(0.0, 1.0, nB + 1)[:, None]
+    B = (1 - b) * geo.ends_B[0] + b * geo.ends_B[1] + np.c_[0 * b, 0 * b, 2 * b * (1 - b)]
+    A[1:-1] += 0.05 * rng.standard_normal((nA - 1, 3))
+    B[1:-1] += 0.05 * rng.standard_normal((nB - 1, 3))
+    return {"A": A, "B": B, "L": 9.0}

@@ -11,7 +11,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
-from sliding_nlp_checks import assert_derivatives_are_casadis, evaluate
+from sliding_nlp_checks import assert_derivatives_are_casadis, evaluate, random_point
 
 from claspopt.elastic.nlp3d_model import Pairs3D
 from claspopt.sliding_clasp.discrete import (
@@ -33,10 +33,7 @@ def problem():
     pairs = Pairs3D(((3, 4), (5, 5), (6, 6), (7, 0)), ((4, 5), (5, 6), (8, 11)))
     nlp = MaxTension(geo, pairs, 1e-9, 100)
     rng = np.random.default_rng(1)
-    x = rng.normal(size=nlp.n_x)
-    nA = geo.n[0]
-    x[nlp.lay["ell_A"]:nlp.lay["ell_A"] + nA] = 0.3 + rng.random(nA)
-    x[nlp.i_ell_B:] = geo.h_B
+    x = random_point(nlp, geo, rng)
     return geo, pairs, nlp, x, rng
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from sliding_nlp_checks import bent_state
 
 from claspopt.elastic.nlp3d_model import Pairs3D
 from claspopt.scene import SceneError, load_scene
@@ -33,15 +34,7 @@ def _geometry() -> Geometry:
     return Geometry.build(2.0, 4.0, 90.0, 7.5, 7.5, 90.0, 1 / 16, 10, 9)
 
 
-def _state(geo: Geometry, rng: np.random.Generator) -> dict:
-    nA, nB = geo.n
-    a = np.linspace(0.0, 1.0, nA + 1)[:, None]
-    A = (1 - a) * geo.ends_A[0] + a * geo.ends_A[1] + np.c_[0 * a, 0 * a, -3 * a * (1 - a)]
-    b = np.linspace(0.0, 1.0, nB + 1)[:, None]
-    B = (1 - b) * geo.ends_B[0] + b * geo.ends_B[1] + np.c_[0 * b, 0 * b, 2 * b * (1 - b)]
-    A[1:-1] += 0.05 * rng.standard_normal((nA - 1, 3))
-    B[1:-1] += 0.05 * rng.standard_normal((nB - 1, 3))
-    return {"A": A, "B": B, "L": 9.0}
+_state = bent_state
 
 
 def test_nodal_rows_are_the_energy_gradient_over_t0():

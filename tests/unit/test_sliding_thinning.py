@@ -11,7 +11,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
-from sliding_nlp_checks import assert_derivatives_are_casadis, evaluate
+from sliding_nlp_checks import assert_derivatives_are_casadis, bent_state, evaluate, random_point
 
 from claspopt.elastic.nlp3d_model import Pairs3D
 from claspopt.scene import SceneError, load_scene
@@ -141,10 +141,7 @@ def problem():
     geo = _geo(True)
     nlp = MaxTension(geo, PAIRS, 1e-9, 100)
     rng = np.random.default_rng(1)
-    x = rng.normal(size=nlp.n_x)
-    nA = geo.n[0]
-    x[nlp.lay["ell_A"]:nlp.lay["ell_A"] + nA] = 0.3 + rng.random(nA)
-    x[nlp.i_ell_B:] = geo.h_B
+    x = random_point(nlp, geo, rng)
     return geo, nlp, x, rng
 
 
@@ -219,15 +216,9 @@ def test_saturated_square_system_carries_the_thinned_rows():
     from claspopt.sliding_clasp.saturated import SquareSystem
 
     geo = Geometry.build(2.0, 4.0, 90.0, 7.5, 7.5, 90.0, 1 / 16, 10, 9, thinning=True)
-    nA, nB = geo.n
-    rng = np.random.default_rng(8)
-    a = np.linspace(0.0, 1.0, nA + 1)[:, None]
-    A = (1 - a) * geo.ends_A[0] + a * geo.ends_A[1] + np.c_[0 * a, 0 * a, -3 * a * (1 - a)]
-    b = np.linspace(0.0, 1.0, nB + 1)[:, None]
-    B = (1 - b) * geo.ends_B[0] + b * geo.ends_B[1] + np.c_[0 * b, 0 * b, 2 * b * (1 - b)]
-    A[1:-1] += 0.05 * rng.standard_normal((nA - 1, 3))
-    B[1:-1] += 0.05 * rng.standard_normal((nB - 1, 3))
-    st = {"A": A, "B": B, "L": 9.0}
+    nA = geo.n[0]
+    st = bent_state(geo, np.random.default_rng(8))
+    A, B = st["A"], st["B"]
     pairs = Pairs3D(((5, 4),), ((4, 5),))
     system = SquareSystem(geo, pairs, reverse=False)
     p = np.array([0.7, 0.4])

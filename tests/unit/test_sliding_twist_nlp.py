@@ -10,7 +10,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
-from sliding_nlp_checks import assert_derivatives_are_casadis, evaluate
+from sliding_nlp_checks import assert_derivatives_are_casadis, evaluate, random_point
 
 from claspopt.elastic.nlp3d_model import Pairs3D
 from claspopt.sliding_clasp import twist
@@ -39,10 +39,7 @@ def problem():
     geo = _geo(True)
     nlp = MaxTension(geo, PAIRS, 1e-9, 100)
     rng = np.random.default_rng(1)
-    x = rng.normal(size=nlp.n_x)
-    nA, nB = geo.n
-    x[nlp.lay["ell_A"]:nlp.lay["ell_A"] + nA] = 0.3 + rng.random(nA)
-    x[nlp.i_ell_B:nlp.i_ell_B + nB] = geo.h_B
+    x = random_point(nlp, geo, rng)
     return geo, nlp, x, rng
 
 
