@@ -255,7 +255,7 @@ def _perturb(r: np.ndarray, h: float, eps: float, rng: np.random.Generator) -> n
 def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, distance: str,
                 band: float, window: int, effects: Sequence[str] = (), max_rounds: int = 60,
                 tol: float = 1e-10, lam0: dict | None = None,
-                mu_init: float | None = None) -> Level:
+                mu_init: float | None = None, ipopt_extra: dict | None = None) -> Level:
     """Active-set rounds on one mesh until the trust region is inactive and all pairs clear D.
 
     Parameters
@@ -301,7 +301,7 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
         # IPOPT's barrier parameter stops at max(tol/10, mu_min): mu_min below that floor
         ipopt = {"tol": tol, "mu_min": tol / 100,
                  **(warm_start_options(1e-6) if prev is not None else
-                    {"mu_init": mu_init} if mu_init else {})}
+                    {"mu_init": mu_init} if mu_init else {}), **(ipopt_extra or {})}
         built = build(layout, nlp_terms(layout, loads, pairs, effects), centre=x, trust=trust,
                       ipopt=ipopt)
         build_t += built.build_time_s
