@@ -28,10 +28,19 @@ The barrier comes back under local refinement (measured)
     multipliers): with :data:`OBJ_SCALE` = 1e3 the share at (10°, 90°) is 0.006, 0.18 % after
     rounds 2 and 3 and the apex values converge monotonically (−3.5, −1.33, −0.28 %).
 
-Cost
-    Each round builds and solves the whole NLP again (no dual warm start across meshes), with
-    45–77 IPOPT iterations (the scaled barrier needs more): 2–7 s CPU per round on the loaded
-    2-core machine, 13–19 s CPU for three rounds from h = 0.00625 — far above the issue's 3 s.
+Measured (:func:`solve_adaptive`, graded start h = 0.0125, at most 4 rounds, P = 0.1,
+K = 1e3; worst of the 8 corner values; CPU = ``time.process_time`` on the loaded 2-core
+machine)
+    within 1 % and certified (success) at 10 of issue 10's 13 pairs: (46.5°, 27°) −0.41 %
+    (3 rounds, 5.9 s), (60°, 120°) +0.08 % (4, 6.2 s), (90°, 90°) +0.04 % (4, 7.7 s),
+    (100°, 15°) −0.43 % (4, 12.9 s), (20°, 20°) +0.37 % (3, 7.9 s), (150°, 150°) −0.08 % (1,
+    1.1 s), (30°, 160°) +0.09 % (4, 14.7 s), (120°, 45°) −0.22 % (3, 4.8 s), (170°, 170°)
+    −0.10 % (1, 0.6 s), (10°, 90°) +0.64 % (4, 14.1 s); within 1 % but not certified:
+    (10°, 10°) −0.58 % (estimate 1.6 %, 15 s); not met: (170°, 10°) −1.25 % (44 s),
+    (10°, 170°) +2.9 % (κ_B(apex) crosses the closed form, 101 s). No wrong success; the
+    worst estimate is at least the worst error in every row. ≤ 3 s per solve only at
+    (150°, 150°) and (170°, 170°): each round builds and solves the whole NLP again, 32–70
+    IPOPT iterations (the scaled barrier needs more; the carried multipliers save ~10 %).
 """
 
 from __future__ import annotations
@@ -49,8 +58,8 @@ from .nlp_model import Layout2D, Loads
 from .nlp_result import arrays_of, scaled_values, solve_stats
 from .nlp_solver import Level, refine, solve_level
 
-__all__ = ["bisect_patches", "force_ratios", "patch_masks", "refine_corners", "sequence_checks",
-           "solve_adaptive", "OBJ_SCALE"]
+__all__ = ["bisect_patches", "carried_duals", "force_ratios", "patch_masks", "refine_corners",
+           "sequence_checks", "solve_adaptive", "OBJ_SCALE"]
 
 #: IPOPT ``obj_scaling_factor`` of the refinement rounds: the physical barrier is tol/(10 K)
 OBJ_SCALE = 1e3
@@ -92,8 +101,36 @@ def bisect_patches(layout: Layout2D, masks: tuple[np.ndarray, np.ndarray]) -> La
     return Layout2D(len(out[0]), len(out[1]), out[0], out[1])
 
 
+def carried_duals(level: Level, masks: tuple[np.ndarray, np.ndarray]) -> dict:
+    """The level's multipliers on the bisected layout, for the warm start of
+    :func:`~claspopt.clasp.nlp_solver.solve_level` (``lam0``): a contact pair keeps its
+    multiplier under the nodes' new indices, each half of a bisected segment its parent's
+    link multipliers (the segment's force), the other rows theirs."""
+    new_index, parent = [], []
+    for m in masks:
+        k = np.where(m, 2, 1)
+        new_index.append(np.concatenate([[0], np.cumsum(k)]))
+        parent.append(np.repeat(np.arange(len(m)), k))
+    rows = level.built.rows
+    lam = level.lam_g
+    old = lam[rows["links"]]
+    nA, nB = len(masks[0]), len(masks[1])
+    blocks = (old[:nA], old[nA:2 * nA], old[2 * nA:2 * nA + nB], old[2 * nA + nB:])
+    links = np.concatenate([b[parent[0 if i < 2 else 1]] for i, b in enumerate(blocks)])
+    keys = [(kind, int(new_index[0][i]), int(new_index[1][j]))
+            for kind, i, j in level.pairs.keys()]
+    parts, out_rows, start = [], {}, 0
+    for name, sl in rows.items():
+        block = links if name == "links" else lam[sl]
+        out_rows[name] = slice(start, start + len(block))
+        start += len(block)
+        parts.append(block)
+    return {"keys": keys, "lam_g": np.concatenate(parts), "rows": out_rows}
+
+
 def refine_corners(level: Level, loads: Loads, opts: dict, rounds: int, radius: float = 0.1,
-                   obj_scale: float = OBJ_SCALE, td_radius: float | None = None) -> list[Level]:
+                   obj_scale: float = OBJ_SCALE, td_radius: float | None = None,
+                   warm: bool = True) -> list[Level]:
     """``rounds`` rounds of corner bisection from a graded ``level`` (planar, node_node).
 
     Parameters
@@ -110,6 +147,8 @@ def refine_corners(level: Level, loads: Loads, opts: dict, rounds: int, radius: 
         IPOPT ``obj_scaling_factor`` (1 reproduces the barrier-limited rounds).
     td_radius:
         Touch-down patch radius (default ``radius``; 0: the apices only).
+    warm:
+        Start IPOPT from the previous round's multipliers (:func:`carried_duals`).
 
     Returns
     -------
@@ -123,6 +162,7 @@ def refine_corners(level: Level, loads: Loads, opts: dict, rounds: int, radius: 
         lay = bisect_patches(level.layout, masks)
         level = solve_level(lay, loads, refine(level, lay), distance="node_node",
                             band=opts["band"] * h, window=opts["window"], mu_init=1e-4,
+                            lam0=carried_duals(level, masks) if warm else None,
                             tol=min(opts["tol"], FINE_TOL),
                             ipopt_extra={"obj_scaling_factor": obj_scale})
         out.append(level)
