@@ -4,7 +4,8 @@ of the worst error against the previous round, the method's own estimate from th
 sequence, and the CPU time (``time.process_time``, cumulative from the start of the solve).
 
 Run ``python -m claspopt.clasp.bench_nlp_adapt [a b ...]`` (pairs in degrees; default
-:data:`PAIRS`). Not registered with ``claspopt bench``: each pair costs 15–20 s CPU.
+:data:`PAIRS`). Not registered with ``claspopt bench``: each pair costs 8–17 s CPU
+(4 rounds from h = 0.0125, measured on the loaded 2-core machine).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ __all__ = ["measure", "PAIRS"]
 PAIRS = ((10.0, 90.0), (10.0, 170.0), (30.0, 160.0), (46.5, 27.0), (100.0, 15.0))
 
 
-def measure(a: float, b: float, mesh_size: float = 0.00625, rounds: int = 3,
+def measure(a: float, b: float, mesh_size: float = 0.0125, rounds: int = 4,
             radius: float = 0.1, obj_scale: float | None = None) -> list[dict]:
     """Rows (one per graded level from ``mesh_size``·4 and per round) for one pair."""
     from claspopt import load_scene

@@ -29,18 +29,19 @@ The barrier comes back under local refinement (measured)
     rounds 2 and 3 and the apex values converge monotonically (−3.5, −1.33, −0.28 %).
 
 Measured (:func:`solve_adaptive`, graded start h = 0.0125, at most 4 rounds, P = 0.1,
-K = 1e3; worst of the 8 corner values; CPU = ``time.process_time`` on the loaded 2-core
-machine)
+K = 1e3, carried multipliers; worst of the 8 corner values; CPU = ``time.process_time`` of
+the whole solve on the loaded 2-core machine)
     within 1 % and certified (success) at 10 of issue 10's 13 pairs: (46.5°, 27°) −0.41 %
-    (3 rounds, 5.9 s), (60°, 120°) +0.08 % (4, 6.2 s), (90°, 90°) +0.04 % (4, 7.7 s),
-    (100°, 15°) −0.43 % (4, 12.9 s), (20°, 20°) +0.37 % (3, 7.9 s), (150°, 150°) −0.08 % (1,
-    1.1 s), (30°, 160°) +0.09 % (4, 14.7 s), (120°, 45°) −0.22 % (3, 4.8 s), (170°, 170°)
-    −0.10 % (1, 0.6 s), (10°, 90°) +0.64 % (4, 14.1 s); within 1 % but not certified:
-    (10°, 10°) −0.58 % (estimate 1.6 %, 15 s); not met: (170°, 10°) −1.25 % (44 s),
-    (10°, 170°) +2.9 % (κ_B(apex) crosses the closed form, 101 s). No wrong success; the
+    (3 rounds, 6.1 s), (60°, 120°) +0.08 % (4, 7.6 s), (90°, 90°) +0.04 % (4, 7.7 s),
+    (100°, 15°) −0.43 % (4, 12.4 s), (20°, 20°) +0.37 % (3, 8.1 s), (150°, 150°) −0.08 % (1,
+    1.1 s), (30°, 160°) +0.09 % (4, 13.0 s), (120°, 45°) −0.22 % (3, 5.3 s), (170°, 170°)
+    −0.10 % (1, 0.6 s), (10°, 90°) +0.64 % (4, 15.0 s); within 1 % but not certified:
+    (10°, 10°) −0.58 % (estimate 1.6 %, 13.7 s); not met: (170°, 10°) −1.27 % (15.5 s),
+    (10°, 170°) +2.9 % (κ_B(apex) crosses the closed form, 18.5 s). No wrong success; the
     worst estimate is at least the worst error in every row. ≤ 3 s per solve only at
-    (150°, 150°) and (170°, 170°): each round builds and solves the whole NLP again, 32–70
-    IPOPT iterations (the scaled barrier needs more; the carried multipliers save ~10 %).
+    (150°, 150°) and (170°, 170°): each round builds and solves the whole NLP again, 32–100
+    IPOPT iterations (the scaled barrier needs more). Without the carried multipliers the
+    values are the same but (10°, 170°) took 101 s and (170°, 10°) 44 s.
 """
 
 from __future__ import annotations
