@@ -273,6 +273,9 @@ def solve_level(layout: Layout2D | Layout3D, loads: Loads, x0: np.ndarray, *, di
         The scene's effects (terms of :mod:`claspopt.clasp.nlp_terms`).
     max_rounds, tol, lam0, mu_init:
         Round limit, IPOPT tolerance, multipliers to warm-start from, initial barrier.
+    ipopt_extra:
+        Further IPOPT options (the corner rounds of :mod:`claspopt.clasp.nlp_adapt` pass
+        ``obj_scaling_factor``).
 
     Returns
     -------
