@@ -41,7 +41,10 @@ the whole solve on the loaded 2-core machine)
     worst estimate is at least the worst error in every row. ≤ 3 s per solve only at
     (150°, 150°) and (170°, 170°): each round builds and solves the whole NLP again, 32–100
     IPOPT iterations (the scaled barrier needs more). Without the carried multipliers the
-    values are the same but (10°, 170°) took 101 s and (170°, 10°) 44 s.
+    values are the same but (10°, 170°) took 101 s and (170°, 10°) 44 s. More rounds do not
+    rescue the extremes: with 6 rounds (10°, 10°) is −0.26 % (estimate 1.1 %, 42 s), but
+    (170°, 10°) and (10°, 170°) diverge (κ apex +23 %, +56 %), flagged mesh_not_converged;
+    K = 1e4 gave (170°, 10°) κ_A +3.3 % after 4 rounds.
 """
 
 from __future__ import annotations

@@ -121,3 +121,16 @@ def test_objective_scaling_keeps_the_barrier_off_the_refined_apex():
     assert _fan_share(scaled, 1) < 1e-3
     v = ad.sequence_checks([scaled], loads, opts)["values"]
     assert _errors(v, 10.0, 90.0)["line_pressure_B_apex"] <= 0.015
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=(
+    "measured, graded h = 0.0125 + 4 corner rounds (K = 1e3): (170, 10) Lambda_A(apex) "
+    "-1.27 % (estimate 1.7 %, mesh_not_converged, 15.5 s CPU); with 6 rounds kappa_A(apex) "
+    "+23 % (the rounds diverge at the stiffest corner, f_B = 6.7e-4; (10, 170) +56 %), so more "
+    "rounds do not reach it either"))
+def test_extreme_pair_within_one_percent():
+    """Issue 10's goal at (170°, 10°) by corner refinement: all eight within 1 % and success."""
+    res = ad.solve_adaptive(_scene(170.0, 10.0, 0.0125), rounds=4)
+    err = _errors(res.values, 170.0, 10.0)
+    assert res.success and max(err.values()) <= 0.01, (err, res.message)
