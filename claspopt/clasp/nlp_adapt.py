@@ -56,14 +56,15 @@ import numpy as np
 from ..result import Result, SolverError, Status
 from ..scene import Scene
 from ..spec import SceneError
+from . import nlp
 from . import nlp_recovery as rec
 from .nlp import FINE_TOL, _touchdowns, level_values, mesh_kind, solve_levels
 from .nlp_model import Layout2D, Loads
 from .nlp_result import arrays_of, scaled_values, solve_stats
 from .nlp_solver import Level, refine, solve_level
 
-__all__ = ["bisect_patches", "carried_duals", "force_ratios", "patch_masks", "refine_corners",
-           "sequence_checks", "solve_adaptive", "OBJ_SCALE"]
+__all__ = ["solve", "bisect_patches", "carried_duals", "force_ratios", "patch_masks",
+           "refine_corners", "sequence_checks", "solve_adaptive", "OBJ_SCALE"]
 
 #: IPOPT ``obj_scaling_factor`` of the refinement rounds: the physical barrier is tol/(10 K)
 OBJ_SCALE = 1e3
@@ -134,7 +135,7 @@ def carried_duals(level: Level, masks: tuple[np.ndarray, np.ndarray]) -> dict:
 
 def refine_corners(level: Level, loads: Loads, opts: dict, rounds: int, radius: float = 0.1,
                    obj_scale: float = OBJ_SCALE, td_radius: float | None = None,
-                   warm: bool = True) -> list[Level]:
+                   warm: bool = True, effects: tuple[str, ...] = ()) -> list[Level]:
     """``rounds`` rounds of corner bisection from a graded ``level`` (planar, node_node).
 
     Parameters
@@ -153,6 +154,9 @@ def refine_corners(level: Level, loads: Loads, opts: dict, rounds: int, radius: 
         Touch-down patch radius (default ``radius``; 0: the apices only).
     warm:
         Start IPOPT from the previous round's multipliers (:func:`carried_duals`).
+    effects:
+        The scene's effects (terms of :mod:`claspopt.clasp.nlp_terms`, as on the graded
+        levels).
 
     Returns
     -------
@@ -166,6 +170,7 @@ def refine_corners(level: Level, loads: Loads, opts: dict, rounds: int, radius: 
         lay = bisect_patches(level.layout, masks)
         level = solve_level(lay, loads, refine(level, lay), distance="node_node",
                             band=opts["band"] * h, window=opts["window"], mu_init=1e-4,
+                            effects=effects,
                             lam0=carried_duals(level, masks) if warm else None,
                             tol=min(opts["tol"], FINE_TOL),
                             ipopt_extra={"obj_scaling_factor": obj_scale})
@@ -175,12 +180,13 @@ def refine_corners(level: Level, loads: Loads, opts: dict, rounds: int, radius: 
     return out
 
 
-def sequence_checks(levels: list[Level], loads: Loads, opts: dict) -> dict:
+def sequence_checks(levels: list[Level], loads: Loads, opts: dict,
+                    rho: float = 0.5) -> dict:
     """The method's own checks on the last level of a local sequence (graded start level
     first, then the rounds): the corner values, the two-mesh indicator of the last two, the
     observed orders of the last three, the error estimates, and the failed status (or None)
     with its message (:func:`~claspopt.clasp.nlp_recovery.self_checks`)."""
-    vals = [level_values(lv, loads, 0.5, opts["smoothing"], check=(i == len(levels) - 1))
+    vals = [level_values(lv, loads, rho, opts["smoothing"], check=(i == len(levels) - 1))
             for i, lv in enumerate(levels[-3:])]
     fine = vals[-1]
     coarse = vals[-2] if len(vals) >= 2 else None
@@ -228,10 +234,12 @@ def solve_adaptive(scene: Scene, rounds: int = 4, radius: float = 0.1,
         if not levels[-1].settled:
             raise SolverError("clasp nlp: active-set loop did not settle",
                               Status.ACTIVE_SET_NOT_CONVERGED)
-        chk = sequence_checks(levels, loads, opts) if len(levels) >= 2 else None
+        chk = (sequence_checks(levels, loads, opts, prm["radius_ratio_A"])
+               if len(levels) >= 2 else None)
         if made == rounds or (made and chk["failed"] is None):
             break
-        levels += refine_corners(levels[-1], loads, opts, 1, radius, obj_scale)
+        levels += refine_corners(levels[-1], loads, opts, 1, radius, obj_scale,
+                                 effects=tuple(scene.effects))
         made += 1
     D, TA = prm["diameter"], prm["tension_A"]
     v = chk["values"]
@@ -249,3 +257,10 @@ def solve_adaptive(scene: Scene, rounds: int = 4, radius: float = 0.1,
                   values=values,
                   arrays=arrays_of(v, D, TA, prm["radius_ratio_A"], prm["strand_length"],
                                    loads), stats=stats)
+
+
+def solve(scene: Scene) -> Result:
+    """Method ``nlp`` of ``ideal_clasp``: :func:`claspopt.clasp.nlp.solve`, followed by
+    :func:`solve_adaptive`'s corner rounds when ``[options.nlp] corner_rounds`` > 0."""
+    rounds = scene.method_options("nlp")["corner_rounds"]
+    return solve_adaptive(scene, rounds=rounds) if rounds else nlp.solve(scene)

@@ -41,7 +41,7 @@ IDEAL_CLASP = ModelSpec(
     effects=("thickness",),
     methods={
         "shooting": "claspopt.clasp.shooting:solve",
-        "nlp": "claspopt.clasp.nlp:solve",
+        "nlp": "claspopt.clasp.nlp_adapt:solve",
     },
     check=_check,
     default_method="shooting",
@@ -67,6 +67,12 @@ IDEAL_CLASP = ModelSpec(
                       "force ratio of the apex to the partner's touch-down), 'uniform', or "
                       "'auto' (graded for planar, uniform for 3d)",
                   choices=("auto", "graded", "uniform")),
+            Param("corner_rounds", int, 0,
+                  doc="corner refinement after the graded levels: at most this many rounds "
+                      "of bisecting the four corner patches, re-solved warm, stopping when "
+                      "the two-mesh check of the local sequence passes (0: off; planar, "
+                      "node_node, graded only; claspopt.clasp.nlp_adapt)",
+                  low=0, high=8),
             Param("grading_width", float, 0.3,
                   doc="graded mesh: an apex whose force ratio f is below grading_width gets "
                       "the spacing h*f/grading_width", low=1e-3, high=10.0),

@@ -54,7 +54,7 @@ def test_corner_rounds_certify_the_paper_example():
     graded mesh alone, is not certified at any h <= 0.0015625 there (h = 0.00625, 530 nodes:
     -3.25 %; 0.003125: -1.12 %; 0.0015625: +0.17 % with estimate 2.3 %; the slow test below
     checks the first)."""
-    res = ad.solve_adaptive(_scene(46.5, 27.0, 0.0125), rounds=3)
+    res = claspopt.solve(_scene(46.5, 27.0, 0.0125, corner_rounds=3))  # the scene option
     err = _errors(res.values, 46.5, 27.0)
     assert res.success, res.message
     assert max(err.values()) <= 0.01, err
