@@ -58,15 +58,24 @@ from ..result import Result, SolverError, Status
 from ..scene import Scene, load_scene
 from .nlp_post import checks, outputs
 from .nlp_solver import Session
+from .nlp_start import (
+    BRANCH_F_Z,
+    BRANCH_STEPS,
+    branch_check,
+    deferred_check,
+    deferred_index,
+    hard_twin,
+    refined_start,
+)
 from .spec import clamp_angles
 
-__all__ = ["solve", "curve", "session_of", "refined_start"]
+# the names of the functions moved to nlp_start (kept for the tests and callers)
+_branch_check, _hard = branch_check, hard_twin
+
+__all__ = ["solve", "curve", "session_of", "refined_start", "BRANCH_F_Z", "BRANCH_STEPS"]
 
 #: load from which the continuation starts (cold, from the guess)
 START_F_Z = 0.002
-#: cold start of the branch check (:func:`_branch_check`) and its continuation steps
-BRANCH_F_Z = 0.02
-BRANCH_STEPS = 4
 _MONOTONE_TOL_DEG = 1e-6
 
 
@@ -80,36 +89,15 @@ def session_of(scene: Scene, mesh: float | None = None, rowwise: bool = True) ->
                    rowwise=rowwise)
 
 
-def refined_start(coarse: Session, state: dict[str, Any], fine: Session) -> dict[str, Any]:
-    """A start on ``fine``'s mesh interpolated from a ``coarse`` solution (primal only)."""
-    sol = state["sol"]
-    out: dict[str, Any] = {"h": sol["h"]}
-    for rod, mc, mf in (("A", coarse.mesh_A, fine.mesh_A), ("B", coarse.mesh_B, fine.mesh_B)):
-        sc, sf = mc.nodes, mf.nodes
-        r = {k: np.interp(sf, sc, sol[rod][k]) for k in ("u", "z")}
-        mid_c, mid_f = sc[:-1] + np.diff(sc) / 2, sf[:-1] + np.diff(sf) / 2
-        for k in ("phi", "stretch", "shear"):
-            if k in sol[rod]:
-                r[k] = np.interp(mid_f, mid_c, sol[rod][k])
-        out[rod] = r
-    return {"sol": out, "x": None, "pairs": fine.pairs_for(out, {"cutoff": 0.6, "band": 10})}
-
-
-def _hard(session: Session) -> Session:
-    """The same scene with hard contact (the start of a ``compliant_contact`` solve)."""
-    return Session(session.params, tuple(e for e in session.effects
-                                         if e != "compliant_contact"),
-                   session.clamps_deg, session.mesh, session.tol, session.max_iter,
-                   counters=session.counters, rowwise=session.rowwise)
-
-
-def _reach(session: Session, scene: Scene, start: Any = None) -> Any:
+def _reach(session: Session, scene: Scene, start: Any = None, check: bool = True) -> Any:
     """The continuation trace to the scene's load (``f_z`` or ``h``). With
     ``compliant_contact`` the hard-contact problem is followed first and its minimum starts
-    the compliant solve (a cold compliant start met no contact and did not converge)."""
+    the compliant solve (a cold compliant start met no contact and did not converge).
+    ``check``: the branch check (:func:`~claspopt.elastic.nlp_start.branch_check`) where the
+    scene asks for it (``False``: a curve's deferred check makes it later)."""
     if session.compliant:
         hard = _hard(session)
-        trace = _reach(hard, scene, start)
+        trace = _reach(hard, scene, start, check)
         p = scene.params
         state, st = session.solve_at(p["f_z"], refined_start(hard, trace.state, session),
                                      h=None if p["f_z"] is not None else p["h"])
@@ -120,7 +108,7 @@ def _reach(session: Session, scene: Scene, start: Any = None) -> Any:
     if p["f_z"] is not None:
         first = min(START_F_Z, p["f_z"]) if steps else p["f_z"]
         trace = follow(session.solve_at, load_path(p["f_z"], first, steps), state=start)
-        if o["branch_check"] and start is None:
+        if o["branch_check"] and start is None and check:
             _branch_check(session, p["f_z"], steps, trace)
         return trace
     try:
@@ -132,34 +120,6 @@ def _reach(session: Session, scene: Scene, start: Any = None) -> Any:
             raise
         raise SolverError(f"h = {p['h']:g} is not reached by the inextensible rods "
                           f"({exc}); add the effect 'extensible'", exc.status) from exc
-
-
-def _branch_check(session: Session, f_z: float, steps: int, trace: Any) -> None:
-    """Solve the same load again from a second cold start, at ``BRANCH_F_Z`` (a decade above
-    ``START_F_Z``) continued to ``f_z``, and keep the lower of the two potentials (the NLP
-    objective, half the clasp's potential at the same load). A continuation from a cold start
-    at a small load can settle on another equilibrium: configuration 4 with inextensible rods
-    reached, from ``f_z = 0.002``, a state of elastic energy 2.284 where the hanging branch has
-    0.0178 (README). Records ``branch_potential_gap`` (the other start's potential minus the
-    kept one, >= 0) and ``branch_switched`` in the last state; a failed second start is
-    recorded as ``branch_check_failed`` and changes nothing.
-
-    Cost and record (kept on by default, issue 13): at configuration 3 (extensible,
-    f_z = 0.05) the check is 7 of 22 IPOPT solves and 11 of 28 s CPU; on the eight bundled
-    elastic scenes and configuration 3's 7- and 40-point curves it never switched (potential
-    gaps <= 2e-13, 3.6e-7 on the nearly degenerate straight rod B)."""
-    alt = follow(session.solve_at, load_path(f_z, BRANCH_F_Z, min(steps, BRANCH_STEPS)),
-                 stop_on_error=True)
-    kept = trace.state
-    if alt.error is not None or alt.state is None:
-        kept["branch_check_failed"] = str(alt.error)
-        return
-    f_main, f_alt = float(kept["f"]), float(alt.state["f"])
-    switch = f_alt < f_main - 1e-9 * max(1.0, abs(f_main))
-    if switch:
-        trace.append(f_z, alt.state, alt.stats[-1])
-    trace.state["branch_potential_gap"] = abs(f_alt - f_main)
-    trace.state["branch_switched"] = bool(switch)
 
 
 def _reaction(session: Session, state: dict[str, Any], f_z: float | None) -> float:
@@ -228,7 +188,8 @@ def solve(scene: Scene) -> Result:
 
 
 def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = None,
-          rowwise: bool = True, newton: bool = True) -> list[Result]:
+          rowwise: bool = True, newton: bool = True, defer_branch: bool = True
+          ) -> list[Result]:
     """One result per load of ``f_z_values``, by continuation along the list (from
     ``START_F_Z`` up to its first load). A failed step is a result with ``success=False``
     and its status (the curve goes on from the last good state); opening angles that rise
@@ -239,23 +200,39 @@ def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = N
     :func:`assess`; ``False``: IPOPT at every load, the baseline). Every result's stats
     carry the cost of its point (``cost_*``: IPOPT solves, iterations and seconds, problems
     and solvers built and their seconds, Newton tries, accepted points, steps and
-    seconds) and ``newton`` (whether the coarse point is Newton's)."""
+    seconds) and ``newton`` (whether the coarse point is Newton's).
+
+    The scene's branch check runs at the curve's first load ``>= BRANCH_F_Z`` when the
+    first load lies below it (``defer_branch``; :mod:`claspopt.elastic.nlp_start`): one cold
+    start there against the curve's state, its record (``branch_switched``,
+    ``branch_potential_gap``, ``branch_check_load``) in that load's values. Where the cold
+    start's potential is lower, the curve is computed again with the check at its first
+    point (``defer_branch=False``: that check, as :func:`solve` makes it)."""
     o = scene.method_options("nlp")
     check = o["check_mesh"] if check_mesh is None else check_mesh
+    later = deferred_index(f_z_values, o["branch_check"] and defer_branch)
     first = _at_load(scene, f_z_values[0])
     coarse = session_of(first, rowwise=rowwise)
     fine = session_of(first, coarse.mesh / 2, rowwise) if check else None
     hist: dict[str, list] = {"coarse": [], "fine": []}
     out = []
-    for q in f_z_values:
+    for k, q in enumerate(f_z_values):
         t0, before = time.perf_counter(), _cost(coarse, fine)
         sc = _at_load(scene, q)
         try:
-            res = _point(sc, (coarse, fine), float(q), hist, newton)
+            res = _point(sc, (coarse, fine), float(q), hist, newton, later is None)
         except SolverError as exc:
             out.append(Result.failure(sc.model, "nlp", sc.effects, sc.params, exc.status,
                                       str(exc)))
             continue
+        if later is not None and k >= later:  # the first solved load from there on
+            later = None
+            record = deferred_check(coarse, float(q), hist["coarse"][-1][1])
+            if record.get("branch_switched"):
+                return curve(scene, f_z_values, check_mesh, rowwise, newton, False)
+            res.values.update({key: v for key, v in record.items()
+                               if key != "branch_check_failed"})
+            res.stats.update(record)
         res.stats.update({"wall_time_s": time.perf_counter() - t0,
                           **_cost(coarse, fine, before)})
         out.append(res)
@@ -264,9 +241,10 @@ def curve(scene: Scene, f_z_values: Sequence[float], check_mesh: bool | None = N
 
 
 def _point(sc: Scene, sessions: tuple[Session, Session | None], q: float,
-           hist: dict[str, list], newton: bool) -> Result:
+           hist: dict[str, list], newton: bool, check: bool = True) -> Result:
     """The checked result at the load ``q`` of :func:`curve` (``hist``: the latest
-    ``(load, state)`` of each session, updated)."""
+    ``(load, state)`` of each session, updated; ``check``: the branch check at a first
+    point, :func:`_reach`)."""
     coarse, fine = sessions
     took = {"coarse": False, "fine": False}
     states: dict[str, Any] = {}
@@ -277,7 +255,7 @@ def _point(sc: Scene, sessions: tuple[Session, Session | None], q: float,
             continue
         h = hist[key]
         if not h:
-            start = (_reach(session, sc).state if key == "coarse"
+            start = (_reach(session, sc, check=check).state if key == "coarse"
                      else refined_start(coarse, states["coarse"], session))
             states[key], _ = (start, None) if key == "coarse" else session.solve_at(q, start)
         else:

@@ -48,7 +48,7 @@ from .nlp_pairs import Pairs
 from .nlp_rows import families_of, pair_families, row_layout
 from .terms import ElasticTerms, RodView
 
-__all__ = ["ElasticNLP", "RodSlices", "N_PARAMS"]
+__all__ = ["ElasticNLP", "RodSlices", "N_PARAMS", "NO_NLP_GRAD"]
 
 N_PARAMS = 7
 #: with ``compliant_contact`` the node-to-segment rows stay as a safeguard at this fraction
@@ -56,6 +56,9 @@ N_PARAMS = 7
 #: f_z = 0.05), they keep the iterates from tunnelling through the other tube, where the
 #: pair energy is zero again (a cold compliant solve did that and never converged)
 COMPLIANT_FLOOR = 0.5
+#: ``nlpsol`` options that skip ``nlp_grad`` (the NLP's adjoint, built only for the
+#: multipliers of the parameters, ``lam_p``, which nothing here reads; :meth:`ElasticNLP.solver`)
+NO_NLP_GRAD = {"calc_lam_p": False, "no_nlp_grad": True}
 #: orientation of the rods' z increments: A rises from its apex, B falls from it
 SIGN = {"A": 1.0, "B": -1.0}
 
@@ -217,16 +220,20 @@ class ElasticNLP:
         call of an SX function in an MX graph. Measured at configuration 3 with all effects
         (1,010 variables, CasADi 3.8, CPU seconds in one process on a loaded machine):
         ``nlpsol`` of the SX expressions given the derivative functions, 2.0 s per solver;
-        of this MX call, 0.7 s (still spent building SX functions inside ``nlpsol``, perf:
-        ``SXFunction::init``; cause not found). The iterates are the same (unit test)."""
+        of this MX call, 0.7 s: that was ``nlpsol``'s ``nlp_grad``, the reverse derivative
+        of ``f`` and ``g`` (``SXFunction::init`` of the NLP's adjoint: ``reverse(1)`` of the
+        call alone took 0.77 s) for the multipliers of the parameters, which nothing reads;
+        :data:`NO_NLP_GRAD` drops it: 0.77 -> 0.003 s per solver, the same solution (unit
+        test)."""
         if warm not in self._solvers:
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter,
                                  **(warm_start_options() if warm else {}))
+            opts.update(NO_NLP_GRAD)
             problem = self.nlp
             if self.rowwise and (self.families or self.objective):
                 opts.update(self.functions())
                 problem = self._mx_nlp()
-            self._solvers[warm] = ca.nlpsol("elastic_clasp", "ipopt", problem, opts)
+            self._solvers[warm] = _NoLamP(ca.nlpsol("elastic_clasp", "ipopt", problem, opts))
         return self._solvers[warm]
 
     def functions(self) -> dict[str, Any]:
@@ -297,6 +304,28 @@ class ElasticNLP:
             for k, v in sl.seg.items():
                 x[v] = state[name].get(k, 1.0 if k == "stretch" else 0.0)
         return x
+
+
+class _NoLamP:
+    """An ``nlpsol`` built with :data:`NO_NLP_GRAD`, whose ``lam_p`` output is not computed
+    (NaN): called like the solver, it returns every other output; ``stats`` and
+    ``get_function`` are the solver's."""
+
+    def __init__(self, solver: ca.Function) -> None:
+        self.solver = solver
+
+    def __call__(self, **args: Any) -> dict[str, Any]:
+        out = self.solver(**args)
+        out.pop("lam_p", None)
+        return out
+
+    def stats(self) -> dict[str, Any]:
+        """The solver's stats of its last call."""
+        return self.solver.stats()
+
+    def get_function(self, name: str) -> ca.Function:
+        """The solver's function of that name (``nlp_hess_l``, ...)."""
+        return self.solver.get_function(name)
 
 
 def _trapezoid(mesh: Mesh) -> np.ndarray:

@@ -91,17 +91,41 @@ def rows(x: ca.SX, p: ca.SX, families: Sequence[RowFamily]) -> list[ca.SX]:
     return out
 
 
+#: :func:`_one_row`'s functions by the identity of the row function they differentiate
+#: (the row function is kept in the value, so that its ``id`` is not reused while cached)
+_ONE_ROW: dict[int, tuple[ca.Function, tuple]] = {}
+_ONE_ROW_MAX = 256
+
+
 def _one_row(fam: RowFamily) -> tuple[ca.Function, ca.Function, np.ndarray, np.ndarray]:
     """Gradient and upper-triangle Hessian functions of one row (weighted by its multiplier
-    for the Hessian), and the triangle's index pairs."""
-    k = fam.idx.shape[1]
+    for the Hessian), and the triangle's index pairs. Cached on the row function's identity:
+    a family's derivatives depend on its ``fun`` alone (not on ``idx`` or ``positions``), and
+    the callers build their row functions once per process, so every problem after the
+    first reuses them (the elastic clasp's curve derived the same few rows again for each
+    of its problems: 75 derivations, 0.9 s CPU)."""
+    hit = _ONE_ROW.get(id(fam.fun))
+    if hit is not None and hit[0] is fam.fun:
+        return hit[1]
+    if len(_ONE_ROW) >= _ONE_ROW_MAX:
+        _ONE_ROW.pop(next(iter(_ONE_ROW)))
+    out = _derive_one_row(fam.fun)
+    _ONE_ROW[id(fam.fun)] = (fam.fun, out)
+    return out
+
+
+def _derive_one_row(fun: ca.Function) -> tuple[ca.Function, ca.Function, np.ndarray,
+                                               np.ndarray]:
+    """:func:`_one_row` without the cache."""
+    k = fun.size1_in(0)
     a = ca.SX.sym("a", k)
-    p = ca.SX.sym("p", fam.fun.sparsity_in(1))
+    p = ca.SX.sym("p", fun.sparsity_in(1))
     lam = ca.SX.sym("lam")
-    val = fam.fun(a, p)
+    val = fun(a, p)
     grad = ca.gradient(val, a)
     hess = ca.hessian(val, a)[0]
     ti, tj = np.triu_indices(k)
+    ti.flags.writeable = tj.flags.writeable = False  # shared by every caller of the cache
     tri = ca.vertcat(*[hess[i, j] for i, j in zip(ti, tj, strict=True)])
     return (ca.Function("row_grad", [a, p], [grad]),
             ca.Function("row_hess", [a, p, lam], [lam * tri]), ti, tj)
