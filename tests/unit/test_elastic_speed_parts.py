@@ -160,3 +160,26 @@ def test_kkt_assembled_by_index_equals_scipys(solved):
         template = template or _KKT(h, jac)
         ref = _kkt(fns.hessian(state["x"], p, lam), jac)
         assert abs(template(h, jac) - ref).max() == 0.0
+
+
+def test_solver_without_nlp_grad_gives_the_same_solution(solved):
+    # nlpsol's default builds nlp_grad (the NLP's adjoint, for the parameters' multipliers)
+    # at 0.77 s per solver; the problem's solvers skip it (NO_NLP_GRAD): same solve
+    from claspopt.elastic.nlp_model import NO_NLP_GRAD
+
+    session, state = solved
+    problem = session.problem(state["pairs"])
+    args = session._args(problem, state, 0.021, None)
+    ours = problem.solver(True)
+    with pytest.raises(RuntimeError):
+        ours.get_function("nlp_grad")
+    opts = {**ipopt_options(tol=problem.tol, **warm_start_options()), **problem.functions()}
+    default = ca.nlpsol("default", "ipopt", problem._mx_nlp(), opts)
+    default.get_function("nlp_grad")  # built by the default options
+    a, b = ours(**args), default(**args)
+    assert "lam_p" not in a and set(a) == set(b) - {"lam_p"}
+    assert ours.stats()["iter_count"] == default.stats()["iter_count"] >= 1
+    assert ours.stats()["return_status"] == default.stats()["return_status"]
+    for k in ("x", "lam_x", "lam_g", "f", "g"):
+        assert np.array_equal(np.asarray(a[k]), np.asarray(b[k])), k
+    assert set(NO_NLP_GRAD) == {"calc_lam_p", "no_nlp_grad"}

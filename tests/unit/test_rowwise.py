@@ -117,3 +117,45 @@ def test_shared_evaluations_and_rows_summed_from_two_families():
         assert np.max(np.abs(np.array(dh))) < 1e-12
         dj = ca.densify(ref_j(xv, pv) - d["jac_g"](xv, pv)[1])
         assert np.max(np.abs(np.array(dj))) < 1e-13
+
+
+def test_one_row_cache_gives_the_same_functions_as_a_fresh_derivation():
+    from claspopt.numerics import rowwise
+
+    x, p, f, g_plain, fams = _problem(2)
+    g = _g(x, p, g_plain, fams)
+    rowwise._ONE_ROW.clear()
+    first = rowwise._one_row(fams[0])
+    # another family of the same row function (other rows and indices): the cached objects
+    again = rowwise._one_row(RowFamily(fams[0].fun, fams[0].idx[:5] + 1, np.r_[0:5]))
+    assert all(a is b for a, b in zip(first, again, strict=True))
+    fresh = rowwise._derive_one_row(fams[0].fun)
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        a, q, lam = rng.standard_normal(3), np.array([0.7, 1.3]), rng.standard_normal()
+        assert np.array_equal(np.asarray(first[0](a, q)), np.asarray(fresh[0](a, q)))
+        assert np.array_equal(np.asarray(first[1](a, q, lam)), np.asarray(fresh[1](a, q, lam)))
+    assert np.array_equal(first[2], fresh[2]) and np.array_equal(first[3], fresh[3])
+    # the assembled derivatives built from the cache equal those of a cold cache, bit for bit
+    d_cached = derivative_functions(x, p, f, g, fams)
+    rowwise._ONE_ROW.clear()
+    d_cold = derivative_functions(x, p, f, g, fams)
+    xv, pv, lg = rng.standard_normal(12), np.array([0.7, 1.3]), rng.standard_normal(g.numel())
+    h1, h2 = d_cached["hess_lag"](xv, pv, 0.8, lg), d_cold["hess_lag"](xv, pv, 0.8, lg)
+    assert h1.sparsity() == h2.sparsity() and np.array_equal(np.asarray(h1.nonzeros()),
+                                                               np.asarray(h2.nonzeros()))
+    j1, j2 = d_cached["jac_g"](xv, pv)[1], d_cold["jac_g"](xv, pv)[1]
+    assert np.array_equal(np.asarray(j1.nonzeros()), np.asarray(j2.nonzeros()))
+
+
+def test_one_row_cache_tells_row_functions_apart():
+    # two functions of one shape but different expressions: each gets its own derivatives
+    from claspopt.numerics import rowwise
+
+    a, q = ca.SX.sym("a", 2), ca.SX.sym("q", 1)
+    f1 = ca.Function("r", [a, q], [a[0] * a[1]])
+    f2 = ca.Function("r", [a, q], [a[0] ** 2])
+    g1 = rowwise._one_row(RowFamily(f1, np.array([[0, 1]]), np.r_[0]))[0]
+    g2 = rowwise._one_row(RowFamily(f2, np.array([[0, 1]]), np.r_[0]))[0]
+    assert np.allclose(np.asarray(g1([2.0, 3.0], 0.0)).ravel(), [3.0, 2.0])
+    assert np.allclose(np.asarray(g2([2.0, 3.0], 0.0)).ravel(), [4.0, 0.0])
