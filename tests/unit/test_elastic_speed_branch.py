@@ -4,7 +4,6 @@ recomputes the curve with the first point's check, and on the case the check exi
 (configuration 4, inextensible rods: a cold start there reaches the hanging branch, and a
 curve state of higher potential is replaced)."""
 
-import numpy as np
 import pytest
 
 from claspopt.elastic import nlp, nlp_start
