@@ -34,7 +34,7 @@ tangents are the reflections of each other, so ``theta(s_c) = 180 deg - 2 phi(s_
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -179,8 +179,31 @@ def gap_edge(halves: Halves, rod: str, level: float, gap: np.ndarray | None = No
     ``level = 0``); located between the bracketing samples on the gap of the spline curve
     (continuous in the data). Raises :class:`GeometryError` if the gap never
     comes down to ``level`` or never rises above it again."""
+    return gap_edges(halves, rod, (level,), gap, strict)[0]
+
+
+def gap_edges(halves: Halves, rod: str, levels: Sequence[float],
+              gap: np.ndarray | None = None, strict: bool = False) -> list[float]:
+    """:func:`gap_edge` at several ``levels`` with one evaluation of the spline gap on all
+    their bracketing intervals (the per-point closest-point search is the same, so are the
+    edges: one call of :func:`gap_at` instead of one per level)."""
     s = halves.s_A if rod == "A" else halves.s_B
     g = gap_at(halves, rod, s)[0] if gap is None else gap
+    ks = [_edge_bracket(rod, g, level, strict) for level in levels]
+    if not ks:
+        return []
+    # the gap of the spline curve on a fine grid of each bracketing interval (one vectorised
+    # call), then the crossing of the cubic through the four grid points about the sign
+    # change: O((h/32)^4), continuous in the data (the former not-a-knot spline through all
+    # 33 points gave the same crossing to ~1e-12 at 20 times the cost)
+    subs = [np.linspace(s[k - 1], s[k], _SUB) for k in ks]
+    gs_all = gap_at(halves, rod, np.concatenate(subs))[0]
+    return [_edge_crossing(sub, gs_all[m * _SUB:(m + 1) * _SUB] - level, strict, float(s[k - 1]))
+            for m, (sub, k, level) in enumerate(zip(subs, ks, levels, strict=True))]
+
+
+def _edge_bracket(rod: str, g: np.ndarray, level: float, strict: bool) -> int:
+    """The first sample beyond the apex region where the gap ``g`` is within ``level``."""
     inside = g < level if strict else g <= level
     if not inside.any():
         raise GeometryError(f"rod {rod}: the surface gap never falls to {level:g} D (minimum "
@@ -190,16 +213,15 @@ def gap_edge(halves: Halves, rod: str, level: float, gap: np.ndarray | None = No
     if out.size == 0:
         raise GeometryError(f"rod {rod}: the surface gap stays within {level:g} D up to the "
                             "end of the samples; sample a longer half-rod")
-    k = first + int(out[0])
-    # the gap of the spline curve on a fine grid of the bracketing interval (one vectorised
-    # call), then the crossing of the cubic through the four grid points about the sign
-    # change: O((h/32)^4), continuous in the data (the former not-a-knot spline through all
-    # 33 points gave the same crossing to ~1e-12 at 20 times the cost)
-    sub = np.linspace(s[k - 1], s[k], _SUB)
-    gs = gap_at(halves, rod, sub)[0] - level
+    return first + int(out[0])
+
+
+def _edge_crossing(sub: np.ndarray, gs: np.ndarray, strict: bool, start: float) -> float:
+    """The crossing of the gap ``gs - level`` on the grid ``sub`` (``start``: the bracket's
+    first sample, where the spline's gap disagrees with the samples' at the bracket end)."""
     j = int(np.argmax(gs >= 0.0 if strict else gs > 0.0))
-    if j == 0:  # the spline's gap disagrees with the samples' at the bracket end
-        return float(s[k - 1])
+    if j == 0:
+        return start
     root = _cubic_crossing(sub, gs, j)
     if root is not None:
         return root
@@ -211,7 +233,9 @@ def _cubic_crossing(x: np.ndarray, y: np.ndarray, j: int) -> float | None:
     about it (``None`` if it has none there)."""
     lo = min(max(j - 2, 0), x.size - 4)
     x0, dx = x[j - 1], x[j] - x[j - 1]
-    roots = np.roots(np.polyfit((x[lo:lo + 4] - x0) / dx, y[lo:lo + 4], 3))
+    # the interpolating cubic (4 points: the Vandermonde system, exact; np.polyfit's
+    # least squares gave the same to rounding at 3x the cost)
+    roots = np.roots(np.linalg.solve(np.vander((x[lo:lo + 4] - x0) / dx, 4), y[lo:lo + 4]))
     t = np.sort(roots[np.abs(roots.imag) <= 1e-9].real)
     t = t[(t >= 0.0) & (t <= 1.0)]
     return float(x0 + t[0] * dx) if t.size else None
@@ -239,9 +263,8 @@ def opening_angles(halves: Halves, contact_s_A, contact_s_B, eps=DEFAULT_EPS,
         s_c = float(np.max(np.abs(cs)))
         out[f"theta_{rod}_deg"] = _angle(halves, rod, s_c)
         out[f"contact_halflength_{rod}"] = s_c
-        for e in eps:
-            out[f"theta_{rod}_{_eps_key(e)}_deg"] = _angle(
-                halves, rod, gap_edge(halves, rod, e, gap))
+        for e, edge in zip(eps, gap_edges(halves, rod, tuple(eps), gap), strict=True):
+            out[f"theta_{rod}_{_eps_key(e)}_deg"] = _angle(halves, rod, edge)
     return out
 
 

@@ -68,6 +68,9 @@ class Session:
     counters: dict[str, float] = field(default_factory=lambda: dict.fromkeys(
         ("solves", "iterations", "solve_s", "problems", "solvers", "build_s",
          "newton_tries", "newton_points", "newton_steps", "newton_s"), 0))
+    #: the hard-contact twin of a ``compliant_contact`` session, made once
+    #: (:func:`claspopt.elastic.nlp_start.hard_twin`): its problems are cached with it
+    twin: Any = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         p = self.params

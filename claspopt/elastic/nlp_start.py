@@ -62,11 +62,17 @@ def refined_start(coarse: Session, state: dict[str, Any], fine: Session) -> dict
 
 
 def hard_twin(session: Session) -> Session:
-    """The same scene with hard contact (the start of a ``compliant_contact`` solve)."""
-    return Session(session.params, tuple(e for e in session.effects
-                                         if e != "compliant_contact"),
-                   session.clamps_deg, session.mesh, session.tol, session.max_iter,
-                   counters=session.counters, rowwise=session.rowwise)
+    """The same scene with hard contact (the start of a ``compliant_contact`` solve), made
+    once per session and kept with it (so that a curve's later cold start at another load,
+    :func:`deferred_check`, finds the cold guess's problem built: the guess does not depend
+    on the load)."""
+    if session.twin is None:
+        session.twin = Session(session.params, tuple(e for e in session.effects
+                                                     if e != "compliant_contact"),
+                               session.clamps_deg, session.mesh, session.tol,
+                               session.max_iter, counters=session.counters,
+                               rowwise=session.rowwise)
+    return session.twin
 
 
 def cold_at(session: Session, f_z: float) -> dict[str, Any]:
