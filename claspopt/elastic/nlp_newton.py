@@ -268,6 +268,23 @@ class _KKT:
         return out
 
 
+_TEMPLATES: dict[tuple[int, bytes], tuple[Any, _KKT]] = {}
+
+
+def _kkt_template(fns: Any, rows: np.ndarray, h_upper: Any, jac: Any) -> _KKT:
+    """The :class:`_KKT` pattern of a problem's evaluators and a row set, found once (the
+    patterns of ``H`` and ``J_S`` are fixed by the two: the same template at every load of
+    a curve whose active set does not change; it took 19 ms per Newton call; the last 16)."""
+    key = (id(fns), np.asarray(rows, dtype=np.int64).tobytes())
+    hit = _TEMPLATES.get(key)
+    if hit is not None and hit[0] is fns and hit[1].fits(h_upper, jac):
+        return hit[1]
+    if len(_TEMPLATES) >= 16:
+        _TEMPLATES.pop(next(iter(_TEMPLATES)))
+    _TEMPLATES[key] = (fns, _KKT(h_upper, jac))
+    return _TEMPLATES[key][1]
+
+
 def _pattern(sp: Any) -> tuple:
     return (np.asarray(sp.row(), dtype=np.int32), np.asarray(sp.colind(), dtype=np.int32),
             (sp.size1(), sp.size2()))
@@ -321,7 +338,7 @@ def _newton(fns: _Evaluators, nlp: Any, p: list[float], rows: np.ndarray, x: np.
             return {**out, "x": x, "lam": lam, "g": now["g"], "f": now["f"], "lu": lu}
         h = fns.hessian_upper(x, p, lam)
         if kkt is None or not kkt.fits(h, now["jac"]):
-            kkt = _KKT(h, now["jac"])
+            kkt = _kkt_template(fns, rows, h, now["jac"])
         try:
             lu = splu(kkt(h, now["jac"]))
         except RuntimeError as exc:  # SuperLU: an exactly singular KKT matrix

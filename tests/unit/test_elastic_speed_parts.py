@@ -183,3 +183,21 @@ def test_solver_without_nlp_grad_gives_the_same_solution(solved):
     for k in ("x", "lam_x", "lam_g", "f", "g"):
         assert np.array_equal(np.asarray(a[k]), np.asarray(b[k])), k
     assert set(NO_NLP_GRAD) == {"calc_lam_p", "no_nlp_grad"}
+
+
+def test_kkt_template_is_found_once_per_problem_and_row_set(solved):
+    from claspopt.elastic.nlp_newton import _kkt, _kkt_template, active_rows, evaluators
+
+    session, state = solved
+    problem = session.problem(state["pairs"])
+    fns, rows = evaluators(problem), active_rows(problem, state)
+    p = session.parameters(0.02)
+    jac = fns.residual_parts(state["x"], p)[3][rows]
+    h = fns.hessian_upper(state["x"], p, state["lam_g"])
+    first = _kkt_template(fns, rows, h, jac)
+    assert _kkt_template(fns, rows.copy(), h, jac) is first  # the same pattern, reused
+    other = _kkt_template(fns, rows[:-1], h, fns.residual_parts(state["x"], p)[3][rows[:-1]])
+    assert other is not first
+    h2 = fns.hessian_upper(state["x"], p, 0.5 * state["lam_g"])  # other values, one pattern
+    assert abs(first(h2, jac) - _kkt(fns.hessian(state["x"], p, 0.5 * state["lam_g"]),
+                                     jac)).max() == 0.0
