@@ -41,7 +41,7 @@ import casadi as ca
 import numpy as np
 
 from ..numerics.ipopt import ipopt_options, warm_start_options
-from ..numerics.rowwise import RowFamily, derivative_functions
+from ..numerics.rowwise import RowFamily, derivative_functions, objective_gradient
 from ..numerics.rowwise import rows as rowwise_rows
 from .nlp_mesh import Mesh
 from .nlp_pairs import Pairs
@@ -241,7 +241,9 @@ class ElasticNLP:
         (built once; shared by the cold and the warm solver and by the Newton corrector,
         :mod:`claspopt.elastic.nlp_newton`, which so needs no solver). With ``rowwise`` the
         row families' derivatives of :func:`~claspopt.numerics.rowwise.derivative_functions`
-        and CasADi's SX gradient of ``f``; without, the warm solver's own functions."""
+        and the gradient of ``f`` (with objective families, the compliant pair energy,
+        assembled by :func:`~claspopt.numerics.rowwise.objective_gradient`; else CasADi's SX
+        gradient); without, the warm solver's own functions."""
         if self._derivatives is None:
             if not (self.rowwise and (self.families or self.objective)):
                 s = self.solver(True)
@@ -250,8 +252,10 @@ class ElasticNLP:
             x, p, f = self.nlp["x"], self.nlp["p"], self.nlp["f"]
             der = derivative_functions(x, p, f, self.nlp["g"], self.families,
                                        self.objective, self._f_rest)
-            der["grad_f"] = ca.Function("grad_f", [x, p], [f, ca.gradient(f, x)],
-                                        ["x", "p"], ["f", "grad_f_x"])
+            der["grad_f"] = (objective_gradient(x, p, self._f_rest, self.objective)
+                             if self.objective else
+                             ca.Function("grad_f", [x, p], [f, ca.gradient(f, x)],
+                                         ["x", "p"], ["f", "grad_f_x"]))
             self._derivatives = der
         return self._derivatives
 

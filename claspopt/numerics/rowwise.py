@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-__all__ = ["RowFamily", "rows", "derivative_functions", "scatter_mx",
+__all__ = ["RowFamily", "rows", "derivative_functions", "objective_gradient", "scatter_mx",
            "scatter_hessian"]
 
 
@@ -236,3 +236,25 @@ def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
                                  ["g", "jac_g_x"]),
             "hess_lag": ca.Function("hess_lag", [X, Pm, LF, LG], [hess],
                                     ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])}
+
+
+def objective_gradient(x: ca.SX, p: ca.SX, f_rest: ca.SX, objective: Sequence[RowFamily]
+                       ) -> ca.Function:
+    """``grad_f`` for ``nlpsol`` (``(x, p) -> (f, grad_f_x)``) of ``f = f_rest + the terms of
+    the objective families`` (as in :func:`derivative_functions`): CasADi's SX gradient of
+    ``f_rest`` and each family's one-row gradient mapped and scattered by a constant matrix,
+    instead of the SX gradient of the whole ``f`` (where the families' terms are inlined:
+    0.23 of 0.31 s per built problem at the elastic clasp's 1,934 compliant pair terms)."""
+    nx = int(x.numel())
+    rest = ca.Function("f_rest_grad", [x, p], [f_rest, ca.gradient(f_rest, x)])
+    X, Pm = ca.MX.sym("x", nx), ca.MX.sym("p", p.sparsity())
+    f, grad = rest(X, Pm)
+    for fam in (ob for ob in objective if ob.n):
+        g1, _, _, _ = _one_row(fam)
+        k = fam.idx.shape[1]
+        args = ca.reshape(X[fam.idx.ravel().tolist()], k, fam.n)
+        f = f + ca.sum2(fam.fun.map(fam.n)(args, Pm))
+        vals = ca.vec(g1.map(fam.n)(args, Pm))
+        grad = grad + scatter_mx(vals, fam.idx.ravel(), np.zeros(vals.numel(), dtype=np.int64),
+                                 (nx, 1))
+    return ca.Function("grad_f", [X, Pm], [f, grad], ["x", "p"], ["f", "grad_f_x"])

@@ -159,3 +159,24 @@ def test_one_row_cache_tells_row_functions_apart():
     g2 = rowwise._one_row(RowFamily(f2, np.array([[0, 1]]), np.r_[0]))[0]
     assert np.allclose(np.asarray(g1([2.0, 3.0], 0.0)).ravel(), [3.0, 2.0])
     assert np.allclose(np.asarray(g2([2.0, 3.0], 0.0)).ravel(), [4.0, 0.0])
+
+
+def test_objective_gradient_equals_casadis():
+    from claspopt.numerics.rowwise import objective_gradient
+
+    x, p, f, _, fams = _problem(3)
+    # objective families with repeated indices (a variable twice in one term) and two terms
+    # on the same variables: their gradients must sum
+    objective = [RowFamily(fams[0].fun, fams[0].idx, np.arange(fams[0].n)),
+                 RowFamily(fams[1].fun, fams[1].idx, np.arange(fams[1].n))]
+    terms = rows(x, p, objective)
+    full = f + ca.sum1(ca.vertcat(*terms))
+    grad = objective_gradient(x, p, f, objective)
+    ref = ca.Function("ref", [x, p], [full, ca.gradient(full, x)])
+    rng = np.random.default_rng(6)
+    for _ in range(3):
+        xv, pv = rng.standard_normal(12) + 2.0, np.array([0.7, 1.3])
+        (f1, g1), (f2, g2) = grad(xv, pv), ref(xv, pv)
+        assert abs(float(f1) - float(f2)) < 1e-12 * max(1.0, abs(float(f2)))
+        assert float(ca.norm_inf(g1 - g2)) < 1e-12 * float(ca.norm_inf(g2))
+    assert grad.name_out() == ["f", "grad_f_x"]
