@@ -127,11 +127,12 @@ def _timed_curve(method: str, effects: tuple[str, ...], loads: np.ndarray,
             (False, False): "nlp (CasADi derivatives, IPOPT)"}.get((rowwise, newton), "nlp")
     nlp_ = method == "nlp"
     first = res[0].stats.get("wall_time_s") if nlp_ and res[0].stats else None
+    checked = [r.stats.get("wall_time_s") for r in res if "branch_check_load" in r.stats]
     return {"method": name if nlp_ else method, "newton": newton and nlp_,
             "effects": "+".join(e for e in effects if e != "bending") or "Kirchhoff",
             "points": len(loads), "converged": sum(r.success for r in res),
             "t": seconds, "cpu": cpu, "per_point": seconds / len(loads),
-            "first_s": first,
+            "first_s": first, "check_s": checked[0] if checked else None,
             "newton_share": (sum(bool(r.stats.get("newton")) for r in res[1:])
                              / max(len(res) - 1, 1) if nlp_ else None),
             "newton_s": cost["newton_s"] if nlp_ else None,
@@ -208,7 +209,8 @@ BENCHES: dict[str, BenchSection] = {
               "at every load (speed vs IPOPT, wall and CPU; change: the largest theta "
               "difference between the two curves), CasADi's own Hessian and Jacobian of "
               "the same NLP (speed vs CasADi derivatives), bvp (speed vs bvp); first point: "
-              "the continuation from the cold start and the branch check; per iteration: "
+              "the cold start; branch check load: the curve's first load >= 0.02, where "
+              "its branch check (one more cold start) runs; per iteration: "
               "IPOPT's wall time over its iterations; per build: one IPOPT solver (model, "
               "derivatives, nlpsol); goal: 40 points with all effects in {goal:g} s (time / "
               "goal: scaled to 40 points).",
@@ -216,6 +218,7 @@ BENCHES: dict[str, BenchSection] = {
                  Column("points", "points", "d"), Column("converged", "converged", "d"),
                  Column("time (s)", "t", ".3g"), Column("CPU (s)", "cpu", ".3g"),
                  Column("first point (s)", "first_s", ".3g"),
+                 Column("branch check load (s)", "check_s", ".3g"),
                  Column("Newton share", "newton_share", ".2f"),
                  Column("Newton (s)", "newton_s", ".3g"),
                  Column("iterations", "iterations", "d"),

@@ -20,8 +20,10 @@ on it (it is continued there), and the cold start at ``q`` is the second start o
 (a cold start at 0.02 found the hanging branch of configuration 4). Where it finds the lower
 potential, :func:`claspopt.elastic.nlp.curve` computes the curve again with the check at its
 first point as before (the curve's points below ``q`` would be on the other branch).
-Measured cost (configuration 3, all effects, mesh 0.05): the first point's check 176 IPOPT
-iterations (7 solves); the deferred one 2 or 3 solves (README).
+Measured (configuration 3, all effects, 40 loads 0.002 ... 0.2, mesh 0.05): the first
+point's check was 7 IPOPT solves (177 iterations, on the hard-contact problem); the deferred
+one, at ``q = 0.0212``, is 3 (102 iterations: the hard cold solve, its pair round and the
+compliant solve), every output of the curve unchanged (same process, README).
 """
 
 from __future__ import annotations
