@@ -72,21 +72,22 @@ def test_a_deferred_switch_recomputes_with_the_first_points_check(conf4_curves,
                 assert a.values[k] == v, k
 
 
-def test_conf4_kirchhoff_deferred_check_starts_on_the_hanging_branch():
+def test_conf4_kirchhoff_deferred_check_starts_on_the_hanging_branch(conf4_curves):
     # the case of the branch check: configuration 4 with inextensible rods once settled, from
     # a cold start at 0.002, where rod A enters its clamp from below (h = -1.5, energy 2.28);
-    # the check's second start must reach the hanging branch (h about 5, energy < 0.05)
-    # and replace a curve state of higher potential
-    sc = _scene(CONF4, ["bending"], 0.002)
-    res = nlp.curve(sc, [0.002, 0.03], check_mesh=False)
-    rec = res[1].values
-    assert rec["branch_check_load"] == 0.03 and rec["branch_switched"] is False
-    assert rec["branch_potential_gap"] < 1e-4  # measured 1.3e-6; the other branch: 2.3
-    session = nlp.session_of(nlp._at_load(sc, 0.03))
-    alt = nlp_start.cold_at(session, 0.03)
-    energy = session.problem(alt["pairs"]).energy(alt["x"], session.parameters(0.03))
+    # the deferred check's second start (cold at the curve's load 0.025) must reach the
+    # hanging branch (h about 5, energy < 0.05) and replace a curve state of higher potential
+    deferred, _ = conf4_curves
+    q = LOADS[1]
+    sc = _scene(CONF4, ["bending"], q)
+    session = nlp.session_of(sc)
+    alt = nlp_start.cold_at(session, q)
+    energy = session.problem(alt["pairs"]).energy(alt["x"], session.parameters(q))
     assert alt["sol"]["h"] > 4.0 and energy < 0.05
+    # the curve's own branch: measured 3.3e-5 D apart (two IPOPT minima of this nearly
+    # degenerate case, potentials 3e-7 apart); the other branch lies 6.4 D lower
+    assert abs(alt["sol"]["h"] - deferred[1].h) < 1e-3
     wrong = {**alt, "f": float(alt["f"]) + 1.0}  # a continued state of higher potential
-    rec = nlp_start.deferred_check(session, 0.03, wrong)
+    rec = nlp_start.deferred_check(session, q, wrong)
     assert rec["branch_switched"] is True
     assert abs(rec["branch_potential_gap"] - 1.0) < 1e-6
