@@ -41,14 +41,14 @@ import casadi as ca
 import numpy as np
 
 from ..numerics.ipopt import ipopt_options, warm_start_options
-from ..numerics.rowwise import RowFamily, derivative_functions
+from ..numerics.rowwise import RowFamily, derivative_functions, objective_gradient
 from ..numerics.rowwise import rows as rowwise_rows
 from .nlp_mesh import Mesh
 from .nlp_pairs import Pairs
 from .nlp_rows import families_of, pair_families, row_layout
 from .terms import ElasticTerms, RodView
 
-__all__ = ["ElasticNLP", "RodSlices", "N_PARAMS"]
+__all__ = ["ElasticNLP", "RodSlices", "N_PARAMS", "NO_NLP_GRAD"]
 
 N_PARAMS = 7
 #: with ``compliant_contact`` the node-to-segment rows stay as a safeguard at this fraction
@@ -56,6 +56,9 @@ N_PARAMS = 7
 #: f_z = 0.05), they keep the iterates from tunnelling through the other tube, where the
 #: pair energy is zero again (a cold compliant solve did that and never converged)
 COMPLIANT_FLOOR = 0.5
+#: ``nlpsol`` options that skip ``nlp_grad`` (the NLP's adjoint, built only for the
+#: multipliers of the parameters, ``lam_p``, which nothing here reads; :meth:`ElasticNLP.solver`)
+NO_NLP_GRAD = {"calc_lam_p": False, "no_nlp_grad": True}
 #: orientation of the rods' z increments: A rises from its apex, B falls from it
 SIGN = {"A": 1.0, "B": -1.0}
 
@@ -217,16 +220,20 @@ class ElasticNLP:
         call of an SX function in an MX graph. Measured at configuration 3 with all effects
         (1,010 variables, CasADi 3.8, CPU seconds in one process on a loaded machine):
         ``nlpsol`` of the SX expressions given the derivative functions, 2.0 s per solver;
-        of this MX call, 0.7 s (still spent building SX functions inside ``nlpsol``, perf:
-        ``SXFunction::init``; cause not found). The iterates are the same (unit test)."""
+        of this MX call, 0.7 s: that was ``nlpsol``'s ``nlp_grad``, the reverse derivative
+        of ``f`` and ``g`` (``SXFunction::init`` of the NLP's adjoint: ``reverse(1)`` of the
+        call alone took 0.77 s) for the multipliers of the parameters, which nothing reads;
+        :data:`NO_NLP_GRAD` drops it: 0.77 -> 0.003 s per solver, the same solution (unit
+        test)."""
         if warm not in self._solvers:
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter,
                                  **(warm_start_options() if warm else {}))
+            opts.update(NO_NLP_GRAD)
             problem = self.nlp
             if self.rowwise and (self.families or self.objective):
                 opts.update(self.functions())
                 problem = self._mx_nlp()
-            self._solvers[warm] = ca.nlpsol("elastic_clasp", "ipopt", problem, opts)
+            self._solvers[warm] = _NoLamP(ca.nlpsol("elastic_clasp", "ipopt", problem, opts))
         return self._solvers[warm]
 
     def functions(self) -> dict[str, Any]:
@@ -234,7 +241,9 @@ class ElasticNLP:
         (built once; shared by the cold and the warm solver and by the Newton corrector,
         :mod:`claspopt.elastic.nlp_newton`, which so needs no solver). With ``rowwise`` the
         row families' derivatives of :func:`~claspopt.numerics.rowwise.derivative_functions`
-        and CasADi's SX gradient of ``f``; without, the warm solver's own functions."""
+        and the gradient of ``f`` (with objective families, the compliant pair energy,
+        assembled by :func:`~claspopt.numerics.rowwise.objective_gradient`; else CasADi's SX
+        gradient); without, the warm solver's own functions."""
         if self._derivatives is None:
             if not (self.rowwise and (self.families or self.objective)):
                 s = self.solver(True)
@@ -243,8 +252,10 @@ class ElasticNLP:
             x, p, f = self.nlp["x"], self.nlp["p"], self.nlp["f"]
             der = derivative_functions(x, p, f, self.nlp["g"], self.families,
                                        self.objective, self._f_rest)
-            der["grad_f"] = ca.Function("grad_f", [x, p], [f, ca.gradient(f, x)],
-                                        ["x", "p"], ["f", "grad_f_x"])
+            der["grad_f"] = (objective_gradient(x, p, self._f_rest, self.objective)
+                             if self.objective else
+                             ca.Function("grad_f", [x, p], [f, ca.gradient(f, x)],
+                                         ["x", "p"], ["f", "grad_f_x"]))
             self._derivatives = der
         return self._derivatives
 
@@ -297,6 +308,28 @@ class ElasticNLP:
             for k, v in sl.seg.items():
                 x[v] = state[name].get(k, 1.0 if k == "stretch" else 0.0)
         return x
+
+
+class _NoLamP:
+    """An ``nlpsol`` built with :data:`NO_NLP_GRAD`, whose ``lam_p`` output is not computed
+    (NaN): called like the solver, it returns every other output; ``stats`` and
+    ``get_function`` are the solver's."""
+
+    def __init__(self, solver: ca.Function) -> None:
+        self.solver = solver
+
+    def __call__(self, **args: Any) -> dict[str, Any]:
+        out = self.solver(**args)
+        out.pop("lam_p", None)
+        return out
+
+    def stats(self) -> dict[str, Any]:
+        """The solver's stats of its last call."""
+        return self.solver.stats()
+
+    def get_function(self, name: str) -> ca.Function:
+        """The solver's function of that name (``nlp_hess_l``, ...)."""
+        return self.solver.get_function(name)
 
 
 def _trapezoid(mesh: Mesh) -> np.ndarray:

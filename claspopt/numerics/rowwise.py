@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-__all__ = ["RowFamily", "rows", "derivative_functions", "scatter_mx",
+__all__ = ["RowFamily", "rows", "derivative_functions", "objective_gradient", "scatter_mx",
            "scatter_hessian"]
 
 
@@ -91,17 +91,41 @@ def rows(x: ca.SX, p: ca.SX, families: Sequence[RowFamily]) -> list[ca.SX]:
     return out
 
 
+#: :func:`_one_row`'s functions by the identity of the row function they differentiate
+#: (the row function is kept in the value, so that its ``id`` is not reused while cached)
+_ONE_ROW: dict[int, tuple[ca.Function, tuple]] = {}
+_ONE_ROW_MAX = 256
+
+
 def _one_row(fam: RowFamily) -> tuple[ca.Function, ca.Function, np.ndarray, np.ndarray]:
     """Gradient and upper-triangle Hessian functions of one row (weighted by its multiplier
-    for the Hessian), and the triangle's index pairs."""
-    k = fam.idx.shape[1]
+    for the Hessian), and the triangle's index pairs. Cached on the row function's identity:
+    a family's derivatives depend on its ``fun`` alone (not on ``idx`` or ``positions``), and
+    the callers build their row functions once per process, so every problem after the
+    first reuses them (the elastic clasp's curve derived the same few rows again for each
+    of its problems: 75 derivations, 0.9 s CPU)."""
+    hit = _ONE_ROW.get(id(fam.fun))
+    if hit is not None and hit[0] is fam.fun:
+        return hit[1]
+    if len(_ONE_ROW) >= _ONE_ROW_MAX:
+        _ONE_ROW.pop(next(iter(_ONE_ROW)))
+    out = _derive_one_row(fam.fun)
+    _ONE_ROW[id(fam.fun)] = (fam.fun, out)
+    return out
+
+
+def _derive_one_row(fun: ca.Function) -> tuple[ca.Function, ca.Function, np.ndarray,
+                                               np.ndarray]:
+    """:func:`_one_row` without the cache."""
+    k = fun.size1_in(0)
     a = ca.SX.sym("a", k)
-    p = ca.SX.sym("p", fam.fun.sparsity_in(1))
+    p = ca.SX.sym("p", fun.sparsity_in(1))
     lam = ca.SX.sym("lam")
-    val = fam.fun(a, p)
+    val = fun(a, p)
     grad = ca.gradient(val, a)
     hess = ca.hessian(val, a)[0]
     ti, tj = np.triu_indices(k)
+    ti.flags.writeable = tj.flags.writeable = False  # shared by every caller of the cache
     tri = ca.vertcat(*[hess[i, j] for i, j in zip(ti, tj, strict=True)])
     return (ca.Function("row_grad", [a, p], [grad]),
             ca.Function("row_hess", [a, p, lam], [lam * tri]), ti, tj)
@@ -212,3 +236,25 @@ def derivative_functions(x: ca.SX, p: ca.SX, f: ca.SX, g: ca.SX,
                                  ["g", "jac_g_x"]),
             "hess_lag": ca.Function("hess_lag", [X, Pm, LF, LG], [hess],
                                     ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])}
+
+
+def objective_gradient(x: ca.SX, p: ca.SX, f_rest: ca.SX, objective: Sequence[RowFamily]
+                       ) -> ca.Function:
+    """``grad_f`` for ``nlpsol`` (``(x, p) -> (f, grad_f_x)``) of ``f = f_rest + the terms of
+    the objective families`` (as in :func:`derivative_functions`): CasADi's SX gradient of
+    ``f_rest`` and each family's one-row gradient mapped and scattered by a constant matrix,
+    instead of the SX gradient of the whole ``f`` (where the families' terms are inlined:
+    0.23 of 0.31 s per built problem at the elastic clasp's 1,934 compliant pair terms)."""
+    nx = int(x.numel())
+    rest = ca.Function("f_rest_grad", [x, p], [f_rest, ca.gradient(f_rest, x)])
+    X, Pm = ca.MX.sym("x", nx), ca.MX.sym("p", p.sparsity())
+    f, grad = rest(X, Pm)
+    for fam in (ob for ob in objective if ob.n):
+        g1, _, _, _ = _one_row(fam)
+        k = fam.idx.shape[1]
+        args = ca.reshape(X[fam.idx.ravel().tolist()], k, fam.n)
+        f = f + ca.sum2(fam.fun.map(fam.n)(args, Pm))
+        vals = ca.vec(g1.map(fam.n)(args, Pm))
+        grad = grad + scatter_mx(vals, fam.idx.ravel(), np.zeros(vals.numel(), dtype=np.int64),
+                                 (nx, 1))
+    return ca.Function("grad_f", [X, Pm], [f, grad], ["x", "p"], ["f", "grad_f_x"])
