@@ -112,24 +112,37 @@ def claim_diamond_with_gap(quick: bool = False) -> Claim:
     return c
 
 
-def _nlp_peak_nodes(a: float, b: float, h: float) -> dict[str, Any]:
-    """Contact NLP at mesh h: where each tube's nodal line pressure peaks, its apex values'
-    relative errors against the closed forms, its status and two-mesh indicator.
+#: contact-NLP pairs of the claim and their graded mesh (quick, full), refined by at most
+#: NLP_ROUNDS corner rounds; the apex values must be within APEX_TOL of the closed forms
+#: wherever the NLP's own check (on the local sequence of the rounds) passes
+NLP_PAIRS = {True: (((90.0, 90.0), (100.0, 15.0)), 0.0125),
+             False: (((90.0, 90.0), (150.0, 150.0), (60.0, 120.0), (100.0, 15.0),
+                      (46.5, 27.0), (10.0, 90.0), (30.0, 160.0)), 0.0125)}
+NLP_ROUNDS = 4
+APEX_TOL = 0.01
 
-    The nodal pressure comes from the multipliers alone (nothing of the EQT structure is
-    imposed), so its argmax is an independent test of where the peak lies; the apex values
-    (cell-mean fits, :mod:`claspopt.clasp.nlp_recovery`) test its size.
+
+def _nlp_peak_nodes(a: float, b: float, h: float, rounds: int = NLP_ROUNDS) -> dict[str, Any]:
+    """Contact NLP at graded mesh h with at most ``rounds`` corner rounds
+    (:mod:`claspopt.clasp.nlp_adapt`): where each tube's nodal line pressure peaks, its apex
+    values' relative errors against the closed forms, its status and two-mesh indicator.
+
+    The nodal pressure (each node's force over its dual cell: the corner rounds make the
+    cells unequal, so the force alone peaks elsewhere) comes from the multipliers alone
+    (nothing of the EQT structure is imposed), so its argmax is an independent test of where
+    the peak lies; the apex values (cell-mean fits, :mod:`claspopt.clasp.nlp_recovery`) test
+    its size.
     """
     from .bench_nlp import closed_corners
 
     r = solve({"model": "ideal_clasp", "method": "nlp",
                "params": {"theta_A_deg": a, "theta_B_deg": b},
-               "options": {"nlp": {"mesh_size": h}}}, throw=False)
+               "options": {"nlp": {"mesh_size": h, "corner_rounds": rounds}}}, throw=False)
     exact = closed_corners(a, b)
     out: dict[str, Any] = {"status": str(r.status), "success": r.success,
                            "indicator": r.values.get("mesh_indicator", np.nan)}
     for t in "AB":
-        out[f"argmax_{t}"] = int(np.argmax(r.arrays[f"nodal_force_{t}"]))
+        out[f"argmax_{t}"] = int(np.argmax(r.arrays[f"nodal_line_pressure_{t}"]))
         for q in ("curvature", "line_pressure"):
             k = f"{q}_{t}_apex"
             out[k] = r.values[k]
@@ -137,12 +150,6 @@ def _nlp_peak_nodes(a: float, b: float, h: float) -> dict[str, Any]:
     return out
 
 
-#: contact-NLP pairs of the claim and their mesh (quick, full); the apex values must be within
-#: this of the closed forms wherever the NLP's own two-mesh check passes
-NLP_PAIRS = {True: (((90.0, 90.0), (100.0, 15.0)), 0.00625),
-             False: (((90.0, 90.0), (150.0, 150.0), (60.0, 120.0), (100.0, 15.0),
-                      (46.5, 27.0)), 0.003125)}
-APEX_TOL = 0.01
 
 
 def claim_pressure_peaks_at_corners(quick: bool = False) -> Claim:
@@ -173,7 +180,8 @@ def claim_pressure_peaks_at_corners(quick: bool = False) -> Claim:
     for a, b in pairs:
         p = _nlp_peak_nodes(a, b, h)
         worst = max((k for k in p if k.startswith("err_")), key=lambda k: abs(p[k]))
-        c.computed[f"nlp h={h} ({a:g}, {b:g}): peak node A, B / worst apex error / status"] = (
+        c.computed[f"nlp h={h} + corner rounds ({a:g}, {b:g}): peak node A, B / worst apex "
+                   "error / status"] = (
             f"{p['argmax_A']}, {p['argmax_B']} / {worst[4:]} {p[worst]:+.2e} / {p['status']}")
         if p["argmax_A"] or p["argmax_B"]:
             off.append((a, b, "nlp peak"))
@@ -184,7 +192,8 @@ def claim_pressure_peaks_at_corners(quick: bool = False) -> Claim:
     c.verdict = HOLDS if not off else FAILS
     c.detail = ("in the ideal clasp each tube's line pressure peaks at its own apex, which is a "
                 "corner of the diamond (s_A = 0, s_B = +-L_B for tube A), with the closed form "
-                "Lambda_A = T_A / (2 D sin^2(theta_B/2)); the contact NLP puts the peak of its "
+                "Lambda_A = T_A / (2 D sin^2(theta_B/2)); the contact NLP (graded mesh refined by "
+                f"up to {NLP_ROUNDS} rounds of corner bisection) puts the peak of its "
                 f"nodal pressures at the apex node too, and its apex values are within "
                 f"{APEX_TOL:.0%} of the closed forms on the pairs it resolves ({resolved}); "
                 "where it reports mesh_not_converged (a small partner angle: the focal apex "

@@ -290,7 +290,7 @@ def _tube_values(tube: str, half: np.ndarray, hh, F: np.ndarray, L: float,
                  w: float) -> dict:
     """Profiles and corner values of one half tube (see :func:`level_values`); ``hh``: the
     segment length or lengths."""
-    s_nodes = post.dual_cells(hh, len(half) - 1)[0]
+    s_nodes, lo, hi = post.dual_cells(hh, len(half) - 1)
     s_eval = np.concatenate([s_nodes[s_nodes < L], [L]])
     prof = post.half_profiles(half, hh, F, L, w, s_eval)
     lp, kap = prof["line_pressure"], prof["curvature"]
@@ -310,7 +310,7 @@ def _tube_values(tube: str, half: np.ndarray, hh, F: np.ndarray, L: float,
         f"max_nodal_curvature_{tube}": prof["max_nodal_curvature"],
         f"_s_{tube}": s_eval, f"_lp_{tube}": lp, f"_kappa_{tube}": kap,
         f"_cum_s_{tube}": prof["cumulative_s"], f"_cum_{tube}": prof["cumulative_force"],
-        f"_nodal_{tube}": F, f"_half_{tube}": half,
+        f"_nodal_{tube}": F, f"_nodal_lp_{tube}": F / (hi - lo), f"_half_{tube}": half,
     }
 
 

@@ -75,6 +75,7 @@ def arrays_of(v: dict, D: float, TA: float, rho: float, strand: float, loads: Lo
         a[f"cumulative_s_{t}"] = v[f"_cum_s_{t}"] * D
         a[f"cumulative_force_{t}"] = TA * v[f"_cum_{t}"]
         a[f"nodal_force_{t}"] = TA * v[f"_nodal_{t}"]
+        a[f"nodal_line_pressure_{t}"] = TA * v[f"_nodal_lp_{t}"] / D  # F_i / |dual cell|
     sA, sB, pA, pB = v["_map_sA"], v["_map_sB"], v["_map_pA"], v["_map_pB"]
     a["chord_map_s_A"], a["chord_map_s_B"] = sA * D, sB * D
     a["beta_A"] = 2 * np.arcsin(np.clip(pB[:, 2], 0, 1))

@@ -44,3 +44,10 @@ def test_claim_counts_only_checked_values(nlp_rows):
         else:
             assert p["status"] == "mesh_not_converged", p
     assert any(k.startswith("nlp h=") for k in c.computed)
+
+
+def test_claim_resolves_its_quick_pairs(nlp_rows):
+    """With the corner rounds the NLP certifies both quick pairs (measured: (90, 90) +0.04 %,
+    (100, 15) -0.43 %, 4 rounds each); the graded mesh alone certified neither at
+    h <= 0.003125 (stop 14), so the claim then checked no NLP apex value."""
+    assert all(p["success"] for p in nlp_rows.values()), nlp_rows
