@@ -40,7 +40,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ..numerics.ipopt import ipopt_options, warm_start_options
+from ..numerics.ipopt import NO_NLP_GRAD, ipopt_options, nlpsol_without_lam_p, warm_start_options
 from ..numerics.rowwise import RowFamily, derivative_functions, objective_gradient
 from ..numerics.rowwise import rows as rowwise_rows
 from .nlp_mesh import Mesh
@@ -56,9 +56,6 @@ N_PARAMS = 7
 #: f_z = 0.05), they keep the iterates from tunnelling through the other tube, where the
 #: pair energy is zero again (a cold compliant solve did that and never converged)
 COMPLIANT_FLOOR = 0.5
-#: ``nlpsol`` options that skip ``nlp_grad`` (the NLP's adjoint, built only for the
-#: multipliers of the parameters, ``lam_p``, which nothing here reads; :meth:`ElasticNLP.solver`)
-NO_NLP_GRAD = {"calc_lam_p": False, "no_nlp_grad": True}
 #: orientation of the rods' z increments: A rises from its apex, B falls from it
 SIGN = {"A": 1.0, "B": -1.0}
 
@@ -228,12 +225,11 @@ class ElasticNLP:
         if warm not in self._solvers:
             opts = ipopt_options(tol=self.tol, max_iter=self.max_iter,
                                  **(warm_start_options() if warm else {}))
-            opts.update(NO_NLP_GRAD)
             problem = self.nlp
             if self.rowwise and (self.families or self.objective):
                 opts.update(self.functions())
                 problem = self._mx_nlp()
-            self._solvers[warm] = _NoLamP(ca.nlpsol("elastic_clasp", "ipopt", problem, opts))
+            self._solvers[warm] = nlpsol_without_lam_p("elastic_clasp", problem, opts)
         return self._solvers[warm]
 
     def functions(self) -> dict[str, Any]:
@@ -308,28 +304,6 @@ class ElasticNLP:
             for k, v in sl.seg.items():
                 x[v] = state[name].get(k, 1.0 if k == "stretch" else 0.0)
         return x
-
-
-class _NoLamP:
-    """An ``nlpsol`` built with :data:`NO_NLP_GRAD`, whose ``lam_p`` output is not computed
-    (NaN): called like the solver, it returns every other output; ``stats`` and
-    ``get_function`` are the solver's."""
-
-    def __init__(self, solver: ca.Function) -> None:
-        self.solver = solver
-
-    def __call__(self, **args: Any) -> dict[str, Any]:
-        out = self.solver(**args)
-        out.pop("lam_p", None)
-        return out
-
-    def stats(self) -> dict[str, Any]:
-        """The solver's stats of its last call."""
-        return self.solver.stats()
-
-    def get_function(self, name: str) -> ca.Function:
-        """The solver's function of that name (``nlp_hess_l``, ...)."""
-        return self.solver.get_function(name)
 
 
 def _trapezoid(mesh: Mesh) -> np.ndarray:

@@ -22,7 +22,14 @@ import numpy as np
 from ..result import SolverError, Status
 
 __all__ = ["ipopt_options", "warm_start_options", "solve_checked", "ipopt_status",
-           "IPOPT_STATUS", "SUCCESS_STATUSES"]
+           "nlpsol_without_lam_p", "NoLamP", "NO_NLP_GRAD", "IPOPT_STATUS", "SUCCESS_STATUSES"]
+
+#: ``nlpsol`` options that skip ``nlp_grad``: the reverse derivative of the whole NLP, built
+#: only for the multipliers of the parameters (``lam_p``), which no method reads. Measured
+#: (CPU, loaded 2-core machine): 0.77 -> 0.003 s per solver of the elastic clasp (1,010
+#: variables), 4.6 -> 1.9 s for the 6 solvers of one sliding-clasp solve (19.2 against
+#: 23.0 s in all), the same solutions.
+NO_NLP_GRAD = {"calc_lam_p": False, "no_nlp_grad": True}
 
 #: IPOPT's ``return_status`` strings (IpReturnCodes) -> :class:`~claspopt.result.Status`
 IPOPT_STATUS: dict[str, Status] = {
@@ -128,3 +135,33 @@ def solve_checked(solver: ca.Function, args: Mapping[str, Any], what: str,
         raise SolverError(f"{what}: IPOPT failed with status {why} after "
                           f"{stats['iterations']} iterations ({typed.remedy})", typed)
     return out, stats
+
+
+class NoLamP:
+    """An IPOPT ``nlpsol`` built with :data:`NO_NLP_GRAD`, whose ``lam_p`` output is not
+    computed (NaN, which :func:`solve_checked`'s finiteness check would reject): called like
+    the solver, it returns every other output; ``stats`` and ``get_function`` are the
+    solver's."""
+
+    def __init__(self, solver: ca.Function) -> None:
+        self.solver = solver
+
+    def __call__(self, **args: Any) -> dict[str, Any]:
+        out = self.solver(**args)
+        out.pop("lam_p", None)
+        return out
+
+    def stats(self) -> dict[str, Any]:
+        """The solver's stats of its last call."""
+        return self.solver.stats()
+
+    def get_function(self, name: str) -> ca.Function:
+        """The solver's function of that name (``nlp_hess_l``, ...)."""
+        return self.solver.get_function(name)
+
+
+def nlpsol_without_lam_p(name: str, problem: Mapping[str, Any],
+                         opts: Mapping[str, Any]) -> NoLamP:
+    """``casadi.nlpsol(name, "ipopt", problem, opts)`` without ``nlp_grad``
+    (:data:`NO_NLP_GRAD`); the solution has no ``lam_p``."""
+    return NoLamP(ca.nlpsol(name, "ipopt", dict(problem), {**opts, **NO_NLP_GRAD}))

@@ -42,7 +42,7 @@ import casadi as ca
 import numpy as np
 
 from ..elastic.nlp3d_model import Pairs3D
-from ..numerics.ipopt import ipopt_options, warm_start_options
+from ..numerics.ipopt import ipopt_options, nlpsol_without_lam_p, warm_start_options
 from .discrete import Geometry, Symbols, energy, gather, row_gaps
 from .families import equilibrium_families
 from .thinning import segment_diameters
@@ -121,7 +121,9 @@ class MaxTension:
                     self.families, self._objective, self._f_rest)
             if self.rowwise:  # else CasADi's own derivatives of the same f and g (bench)
                 opts.update(self._derivatives)
-            self._solvers[warm] = ca.nlpsol("sliding_clasp", "ipopt", self.nlp, opts)
+            # without nlp_grad (numerics.ipopt.NO_NLP_GRAD): 4.6 -> 1.9 s CPU of nlpsol per
+            # solve (configuration 1, t0 = 0.05, mesh 0.2), the same K
+            self._solvers[warm] = nlpsol_without_lam_p("sliding_clasp", self.nlp, opts)
         return self._solvers[warm]
 
     # -- layout ----------------------------------------------------------------------------

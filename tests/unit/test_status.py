@@ -114,3 +114,25 @@ def test_every_solver_error_from_solve_carries_a_result():
     back = solve(sc, throw=False)
     assert not back.success and back.status is Status.NOT_CONVERGED
     assert json.loads(json.dumps(back.to_dict()))["status"] == "not_converged"
+
+
+def test_nlpsol_without_lam_p_solves_the_same_problem():
+    """A parametrised NLP: the solver without nlp_grad returns the same x, f, lam_g as
+    CasADi's default nlpsol, no lam_p, and passes solve_checked (the default solver's lam_p is
+    finite, the other's would be NaN)."""
+    import casadi as ca
+    import numpy as np
+
+    from claspopt.numerics.ipopt import ipopt_options, nlpsol_without_lam_p, solve_checked
+
+    x, p = ca.SX.sym("x", 2), ca.SX.sym("p")
+    nlp = {"x": x, "p": p, "f": (x[0] - p) ** 2 + x[1] ** 2, "g": x[0] + x[1]}
+    args = {"x0": [0.0, 0.0], "p": 2.0, "lbg": 1.0, "ubg": ca.inf}
+    ref = ca.nlpsol("ref", "ipopt", nlp, ipopt_options(tol=1e-12))(**args)
+    fast = nlpsol_without_lam_p("fast", nlp, ipopt_options(tol=1e-12))
+    sol, st = solve_checked(fast, args, "test")
+    assert st["success"] and "lam_p" not in sol
+    for k in ("x", "f", "lam_g"):
+        assert np.array_equal(sol[k], np.asarray(ref[k]).ravel()), k
+    with pytest.raises(RuntimeError):  # not built
+        fast.get_function("nlp_grad")
