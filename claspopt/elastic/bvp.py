@@ -18,7 +18,10 @@ mislabelled.
 The scene's load is reached by continuation in ``f_z`` (``continuation_steps`` geometric steps
 from ``START_F_Z``, each solve started from the previous solution); a prescribed ``h`` is
 bracketed along ``f_z`` and then imposed. Effects: ``bending`` (base), ``extensible``,
-``neo_hookean``; ``thinning`` and ``compliant_contact`` are method ``nlp``'s, and so is
+``neo_hookean``; a ``thinning`` scene (with ``extensible`` only) goes to the line-contact
+BVP of :mod:`claspopt.elastic.lc_method` (thinned rods touch along a line, not at points),
+started from this module's point-contact solution without ``thinning``;
+``compliant_contact`` is method ``nlp``'s, and so is
 ``shearable``: a point force kinks a Timoshenko centreline toward the partner, so this
 method's point contacts cannot hold a shearable rod (:data:`claspopt.elastic.bvp_rod.SHEAR_REFUSAL`,
 measured in ``tests/integration/test_elastic_bvp_shear.py``).
@@ -41,6 +44,7 @@ from .bvp_guess import guess_from_arrays, shape_guess
 from .bvp_result import build_result
 from .bvp_rod import SHEAR_REFUSAL, SUPPORTED_EFFECTS, RodLaw
 from .bvp_system import Contacts, Problem, State
+from .lc_method import solve as solve_line_contact
 from .spec import clamp_angles
 
 __all__ = ["solve", "curve", "problem_of", "solve_from", "checked_state", "START_F_Z"]
@@ -160,7 +164,10 @@ def _solve(scene: Scene, start: State | None = None, steps: int | None = None) -
 
 
 def solve(scene: Scene) -> Result:
-    """Solve an ``elastic_clasp`` scene with ``solve_bvp`` (contact set found and checked)."""
+    """Solve an ``elastic_clasp`` scene with ``solve_bvp`` (contact set found and checked);
+    a ``thinning`` scene by the line-contact BVP (:mod:`claspopt.elastic.lc_method`)."""
+    if "thinning" in scene.effects and "shearable" not in scene.effects:
+        return solve_line_contact(scene, _solve)
     return _solve(scene)
 
 

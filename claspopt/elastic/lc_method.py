@@ -1,0 +1,128 @@
+"""Method ``bvp`` for ``thinning`` scenes: the line-contact BVP (:mod:`claspopt.elastic.lc_model`).
+
+Thinned rods touch along a line, not at a diamond's corners (the thinning releases the
+contact locally, so a distributed pressure can hold the gap at zero; a point force would
+pinch a thinned rod: :mod:`claspopt.elastic.lc_law`). The strong form with the contact curve
+and its pressure as unknowns is collocated (Gauss-Legendre, degree 4, CasADi + IPOPT on the
+square system) -- no discretisation shared with method ``nlp``, whose nodes, segments and
+contact rows it never sees.
+
+Steps: (1) the first iterate is method ``bvp``'s own point-contact solution of the same scene
+without ``thinning`` (its continuation and checks; a diamond at configuration 3), passed in
+by :mod:`claspopt.elastic.bvp` as ``point_solver``; (2) the line problem on
+:data:`K_COARSE` contact elements from it; (3) again on ``2 K`` from (2): the outputs are the
+fine grid's, and ``theta_mesh_error_deg`` / ``h_mesh_error`` are the changes (a change above
+:data:`THETA_TOL_DEG` or :data:`H_TOL` is ``mesh_not_converged``). Checks
+(:func:`claspopt.elastic.lc_solve.checks`): IPOPT's convergence, ``rho >= 0``, a monotone
+curve, no overlap of the thinned tubes beyond ``GAP_TOL`` on the dense samples.
+
+Scope: ``bending + extensible + thinning`` with ``f_z`` or ``h`` given; ``neo_hookean``,
+``shearable`` and ``compliant_contact`` together with ``thinning`` are refused (SceneError
+naming method ``nlp``).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+from scipy.integrate import simpson
+
+from ..result import Result, Status
+from ..scene import Scene, load_scene
+from ..spec import SceneError
+from . import lc_law as law
+from .lc_solve import LineSolution, checks, line_problem, read_out, solve_line
+
+__all__ = ["solve", "K_COARSE", "THETA_TOL_DEG", "H_TOL", "GAP_TOL", "LINE_EFFECTS"]
+
+#: contact elements of the first line solve (the check solve has twice as many)
+K_COARSE = 16
+#: largest change of theta(eps) (0.01, 0.02, 0.05 D) and of h between K and 2K elements
+THETA_TOL_DEG = 0.01
+H_TOL = 1e-5
+#: largest overlap of the thinned tubes on the dense samples (D)
+GAP_TOL = 1e-5
+#: the effect set this method solves
+LINE_EFFECTS = ("bending", "extensible", "thinning")
+
+
+def _refuse(scene: Scene) -> None:
+    extra = [e for e in scene.effects if e not in LINE_EFFECTS]
+    if extra:
+        raise SceneError(f"effects: {extra!r} together with 'thinning' are not supported by "
+                         f"method 'bvp' (its line contact solves {list(LINE_EFFECTS)}); use "
+                         "method 'nlp', which supports every effect of elastic_clasp")
+
+
+def _without_thinning(scene: Scene) -> Scene:
+    data = scene.to_dict(defaults=False)
+    data["effects"] = [e for e in scene.effects if e != "thinning"]
+    return load_scene(data)
+
+
+def _energy(ls: LineSolution) -> float:
+    """Elastic energy of the whole clasp (four half-rods' worth: twice each half)."""
+    out = 0.0
+    for rod, EA, EI in ((ls.rod_A, ls.prob.EA_A, ls.prob.EI_A),
+                        (ls.rod_B, ls.prob.EA_B, ls.prob.EI_B)):
+        kappa = law.curvature(rod["m"], rod["lam"], EI)
+        out += 2.0 * simpson(law.energy_density(rod["lam"], kappa, EA, EI), x=rod["s"])
+    return float(out)
+
+
+def _mechanics(ls: LineSolution, values: dict) -> None:
+    values["energy"] = _energy(ls)
+    values["max_shear"] = 0.0
+    values["contact_force_apex_A"] = values["contact_force_apex_B"] = 0.0
+    for name, rod, EI in (("A", ls.rod_A, ls.prob.EI_A), ("B", ls.rod_B, ls.prob.EI_B)):
+        kappa = law.curvature(rod["m"], rod["lam"], EI)
+        values[f"max_curvature_{name}"] = float(np.max(np.abs(kappa) / rod["lam"]))
+
+
+def _mesh_change(coarse: dict, fine: dict) -> tuple[float, float]:
+    keys = [k for k in fine if k.startswith("theta_") and "_eps" in k]
+    dth = max(abs(fine[k] - coarse[k]) for k in keys)
+    return float(dth), float(abs(fine["h"] - coarse["h"]))
+
+
+def solve(scene: Scene, point_solver: Callable[[Scene], Result]) -> Result:
+    """Solve a ``thinning`` scene of ``elastic_clasp`` (module docstring)."""
+    _refuse(scene)
+    t0, c0 = time.perf_counter(), time.process_time()
+    base = point_solver(_without_thinning(scene))
+    if not base.success:
+        return Result.failure(scene.model, scene.method, scene.effects, scene.params,
+                              Status.NO_INITIAL_ITERATE,
+                              f"elastic_clasp/bvp (line contact): the point-contact solve "
+                              f"without thinning, the first iterate, failed: {base.message}")
+    bv = base.values
+    prob = line_problem(scene)
+    coarse = solve_line(prob, base.arrays, bv["contact_halflength_A"],
+                        bv["contact_halflength_B"], bv["h"], K_COARSE, f_z=bv["f_z"])
+    cv, ca_ = read_out(coarse)
+    fine = solve_line(prob, ca_, coarse.a, coarse.b, coarse.h, 2 * K_COARSE, f_z=coarse.f_z,
+                      start=coarse)
+    values, arrays = read_out(fine)
+    bad = checks(fine, values, arrays, GAP_TOL) + [f"coarse grid: {m}" for m in
+                                                     checks(coarse, cv, ca_, GAP_TOL)]
+    _mechanics(fine, values)
+    dth, dh = _mesh_change(cv, values)
+    values["theta_mesh_error_deg"], values["h_mesh_error"] = dth, dh
+    status = Status.SUCCESS
+    if bad:
+        status = (Status.COMPLEMENTARITY_VIOLATED if any("IPOPT" not in m for m in bad)
+                  else Status.NOT_CONVERGED)
+    elif dth > THETA_TOL_DEG or dh > H_TOL:
+        status = Status.MESH_NOT_CONVERGED
+        bad.append(f"theta(eps) changes by {dth:.3g} deg, h by {dh:.3g} between "
+                   f"{K_COARSE} and {2 * K_COARSE} contact elements")
+    message = "; ".join(bad) if bad else (
+        f"converged; line contact from (0, {fine.b:.4f}) to ({fine.a:.4f}, 0); checks passed "
+        f"(min surface gap {values['min_gap']:.2g}, rho >= 0, grid change {dth:.2g} deg)")
+    stats = {"wall_time_s": time.perf_counter() - t0, "cpu_time_s": time.process_time() - c0,
+             "iterations": coarse.iterations + fine.iterations, "point_start": bv["contact_type"]}
+    return Result(model=scene.model, method=scene.method, effects=scene.effects,
+                  params=dict(scene.params), success=status == Status.SUCCESS, status=status,
+                  message=message, values=values, arrays=arrays, stats=stats)
