@@ -16,7 +16,8 @@ fine grid's, and ``theta_mesh_error_deg`` / ``h_mesh_error`` are the changes (a 
 (:func:`claspopt.elastic.lc_solve.checks`): IPOPT's convergence, ``rho >= 0``, a monotone
 curve, no overlap of the thinned tubes beyond ``GAP_TOL`` on the dense samples.
 
-Scope: ``bending + extensible + thinning`` with ``f_z`` or ``h`` given; ``neo_hookean``,
+Scope: ``bending + extensible + thinning`` with ``f_z`` given (``h`` is refused: from the
+point solution at the same ``h`` IPOPT did not converge, configuration 3); ``neo_hookean``,
 ``shearable`` and ``compliant_contact`` together with ``thinning`` are refused (SceneError
 naming method ``nlp``).
 """
@@ -49,6 +50,11 @@ LINE_EFFECTS = ("bending", "extensible", "thinning")
 
 
 def _refuse(scene: Scene) -> None:
+    if scene.params["f_z"] is None:
+        raise SceneError(f"params: h = {scene.params['h']!r} prescribed is not supported by "
+                         "method 'bvp' with 'thinning' (its line contact takes f_z; from the "
+                         "point solution at the same h, configuration 3, IPOPT did not "
+                         "converge); give f_z, or use method 'nlp'")
     extra = [e for e in scene.effects if e not in LINE_EFFECTS]
     if extra:
         raise SceneError(f"effects: {extra!r} together with 'thinning' are not supported by "
@@ -81,6 +87,16 @@ def _mechanics(ls: LineSolution, values: dict) -> None:
         values[f"max_curvature_{name}"] = float(np.max(np.abs(kappa) / rod["lam"]))
 
 
+def _failed(scene: Scene, ls: LineSolution) -> Result:
+    """A typed failure of an IPOPT solve of the line problem."""
+    st = (Status.INFEASIBLE if "Infeasible" in ls.status else Status.MAX_ITERATIONS
+          if "Maximum_Iterations" in ls.status else Status.FAILED)
+    return Result.failure(scene.model, scene.method, scene.effects, scene.params, st,
+                          f"elastic_clasp/bvp (line contact): IPOPT returned {ls.status} on "
+                          f"{ls.K} contact elements (the contact may not be a single line "
+                          "from apex to apex at this load)")
+
+
 def _mesh_change(coarse: dict, fine: dict) -> tuple[float, float]:
     keys = [k for k in fine if k.startswith("theta_") and "_eps" in k]
     dth = max(abs(fine[k] - coarse[k]) for k in keys)
@@ -100,10 +116,14 @@ def solve(scene: Scene, point_solver: Callable[[Scene], Result]) -> Result:
     bv = base.values
     prob = line_problem(scene)
     coarse = solve_line(prob, base.arrays, bv["contact_halflength_A"],
-                        bv["contact_halflength_B"], bv["h"], K_COARSE, f_z=bv["f_z"])
+                        bv["contact_halflength_B"], bv["h"], K_COARSE)
+    if coarse.status != "Solve_Succeeded":
+        return _failed(scene, coarse)
     cv, ca_ = read_out(coarse)
     fine = solve_line(prob, ca_, coarse.a, coarse.b, coarse.h, 2 * K_COARSE, f_z=coarse.f_z,
                       start=coarse)
+    if fine.status != "Solve_Succeeded":
+        return _failed(scene, fine)
     values, arrays = read_out(fine)
     bad = checks(fine, values, arrays, GAP_TOL) + [f"coarse grid: {m}" for m in
                                                      checks(coarse, cv, ca_, GAP_TOL)]

@@ -162,9 +162,13 @@ class LineModel:
         o.minimize(0)
 
     def solve(self, options: dict | None = None):
-        """IPOPT on the square system (``solve_limited``: the caller checks the status)."""
+        """IPOPT on the square system; a failed solve returns the last iterate (``opti.debug``)
+        with its status in ``stats()["return_status"]``: the caller checks it."""
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-10, "expand": True,
                 "ipopt.max_iter": 300, "ipopt.sb": "yes"}
         opts.update(options or {})
         self.opti.solver("ipopt", opts)
-        return self.opti.solve_limited()
+        try:
+            return self.opti.solve_limited()
+        except RuntimeError:
+            return self.opti.debug

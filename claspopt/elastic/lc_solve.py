@@ -104,7 +104,7 @@ def _contact_rods(model: LineModel, sol, cur: dict) -> tuple[dict, dict]:
     # the pressure per length of each rod (rho per unit t over the rod's own rate)
     pA = rho / np.maximum(c - beta, 1e-12)
     pB = rho / np.maximum(beta, 1e-12)
-    A = {"s": y[12], "u": y[0], "z": y[1], "lam": lamA, "m": y[3], "p": pA}
+    A = {"s": y[12] - y[12][0], "u": y[0], "z": y[1], "lam": lamA, "m": y[3], "p": pA}
     sB = y[13] - y[13][-1]  # s_B(1) = 0 holds to the solver's tolerance; read exactly
     o = np.argsort(sB, kind="stable")
     B = {"s": sB[o], "u": y[6][o], "z": y[7][o], "lam": lamB[o], "m": y[9][o], "p": pB[o]}
