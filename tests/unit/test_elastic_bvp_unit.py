@@ -47,7 +47,9 @@ def test_hamiltonian_is_a_first_integral(law):
     assert np.abs(dH).max() < 1e-8
 
 
-@pytest.mark.parametrize("effect", ["compliant_contact", "thinning", "shearable"])
+# ``thinning`` (with ``extensible`` only) is solved by bvp's line contact since lcbvp; its
+# refusals (other effects with it, a prescribed h) are in test_elastic_line_law.py
+@pytest.mark.parametrize("effect", ["compliant_contact", "shearable"])
 def test_unsupported_effect_names_the_effect_and_nlp(effect):
     with pytest.raises(SceneError, match=rf"{effect}.*'nlp'"):
         solve(scene(["bending", "extensible", effect]))
