@@ -113,12 +113,13 @@ def _contact_rods(model: LineModel, sol, cur: dict) -> tuple[dict, dict]:
 
 def solve_line(prob: LineProblem, arrays: dict, a: float, b: float, h: float, K: int = 16,
                options: dict | None = None, f_z: float | None = None,
-               start: LineSolution | None = None) -> LineSolution:
+               start: LineSolution | None = None, thinned: bool = False) -> LineSolution:
     """Collocate on ``K`` contact elements, solve from the sampled centrelines ``arrays``
     with the contact ends ``a``, ``b``, the wall distance ``h`` (and ``f_z``, for a
-    prescribed ``h``) as the first iterate, or from the polynomials of ``start``."""
+    prescribed ``h``) as the first iterate (``thinned``: :func:`~claspopt.elastic.lc_guess.
+    set_guess`), or from the polynomials of ``start``."""
     model = LineModel(prob, _grids(K))
-    set_guess(model, arrays, a, b, h, f_z)
+    set_guess(model, arrays, a, b, h, f_z, thinned)
     if start is not None:
         _warm(model, start)
     sol = model.solve(options)
