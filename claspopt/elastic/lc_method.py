@@ -10,9 +10,11 @@ contact rows it never sees.
 Steps: (1) the first iterate is method ``bvp``'s own point-contact solution of the same scene
 without ``thinning`` (its continuation and checks; a diamond at configuration 3), passed in
 by :mod:`claspopt.elastic.bvp` as ``point_solver``; (2) the line problem on
-:data:`K_COARSE` contact elements from it; (3) again on ``2 K`` from (2): the outputs are the
-fine grid's, and ``theta_mesh_error_deg`` / ``h_mesh_error`` are the changes (a change above
-:data:`THETA_TOL_DEG` or :data:`H_TOL` is ``mesh_not_converged``). Checks
+:data:`K_COARSE` contact elements from it; (3) again on ``2 K`` from (2), doubling up to
+:data:`K_MAX` until theta(eps) and h change by less than :data:`THETA_TOL_DEG` and
+:data:`H_TOL`: the outputs are the last grid's, ``theta_mesh_error_deg`` /
+``h_mesh_error`` the last changes (above the tolerances at ``K_MAX``:
+``mesh_not_converged``). Checks
 (:func:`claspopt.elastic.lc_solve.checks`): IPOPT's convergence, ``rho >= 0``, a monotone
 curve, no overlap of the thinned tubes beyond ``GAP_TOL`` on the dense samples.
 
@@ -36,10 +38,12 @@ from ..spec import SceneError
 from . import lc_law as law
 from .lc_solve import LineSolution, checks, line_problem, read_out, solve_line
 
-__all__ = ["solve", "K_COARSE", "THETA_TOL_DEG", "H_TOL", "GAP_TOL", "LINE_EFFECTS"]
+__all__ = ["solve", "K_COARSE", "K_MAX", "THETA_TOL_DEG", "H_TOL", "GAP_TOL", "LINE_EFFECTS"]
 
 #: contact elements of the first line solve (the check solve has twice as many)
 K_COARSE = 16
+#: the finest grid of the refinement (contact elements)
+K_MAX = 64
 #: largest change of theta(eps) (0.01, 0.02, 0.05 D) and of h between K and 2K elements
 THETA_TOL_DEG = 0.01
 H_TOL = 1e-5
@@ -97,6 +101,25 @@ def _failed(scene: Scene, ls: LineSolution) -> Result:
                           "from apex to apex at this load)")
 
 
+def _refine(prob, coarse: LineSolution) -> tuple:
+    """Double the contact elements (each solve from the last) until theta(eps) and h
+    change by less than the tolerances, or :data:`K_MAX` is reached: ``(solution, values,
+    arrays, theta change, h change, IPOPT iterations)`` of the last solve."""
+    cv, ca_ = read_out(coarse)
+    iters = coarse.iterations
+    while True:
+        fine = solve_line(prob, ca_, coarse.a, coarse.b, coarse.h, 2 * coarse.K,
+                          f_z=coarse.f_z, start=coarse)
+        iters += fine.iterations
+        if fine.status != "Solve_Succeeded":
+            return fine, {}, {}, np.inf, np.inf, iters
+        values, arrays = read_out(fine)
+        dth, dh = _mesh_change(cv, values)
+        if (dth <= THETA_TOL_DEG and dh <= H_TOL) or fine.K >= K_MAX:
+            return fine, values, arrays, dth, dh, iters
+        coarse, cv, ca_ = fine, values, arrays
+
+
 def _mesh_change(coarse: dict, fine: dict) -> tuple[float, float]:
     keys = [k for k in fine if k.startswith("theta_") and "_eps" in k]
     dth = max(abs(fine[k] - coarse[k]) for k in keys)
@@ -119,17 +142,13 @@ def solve(scene: Scene, point_solver: Callable[[Scene], Result]) -> Result:
                         bv["contact_halflength_B"], bv["h"], K_COARSE)
     if coarse.status != "Solve_Succeeded":
         return _failed(scene, coarse)
-    cv, ca_ = read_out(coarse)
-    fine = solve_line(prob, ca_, coarse.a, coarse.b, coarse.h, 2 * K_COARSE, f_z=coarse.f_z,
-                      start=coarse)
+    fine, values, arrays, dth, dh, iters = _refine(prob, coarse)
     if fine.status != "Solve_Succeeded":
         return _failed(scene, fine)
-    values, arrays = read_out(fine)
-    bad = checks(fine, values, arrays, GAP_TOL) + [f"coarse grid: {m}" for m in
-                                                     checks(coarse, cv, ca_, GAP_TOL)]
+    bad = checks(fine, values, arrays, GAP_TOL)
     _mechanics(fine, values)
-    dth, dh = _mesh_change(cv, values)
     values["theta_mesh_error_deg"], values["h_mesh_error"] = dth, dh
+    values["contact_elements"] = fine.K
     status = Status.SUCCESS
     if bad:
         status = (Status.COMPLEMENTARITY_VIOLATED if any("IPOPT" not in m for m in bad)
@@ -137,12 +156,12 @@ def solve(scene: Scene, point_solver: Callable[[Scene], Result]) -> Result:
     elif dth > THETA_TOL_DEG or dh > H_TOL:
         status = Status.MESH_NOT_CONVERGED
         bad.append(f"theta(eps) changes by {dth:.3g} deg, h by {dh:.3g} between "
-                   f"{K_COARSE} and {2 * K_COARSE} contact elements")
+                   f"{fine.K // 2} and {fine.K} contact elements")
     message = "; ".join(bad) if bad else (
         f"converged; line contact from (0, {fine.b:.4f}) to ({fine.a:.4f}, 0); checks passed "
         f"(min surface gap {values['min_gap']:.2g}, rho >= 0, grid change {dth:.2g} deg)")
     stats = {"wall_time_s": time.perf_counter() - t0, "cpu_time_s": time.process_time() - c0,
-             "iterations": coarse.iterations + fine.iterations, "point_start": bv["contact_type"]}
+             "iterations": iters, "point_start": bv["contact_type"]}
     return Result(model=scene.model, method=scene.method, effects=scene.effects,
                   params=dict(scene.params), success=status == Status.SUCCESS, status=status,
                   message=message, values=values, arrays=arrays, stats=stats)

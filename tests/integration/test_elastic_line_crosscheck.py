@@ -1,0 +1,83 @@
+"""Thinning: method bvp's line contact against method nlp on two meshes (configuration 3,
+bending + extensible + thinning, f_z = 0.05).
+
+The two methods share no discretisation: bvp collocates the strong form with the contact
+curve and its pressure as unknowns (claspopt/elastic/lc_*.py), started from its own
+point-contact solution without thinning; nlp minimises the energy on nodes with contact rows.
+
+Measured (lcbvp): line theta(0.01 D) A 74.9501, B 47.7340, h 12.387672, max strain 0.133428,
+contact ends a 0.75124, b 0.97271 (self-converged: 16 -> 32 contact elements change
+theta(eps) by 7.7e-4 deg, h by 2.7e-8). nlp at meshes 0.1 / 0.05 / 0.025: theta_A(eps)
+75.600 / 75.246 / 75.034 (off by 0.650 / 0.296 / 0.084), theta_B(eps) 48.376 / 48.140 /
+47.939 (0.642 / 0.406 / 0.205), max strain 0.1293 / 0.1310 / 0.1323 (4.1e-3 / 2.4e-3 /
+1.15e-3), a 0.60 / 0.65 / 0.70, b 0.80 / 0.90 / 0.925 (node-quantised extreme rows), h
+12.387523 / 12.387068 / 12.387284 (not monotone; off by 1.5e-4 / 6.0e-4 / 3.9e-4).
+
+Tolerance from nlp's observed order: its theta(eps) and strain errors against the line fall
+by 2.2-3.5x (A), 1.6-2.0x (B), 1.7-2.1x (strain) per halving, order >= 0.66, about 1 on the
+finer pair. With order p = 1 the Richardson estimate of nlp's error at the fine mesh is its
+change between the two meshes, |Q(0.05) - Q(0.025)|; the test asks the line's value to lie
+within 1.5x that estimate of nlp's fine value, and nlp's error to fall under refinement. h
+has no order (nlp's h is not monotone in the mesh): it keeps the bvp - nlp bound of the
+point-contact crosscheck, 1e-3. The extreme-contact angles are not compared: nlp's do not
+converge (A 102.19 / 96.76 / 91.67, line 86.81).
+"""
+
+import numpy as np
+import pytest
+
+from claspopt import load_scene, solve
+
+pytestmark = pytest.mark.slow
+
+PARAMS = {"l_A": 20.0, "w_A": 2.0, "l_B": 7.5, "w_B": 2.0, "f_z": 0.05}
+EFFECTS = ["bending", "extensible", "thinning"]
+MESHES = (0.05, 0.025)
+ORDERED = ("theta_A_eps01_deg", "theta_B_eps01_deg", "max_strain")
+
+
+def _scene(method, options=None):
+    return load_scene({"model": "elastic_clasp", "method": method, "effects": EFFECTS,
+                       "params": PARAMS, "options": options or {}})
+
+
+@pytest.fixture(scope="module")
+def line():
+    return solve(_scene("bvp"))
+
+
+@pytest.fixture(scope="module")
+def nlp():
+    return [solve(_scene("nlp", {"nlp": {"mesh": m, "check_mesh": False}})) for m in MESHES]
+
+
+def test_line_contact_solves_and_checks(line):
+    v = line.values
+    assert line.success, line.message
+    assert v["contact_type"] == "line"
+    assert v["theta_mesh_error_deg"] < 0.01 and v["h_mesh_error"] < 1e-5
+    assert v["min_gap"] > -1e-5
+    assert np.min(line.arrays["curve_rho"]) >= 0.0
+    assert np.min(line.arrays["line_pressure_A"]) >= 0.0
+    assert v["contact_force_apex_A"] == 0.0 == v["contact_force_apex_B"]
+
+
+@pytest.mark.parametrize("key", ORDERED)
+def test_line_within_nlp_richardson_band(line, nlp, key):
+    coarse, fine = (r.values[key] for r in nlp)
+    ref = line.values[key]
+    assert all(r.success for r in nlp)
+    assert abs(fine - ref) < abs(coarse - ref), (coarse, fine, ref)
+    assert abs(fine - ref) <= 1.5 * abs(coarse - fine), (coarse, fine, ref)
+
+
+@pytest.mark.parametrize("key", ["contact_halflength_A", "contact_halflength_B"])
+def test_nlp_contact_ends_move_toward_the_line_ends(line, nlp, key):
+    coarse, fine = (r.values[key] for r in nlp)
+    ref = line.values[key]
+    assert abs(fine - ref) < abs(coarse - ref), (coarse, fine, ref)
+
+
+def test_wall_distance_agrees(line, nlp):
+    for r in nlp:
+        assert abs(r.values["h"] - line.values["h"]) < 1e-3
