@@ -18,8 +18,9 @@ by :mod:`claspopt.elastic.bvp` as ``point_solver``; (2) the line problem on
 (:func:`claspopt.elastic.lc_solve.checks`): IPOPT's convergence, ``rho >= 0``, a monotone
 curve, no overlap of the thinned tubes beyond ``GAP_TOL`` on the dense samples.
 
-Scope: ``bending + extensible + thinning`` with ``f_z`` given (``h`` is refused: from the
-point solution at the same ``h`` IPOPT did not converge, configuration 3); ``neo_hookean``,
+With ``h`` prescribed, (2) runs at the point solution's ``f_z`` and then at the given ``h``
+from there (configuration 3, h = 12.387672: f_z = 0.05000002, the f_z = 0.05 solution's h
+being 12.3876717). Scope: ``bending + extensible + thinning``; ``neo_hookean``,
 ``shearable`` and ``compliant_contact`` together with ``thinning`` are refused (SceneError
 naming method ``nlp``).
 """
@@ -28,6 +29,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 from scipy.integrate import simpson
@@ -54,11 +56,6 @@ LINE_EFFECTS = ("bending", "extensible", "thinning")
 
 
 def _refuse(scene: Scene) -> None:
-    if scene.params["f_z"] is None:
-        raise SceneError(f"params: h = {scene.params['h']!r} prescribed is not supported by "
-                         "method 'bvp' with 'thinning' (its line contact takes f_z; from the "
-                         "point solution at the same h, configuration 3, IPOPT did not "
-                         "converge); give f_z, or use method 'nlp'")
     extra = [e for e in scene.effects if e not in LINE_EFFECTS]
     if extra:
         raise SceneError(f"effects: {extra!r} together with 'thinning' are not supported by "
@@ -138,8 +135,12 @@ def solve(scene: Scene, point_solver: Callable[[Scene], Result]) -> Result:
                               f"without thinning, the first iterate, failed: {base.message}")
     bv = base.values
     prob = line_problem(scene)
-    coarse = solve_line(prob, base.arrays, bv["contact_halflength_A"],
+    first = replace(prob, f_z=bv["f_z"], h=None)  # at the point solution's load
+    coarse = solve_line(first, base.arrays, bv["contact_halflength_A"],
                         bv["contact_halflength_B"], bv["h"], K_COARSE)
+    if prob.h is not None and coarse.status == "Solve_Succeeded":  # then at the given h
+        coarse = solve_line(prob, base.arrays, coarse.a, coarse.b, coarse.h, K_COARSE,
+                            f_z=coarse.f_z, start=coarse)
     if coarse.status != "Solve_Succeeded":
         return _failed(scene, coarse)
     fine, values, arrays, dth, dh, iters = _refine(prob, coarse)

@@ -6,7 +6,7 @@
 * the collocation has its order on a DAE with a known solution;
 * the collocated line problem is square (30 conditions for 30 unknowns, module docstring of
   lc_model) for any grid;
-* bvp refuses what the line method does not solve, naming the field and method nlp.
+* bvp refuses the effects the line method does not solve, naming them and method nlp.
 """
 
 import math
@@ -92,11 +92,3 @@ def _scene(effects, **params):
 def test_bvp_refuses_other_effects_with_thinning(effect):
     with pytest.raises(SceneError, match=rf"{effect}.*'thinning'.*'nlp'"):
         solve(_scene(["bending", "extensible", effect, "thinning"]))
-
-
-def test_bvp_refuses_a_prescribed_h_with_thinning():
-    data = {"l_A": 20.0, "w_A": 2.0, "l_B": 7.5, "w_B": 2.0, "h": 12.4}
-    sc = load_scene({"model": "elastic_clasp", "method": "bvp",
-                     "effects": ["bending", "extensible", "thinning"], "params": data})
-    with pytest.raises(SceneError, match=r"h = 12.4.*'nlp'"):
-        solve(sc)
