@@ -57,8 +57,10 @@ def test_line_contact_solves_and_checks(line):
     assert v["contact_type"] == "line"
     assert v["theta_mesh_error_deg"] < 0.01 and v["h_mesh_error"] < 1e-5
     assert v["min_gap"] > -1e-5
+    # rho(0) = 0 is a boundary condition (B's contact end): rounding reads -7e-13 there
     assert np.min(line.arrays["curve_rho"]) >= 0.0
-    assert np.min(line.arrays["line_pressure_A"]) >= 0.0
+    assert np.min(line.arrays["line_pressure_A"]) >= -1e-10
+    assert np.min(line.arrays["line_pressure_B"]) >= -1e-10
     assert v["contact_force_apex_A"] == 0.0 == v["contact_force_apex_B"]
 
 
