@@ -47,8 +47,8 @@ def test_hamiltonian_is_a_first_integral(law):
     assert np.abs(dH).max() < 1e-8
 
 
-# ``thinning`` (with ``extensible`` only) is solved by bvp's line contact since lcbvp; its
-# refusals (other effects with it, a prescribed h) are in test_elastic_line_law.py
+# ``thinning`` (with ``extensible``) is solved by bvp's line contact (lc_method, stop 15); its
+# refusals (other effects with it) are in test_elastic_line_law.py
 @pytest.mark.parametrize("effect", ["compliant_contact", "shearable"])
 def test_unsupported_effect_names_the_effect_and_nlp(effect):
     with pytest.raises(SceneError, match=rf"{effect}.*'nlp'"):
