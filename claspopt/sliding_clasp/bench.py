@@ -141,3 +141,74 @@ BENCHES: dict[str, BenchSection] = {"sliding_clasp_max_tension": BenchSection(
     accuracy=_accuracy,
     in_reproduce=False,  # minutes per solve: claspopt bench --only sliding_clasp_max_tension
 )}
+
+
+#: the closing note's K table: configurations x loads (issue 14)
+TABLE_LOADS = (0.01, 0.02, 0.05, 0.1)
+_TABLE_KEYS = ("config", "t0", "mesh", "K", "success", "status", "polished", "polish_gain",
+               "K_unpolished", "polish_cpu_s", "branch_trigger", "branch_switched",
+               "K_coarse", "mesh_error", "curve_cpu_s", "curve_wall_s")
+
+
+def _table_scene(config: int, mesh: float):
+    sc = load_scene(bundled_scenes()[f"sliding_clasp_conf{config}"])  # its base effects
+    d = sc.to_dict(defaults=False)
+    d.setdefault("options", {})["max_tension"] = {"mesh": mesh, "mesh_check": False}
+    return load_scene(d)
+
+
+def k_table_rows(configs=(1, 2, 3, 4), loads=TABLE_LOADS, mesh: float = 0.2,
+                 coarse: float | None = 0.4) -> list[Row]:
+    """K on ``mesh`` by :func:`max_tension.curve` (continued in t0, the triggered branch
+    check, the polish) per configuration and load, with the same curve on ``coarse`` as the
+    mesh check (``mesh_error`` relative; ``None``: no check). Wall and CPU time per curve."""
+    rows: list[Row] = []
+    for config in configs:
+        c0, w0 = time.process_time(), time.perf_counter()
+        res = max_tension.curve(_table_scene(config, mesh), loads)
+        cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+        res_c = (max_tension.curve(_table_scene(config, coarse), loads) if coarse else
+                 [None] * len(res))
+        for t0, r, rc in zip(loads, res, res_c, strict=True):
+            v = r.values
+            k = v.get("tension_ratio", float("nan"))
+            kc = rc.values.get("tension_ratio", float("nan")) if rc is not None else None
+            rows.append({"config": config, "t0": t0, "mesh": mesh, "K": k,
+                         "success": r.success, "status": str(r.status),
+                         "polished": v.get("polished", False),
+                         "polish_gain": v.get("polish_gain", 0.0),
+                         "K_unpolished": v.get("tension_ratio_unpolished", k),
+                         "polish_cpu_s": v.get("polish_cpu_s", 0.0),
+                         "branch_trigger": v.get("branch_trigger", ""),
+                         "branch_switched": v.get("branch_switched", False),
+                         "K_coarse": kc, "mesh_error": None if kc is None else abs(k - kc) / k,
+                         "curve_cpu_s": cpu, "curve_wall_s": wall})
+    return rows
+
+
+def write_k_table(path: str, rows: list[Row]) -> None:
+    """``rows`` of :func:`k_table_rows` as CSV (``path``) and a markdown table beside it
+    (``path`` with suffix ``.md``)."""
+    import csv
+    from pathlib import Path
+
+    p = Path(path)
+    with open(p, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=_TABLE_KEYS)
+        w.writeheader()
+        w.writerows(rows)
+    lines = ["| configuration | t0 | K (mesh 0.2) | status | polished (gain) | K unpolished "
+             "| K mesh 0.4 | mesh error | curve CPU (s) |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        gain = f"yes (+{100 * r['polish_gain']:.2f} %)" if r["polished"] else "no"
+        kc = "" if r["K_coarse"] is None else f"{r['K_coarse']:.5f}"
+        me = "" if r["mesh_error"] is None else f"{r['mesh_error']:.2e}"
+        lines.append(f"| {r['config']} | {r['t0']:g} | {r['K']:.5f} | {r['status']} | {gain} "
+                     f"| {r['K_unpolished']:.5f} | {kc} | {me} | {r['curve_cpu_s']:.0f} |")
+    p.with_suffix(".md").write_text("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":  # python -m claspopt.sliding_clasp.bench OUT.csv [configs...]
+    import sys
+
+    write_k_table(sys.argv[1], k_table_rows(tuple(int(c) for c in sys.argv[2:]) or (1, 2, 3, 4)))

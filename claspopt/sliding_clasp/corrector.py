@@ -116,8 +116,8 @@ class _Rows:
         return out
 
     def residual(self, x: np.ndarray, par: list[float], free_f: bool
-                 ) -> tuple[np.ndarray, Any]:
-        """The residual and the constraint Jacobian (SciPy CSR) at ``x``."""
+                 ) -> tuple[np.ndarray, Any, np.ndarray]:
+        """The residual, the constraint Jacobian (SciPy CSR) and the rows' gaps at ``x``."""
         g, J = self.jac_g(x, par)
         g = np.asarray(g, dtype=float).ravel()
         p = x[self.i_p:self.i_p + self.m]
@@ -127,15 +127,14 @@ class _Rows:
         parts = [g[self.eq], phi]
         if free_f:
             parts.append(x[self.i_f:self.i_f + self.m] + self.slip * par[1] * p)
-        return np.concatenate(parts), J.sparse().tocsr()
+        return np.concatenate(parts), J.sparse().tocsr(), gap
 
     def jacobian(self, x: np.ndarray, par: list[float], J: Any, free: np.ndarray,
-                 free_f: bool) -> Any:
-        """The system's Jacobian with respect to the free variables (CSC)."""
+                 free_f: bool, gap: np.ndarray) -> Any:
+        """The system's Jacobian with respect to the free variables (CSC); ``J`` the
+        constraint Jacobian and ``gap`` the rows' gaps at ``x`` (from :meth:`residual`)."""
         m, n = self.m, x.size
         p = x[self.i_p:self.i_p + m]
-        gap = np.asarray(self.jac_g(x, par)[0], dtype=float).ravel()[self.i_gap:
-                                                                      self.i_gap + m]
         s = np.sqrt(p ** 2 + gap ** 2 + SMOOTHING ** 2)
         dup = self.duplicates(x)
         d_p, d_gap = np.where(dup, 1.0, 1 - p / s), np.where(dup, 0.0, 1 - gap / s)
@@ -154,27 +153,27 @@ class _Rows:
         """Newton with backtracking from ``x0``: the point, the iterations and the
         residual's max norm."""
         x = x0.copy()
-        r, J = self.residual(x, par, free_f)
+        r, J, gap = self.residual(x, par, free_f)
         norm = float(np.max(np.abs(r)))
         for it in range(_NEWTON_ITER):
             if norm <= NEWTON_TOL:
                 return x, it, norm
             try:
-                dy = splu(self.jacobian(x, par, J, free, free_f)).solve(-r)
+                dy = splu(self.jacobian(x, par, J, free, free_f, gap)).solve(-r)
             except RuntimeError:  # singular Jacobian
                 return x, it, norm
             step = 1.0
             for _ in range(12):
                 trial = x.copy()
                 trial[free] += step * dy
-                r_t, J_t = self.residual(trial, par, free_f)
+                r_t, J_t, gap_t = self.residual(trial, par, free_f)
                 n_t = float(np.max(np.abs(r_t)))
                 if np.isfinite(n_t) and n_t < (1 - 1e-4 * step) * norm:
                     break
                 step *= 0.5
             else:
                 return x, it, norm
-            x, r, J, norm = trial, r_t, J_t, n_t
+            x, r, J, gap, norm = trial, r_t, J_t, gap_t, n_t
         return x, _NEWTON_ITER, norm
 
 
@@ -182,8 +181,10 @@ class Corrector:
     """Follows a K(t0) curve by Newton steps (module docstring). ``cache`` is ``run``'s
     cache of built ``max_tension`` NLPs (by row set), shared."""
 
-    def __init__(self, geo: Geometry, mesh: float, o: dict[str, Any], cache: dict) -> None:
+    def __init__(self, geo: Geometry, mesh: float, o: dict[str, Any], cache: dict,
+                 halvings: int = HALVINGS) -> None:
         self.geo, self.mesh, self.o, self.cache = geo, mesh, o, cache
+        self.halvings = halvings
         self.jacobians: dict[Pairs3D, _Rows] = {}
         self.history: list[tuple[float, Pairs3D, np.ndarray]] = []
 
@@ -250,7 +251,8 @@ class Corrector:
     def _march(self, target: float, par_of: Any, info: dict[str, Any]
                ) -> tuple[np.ndarray, MaxTension] | None:
         """Newton steps along the path from the history's last point to ``target``; a failed
-        step halves the step (at most :data:`HALVINGS` times in a row)."""
+        step halves the step (at most ``halvings`` times in a row, default
+        :data:`HALVINGS`)."""
         h, halvings = target - self.history[-1][0], 0
         while True:
             last = self.history[-1][0]
@@ -259,7 +261,7 @@ class Corrector:
             info["substeps"] += 1
             if got is None:
                 halvings += 1
-                if halvings > HALVINGS:
+                if halvings > self.halvings:
                     return None
                 h /= 2
                 continue
@@ -272,20 +274,26 @@ class Corrector:
         ``None``, and the diagnostics (``reason``, ``newton_iterations``, ``rounds``,
         ``substeps``). A failed Newton solve halves the load step (at most
         :data:`HALVINGS` times in a row); the intermediate roots are not checked."""
+        rho = float(self.o["penalty"])
+        return self.follow(t0, lambda s: [s, mu, rho], [t0, mu, rho])
+
+    def follow(self, target: float, par_of: Any, par: list[float]
+               ) -> tuple[dict[str, Any] | None, dict[str, Any]]:
+        """:meth:`correct` along any path: from the history's last point to the path
+        parameter ``target``, ``par_of(s)`` the NLP parameters at ``s`` (``par`` at
+        ``target``: ``t0, mu, rho``); the checked root or ``None``, and the diagnostics."""
         info: dict[str, Any] = {"newton_iterations": 0, "rounds": 0, "reason": "",
                                 "substeps": 0}
-        rho = float(self.o["penalty"])
-        got = self._march(t0, lambda s: [s, mu, rho], info)
+        got = self._march(target, par_of, info)
         if got is None:
             return None, info
         x, nlp = got
-        par = [t0, mu, rho]
         u = nlp.unpack(x)
         out = {"state": u, "pairs": nlp.pairs, "K": u["K"], "p": u["p"], "f": u["f"],
                "x": x, "lam_x": None, "lam_g": None, "rows": nlp.parts(x, par), "nlp": nlp,
-               "iterations": info["newton_iterations"], "rho": rho, "corrected": True}
+               "iterations": info["newton_iterations"], "rho": par[2], "corrected": True}
         out["energy"] = float(out["rows"]["energy"][0])
-        bad = self.verdict(out, t0, mu)
+        bad = self.verdict(out, par[0], par[1])
         info["reason"] = "; ".join(m for _, m in bad)
         return (None if bad else out), info
 

@@ -60,6 +60,8 @@ from .corrector import Corrector
 from .discrete import Geometry
 from .equilibrium import MaxTension
 from .outputs import ACTIVE, COMPLEMENTARITY_TOL, checked_result, checks, outputs
+from .polish import kept as _polish
+from .polish import options as _options
 from .rigid_b import RigidGeometry, nlp_class, rigid_setup
 from .spec import clamp_angle_B
 from .start import BUILD, NEED, TRUST, frictionless, interior_pairs, planar_start, resample
@@ -133,11 +135,12 @@ def _solve_mu(geo: Geometry, start: dict[str, Any], o: dict[str, Any], t0: float
                       "trust box or the penalty did not settle", Status.ACTIVE_SET_NOT_CONVERGED)
 
 
-def _setup(scene: Scene, mesh: float) -> tuple[Geometry, dict[str, Any], dict[str, Any], float]:
+def _setup(scene: Scene, mesh: float, polish: bool | None = None
+           ) -> tuple[Geometry, dict[str, Any], dict[str, Any], float]:
     """The geometry, the start state (planar start, or A's ideal shape with a rigid B), the
-    method options and ``mu``."""
+    method options (:func:`_options`) and ``mu``."""
     p = scene.params
-    o = {**scene.method_options("max_tension"), "reverse": bool(p["reverse"])}
+    o = _options(scene, polish)
     mu = float(p["mu"]) if "friction" in scene.effects else 0.0
     if p["rigid_B"] == "ideal_clasp":  # B fixed on the ideal clasp's shape, A's ideal start
         geo, state = rigid_setup(p, mesh)
@@ -149,7 +152,7 @@ def _setup(scene: Scene, mesh: float) -> tuple[Geometry, dict[str, Any], dict[st
 
 
 def _first_load(geo: Geometry, state: dict[str, Any], o: dict[str, Any], t0: float,
-                mu: float, cache: dict) -> dict[str, Any]:
+                mu: float, cache: dict) -> tuple[dict[str, Any], tuple | None]:
     """The first load: the frictionless start (or the mu = 0 NLP with a rigid B), then the
     NLP at ``mu k / mu_steps``, k = 0 .. mu_steps. (Measured and dropped: the corrector's
     Newton path in mu instead of the steps k >= 1, then one NLP solve at mu: 40 s CPU
@@ -161,10 +164,12 @@ def _first_load(geo: Geometry, state: dict[str, Any], o: dict[str, Any], t0: flo
         state, pairs, lam = frictionless(geo, state, t0, o["tol"], o["max_iter"], cache)
     cur: dict[str, Any] = {"state": state, "pairs": pairs, "K": 1.0, "p": lam / t0,
                            "f": np.zeros_like(lam), "x": None}
+    seed, m_prev = None, 0.0
     for m in [0.0] + ([mu * k / o["mu_steps"] for k in range(1, o["mu_steps"] + 1)]
                       if mu > 0 else []):
-        cur = _solve_mu(geo, cur, o, t0, m, cache)
-    return cur
+        seed = (m_prev, cur, "mu") if cur["x"] is not None else None
+        cur, m_prev = _solve_mu(geo, cur, o, t0, m, cache), m
+    return cur, seed
 
 
 def _next_load(geo: Geometry, prev: dict[str, Any], prev_t0: float, o: dict[str, Any],
@@ -176,21 +181,29 @@ def _next_load(geo: Geometry, prev: dict[str, Any], prev_t0: float, o: dict[str,
 
 
 def run(scene: Scene, mesh: float, t0s: Iterable[float] | None = None,
-        keep_going: bool = False) -> list[tuple[Geometry, dict[str, Any]]]:
+        keep_going: bool = False, polish: bool | None = None
+        ) -> list[tuple[Geometry, dict[str, Any]]]:
     """Solve the scene on ``mesh`` at each dead load of ``t0s`` (default: the scene's t0),
     continued in t0 from the first; returns ``(geometry, solution)`` per load. A failed load
     raises its :class:`SolverError`; with ``keep_going`` it is ``(geometry, error)`` instead
-    and the continuation goes on from the last solved load."""
+    and the continuation goes on from the last solved load. Each answer is polished
+    (:mod:`claspopt.sliding_clasp.polish`: from the last ``mu`` step at the first load, from
+    the previous load's kept answer after it) unless ``polish`` is false (default: the
+    option ``polish``, else on)."""
     loads = [float(scene.params["t0"])] if t0s is None else [float(t) for t in t0s]
-    geo, state, o, mu = _setup(scene, mesh)
+    geo, state, o, mu = _setup(scene, mesh, polish)
     cache: dict = {}
     out: list[tuple[Geometry, dict[str, Any]]] = []
     prev: dict[str, Any] | None = None
     prev_t0 = loads[0]
     for t0 in loads:
         try:
-            cur = (_first_load(geo, state, o, t0, mu, cache) if prev is None
-                   else _next_load(geo, prev, prev_t0, o, t0, mu, cache))
+            if prev is None:
+                cur, seed = _first_load(geo, state, o, t0, mu, cache)
+            else:
+                cur, seed = _next_load(geo, prev, prev_t0, o, t0, mu, cache), (prev_t0, prev,
+                                                                                "t0")
+            cur = _polish(geo, o, cache, cur, seed, t0, mu, mesh)
         except SolverError as exc:
             if not keep_going:
                 raise
@@ -211,6 +224,9 @@ def _result(scene: Scene, geo: Geometry, sol: dict[str, Any], mesh: float) -> tu
         values["pressure_touchdown"], values["pressure_liftoff"] = (
             values["pressure_liftoff"], values["pressure_touchdown"])
     bad = checks(u, rows, values, mu, mesh)
+    values.update({k: v for k, v in sol.get("polish", {}).items()
+                   if k in ("polished", "polish_gain", "tension_ratio_unpolished",
+                            "polish_reason", "polish_cpu_s")})
     # the whole row set (kind 0: A's node against B's segment, 1: B's node against A's
     # segment; node; segment) and every row's normal force over t0: method saturated's input
     pr = sol["pairs"]
@@ -220,15 +236,16 @@ def _result(scene: Scene, geo: Geometry, sol: dict[str, Any], mesh: float) -> tu
     return values, arrays, bad
 
 
-def solve(scene: Scene) -> Result:
+def solve(scene: Scene, polish: bool | None = None) -> Result:
     """Solve a ``sliding_clasp`` scene (module docstring); a failed solve raises
-    :class:`SolverError`, a failed check gives ``success=False`` with its status."""
+    :class:`SolverError`, a failed check gives ``success=False`` with its status. ``polish``:
+    see :func:`run` (both meshes of the mesh check are polished)."""
     t_start = time.perf_counter()
     o = scene.method_options("max_tension")
-    geo, sol = run(scene, o["mesh"])[0]
+    geo, sol = run(scene, o["mesh"], polish=polish)[0]
     values, arrays, bad = _result(scene, geo, sol, o["mesh"])
     if o["mesh_check"]:
-        _, coarse = run(scene, 2 * o["mesh"])[0]
+        _, coarse = run(scene, 2 * o["mesh"], polish=polish)[0]
         values["tension_ratio_coarse"] = k2 = coarse["K"]
         values["mesh_error"] = err = abs(values["tension_ratio"] - k2) / values["tension_ratio"]
         if err > o["mesh_rtol"]:
@@ -240,7 +257,8 @@ def solve(scene: Scene) -> Result:
                          f"mu = {values['mu']:g}")
     res.stats.update(iterations=sol["iterations"], penalty_final=sol["rho"],
                      n_variables=sol["nlp"].n_x, n_constraints=sol["nlp"].n_g,
-                     wall_time_s=time.perf_counter() - t_start)
+                     wall_time_s=time.perf_counter() - t_start,
+                     polished=bool(values.get("polished", False)))
     return res
 
 
@@ -293,11 +311,13 @@ def _continue(geo: Geometry, cor: Corrector | None, prev: dict[str, Any] | None,
               prev_t0: float, t0: float, mu: float, o: dict[str, Any], state: dict,
               cache: dict) -> tuple[Any, dict[str, Any]]:
     """One load of :func:`curve`: the corrector, else max_tension (the first load: from the
-    start); the solution (or the :class:`SolverError`) and the corrector's diagnostics."""
+    start) and its polish; the solution (or the :class:`SolverError`) and the corrector's
+    diagnostics."""
     info: dict[str, Any] = {"corrected": False}
     try:
         if prev is None:
-            return _first_load(geo, state, o, t0, mu, cache), info
+            sol, seed = _first_load(geo, state, o, t0, mu, cache)
+            return _polish(geo, o, cache, sol, seed, t0, mu, o["mesh"]), info
         if cor is not None:
             sol, cinfo = cor.correct(t0, mu)
             info.update(corrector_newton_iterations=cinfo["newton_iterations"],
@@ -306,13 +326,14 @@ def _continue(geo: Geometry, cor: Corrector | None, prev: dict[str, Any] | None,
                 info["corrected"] = True
                 return sol, info
             info["corrector_rejected"] = cinfo["reason"]
-        return _next_load(geo, prev, prev_t0, o, t0, mu, cache), info
+        sol = _next_load(geo, prev, prev_t0, o, t0, mu, cache)
+        return _polish(geo, o, cache, sol, (prev_t0, prev, "t0"), t0, mu, o["mesh"]), info
     except SolverError as exc:
         return exc, info
 
 
 def curve(scene: Scene, t0s: Iterable[float], branch_check: bool | str = True,
-          corrector: bool = False) -> list[Result]:
+          corrector: bool = False, polish: bool | None = None) -> list[Result]:
     """K(t0) by continuation in t0 on the scene's mesh (no mesh check), one result per load
     (``success=False`` with the status of a failed check, or of a failed solve: the curve
     goes on from the last solved load, from the kept maximum).
@@ -342,7 +363,7 @@ def curve(scene: Scene, t0s: Iterable[float], branch_check: bool | str = True,
     state) gives 2.0908417 (-0.38 %)."""
     o = scene.method_options("max_tension")
     loads = [float(t) for t in t0s]
-    geo, state, oo, mu = _setup(scene, o["mesh"])
+    geo, state, oo, mu = _setup(scene, o["mesh"], polish)
     cache: dict = {}
     fast = corrector and not isinstance(geo, RigidGeometry)
     cor = Corrector(geo, o["mesh"], oo, cache) if fast else None
@@ -354,7 +375,7 @@ def curve(scene: Scene, t0s: Iterable[float], branch_check: bool | str = True,
         sol, cinfo = _continue(geo, cor, prev, prev_t0, t0, mu, oo, state, cache)
         why = ("" if not branch_check or k == 0 else "every load" if branch_check == "every"
                else _trigger(prev, sol, k == len(loads) - 1))
-        cold = run(sc, o["mesh"], None, True)[0] if why else None
+        cold = run(sc, o["mesh"], None, True, polish)[0] if why else None
         (geo_k, best), info = _better((geo, sol), cold)
         if isinstance(best, SolverError):
             out.append(Result.failure(sc.model, "max_tension", tuple(sc.effects),

@@ -19,7 +19,8 @@ MESH = 0.2
 @pytest.fixture(scope="module")
 def stepped():
     """Configuration 1, mu = 0.32: max_tension at t0 = 0.05 and continued (IPOPT, cold from
-    that state) to 0.0525; the corrector seeded with the 0.05 answer and stepped to 0.0525."""
+    that state, then polished) to 0.0525; the corrector seeded with the 0.05 answer and
+    stepped to 0.0525."""
     d = load_scene(bundled_scenes()["sliding_clasp_conf1"]).to_dict(defaults=False)
     d.setdefault("options", {})["max_tension"] = {"mesh": MESH, "mesh_check": False}
     sc = load_scene(d)
@@ -42,19 +43,16 @@ def test_corrector_answer_passes_the_checks_and_is_a_fixed_point(stepped):
     assert again["K"] == out["K"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured (mesh 0.2, 2 shared cores): the corrector's "
-                   "K = 2.0988674 at t0 = 0.0525 against max_tension's 2.0908417 (+0.38 %); "
-                   "max_tension cold from the corrector's state also ends at 2.0908416: the "
-                   "corrector's root passes every check but is another saturated state; it is "
-                   "feasible for max_tension's own NLP (violation 2.6e-13, p gap 5e-15, 9 "
-                   "active rows against 6) with the better objective -2.098867 against "
-                   "-2.090840, so max_tension's answer is a lower local maximum (stop 14)")
-def test_corrector_reproduces_max_tension_at_the_next_load(stepped):
-    """Both at 0.0525: the same K to 1e-7 relative (both converge to ~1e-9 in force), the
-    same total normal force and the same nodes."""
+def test_max_tension_reports_the_larger_of_the_two_maxima_at_the_next_load(stepped):
+    """Both at 0.0525: the corrector's root (K = 2.0988674, 9 contact rows) is a feasible
+    point of max_tension's NLP with a better objective than the maximum IPOPT reaches cold
+    from the 0.05 state (2.0908417, 6 rows: stop 14's strict xfail). max_tension's reported
+    K (``run``, polished by default: :mod:`claspopt.sliding_clasp.polish`) is the larger one,
+    to IPOPT's tolerance (1e-7 relative; the corrector's root is FB-smoothed, ``p gap =
+    5e-15``). Fails on main before the polish (2.0908417 < 2.0988674)."""
     _, _, s1, out, info = stepped
     assert out is not None, info
-    assert abs(out["K"] - s1["K"]) / s1["K"] < 1e-7, (out["K"], s1["K"])
-    assert np.sum(out["p"]) == pytest.approx(np.sum(s1["p"]), rel=1e-6)
-    for rod in ("A", "B"):
-        assert np.max(np.abs(out["state"][rod] - s1["state"][rod])) < 1e-5
+    assert s1["K"] >= out["K"] * (1 - 1e-7), (s1["K"], out["K"])
+    assert s1["K"] == pytest.approx(2.0988674, rel=1e-6)
+    assert s1["polish"]["polished"] and s1["polish"]["polish_gain"] > 3e-3, s1["polish"]
+    assert np.sum(s1["p"] > 1e-6) == np.sum(out["p"] > 1e-6) == 9
