@@ -146,7 +146,8 @@ BENCHES: dict[str, BenchSection] = {"sliding_clasp_max_tension": BenchSection(
 #: the closing note's K table: configurations x loads (issue 14)
 TABLE_LOADS = (0.01, 0.02, 0.05, 0.1)
 _TABLE_KEYS = ("config", "t0", "mesh", "K", "success", "status", "polished", "polish_gain",
-               "K_unpolished", "polish_cpu_s", "branch_trigger", "branch_switched",
+               "K_unpolished", "K_corrector", "polish_cpu_s", "polish_reason", "n_contacts",
+               "branch_trigger", "branch_switched",
                "K_coarse", "mesh_error", "curve_cpu_s", "curve_wall_s")
 
 
@@ -178,7 +179,10 @@ def k_table_rows(configs=(1, 2, 3, 4), loads=TABLE_LOADS, mesh: float = 0.2,
                          "polished": v.get("polished", False),
                          "polish_gain": v.get("polish_gain", 0.0),
                          "K_unpolished": v.get("tension_ratio_unpolished", k),
+                         "K_corrector": v.get("polish_corrector_K"),
                          "polish_cpu_s": v.get("polish_cpu_s", 0.0),
+                         "polish_reason": v.get("polish_reason", ""),
+                         "n_contacts": v.get("n_contacts"),
                          "branch_trigger": v.get("branch_trigger", ""),
                          "branch_switched": v.get("branch_switched", False),
                          "K_coarse": kc, "mesh_error": None if kc is None else abs(k - kc) / k,

@@ -226,7 +226,7 @@ def _result(scene: Scene, geo: Geometry, sol: dict[str, Any], mesh: float) -> tu
     bad = checks(u, rows, values, mu, mesh)
     values.update({k: v for k, v in sol.get("polish", {}).items()
                    if k in ("polished", "polish_gain", "tension_ratio_unpolished",
-                            "polish_reason", "polish_cpu_s")})
+                            "polish_reason", "polish_cpu_s", "polish_corrector_K")})
     # the whole row set (kind 0: A's node against B's segment, 1: B's node against A's
     # segment; node; segment) and every row's normal force over t0: method saturated's input
     pr = sol["pairs"]

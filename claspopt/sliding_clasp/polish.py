@@ -133,7 +133,7 @@ def polish(geo: Geometry, mesh: float, o: dict[str, Any], cache: dict, sol: dict
     """The kept answer at ``(t0, mu)`` (``sol``, max_tension's, or the polished one: module
     docstring) and the diagnostics ``polished``, ``polish_gain`` (relative K gain, 0 if
     not kept), ``tension_ratio_unpolished``, ``polish_reason`` ('' if kept),
-    ``polish_cpu_s``."""
+    ``polish_cpu_s`` and, where the corrector found a root, its K ``polish_corrector_K``."""
     c0 = time.process_time()
     info: dict[str, Any] = {"polished": False, "polish_gain": 0.0,
                             "tension_ratio_unpolished": float(sol["K"]), "polish_reason": ""}
@@ -148,6 +148,7 @@ def polish(geo: Geometry, mesh: float, o: dict[str, Any], cache: dict, sol: dict
     root, why = _root(geo, mesh, o, cache, seed, t0, mu)
     if root is None:
         return done(f"corrector: {why}")
+    info["polish_corrector_K"] = float(root["K"])
     if not root["K"] > sol["K"] * (1.0 + GAIN_RTOL):
         return done(f"corrector's K = {root['K']:.8g} not above {sol['K']:.8g}")
     par = [t0, mu, float(o["penalty"])]
@@ -166,7 +167,7 @@ def polish(geo: Geometry, mesh: float, o: dict[str, Any], cache: dict, sol: dict
     bad = Corrector(geo, mesh, o, cache).verdict(out, t0, mu)
     if bad:
         return done("checks: " + "; ".join(m for _, m in bad))
-    info.update(polished=True, polish_gain=out["K"] / sol["K"] - 1.0, corrector_K=root["K"])
+    info.update(polished=True, polish_gain=out["K"] / sol["K"] - 1.0)
     out["iterations"] += int(sol["iterations"])
     return done("", out)
 
