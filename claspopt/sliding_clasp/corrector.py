@@ -33,7 +33,11 @@ one step 0.05 -> 0.0525 from max_tension's answer, 9 Newton iterations, 0.66 s C
 K = 2.0988674, against max_tension's 2.0908417 continued from 0.05 and 2.0908416 cold from
 the corrector's own state (nodes moved by 0.013 D). So the corrector is a fast follower of a
 steady-sliding branch, not a substitute for the maximisation: :func:`curve` uses it only on
-request. Cost measured on the point-contact branch (t0 = 0.011 ... 0.018): 0.23-0.4 s CPU,
+request. The same root is feasible for max_tension's NLP with the better objective, and
+IPOPT warm from it at ``mu_init = 1e-9`` stays (12 iterations): :mod:`.polish` uses
+:meth:`Corrector.follow` to keep such larger maxima. From max_tension's answer *at the same
+load* the corrector returns that answer (1-2 Newton steps). Cost measured on the
+point-contact branch (t0 = 0.011 ... 0.018): 0.23-0.4 s CPU,
 3-4 iterations per load of ``geomspace(0.01, 0.1, 20)``; where the contact spreads (0.021 ...
 0.030) 2.6-17 s CPU, 23-122 iterations, up to 9 step halvings; at 0.0546 it had not
 finished after 10 min of wall time.

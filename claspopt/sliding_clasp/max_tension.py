@@ -22,6 +22,11 @@ With ``rigid_B = "ideal_clasp"`` (:mod:`claspopt.sliding_clasp.rigid_b`) rod B i
 the ideal clasp's shape, A starts from its ideal shape (no potential start: the first NLP is
 the mu = 0 one) and the NLP is :class:`~claspopt.sliding_clasp.rigid_b.RigidMaxTension`.
 
+Polish (default on; ``polish=False`` in :func:`run`, :func:`solve`, :func:`curve`): each
+answer is followed by the corrector's root from the previous path point and IPOPT at a small
+barrier from it, kept only when K is larger and every check passes
+(:mod:`claspopt.sliding_clasp.polish`; values ``polished``, ``polish_gain``).
+
 Success requires the checks of :mod:`claspopt.sliding_clasp.outputs` and, with
 ``mesh_check``, K on the mesh twice as coarse within ``mesh_rtol``. Without effect
 ``surface_moment`` friction acts on the centrelines and twist is not modelled; with it rod B
@@ -357,10 +362,8 @@ def curve(scene: Scene, t0s: Iterable[float], branch_check: bool | str = True,
     ``corrector`` (experimental, off by default; not with ``rigid_B``): after the first load
     each load is first sought by the Newton corrector (:mod:`claspopt.sliding_clasp.corrector`,
     warm from the previous load, accepted when max_tension's checks pass; values
-    ``corrected``, ``corrector_newton_iterations``), else by max_tension. Its root need not
-    be max_tension's maximum: configuration 1, mesh 0.2, 0.05 -> 0.0525: the corrector's
-    K = 2.0988674 passes every check, max_tension (continued, or cold from the corrector's
-    state) gives 2.0908417 (-0.38 %)."""
+    ``corrected``, ``corrector_newton_iterations``), else by max_tension (then polished).
+    ``polish``: see :func:`run` (the cold solves of the branch check are polished too)."""
     o = scene.method_options("max_tension")
     loads = [float(t) for t in t0s]
     geo, state, oo, mu = _setup(scene, o["mesh"], polish)
