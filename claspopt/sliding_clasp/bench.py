@@ -22,6 +22,7 @@ machine is shared); error: the largest |K - K_old| over the loads both computed.
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 
@@ -159,34 +160,43 @@ def _table_scene(config: int, mesh: float):
 
 
 def k_table_rows(configs=(1, 2, 3, 4), loads=TABLE_LOADS, mesh: float = 0.2,
-                 coarse: float | None = 0.4) -> list[Row]:
+                 coarse: float | None = 0.4, write: Any = None) -> list[Row]:
     """K on ``mesh`` by :func:`max_tension.curve` (continued in t0, the triggered branch
     check, the polish) per configuration and load, with the same curve on ``coarse`` as the
-    mesh check (``mesh_error`` relative; ``None``: no check). Wall and CPU time per curve."""
+    mesh check (``mesh_error`` relative; ``None``: no check). Wall and CPU time per curve.
+    ``write(rows)`` (optional) is called after every curve with the rows so far."""
     rows: list[Row] = []
     for config in configs:
         c0, w0 = time.process_time(), time.perf_counter()
         res = max_tension.curve(_table_scene(config, mesh), loads)
         cpu, wall = time.process_time() - c0, time.perf_counter() - w0
-        res_c = (max_tension.curve(_table_scene(config, coarse), loads) if coarse else
-                 [None] * len(res))
-        for t0, r, rc in zip(loads, res, res_c, strict=True):
+        new = []
+        for t0, r in zip(loads, res, strict=True):
             v = r.values
             k = v.get("tension_ratio", float("nan"))
-            kc = rc.values.get("tension_ratio", float("nan")) if rc is not None else None
-            rows.append({"config": config, "t0": t0, "mesh": mesh, "K": k,
-                         "success": r.success, "status": str(r.status),
-                         "polished": v.get("polished", False),
-                         "polish_gain": v.get("polish_gain", 0.0),
-                         "K_unpolished": v.get("tension_ratio_unpolished", k),
-                         "K_corrector": v.get("polish_corrector_K"),
-                         "polish_cpu_s": v.get("polish_cpu_s", 0.0),
-                         "polish_reason": v.get("polish_reason", ""),
-                         "n_contacts": v.get("n_contacts"),
-                         "branch_trigger": v.get("branch_trigger", ""),
-                         "branch_switched": v.get("branch_switched", False),
-                         "K_coarse": kc, "mesh_error": None if kc is None else abs(k - kc) / k,
-                         "curve_cpu_s": cpu, "curve_wall_s": wall})
+            new.append({"config": config, "t0": t0, "mesh": mesh, "K": k,
+                        "success": r.success, "status": str(r.status),
+                        "polished": v.get("polished", False),
+                        "polish_gain": v.get("polish_gain", 0.0),
+                        "K_unpolished": v.get("tension_ratio_unpolished", k),
+                        "K_corrector": v.get("polish_corrector_K"),
+                        "polish_cpu_s": v.get("polish_cpu_s", 0.0),
+                        "polish_reason": v.get("polish_reason", ""),
+                        "n_contacts": v.get("n_contacts"),
+                        "branch_trigger": v.get("branch_trigger", ""),
+                        "branch_switched": v.get("branch_switched", False),
+                        "K_coarse": None, "mesh_error": None,
+                        "curve_cpu_s": cpu, "curve_wall_s": wall})
+        rows += new
+        if write is not None:
+            write(rows)
+        if coarse:
+            for row, rc in zip(new, max_tension.curve(_table_scene(config, coarse), loads),
+                               strict=True):
+                row["K_coarse"] = kc = rc.values.get("tension_ratio", float("nan"))
+                row["mesh_error"] = abs(row["K"] - kc) / row["K"]
+            if write is not None:
+                write(rows)
     return rows
 
 
@@ -215,4 +225,5 @@ def write_k_table(path: str, rows: list[Row]) -> None:
 if __name__ == "__main__":  # python -m claspopt.sliding_clasp.bench OUT.csv [configs...]
     import sys
 
-    write_k_table(sys.argv[1], k_table_rows(tuple(int(c) for c in sys.argv[2:]) or (1, 2, 3, 4)))
+    k_table_rows(tuple(int(c) for c in sys.argv[2:]) or (1, 2, 3, 4),
+                 write=lambda rows: write_k_table(sys.argv[1], rows))
