@@ -17,6 +17,13 @@ at every later load, ``branch_check="every"``) on the first
 later load, continued plus cold, costs about as much as the first). Wall and CPU time (the
 machine is shared); error: the largest |K - K_old| over the loads both computed. Exposes
 :data:`BENCHES` for ``claspopt bench``.
+
+K table (issue 14's closing note; not a bench section: about 40 CPU minutes):
+:func:`k_table_rows` runs :func:`~claspopt.sliding_clasp.max_tension.curve` (continuation,
+triggered branch check, polish) for configurations 1-4 at t0 = 0.01, 0.02, 0.05, 0.1 on mesh
+0.2 and the same curve on mesh 0.4 as the mesh check; :func:`write_k_table` writes the CSV
+and a markdown table (``python -m claspopt.sliding_clasp.bench OUT.csv [configs]``; the
+committed output: ``claspopt/sliding_clasp/k_table.csv`` / ``.md``).
 """
 
 from __future__ import annotations

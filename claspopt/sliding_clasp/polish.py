@@ -31,6 +31,16 @@ complementarity, force signs, saturation, nodal equilibrium, dense overlap; and 
 candidate rows' gaps). The mesh check of :func:`max_tension.solve` compares the polished K's
 of both meshes. The diagnostics (``polished``, ``polish_gain``, ``tension_ratio_unpolished``,
 ``polish_reason``) go into the result's values.
+
+Measured (mesh 0.2, 2 shared cores, CPU time). Configuration 1 continued 0.05, 0.0525, 0.055,
+0.0575, 0.06, 0.065, 0.07: kept at 0.0525 (2.0908417 -> 2.0988674, +0.38 %) and at 0.0575
+(1.9829616 -> 2.1241368, +7.1 %, 12 rows against max_tension's drop); at 0.06-0.07 the
+corrector's root equals max_tension's K to 2e-7 (not kept); at 0.055 Newton did not
+converge. IPOPT from the root stayed both times (K -3e-8 and -4e-8 relative). 0.6-3.1 s
+CPU per load, 15 % of that run's 76 s. On the K table's loads (0.01, 0.02, 0.05, 0.1: steps
+of 2-2.5x) the corrector's single step rarely converges and nothing was kept
+(:func:`claspopt.sliding_clasp.bench.k_table_rows`); nor from the last ``mu`` step (0.24 ->
+0.32) of a first load.
 """
 
 from __future__ import annotations
