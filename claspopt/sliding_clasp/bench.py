@@ -174,9 +174,7 @@ def k_table_rows(configs=(1, 2, 3, 4), loads=TABLE_LOADS, mesh: float = 0.2,
     ``write(rows)`` (optional) is called after every curve with the rows so far."""
     rows: list[Row] = []
     for config in configs:
-        c0, w0 = time.process_time(), time.perf_counter()
-        res = max_tension.curve(_table_scene(config, mesh), loads)
-        cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+        res, wall, cpu = _timed_curve(_table_scene(config, mesh), loads, True)
         new = []
         for t0, r in zip(loads, res, strict=True):
             v = r.values
