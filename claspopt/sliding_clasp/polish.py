@@ -153,8 +153,10 @@ def polish(geo: Geometry, mesh: float, o: dict[str, Any], cache: dict, sol: dict
         info["polish_cpu_s"] = time.process_time() - c0
         return kept, info
 
-    if seed is None or mu == 0.0:
-        return done("no path seed" if seed is None else "frictionless: nothing to polish")
+    if seed is None or seed[1].get("x") is None:  # no primal point to start Newton from
+        return done("no path seed")
+    if mu == 0.0:
+        return done("frictionless: nothing to polish")
     root, why = _root(geo, mesh, o, cache, seed, t0, mu)
     if root is None:
         return done(f"corrector: {why}")

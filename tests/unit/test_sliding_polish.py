@@ -28,6 +28,8 @@ def test_no_seed_or_no_friction_keeps_the_answer_with_the_reason():
     o = polish.options(_scene(), None)
     kept, info = polish.polish(None, 0.2, o, {}, sol, None, 0.05, 0.32)
     assert kept is sol and not info["polished"] and info["polish_reason"] == "no path seed"
-    kept, info = polish.polish(None, 0.2, o, {}, sol, (0.04, sol, "t0"), 0.05, 0.0)
+    kept, info = polish.polish(None, 0.2, o, {}, sol, (0.04, {"x": None}, "t0"), 0.05, 0.32)
+    assert kept is sol and info["polish_reason"] == "no path seed"
+    kept, info = polish.polish(None, 0.2, o, {}, sol, (0.04, {"x": [0.0]}, "t0"), 0.05, 0.0)
     assert kept is sol and info["polish_reason"].startswith("frictionless")
     assert info["tension_ratio_unpolished"] == 2.0 and info["polish_gain"] == 0.0
