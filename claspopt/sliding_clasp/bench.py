@@ -17,11 +17,19 @@ at every later load, ``branch_check="every"``) on the first
 later load, continued plus cold, costs about as much as the first). Wall and CPU time (the
 machine is shared); error: the largest |K - K_old| over the loads both computed. Exposes
 :data:`BENCHES` for ``claspopt bench``.
+
+K table (issue 14's closing note; not a bench section: about 40 CPU minutes):
+:func:`k_table_rows` runs :func:`~claspopt.sliding_clasp.max_tension.curve` (continuation,
+triggered branch check, polish) for configurations 1-4 at t0 = 0.01, 0.02, 0.05, 0.1 on mesh
+0.2 and the same curve on mesh 0.4 as the mesh check; :func:`write_k_table` writes the CSV
+and a markdown table (``python -m claspopt.sliding_clasp.bench OUT.csv [configs]``; the
+committed output: ``claspopt/sliding_clasp/k_table.csv`` / ``.md``).
 """
 
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 
@@ -141,3 +149,86 @@ BENCHES: dict[str, BenchSection] = {"sliding_clasp_max_tension": BenchSection(
     accuracy=_accuracy,
     in_reproduce=False,  # minutes per solve: claspopt bench --only sliding_clasp_max_tension
 )}
+
+
+#: the closing note's K table: configurations x loads (issue 14)
+TABLE_LOADS = (0.01, 0.02, 0.05, 0.1)
+_TABLE_KEYS = ("config", "t0", "mesh", "K", "success", "status", "polished", "polish_gain",
+               "K_unpolished", "K_corrector", "polish_cpu_s", "polish_reason", "n_contacts",
+               "branch_trigger", "branch_switched",
+               "K_coarse", "mesh_error", "curve_cpu_s", "curve_wall_s")
+
+
+def _table_scene(config: int, mesh: float):
+    sc = load_scene(bundled_scenes()[f"sliding_clasp_conf{config}"])  # its base effects
+    d = sc.to_dict(defaults=False)
+    d.setdefault("options", {})["max_tension"] = {"mesh": mesh, "mesh_check": False}
+    return load_scene(d)
+
+
+def k_table_rows(configs=(1, 2, 3, 4), loads=TABLE_LOADS, mesh: float = 0.2,
+                 coarse: float | None = 0.4, write: Any = None) -> list[Row]:
+    """K on ``mesh`` by :func:`max_tension.curve` (continued in t0, the triggered branch
+    check, the polish) per configuration and load, with the same curve on ``coarse`` as the
+    mesh check (``mesh_error`` relative; ``None``: no check). Wall and CPU time per curve.
+    ``write(rows)`` (optional) is called after every curve with the rows so far."""
+    rows: list[Row] = []
+    for config in configs:
+        res, wall, cpu = _timed_curve(_table_scene(config, mesh), loads, True)
+        new = []
+        for t0, r in zip(loads, res, strict=True):
+            v = r.values
+            k = v.get("tension_ratio", float("nan"))
+            new.append({"config": config, "t0": t0, "mesh": mesh, "K": k,
+                        "success": r.success, "status": str(r.status),
+                        "polished": v.get("polished", False),
+                        "polish_gain": v.get("polish_gain", 0.0),
+                        "K_unpolished": v.get("tension_ratio_unpolished", k),
+                        "K_corrector": v.get("polish_corrector_K"),
+                        "polish_cpu_s": v.get("polish_cpu_s", 0.0),
+                        "polish_reason": v.get("polish_reason", ""),
+                        "n_contacts": v.get("n_contacts"),
+                        "branch_trigger": v.get("branch_trigger", ""),
+                        "branch_switched": v.get("branch_switched", False),
+                        "K_coarse": None, "mesh_error": None,
+                        "curve_cpu_s": cpu, "curve_wall_s": wall})
+        rows += new
+        if write is not None:
+            write(rows)
+        if coarse:
+            for row, rc in zip(new, max_tension.curve(_table_scene(config, coarse), loads),
+                               strict=True):
+                row["K_coarse"] = kc = rc.values.get("tension_ratio", float("nan"))
+                row["mesh_error"] = abs(row["K"] - kc) / row["K"]
+            if write is not None:
+                write(rows)
+    return rows
+
+
+def write_k_table(path: str, rows: list[Row]) -> None:
+    """``rows`` of :func:`k_table_rows` as CSV (``path``) and a markdown table beside it
+    (``path`` with suffix ``.md``)."""
+    import csv
+    from pathlib import Path
+
+    p = Path(path)
+    with open(p, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=_TABLE_KEYS)
+        w.writeheader()
+        w.writerows(rows)
+    lines = ["| configuration | t0 | K (mesh 0.2) | status | polished (gain) | K unpolished "
+             "| K mesh 0.4 | mesh error | curve CPU (s) |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        gain = f"yes (+{100 * r['polish_gain']:.2f} %)" if r["polished"] else "no"
+        kc = "" if r["K_coarse"] is None else f"{r['K_coarse']:.5f}"
+        me = "" if r["mesh_error"] is None else f"{r['mesh_error']:.2e}"
+        lines.append(f"| {r['config']} | {r['t0']:g} | {r['K']:.5f} | {r['status']} | {gain} "
+                     f"| {r['K_unpolished']:.5f} | {kc} | {me} | {r['curve_cpu_s']:.0f} |")
+    p.with_suffix(".md").write_text("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":  # python -m claspopt.sliding_clasp.bench OUT.csv [configs...]
+    import sys
+
+    k_table_rows(tuple(int(c) for c in sys.argv[2:]) or (1, 2, 3, 4),
+                 write=lambda rows: write_k_table(sys.argv[1], rows))
