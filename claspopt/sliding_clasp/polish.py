@@ -52,7 +52,7 @@ import casadi as ca
 import numpy as np
 
 from ..elastic.nlp3d_solver import select_pairs_3d
-from ..numerics.ipopt import ipopt_options, solve_checked, warm_start_options
+from ..numerics.ipopt import ipopt_options, nlpsol_without_lam_p, solve_checked, warm_start_options
 from ..scene import Scene
 from .corrector import Corrector
 from .discrete import Geometry
@@ -84,7 +84,7 @@ def _tools(nlp: MaxTension, cache: dict) -> dict[str, Any]:
         if nlp.rowwise and nlp._derivatives is not None:
             opts.update(nlp._derivatives)
         cache[key] = {"g": ca.Function("g", [nlp.nlp["x"], nlp.nlp["p"]], [nlp.nlp["g"]]),
-                      "solver": ca.nlpsol("sliding_clasp_polish", "ipopt", nlp.nlp, opts)}
+                      "solver": nlpsol_without_lam_p("sliding_clasp_polish", nlp.nlp, opts)}
     return cache[key]
 
 

@@ -168,6 +168,9 @@ SLIDING_CLASP = ModelSpec(
         Param("rowwise", bool, True, doc="derivatives of the equilibrium rows assembled term "
               "by term (claspopt.sliding_clasp.vector_rows); false: CasADi's own derivatives "
               "of the same NLP (the bench's baseline: 15-40 s per build)"),
+        Param("polish", bool, True, doc="after each answer, follow the corrector from the "
+              "previous path point and re-solve warm with a tiny barrier; keep that state only "
+              "if its K is larger and it passes every check (claspopt.sliding_clasp.polish)"),
         Param("l_A_start", float, 20.0, doc="rod A's length in the planar start (the "
               "elastic_clasp at the pulleys' h; 20: the paper's l_A)", low=1.0, high=1e4),
     ), "saturated": (
