@@ -14,24 +14,25 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import lc_law as law
 from .lc_model import LineModel, LineProblem
 
 __all__ = ["set_guess"]
 
 
 def _rod(s: np.ndarray, u: np.ndarray, z: np.ndarray, EA: float, EI: float,
-         thinned: bool) -> tuple:
+         thinned: bool, neo: bool) -> tuple:
     """Samples ``(s, u, z, theta, m, lam, N)``: the axial force of the samples' own law
-    (thinned or not), ``m`` and ``lam`` those of the thinned rod at that force and
-    curvature."""
+    (thinned or not; linear or neo-Hookean ``W'``), ``m`` and ``lam`` those of the thinned
+    rod at that force and curvature."""
     du, dz = np.gradient(u, s), np.gradient(z, s)
     th = np.unwrap(np.arctan2(dz, du))
     th -= th[0]
     lam = np.hypot(du, dz)
     kappa = np.gradient(th, s)
-    N = EA * (lam - 1) - (EI * kappa ** 2 / lam ** 3 if thinned else 0.0)
-    for _ in range(20):  # lam of the thinned law at (N, kappa): lam = (EA + N)/(EA - m^2/EI)
-        lam = (EA + N) / (EA - EI * kappa ** 2 / lam ** 4)
+    N = law.axial_force(lam, EA, neo) - (EI * kappa ** 2 / lam ** 3 if thinned else 0.0)
+    for _ in range(20):  # lam of the thinned law at (N, kappa), m = EI kappa / lam^2
+        lam = law.free_stretch(N, EI * kappa / lam ** 2, EA, EI, neo)
     return s, u, z, th, EI * kappa / lam ** 2, lam, N
 
 
@@ -65,9 +66,9 @@ def set_guess(model: LineModel, arrays: dict, a: float, b: float, h: float,
     if P.f_z is None:
         model.opti.set_initial(model.f_z, fz)
     GA = _rod(*(np.asarray(arrays[k], float) for k in ("s_A", "x_A", "z_A")), P.EA_A, P.EI_A,
-              thinned)
+              thinned, P.neo_hookean)
     GB = _rod(*(np.asarray(arrays[k], float) for k in ("s_B", "y_B", "z_B")), P.EA_B, P.EI_B,
-              thinned)
+              thinned, P.neo_hookean)
     HA, NA0 = _force(GA, fz, a)
     HB, NB0 = _force(GB, -fz, b)
 

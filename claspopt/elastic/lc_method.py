@@ -20,9 +20,10 @@ curve, no overlap of the thinned tubes beyond ``GAP_TOL`` on the dense samples.
 
 With ``h`` prescribed, (2) runs at the point solution's ``f_z`` and then at the given ``h``
 from there (configuration 3, h = 12.387672: f_z = 0.05000002, the f_z = 0.05 solution's h
-being 12.3876717). Scope: ``bending + extensible + thinning``; ``neo_hookean``,
-``shearable`` and ``compliant_contact`` together with ``thinning`` are refused (SceneError
-naming method ``nlp``).
+being 12.3876717). Scope: ``bending + extensible + thinning``, with or without
+``neo_hookean`` (the axial law of :mod:`claspopt.elastic.lc_law`; the first iterate is then
+bvp's neo-Hookean point contact); ``shearable`` and ``compliant_contact`` together with
+``thinning`` are refused (SceneError naming method ``nlp``).
 """
 
 from __future__ import annotations
@@ -52,7 +53,7 @@ H_TOL = 1e-5
 #: largest overlap of the thinned tubes on the dense samples (D)
 GAP_TOL = 1e-5
 #: the effect set this method solves
-LINE_EFFECTS = ("bending", "extensible", "thinning")
+LINE_EFFECTS = ("bending", "extensible", "neo_hookean", "thinning")
 
 
 def _refuse(scene: Scene) -> None:
@@ -75,7 +76,8 @@ def _energy(ls: LineSolution) -> float:
     for rod, EA, EI in ((ls.rod_A, ls.prob.EA_A, ls.prob.EI_A),
                         (ls.rod_B, ls.prob.EA_B, ls.prob.EI_B)):
         kappa = law.curvature(rod["m"], rod["lam"], EI)
-        out += 2.0 * simpson(law.energy_density(rod["lam"], kappa, EA, EI), x=rod["s"])
+        psi = law.energy_density(rod["lam"], kappa, EA, EI, ls.prob.neo_hookean)
+        out += 2.0 * simpson(psi, x=rod["s"])
     return float(out)
 
 

@@ -8,7 +8,8 @@ A's apex against ``s_B = b`` (``t = 0``) to B's apex against ``s_A = a`` (``t = 
 one parameter with ``s_A' = alpha``, ``s_B' = -beta``, ``alpha + beta = a + b`` (so the curve
 may leave an end vertically or horizontally: one rod wrapping the other's apex). On it both
 rods' balance laws hold on the common parameter with the pressure ``rho`` per unit ``t``
-(``rho/alpha`` per length of A, ``rho/beta`` of B) along the line of centres, and
+(``rho/alpha`` per length of A, ``rho/beta`` of B) along the line of centres, and (``W``
+the linear or the neo-Hookean axial law, ``LineProblem.neo_hookean``, :mod:`lc_law`)
 
 * A's axial relation with the contact's term, ``alpha (W'(lam_A) - m^2 lam_A/EI - N_A) +
   rho D'(lam_A)/2 = 0``, for the algebraic ``lam_A``;
@@ -21,8 +22,8 @@ rods' balance laws hold on the common parameter with the pressure ``rho`` per un
 This is an index-1 DAE: ``G = 0`` depends on ``beta`` through ``rho`` and ``lam_A`` (the
 thinning's local release of the contact; without thinning the problem is of high index and
 its solutions are point contacts, method ``bvp``). Off the curve each rod is free (``n``
-constant, ``lam`` explicit) to its clamp. Unknowns ``(a, b, h)`` with ``f_z`` imposed (or
-``(a, b, f_z)`` with ``h`` imposed).
+constant, ``lam`` explicit, or Newton steps for the neo-Hookean law) to its clamp. Unknowns
+``(a, b, h)`` with ``f_z`` imposed (or ``(a, b, f_z)`` with ``h`` imposed).
 Conditions: apex symmetry (``u = 0``, ``theta = 0``, ``n_z = 0``: no point force at an apex,
 inadmissible with thinning), ``s_A(0) = 0``, ``s_A(1) = a``, ``s_B(0) = b`` (``s_B(1) = 0``
 follows), continuity into the free parts, the clamps, and the two contact ends: the
@@ -59,6 +60,7 @@ class LineProblem:
     EI_B: float
     f_z: float | None
     h: float | None = None
+    neo_hookean: bool = False   # the axial law W (lc_law): neo-Hookean, else linear
 
 
 def rod_rhs(y, lam, EI: float):
@@ -80,9 +82,9 @@ def _grad(yA, yB):
     return d, ca.vertcat(yA[0], dz) / d, ca.vertcat(yB[0], -dz) / d
 
 
-def pressure(yB, lamB, beta, EA: float, EI: float):
+def pressure(yB, lamB, beta, EA: float, EI: float, neo: bool = False):
     """``rho = -2 beta B_B / D'(lam_B)`` (module docstring)."""
-    bracket = EA * (lamB - 1) - yB[3] ** 2 * lamB / EI - axial(yB)
+    bracket = law.axial_force(lamB, EA, neo) - yB[3] ** 2 * lamB / EI - axial(yB)
     return -2.0 * beta * bracket / law.diameter_rate(lamB)
 
 
@@ -106,13 +108,13 @@ class LineModel:
         self._boundary()
 
     def _contact(self) -> None:
-        P, c = self.prob, self.a + self.b
+        P, c, neo = self.prob, self.a + self.b, self.prob.neo_hookean
 
         def f(y, z):
             yA, yB, lamB = y[0:6], y[6:12], y[14]
             lamA, beta = ca.exp(z[0]), z[1]
             _, gA, gB = _grad(yA, yB)
-            rho = pressure(yB, lamB, beta, P.EA_B, P.EI_B)
+            rho = pressure(yB, lamB, beta, P.EA_B, P.EI_B, neo)
             alpha = c - beta
             fA = alpha * rod_rhs(yA, lamA, P.EI_A) - ca.vertcat(0, 0, 0, 0, rho * gA)
             fB = -beta * rod_rhs(yB, lamB, P.EI_B) + ca.vertcat(0, 0, 0, 0, rho * gB)
@@ -124,8 +126,9 @@ class LineModel:
             yA, yB, lamB = y[0:6], y[6:12], y[14]
             lamA, beta = ca.exp(z[0]), z[1]
             d, _, _ = _grad(yA, yB)
-            rho = pressure(yB, lamB, beta, P.EA_B, P.EI_B)
-            rA = (c - beta) * (P.EA_A * (lamA - 1) - yA[3] ** 2 * lamA / P.EI_A - axial(yA))
+            rho = pressure(yB, lamB, beta, P.EA_B, P.EI_B, neo)
+            rA = (c - beta) * law.axial_residual(lamA, axial(yA), yA[3], 0.0, P.EA_A, P.EI_A,
+                                                 neo)
             return ca.vertcat(rA + law.contact_axial(rho, lamA),
                               d - (law.diameter(lamA) + law.diameter(lamB)) / 2)
 
@@ -136,7 +139,7 @@ class LineModel:
         for part, half, split, EA, EI in ((self.FA, P.half_A, self.a, P.EA_A, P.EI_A),
                                           (self.FB, P.half_B, self.b, P.EA_B, P.EI_B)):
             def f(y, z, half=half, split=split, EA=EA, EI=EI):
-                lam = law.free_stretch(axial(y), y[3], EA, EI)
+                lam = law.free_stretch(axial(y), y[3], EA, EI, P.neo_hookean)
                 return (half - split) * rod_rhs(y, lam, EI)
             part.impose(f)
 
@@ -155,8 +158,8 @@ class LineModel:
             o.subject_to(self.h == P.h)
         o.subject_to(ca.vertcat(eb[0] - P.w_B / 2, eb[1], eb[2] + P.clamp_B) == 0)
         # the contact ends: no pressure on B at s_B = b, none on A at s_A = a
-        o.subject_to(pressure(c0[6:12], c0[14], 1.0, P.EA_B, P.EI_B) == 0)
-        lam_free = law.free_stretch(axial(c1[0:6]), c1[3], P.EA_A, P.EI_A)
+        o.subject_to(pressure(c0[6:12], c0[14], 1.0, P.EA_B, P.EI_B, P.neo_hookean) == 0)
+        lam_free = law.free_stretch(axial(c1[0:6]), c1[3], P.EA_A, P.EI_A, P.neo_hookean)
         d1, _, _ = _grad(c1[0:6], c1[6:12])
         o.subject_to(d1 - (law.diameter(lam_free) + law.diameter(c1[14])) / 2 == 0)
         o.minimize(0)

@@ -39,7 +39,8 @@ def line_problem(scene: Scene) -> LineProblem:
     k, bb = float(p["stiffness_ratio_B"]), float(p["bending_ratio"])
     return LineProblem(p["l_A"] / 2, p["l_B"] / 2, p["w_A"], p["w_B"], cA, cB, 1.0, bb,
                        k, k * bb, None if p["f_z"] is None else float(p["f_z"]),
-                       None if p["h"] is None else float(p["h"]))
+                       None if p["h"] is None else float(p["h"]),
+                       "neo_hookean" in scene.effects)
 
 
 @dataclass
@@ -65,10 +66,10 @@ def _grids(K: int) -> tuple[Grid, Grid, Grid]:
     return Grid(np.linspace(0.0, 1.0, K + 1)), Grid(x ** 2), Grid(x ** 1.5)
 
 
-def _free(part, sol, split: float, half: float, EA: float, EI: float) -> dict:
+def _free(part, sol, split: float, half: float, EA: float, EI: float, neo: bool) -> dict:
     t, y = dense(part, sol, DENSE)
     lam = np.asarray(law.free_stretch(y[4] * np.cos(y[2]) + y[5] * np.sin(y[2]), y[3],
-                                      EA, EI), float)
+                                      EA, EI, neo), float)
     return {"s": split + (half - split) * t, "u": y[0], "z": y[1], "lam": lam, "m": y[3],
             "p": np.zeros_like(t)}
 
@@ -85,7 +86,8 @@ def _curve(model: LineModel, sol) -> dict:
     t, y, z = model.C.values(sol)
     ok = ~np.isnan(z[0])
     t, y, z = t[ok], y[:, ok], z[:, ok]
-    rho = np.array([float(pressure(y[6:12, i], y[14, i], z[1, i], P.EA_B, P.EI_B))
+    rho = np.array([float(pressure(y[6:12, i], y[14, i], z[1, i], P.EA_B, P.EI_B,
+                                   P.neo_hookean))
                     for i in range(t.size)])
     c = float(sol.value(model.a) + sol.value(model.b))
     return {"t": t, "s_A": y[12], "s_B": y[13], "rho": rho, "beta": z[1],
@@ -98,7 +100,7 @@ def _contact_rods(model: LineModel, sol, cur: dict) -> tuple[dict, dict]:
     z = dense_z(model.C, sol, DENSE)
     lamA, beta, lamB = np.exp(z[0]), z[1], y[14]
     N = y[10] * np.cos(y[8]) + y[11] * np.sin(y[8])
-    bracket = P.EA_B * (lamB - 1) - y[9] ** 2 * lamB / P.EI_B - N
+    bracket = law.axial_force(lamB, P.EA_B, P.neo_hookean) - y[9] ** 2 * lamB / P.EI_B - N
     rho = -2.0 * beta * bracket / law.diameter_rate(lamB)
     c = float(sol.value(model.a) + sol.value(model.b))
     # the pressure per length of each rod (rho per unit t over the rod's own rate)
@@ -127,8 +129,8 @@ def solve_line(prob: LineProblem, arrays: dict, a: float, b: float, h: float, K:
     cur = _curve(model, sol)
     cA, cB = _contact_rods(model, sol, cur)
     a_, b_ = float(sol.value(model.a)), float(sol.value(model.b))
-    fA = _free(model.FA, sol, a_, prob.half_A, prob.EA_A, prob.EI_A)
-    fB = _free(model.FB, sol, b_, prob.half_B, prob.EA_B, prob.EI_B)
+    fA = _free(model.FA, sol, a_, prob.half_A, prob.EA_A, prob.EI_A, prob.neo_hookean)
+    fB = _free(model.FB, sol, b_, prob.half_B, prob.EA_B, prob.EI_B, prob.neo_hookean)
     parts = {"C": (*dense(model.C, sol, DENSE), dense_z(model.C, sol, DENSE)),
              "FA": dense(model.FA, sol, DENSE), "FB": dense(model.FB, sol, DENSE)}
     return LineSolution(prob, K, str(st["return_status"]), int(st["iter_count"]), a_, b_,

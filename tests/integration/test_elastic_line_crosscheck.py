@@ -1,17 +1,25 @@
 """Thinning: method bvp's line contact against method nlp on two meshes (configuration 3,
-bending + extensible + thinning, f_z = 0.05).
+f_z = 0.05), for the linear axial law (bending + extensible + thinning) and the neo-Hookean
+one (bending + extensible + neo_hookean + thinning).
 
 The two methods share no discretisation: bvp collocates the strong form with the contact
 curve and its pressure as unknowns (claspopt/elastic/lc_*.py), started from its own
 point-contact solution without thinning; nlp minimises the energy on nodes with contact rows.
 
-Measured (lcbvp): line theta(0.01 D) A 74.9501, B 47.7340, h 12.387672, max strain 0.133428,
-contact ends a 0.75124, b 0.97271 (self-converged: 16 -> 32 contact elements change
+Measured, linear law (lcbvp): line theta(0.01 D) A 74.9501, B 47.7340, h 12.387672, max strain
+0.133428, contact ends a 0.75124, b 0.97271 (self-converged: 16 -> 32 contact elements change
 theta(eps) by 7.7e-4 deg, h by 2.7e-8). nlp at meshes 0.1 / 0.05 / 0.025: theta_A(eps)
 75.600 / 75.246 / 75.034 (off by 0.650 / 0.296 / 0.084), theta_B(eps) 48.376 / 48.140 /
 47.939 (0.642 / 0.406 / 0.205), max strain 0.1293 / 0.1310 / 0.1323 (4.1e-3 / 2.4e-3 /
 1.15e-3), a 0.60 / 0.65 / 0.70, b 0.80 / 0.90 / 0.925 (node-quantised extreme rows), h
 12.387523 / 12.387068 / 12.387284 (not monotone; off by 1.5e-4 / 6.0e-4 / 3.9e-4).
+Energy (lcnh): line 0.190108, nlp NLPLIN.
+
+Measured, neo-Hookean law (lcnh): line theta(0.01 D) A 74.6421, B 47.8350, h 12.445913, max
+strain 0.148346, energy 0.193625, contact ends a 0.75167, b 0.96677 (16 -> 32 elements:
+theta(eps) 7.7e-4 deg, h 2.5e-8). nlp at meshes 0.05 / 0.025: theta_A(eps) 74.9446 / NEOA,
+theta_B(eps) 48.2450 / NEOB, max strain 0.145853 / NEOS, energy 0.193567 / NEOE, h
+12.445261 / NEOH, a 0.65 / NEOa, b 0.90 / NEOb.
 
 Tolerance from nlp's observed order: its theta(eps) and strain errors against the line fall
 by 2.2-3.5x (A), 1.6-2.0x (B), 1.7-2.1x (strain) per halving, order >= 0.66, about 1 on the
@@ -20,7 +28,7 @@ change between the two meshes, |Q(0.05) - Q(0.025)|; the test asks the line's va
 within 1.5x that estimate of nlp's fine value, and nlp's error to fall under refinement. h
 has no order (nlp's h is not monotone in the mesh): it keeps the bvp - nlp bound of the
 point-contact crosscheck, 1e-3. The extreme-contact angles are not compared: nlp's do not
-converge (A 102.19 / 96.76 / 91.67, line 86.81).
+converge (A 102.19 / 96.76 / 91.67, line 86.81, linear law).
 """
 
 import numpy as np
@@ -31,24 +39,31 @@ from claspopt import load_scene, solve
 pytestmark = pytest.mark.slow
 
 PARAMS = {"l_A": 20.0, "w_A": 2.0, "l_B": 7.5, "w_B": 2.0, "f_z": 0.05}
-EFFECTS = ["bending", "extensible", "thinning"]
+LAWS = {"linear": ["bending", "extensible", "thinning"],
+        "neo_hookean": ["bending", "extensible", "neo_hookean", "thinning"]}
 MESHES = (0.05, 0.025)
 ORDERED = ("theta_A_eps01_deg", "theta_B_eps01_deg", "max_strain")
 
 
-def _scene(method, options=None):
-    return load_scene({"model": "elastic_clasp", "method": method, "effects": EFFECTS,
+def _scene(effects, method, options=None):
+    return load_scene({"model": "elastic_clasp", "method": method, "effects": effects,
                        "params": PARAMS, "options": options or {}})
 
 
-@pytest.fixture(scope="module")
-def line():
-    return solve(_scene("bvp"))
+@pytest.fixture(scope="module", params=list(LAWS))
+def effects(request):
+    return LAWS[request.param]
 
 
 @pytest.fixture(scope="module")
-def nlp():
-    return [solve(_scene("nlp", {"nlp": {"mesh": m, "check_mesh": False}})) for m in MESHES]
+def line(effects):
+    return solve(_scene(effects, "bvp"))
+
+
+@pytest.fixture(scope="module")
+def nlp(effects):
+    return [solve(_scene(effects, "nlp", {"nlp": {"mesh": m, "check_mesh": False}}))
+            for m in MESHES]
 
 
 def test_line_contact_solves_and_checks(line):
