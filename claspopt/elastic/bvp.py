@@ -18,7 +18,8 @@ mislabelled.
 The scene's load is reached by continuation in ``f_z`` (``continuation_steps`` geometric steps
 from ``START_F_Z``, each solve started from the previous solution); a prescribed ``h`` is
 bracketed along ``f_z`` and then imposed. Effects: ``bending`` (base), ``extensible``,
-``neo_hookean``; a ``thinning`` scene (with ``extensible`` only) goes to the line-contact
+``neo_hookean``; a ``thinning`` scene (with ``extensible``, optionally ``neo_hookean``) goes to
+the line-contact
 BVP of :mod:`claspopt.elastic.lc_method` (thinned rods touch along a line, not at points),
 started from this module's point-contact solution without ``thinning``;
 ``compliant_contact`` is method ``nlp``'s, and so is
