@@ -50,3 +50,19 @@ def bent_state(geo, rng) -> dict:
     A[1:-1] += 0.05 * rng.standard_normal((nA - 1, 3))
     B[1:-1] += 0.05 * rng.standard_normal((nB - 1, 3))
     return {"A": A, "B": B, "L": 9.0}
+
+
+def assert_equilibrium_rows(res, x, g, lay, nA, nB):
+    """The NLP's equilibrium rows ``g[eq]`` against ``res``, the energy gradient minus the
+    contact forces computed directly: rod A's clamp rows carry the reactions ``R`` (its first
+    and last three rows), rod B's rows follow two rows later; relative 1e-12. Returns the
+    rows' scale (their largest magnitude)."""
+    R = x[lay["R"]:lay["R"] + 6]
+    rows_A = res[:3 * (nA + 1)].copy()
+    rows_A[:3] -= R[:3]
+    rows_A[-3:] -= R[3:]
+    rows_B = res[3 * (nA + 2):3 * (nA + nB + 1)]
+    eq = g[lay["eq"]:lay["eq"] + 3 * (nA + nB)]
+    scale = np.max(np.abs(eq))
+    assert np.max(np.abs(np.r_[rows_A, rows_B] - eq)) <= 1e-12 * scale
+    return scale

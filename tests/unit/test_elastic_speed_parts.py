@@ -146,14 +146,22 @@ def test_gap_edge_crossing_matches_the_spline_through_all_points():
     assert worst < 1e-11
 
 
-def test_kkt_assembled_by_index_equals_scipys(solved):
-    from claspopt.elastic.nlp_newton import _KKT, _kkt, active_rows, evaluators
+def _kkt_inputs(solved):
+    """The solved state's Newton evaluators, active rows, parameters at f_z = 0.02 and the
+    active rows' Jacobian."""
+    from claspopt.elastic.nlp_newton import active_rows, evaluators
 
     session, state = solved
     problem = session.problem(state["pairs"])
     fns, rows = evaluators(problem), active_rows(problem, state)
     p = session.parameters(0.02)
-    jac = fns.residual_parts(state["x"], p)[3][rows]
+    return state, fns, rows, p, fns.residual_parts(state["x"], p)[3][rows]
+
+
+def test_kkt_assembled_by_index_equals_scipys(solved):
+    from claspopt.elastic.nlp_newton import _KKT, _kkt
+
+    state, fns, rows, p, jac = _kkt_inputs(solved)
     template = None
     for lam in (state["lam_g"], 0.5 * state["lam_g"]):
         h = fns.hessian_upper(state["x"], p, lam)
@@ -186,13 +194,9 @@ def test_solver_without_nlp_grad_gives_the_same_solution(solved):
 
 
 def test_kkt_template_is_found_once_per_problem_and_row_set(solved):
-    from claspopt.elastic.nlp_newton import _kkt, _kkt_template, active_rows, evaluators
+    from claspopt.elastic.nlp_newton import _kkt, _kkt_template
 
-    session, state = solved
-    problem = session.problem(state["pairs"])
-    fns, rows = evaluators(problem), active_rows(problem, state)
-    p = session.parameters(0.02)
-    jac = fns.residual_parts(state["x"], p)[3][rows]
+    state, fns, rows, p, jac = _kkt_inputs(solved)
     h = fns.hessian_upper(state["x"], p, state["lam_g"])
     first = _kkt_template(fns, rows, h, jac)
     assert _kkt_template(fns, rows.copy(), h, jac) is first  # the same pattern, reused

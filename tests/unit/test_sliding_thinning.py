@@ -11,7 +11,13 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
-from sliding_nlp_checks import assert_derivatives_are_casadis, bent_state, evaluate, random_point
+from sliding_nlp_checks import (
+    assert_derivatives_are_casadis,
+    assert_equilibrium_rows,
+    bent_state,
+    evaluate,
+    random_point,
+)
 
 from claspopt.elastic.nlp3d_model import Pairs3D
 from claspopt.scene import SceneError, load_scene
@@ -178,13 +184,7 @@ def test_rows_are_the_direct_expressions(problem):
     res, gap = (np.asarray(v).ravel() for v in direct(
         x[:k], x[lay["p"]:lay["p"] + m], x[lay["f"]:lay["f"] + m],
         x[lay["ell_A"]:lay["ell_A"] + nA]))
-    R = x[lay["R"]:lay["R"] + 6]
-    rows_A = res[:3 * (nA + 1)].copy()
-    rows_A[:3] -= R[:3]
-    rows_A[-3:] -= R[3:]
-    rows_B = res[3 * (nA + 2):3 * (nA + nB + 1)]
-    eq = g[lay["eq"]:lay["eq"] + 3 * (nA + nB)]
-    assert np.max(np.abs(np.r_[rows_A, rows_B] - eq)) <= 1e-12 * np.max(np.abs(eq))
+    assert_equilibrium_rows(res, x, g, lay, nA, nB)
     assert np.max(np.abs(gap - g[lay["gap"]:lay["gap"] + m])) <= 1e-14
 
 

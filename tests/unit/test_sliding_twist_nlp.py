@@ -10,7 +10,12 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
-from sliding_nlp_checks import assert_derivatives_are_casadis, evaluate, random_point
+from sliding_nlp_checks import (
+    assert_derivatives_are_casadis,
+    assert_equilibrium_rows,
+    evaluate,
+    random_point,
+)
 
 from claspopt.elastic.nlp3d_model import Pairs3D
 from claspopt.sliding_clasp import twist
@@ -111,14 +116,7 @@ def test_rows_are_the_direct_expressions(problem):
     args = (x[:k], x[k], x[lay["p"]:lay["p"] + m], x[lay["f"]:lay["f"] + m],
             x[lay["ell_A"]:lay["ell_A"] + nA], x[lay["theta"]:lay["theta"] + nB])
     res, tw = (np.asarray(v).ravel() for v in direct(*args))
-    R = x[lay["R"]:lay["R"] + 6]
-    rows_A = res[:3 * (nA + 1)].copy()
-    rows_A[:3] -= R[:3]
-    rows_A[-3:] -= R[3:]
-    rows_B = res[3 * (nA + 2):3 * (nA + nB + 1)]
-    eq = g[lay["eq"]:lay["eq"] + 3 * (nA + nB)]
-    scale = np.max(np.abs(eq))
-    assert np.max(np.abs(np.r_[rows_A, rows_B] - eq)) <= 1e-12 * scale
+    assert_equilibrium_rows(res, x, g, lay, nA, nB)
     twr = g[lay["twist"]:lay["twist"] + nB]
     assert np.max(np.abs(tw - twr)) <= 1e-12 * np.max(np.abs(twr))
     assert np.max(np.abs(twr)) > 1e-3  # the twist rows are not trivially zero here
